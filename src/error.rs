@@ -1,0 +1,85 @@
+//! Typed errors of the library. The CLI maps [`Error::Input`] to exit code 2 and the rest to 1.
+
+use std::path::PathBuf;
+
+/// A scenario that cannot be used, with the file, key and value at fault.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    #[error("{file}: cannot read the scenario: {source}")]
+    Read {
+        file: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{file}:{line}: {message}")]
+    Syntax {
+        file: String,
+        line: usize,
+        message: String,
+    },
+    #[error("{file}: key `{key}` = {value}: {reason}")]
+    Invalid {
+        file: String,
+        key: String,
+        value: String,
+        reason: String,
+    },
+}
+
+/// A rejected value, before the file name is known (see [`Invalid::in_file`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Invalid {
+    pub key: String,
+    pub value: String,
+    pub reason: String,
+}
+
+impl Invalid {
+    pub fn new(key: impl Into<String>, value: impl ToString, reason: impl Into<String>) -> Self {
+        Self {
+            key: key.into(),
+            value: value.to_string(),
+            reason: reason.into(),
+        }
+    }
+
+    pub fn in_file(self, file: &str) -> ScenarioError {
+        ScenarioError::Invalid {
+            file: file.to_owned(),
+            key: self.key,
+            value: self.value,
+            reason: self.reason,
+        }
+    }
+}
+
+/// Any failure of a library operation.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// Bad input: scenario, flags or paths. Exit code 2.
+    #[error(transparent)]
+    Input(#[from] ScenarioError),
+    /// A path given by the user that cannot be used. Exit code 2.
+    #[error("{path}: {reason}")]
+    Path { path: PathBuf, reason: String },
+    /// Writing an output file failed.
+    #[error("{path}: cannot write: {source}")]
+    Write {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The Parquet encoder failed.
+    #[error("{path}: cannot encode Parquet: {message}")]
+    Parquet { path: PathBuf, message: String },
+    /// The numerics failed in a way that is not a property of the input.
+    #[error("numerical failure: {0}")]
+    Numerical(String),
+}
+
+impl Error {
+    /// Whether the error is the user's input (exit code 2) rather than an internal failure (1).
+    pub fn is_input(&self) -> bool {
+        matches!(self, Error::Input(_) | Error::Path { .. })
+    }
+}

@@ -1,0 +1,53 @@
+//! Concentration fields of one protocell: five species, structure of arrays.
+
+use serde::{Deserialize, Serialize};
+
+use crate::lattice::{Lattice, Masks};
+use crate::species::{PerSpecies, Species};
+
+/// Concentrations (M) of the five species at every lattice site, one array per species in the
+/// order of [`Species::ALL`]. Exterior sites hold the bath concentrations.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Fields {
+    pub c: [Vec<f64>; 5],
+}
+
+impl Fields {
+    /// Interior sites at `inner`, exterior sites at `outer`.
+    pub fn filled(masks: &Masks, inner: &PerSpecies<f64>, outer: &PerSpecies<f64>) -> Fields {
+        let c = Species::ALL.map(|s| {
+            let (a, b) = (inner.get(s), outer.get(s));
+            masks
+                .inside
+                .iter()
+                .map(|&m| if m > 0.0 { a } else { b })
+                .collect()
+        });
+        Fields { c }
+    }
+
+    pub fn species(&self, s: Species) -> &[f64] {
+        &self.c[s.index()]
+    }
+
+    pub fn species_mut(&mut self, s: Species) -> &mut [f64] {
+        &mut self.c[s.index()]
+    }
+
+    /// Amount of each species inside the membrane, Σ c dx² over interior sites (M·µm²).
+    pub fn totals(&self, lattice: &Lattice, masks: &Masks) -> PerSpecies<f64> {
+        let a = lattice.dx * lattice.dx;
+        PerSpecies::from_array(
+            self.c
+                .each_ref()
+                .map(|v| v.iter().zip(&masks.inside).map(|(c, m)| c * m).sum::<f64>() * a),
+        )
+    }
+
+    /// Whether every value is finite and non-negative.
+    pub fn is_physical(&self) -> bool {
+        self.c
+            .iter()
+            .all(|v| v.iter().all(|&x| x.is_finite() && x >= 0.0))
+    }
+}

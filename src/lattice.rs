@@ -1,0 +1,146 @@
+//! The square lattice of one protocell and the classification of its sites (MODEL.md §3, Fig. 4).
+//!
+//! A site is interior when its centre lies inside the membrane contour. The faces between interior
+//! and exterior sites are the paper's membrane elements. The outermost ring of the lattice is always
+//! exterior, so that every interior site has four neighbours.
+
+use serde::{Deserialize, Serialize};
+
+use crate::contour::Contour;
+
+/// Geometry of a lattice: `nx` × `ny` sites of spacing `dx`, site (i, j) centred at
+/// (x0 + (i + ½) dx, y0 + (j + ½) dx). Sites are stored row by row (index j·nx + i).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Lattice {
+    pub nx: usize,
+    pub ny: usize,
+    pub dx: f64,
+    pub x0: f64,
+    pub y0: f64,
+}
+
+impl Lattice {
+    /// The smallest lattice aligned to multiples of `dx` that holds the contour with `margin` to spare
+    /// on each side (at least one exterior ring).
+    pub fn around(contour: &Contour, dx: f64, margin: f64) -> Lattice {
+        let (xmin, ymin, xmax, ymax) = contour.bounds();
+        let margin = margin.max(dx);
+        let lo = |v: f64| ((v - margin) / dx).floor();
+        let hi = |v: f64| ((v + margin) / dx).ceil();
+        let (i0, j0) = (lo(xmin), lo(ymin));
+        Lattice {
+            nx: (hi(xmax) - i0) as usize,
+            ny: (hi(ymax) - j0) as usize,
+            dx,
+            x0: i0 * dx,
+            y0: j0 * dx,
+        }
+    }
+
+    pub fn sites(&self) -> usize {
+        self.nx * self.ny
+    }
+
+    /// Centre of site `idx`.
+    pub fn centre(&self, idx: usize) -> (f64, f64) {
+        let (i, j) = (idx % self.nx, idx / self.nx);
+        (
+            self.x0 + (i as f64 + 0.5) * self.dx,
+            self.y0 + (j as f64 + 0.5) * self.dx,
+        )
+    }
+
+    /// The site containing a point, if it lies on the lattice.
+    pub fn site_at(&self, x: f64, y: f64) -> Option<usize> {
+        let i = ((x - self.x0) / self.dx).floor();
+        let j = ((y - self.y0) / self.dx).floor();
+        let inside = i >= 0.0 && j >= 0.0 && (i as usize) < self.nx && (j as usize) < self.ny;
+        inside.then(|| j as usize * self.nx + i as usize)
+    }
+
+    fn on_ring(&self, idx: usize) -> bool {
+        let (i, j) = (idx % self.nx, idx / self.nx);
+        i == 0 || j == 0 || i + 1 == self.nx || j + 1 == self.ny
+    }
+}
+
+/// Per-site coefficients derived from the contour: the kernel reads these instead of branching.
+/// All are 0.0 or positive, one value per site.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Masks {
+    /// 1.0 at interior sites.
+    pub inside: Vec<f64>,
+    /// 1.0 where the face to the east neighbour joins two interior sites (diffusion face).
+    pub east: Vec<f64>,
+    /// 1.0 where the face to the north neighbour joins two interior sites.
+    pub north: Vec<f64>,
+    /// At interior sites, the summed weight of their membrane faces (faces to exterior neighbours).
+    /// A face's weight is the length of contour it stands for, in units of dx: a contour element
+    /// with outward normal n crosses |n_x| + |n_y| lattice faces per unit length, so each face
+    /// weighs 1/(|n_x| + |n_y|). The staircase thereby carries the flux of the true contour length
+    /// instead of 4/π times it.
+    pub membrane: Vec<f64>,
+    /// Number of interior sites.
+    pub interior: usize,
+}
+
+impl Masks {
+    /// Classifies every site of `lattice` against `contour`.
+    pub fn classify(lattice: &Lattice, contour: &Contour) -> Masks {
+        let n = lattice.sites();
+        let nx = lattice.nx;
+        let inside: Vec<f64> = (0..n)
+            .map(|i| {
+                let (x, y) = lattice.centre(i);
+                f64::from(u8::from(!lattice.on_ring(i) && contour.contains(x, y)))
+            })
+            .collect();
+        let joint =
+            |i: usize, j: usize| f64::from(u8::from(j < n && inside[i] > 0.0 && inside[j] > 0.0));
+        let east = (0..n)
+            .map(|i| {
+                if i % nx + 1 < nx {
+                    joint(i, i + 1)
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let north = (0..n).map(|i| joint(i, i + nx)).collect();
+        let membrane = (0..n)
+            .map(|i| {
+                if inside[i] == 0.0 {
+                    return 0.0;
+                }
+                let (x, y) = lattice.centre(i);
+                let h = 0.5 * lattice.dx;
+                [
+                    (i + 1, h, 0.0),
+                    (i - 1, -h, 0.0),
+                    (i + nx, 0.0, h),
+                    (i - nx, 0.0, -h),
+                ]
+                .into_iter()
+                .filter(|&(j, _, _)| inside[j] == 0.0)
+                .map(|(_, ox, oy)| {
+                    let (mx, my) = contour.nearest_normal(x + ox, y + oy);
+                    1.0 / (mx.abs() + my.abs())
+                })
+                .sum()
+            })
+            .collect();
+        let interior = inside.iter().filter(|&&v| v > 0.0).count();
+        Masks {
+            inside,
+            east,
+            north,
+            membrane,
+            interior,
+        }
+    }
+
+    /// The contour length that the membrane faces carry, µm (≈ the true length).
+    pub fn membrane_length(&self, dx: f64) -> f64 {
+        self.membrane.iter().sum::<f64>() * dx
+    }
+}

@@ -1,0 +1,37 @@
+//! Turing protocells: vesicle self-reproduction through symmetry-breaking instabilities.
+//!
+//! A simulator of the model of J. Maciá and R. V. Solé. Each protocell is a 2D square lattice holding
+//! five species (precursors R1, R2, morphogens g1, g2, waste g0) inside a closed membrane contour.
+//! Equation numbers in the documentation are the paper's; `MODEL.md` (shared with this repository)
+//! fixes the choices the paper leaves open.
+//!
+//! Layout: one module per physical process ([`reactions`], [`diffusion`], [`transport`],
+//! [`osmosis`]), the lattice and its site classification ([`lattice`]), the membrane contour
+//! ([`contour`]), the per-cell step pipeline ([`pipeline`]), linear stability ([`dispersion`]), typed
+//! configuration ([`scenario`]) and the writers ([`output`]), which know nothing of physics.
+
+pub mod bench;
+pub mod contour;
+pub mod diffusion;
+pub mod dispersion;
+pub mod error;
+pub mod fields;
+pub mod kernel;
+pub mod lattice;
+pub mod noise;
+pub mod observables;
+pub mod osmosis;
+pub mod output;
+pub mod pictures;
+pub mod pipeline;
+pub mod reactions;
+pub mod records;
+pub mod run;
+pub mod scenario;
+pub mod species;
+pub mod transport;
+
+pub use error::{Error, ScenarioError};
+pub use pipeline::Protocell;
+pub use scenario::Scenario;
+pub use species::{PerSpecies, Species};

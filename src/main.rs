@@ -1,0 +1,200 @@
+//! The `protocell` command: a thin layer over the library. Exit codes: 0 ok, 2 bad input, 1 internal.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use clap::{Parser, Subcommand};
+use protocell::dispersion::analyse;
+use protocell::run::{run, RunOptions};
+use protocell::{bench, Error, Scenario};
+
+#[derive(Parser)]
+#[command(
+    name = "protocell",
+    version,
+    about = "Turing protocells: vesicle self-reproduction through symmetry-breaking instabilities"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scenario (the embedded default when no file is given).
+    Run {
+        scenario: Option<PathBuf>,
+        /// Output directory [default: runs/<scenario name>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Replace the scenario's seed.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Worker threads [default: all cores].
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Print nothing but errors.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Validate a scenario and print the resolved parameters.
+    Check { scenario: PathBuf },
+    /// Linear stability of the homogeneous steady state inside the cell.
+    Dispersion {
+        scenario: PathBuf,
+        /// Machine-readable output.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Throughput measurements.
+    Bench {
+        #[arg(long)]
+        json: bool,
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match execute(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            let input = e
+                .chain()
+                .any(|c| c.downcast_ref::<Error>().is_some_and(Error::is_input));
+            eprintln!("error: {e:#}");
+            ExitCode::from(if input { 2 } else { 1 })
+        }
+    }
+}
+
+fn load(path: &std::path::Path) -> anyhow::Result<Scenario> {
+    Ok(Scenario::from_file(path).map_err(Error::from)?)
+}
+
+fn execute(command: Command) -> anyhow::Result<()> {
+    match command {
+        Command::Run {
+            scenario,
+            out,
+            seed,
+            threads,
+            quiet,
+        } => {
+            let scenario = match scenario {
+                Some(p) => load(&p)?,
+                None => Scenario::embedded_default(),
+            };
+            let threads = threads
+                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            let command = std::env::args().collect::<Vec<_>>().join(" ");
+            let opts = RunOptions {
+                out_dir: out,
+                seed,
+                threads,
+                command,
+            };
+            let s = run(&scenario, &opts)
+                .with_context(|| format!("scenario `{}`", scenario.meta.name))?;
+            if !quiet {
+                println!(
+                    "{}: {} samples to t = {} s in {:.2} s wall; polarization {:.3}; output in {}",
+                    scenario.meta.name,
+                    s.samples,
+                    s.last.time_s,
+                    s.wall_s,
+                    s.last.polarization,
+                    s.out_dir.display()
+                );
+            }
+        }
+        Command::Check { scenario } => print_check(&load(&scenario)?),
+        Command::Dispersion { scenario, json } => {
+            let s = load(&scenario)?;
+            let d = analyse(&s.chemistry, s.membrane.initial_radius_um).ok_or_else(|| {
+                anyhow::anyhow!(
+                    "{}: the chemistry has no homogeneous steady state with both morphogens",
+                    s.source.file
+                )
+            })?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&d)?);
+            } else {
+                print_dispersion(&d);
+            }
+        }
+        Command::Bench { json, threads: _ } => {
+            let r = bench::run_all();
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                println!(
+                    "rd_site_updates_per_s      {:.3e}  (rigid, 64x64 interior sites, one core)",
+                    r.rd_site_updates_per_s
+                );
+                println!(
+                    "rd_128_site_updates_per_s  {:.3e}  (rigid, 128x128 interior sites, one core)",
+                    r.rd_128_site_updates_per_s
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+fn print_check(s: &Scenario) {
+    println!("# {}: valid", s.source.file);
+    for e in s.entries() {
+        println!("{:<42} = {:<48} [{}]  {}", e.key, e.value, e.unit, e.doc);
+    }
+    let limit = s.dt_limit_s();
+    println!(
+        "\ntime step: dt = {} s; explicit stability limit {:.6} s (dx²/(4 max(D, h·dx))); margin {:.2}× ({:.0}% of the limit)",
+        s.lattice.dt_s,
+        limit,
+        limit / s.lattice.dt_s,
+        100.0 * s.lattice.dt_s / limit
+    );
+}
+
+fn print_dispersion(d: &protocell::dispersion::Dispersion) {
+    let ss = d.steady_state;
+    println!(
+        "homogeneous steady state (M): R1 = {:.4}, R2 = {:.4}, g1 = {:.4}, g2 = {:.4}, g0 = {:.4}",
+        ss.r1, ss.r2, ss.g1, ss.g2, ss.g0
+    );
+    println!(
+        "growth rate of the homogeneous mode: {:.4} s⁻¹",
+        d.homogeneous_rate_per_s
+    );
+    match d.band_um {
+        Some([a, b]) => println!("unstable band: wavelengths {a:.2} to {b:.2} µm"),
+        None => println!("unstable band: none (no Turing instability)"),
+    }
+    println!(
+        "fastest-growing wavelength {:.2} µm at {:.4} s⁻¹",
+        d.fastest_wavelength_um, d.fastest_rate_per_s
+    );
+    println!(
+        "zero-flux disc of radius {} µm, modes J_n(q r) cos(nθ):",
+        d.disc_radius_um
+    );
+    let mut modes = d.disc_modes.clone();
+    modes.sort_by(|a, b| b.rate_per_s.total_cmp(&a.rate_per_s));
+    for m in modes.iter().take(6) {
+        println!(
+            "  n = {}, m = {}: q = {:.4} µm⁻¹, wavelength {:.2} µm, rate {:+.4} s⁻¹",
+            m.n,
+            m.m,
+            m.q_per_um,
+            std::f64::consts::TAU / m.q_per_um,
+            m.rate_per_s
+        );
+    }
+    println!(
+        "fastest disc mode: n = {}, m = {}",
+        d.disc_fastest.n, d.disc_fastest.m
+    );
+}

@@ -1,0 +1,45 @@
+//! Seeded randomness (MODEL.md §6): one stream per cell, derived from the run seed and the cell id.
+//!
+//! The generator is ChaCha8 seeded from the run seed, with the cell id as its stream number, so a
+//! cell's draws do not depend on which thread runs it or on any other cell.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+
+use crate::fields::Fields;
+use crate::lattice::Masks;
+
+/// The random stream of one cell.
+#[derive(Debug, Clone)]
+pub struct CellRng(ChaCha8Rng);
+
+impl CellRng {
+    pub fn new(run_seed: u64, cell_id: u64) -> CellRng {
+        let mut rng = ChaCha8Rng::seed_from_u64(run_seed);
+        rng.set_stream(cell_id);
+        CellRng(rng)
+    }
+
+    /// A standard normal draw.
+    pub fn gaussian(&mut self) -> f64 {
+        Normal::new(0.0, 1.0)
+            .expect("unit normal")
+            .sample(&mut self.0)
+    }
+}
+
+/// Initial perturbation C(r, 0) = C⁰ (1 + ξ), ξ ~ N(0, amplitude²) independent per interior site and
+/// species, clipped at zero concentration. Species-major, site order: the draw sequence is fixed.
+pub fn perturb(fields: &mut Fields, masks: &Masks, amplitude: f64, rng: &mut CellRng) {
+    if amplitude == 0.0 {
+        return;
+    }
+    for v in fields.c.iter_mut() {
+        for (c, &m) in v.iter_mut().zip(&masks.inside) {
+            if m > 0.0 {
+                *c = (*c * (1.0 + amplitude * rng.gaussian())).max(0.0);
+            }
+        }
+    }
+}

@@ -1,0 +1,62 @@
+//! Osmotic pressure at the membrane (paper, eq. 17 and eqs. 20-21; MODEL.md §4).
+//!
+//! P_osm = RT Σ_j σ_j (c_j,in − c_j,out) at each characteristic point, with c_in the mean of the
+//! interior sites in the 3×3 block around the point and c_out the bath.
+
+use crate::contour::Contour;
+use crate::fields::Fields;
+use crate::lattice::{Lattice, Masks};
+use crate::species::PerSpecies;
+
+/// Gas constant, J mol⁻¹ K⁻¹. RT/1000 converts M to Pa (2.27e6 Pa per M at 273 K).
+pub const GAS_CONSTANT: f64 = 8.314_462_618;
+
+/// RT in Pa per M at temperature `t_k`.
+pub fn rt_pa_per_molar(t_k: f64) -> f64 {
+    GAS_CONSTANT * t_k * 1000.0
+}
+
+/// Osmotic pressure at every point of the contour, Pa.
+pub fn osmotic_pressure(
+    lattice: &Lattice,
+    masks: &Masks,
+    fields: &Fields,
+    contour: &Contour,
+    reflection: &PerSpecies<f64>,
+    bath: &PerSpecies<f64>,
+    rt: f64,
+) -> Vec<f64> {
+    let sigma = reflection.to_array();
+    let out: f64 = sigma.iter().zip(bath.to_array()).map(|(s, b)| s * b).sum();
+    let excess = |i: usize| -> f64 { sigma.iter().zip(&fields.c).map(|(s, c)| s * c[i]).sum() };
+    (0..contour.len())
+        .map(|k| {
+            let Some(centre) = lattice.site_at(contour.x[k], contour.y[k]) else {
+                return f64::NAN;
+            };
+            let (ci, cj) = (
+                (centre % lattice.nx) as isize,
+                (centre / lattice.nx) as isize,
+            );
+            let (mut sum, mut n) = (0.0, 0.0);
+            for dj in -1..=1 {
+                for di in -1..=1 {
+                    let (i, j) = (ci + di, cj + dj);
+                    if i < 0 || j < 0 || i as usize >= lattice.nx || j as usize >= lattice.ny {
+                        continue;
+                    }
+                    let idx = j as usize * lattice.nx + i as usize;
+                    if masks.inside[idx] > 0.0 {
+                        sum += excess(idx);
+                        n += 1.0;
+                    }
+                }
+            }
+            if n > 0.0 {
+                rt * (sum / n - out)
+            } else {
+                f64::NAN
+            }
+        })
+        .collect()
+}

@@ -1,0 +1,86 @@
+//! `manifest.json`: what ran, on what input, and how it ended.
+
+use std::path::Path;
+use std::time::SystemTime;
+
+use serde::Serialize;
+use sha2::{Digest, Sha256};
+
+use super::atomic::write_bytes;
+use crate::error::Error;
+
+/// The run's identity; its key fields also go into every Parquet file.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Manifest {
+    pub program: &'static str,
+    pub version: &'static str,
+    pub command: String,
+    pub scenario_name: String,
+    pub scenario_file: String,
+    pub scenario_sha256: String,
+    pub scenario_text: String,
+    pub seed: u64,
+    pub threads: usize,
+    pub started: String,
+    pub finished: Option<String>,
+    /// running, complete or failed.
+    pub status: String,
+}
+
+impl Manifest {
+    pub fn new(
+        command: String,
+        name: &str,
+        file: &str,
+        text: &str,
+        seed: u64,
+        threads: usize,
+    ) -> Manifest {
+        Manifest {
+            program: env!("CARGO_PKG_NAME"),
+            version: env!("CARGO_PKG_VERSION"),
+            command,
+            scenario_name: name.to_owned(),
+            scenario_file: file.to_owned(),
+            scenario_sha256: hex(&Sha256::digest(text.as_bytes())),
+            scenario_text: text.to_owned(),
+            seed,
+            threads,
+            started: now(),
+            finished: None,
+            status: "running".to_owned(),
+        }
+    }
+
+    /// Marks the run ended with `status`.
+    pub fn finish(&mut self, status: &str) {
+        self.finished = Some(now());
+        self.status = status.to_owned();
+    }
+
+    /// The fields copied into Parquet key-value metadata.
+    pub fn key_fields(&self) -> Vec<(String, String)> {
+        [
+            ("protocell.version", self.version.to_owned()),
+            ("protocell.scenario_name", self.scenario_name.clone()),
+            ("protocell.scenario_sha256", self.scenario_sha256.clone()),
+            ("protocell.seed", self.seed.to_string()),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_owned(), v))
+        .collect()
+    }
+
+    pub fn write(&self, path: &Path) -> Result<(), Error> {
+        let text = serde_json::to_string_pretty(self).expect("a manifest serializes");
+        write_bytes(path, text.as_bytes())
+    }
+}
+
+fn now() -> String {
+    humantime::format_rfc3339_seconds(SystemTime::now()).to_string()
+}
+
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}

@@ -1,0 +1,11 @@
+//! Writers. They know files and formats, nothing of physics: every file is written to a hidden
+//! temporary name and renamed into place when complete ([`atomic`]), so a crash leaves no file that
+//! fails to parse.
+
+pub mod atomic;
+pub mod image;
+pub mod manifest;
+pub mod table;
+
+pub use atomic::write_atomic;
+pub use manifest::Manifest;

@@ -1,0 +1,142 @@
+//! The tables of a scenario file. Defaults: Table I of the paper, converted to µm, s and M
+//! (MODEL.md §1), and the choices MODEL.md fixes where the paper is silent.
+
+use serde::{Deserialize, Serialize};
+
+use super::param::{section, Param, Rule};
+use crate::error::Invalid;
+use crate::species::PerSpecies;
+
+section! {
+    /// `[scenario]`: identity and duration of a run.
+    ScenarioMeta, RawScenarioMeta, "scenario" {
+        /// Name of the scenario; the default output directory is `runs/<name>`.
+        name: String = "default".to_owned(); "-", Any,
+        /// Run seed. Each cell's random stream derives from it and the cell id.
+        seed: u64 = 1; "-", Any,
+        /// Simulated time limit.
+        t_end_s: f64 = 6000.0; "s", Positive,
+    }
+}
+
+section! {
+    /// `[lattice]`: the square lattice each protocell carries (MODEL.md §3).
+    LatticeParams, RawLattice, "lattice" {
+        /// Lattice spacing.
+        dx_um: f64 = 0.5; "µm", Positive,
+        /// Chemistry time step (explicit Euler); must stay below dx²/(4 D_max).
+        dt_s: f64 = 0.005; "s", Positive,
+        /// Exterior margin kept between the membrane and the lattice edge.
+        margin_um: f64 = 1.0; "µm", Positive,
+    }
+}
+
+section! {
+    /// `[chemistry]`: reactions R1+g1→2g1, R2+g2→2g2, g1+g2→2g0 and degradation (eqs. 8-12).
+    ChemistryParams, RawChemistry, "chemistry" {
+        /// Autocatalysis rate constant of g1 (R1 + g1 → 2 g1).
+        k1: f64 = 1.9; "M⁻¹ s⁻¹", NonNegative,
+        /// Autocatalysis rate constant of g2 (R2 + g2 → 2 g2).
+        k2: f64 = 1.9; "M⁻¹ s⁻¹", NonNegative,
+        /// Mutual annihilation rate constant (g1 + g2 → 2 g0).
+        k3: f64 = 0.5; "M⁻¹ s⁻¹", NonNegative,
+        /// Degradation rate of g1.
+        rho1: f64 = 0.1; "s⁻¹", NonNegative,
+        /// Degradation rate of g2.
+        rho2: f64 = 0.1; "s⁻¹", NonNegative,
+        /// Degradation rate of g0.
+        rho3: f64 = 0.1; "s⁻¹", NonNegative,
+        /// Uniform internal supply of R1 (R10 in eq. 11).
+        r1_supply: f64 = 0.2; "M s⁻¹", NonNegative,
+        /// Uniform internal supply of R2 (R20 in eq. 11).
+        r2_supply: f64 = 0.2; "M s⁻¹", NonNegative,
+        /// Diffusion coefficients (Table I: 6e-8 and 1e-9 cm²/s).
+        d_um2_s: PerSpecies<f64> = PerSpecies::new(6.0, 6.0, 0.1, 0.1, 6.0); "µm² s⁻¹", NonNegative,
+    }
+}
+
+section! {
+    /// `[membrane]`: geometry, permeability and mechanics of the vesicle (eqs. 13-23).
+    MembraneParams, RawMembrane, "membrane" {
+        /// A fixed circle (Fig. 3) instead of a growing, deforming membrane.
+        rigid: bool = false; "-", Any,
+        /// Radius of the initial circle (a newborn daughter's size, MODEL.md §2).
+        initial_radius_um: f64 = 1.75; "µm", Positive,
+        /// Permeabilities h (Table I: 5e-6, 2e-9 and 1e-4 cm/s).
+        permeability_um_s: PerSpecies<f64> = PerSpecies::new(0.05, 0.05, 2e-5, 2e-5, 1.0); "µm s⁻¹", NonNegative,
+        /// Reflection coefficients σ of eq. 17 (not in Table I; MODEL.md §4).
+        reflection: PerSpecies<f64> = PerSpecies::new(0.0, 0.0, 1.0, 1.0, 0.0); "-", Within(0.0, 1.0),
+        /// Doubling time Td of the membrane length (eq. 15).
+        doubling_time_s: f64 = 300.0; "s", Positive,
+        /// Hydraulic conductivity Lp of eq. 17.
+        hydraulic_conductivity_um_pa_s: f64 = 4.1e-9; "µm Pa⁻¹ s⁻¹", NonNegative,
+        /// Displacement per unit pressure b of eq. 23 (per membrane step of 0.0083 s).
+        b_um_pa: f64 = 1.58e-9; "µm Pa⁻¹", NonNegative,
+        /// Surface tension γ0 of eq. 22.
+        surface_tension_pa_um: f64 = 10.0; "Pa µm", NonNegative,
+        /// Bending modulus κ of eq. 22.
+        bending_pa_um3: f64 = 0.1; "Pa µm³", NonNegative,
+        /// Spontaneous curvature radius r0 of eq. 22 (a mechanical parameter, not the cell size).
+        spontaneous_radius_um: f64 = 6.0; "µm", Positive,
+        /// Temperature; RT converts concentration differences to osmotic pressure (eq. 17).
+        temperature_k: f64 = 273.0; "K", Positive,
+        /// Spacing of the contour's characteristic points.
+        marker_spacing_um: f64 = 0.25; "µm", Positive,
+    }
+}
+
+section! {
+    /// `[noise]`: initial perturbation and chemical Langevin noise (MODEL.md §6).
+    NoiseParams, RawNoise, "noise" {
+        /// Relative amplitude of the Gaussian initial perturbation ξ(r, 0).
+        initial_relative: f64 = 0.01; "-", NonNegative,
+        /// Chemical Langevin noise strength (0: deterministic after t = 0).
+        langevin: f64 = 0.0; "-", NonNegative,
+    }
+}
+
+/// How the population follows daughters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PopulationMode {
+    /// Follow every daughter up to `max_generations`.
+    Tree,
+    /// Follow one daughter per division.
+    Lineage,
+    /// Follow every daughter, keeping at most `max_cells` alive.
+    Capped,
+}
+
+impl Param for PopulationMode {
+    type Raw = PopulationMode;
+    fn resolve(raw: Option<Self>, default: Self, _: &str, _: Rule) -> Result<Self, Invalid> {
+        Ok(raw.unwrap_or(default))
+    }
+    fn show(&self) -> String {
+        format!("{self:?}").to_lowercase()
+    }
+}
+
+section! {
+    /// `[population]`: which daughters are simulated.
+    PopulationParams, RawPopulation, "population" {
+        /// tree, lineage or capped.
+        mode: PopulationMode = PopulationMode::Tree; "-", Any,
+        /// Number of founder cells.
+        founders: u32 = 1; "-", Within(1.0, 1e6),
+        /// Generations followed (founders are generation 0).
+        max_generations: u32 = 3; "-", Within(0.0, 64.0),
+        /// Largest number of cells alive at once in capped mode.
+        max_cells: u32 = 4096; "-", Within(1.0, 1e7),
+    }
+}
+
+section! {
+    /// `[output]`: what is recorded and how often.
+    OutputParams, RawOutput, "output" {
+        /// Interval of the rows of timeseries.parquet.
+        sample_interval_s: f64 = 10.0; "s", Positive,
+        /// Interval of the field and membrane snapshots.
+        snapshot_interval_s: f64 = 50.0; "s", Positive,
+    }
+}
