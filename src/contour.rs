@@ -13,17 +13,36 @@ pub struct Contour {
 }
 
 impl Contour {
-    /// A circle of radius `r` centred at (`cx`, `cy`), with points about `spacing` apart (an even
-    /// number of them, at least 16, so that the polygon is mirror-symmetric about both axes).
+    /// A circle of radius `r` centred at (`cx`, `cy`), with points about `spacing` apart. The number of
+    /// points is a multiple of 8 (at least 16) and the first octant is reflected into the others, so
+    /// the polygon has the exact mirror symmetries of the square lattice.
     pub fn circle(cx: f64, cy: f64, r: f64, spacing: f64) -> Contour {
         let n = ((std::f64::consts::TAU * r / spacing).ceil() as usize)
             .max(16)
-            .next_multiple_of(4);
-        let (x, y) = (0..n)
+            .next_multiple_of(8);
+        let octant = n / 8;
+        let unit = |k: usize| (std::f64::consts::TAU * k as f64 / n as f64).sin_cos();
+        // (cos, sin) of angle k·2π/n for k in one quadrant, built from the first octant.
+        let quadrant: Vec<(f64, f64)> = (0..2 * octant)
             .map(|k| {
-                let (s, c) = (std::f64::consts::TAU * k as f64 / n as f64).sin_cos();
-                (cx + r * c, cy + r * s)
+                if k <= octant {
+                    let (s, c) = unit(k);
+                    (c, s)
+                } else {
+                    let (s, c) = unit(2 * octant - k);
+                    (s, c)
+                }
             })
+            .collect();
+        let rotations = [(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0)];
+        let (x, y) = rotations
+            .iter()
+            .flat_map(|&(rc, rs)| {
+                quadrant
+                    .iter()
+                    .map(move |&(c, s)| (rc * c - rs * s, rs * c + rc * s))
+            })
+            .map(|(c, s)| (cx + r * c, cy + r * s))
             .unzip();
         Contour { x, y }
     }

@@ -11,6 +11,7 @@
 //! configuration ([`scenario`]) and the writers ([`output`]), which know nothing of physics.
 
 pub mod bench;
+pub mod budget;
 pub mod contour;
 pub mod diffusion;
 pub mod dispersion;

@@ -10,6 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::budget::Budget;
 use crate::contour::Contour;
 use crate::fields::Fields;
 use crate::kernel::{self, Coefficients};
@@ -79,24 +80,6 @@ pub struct CellState {
     pub lattice: Lattice,
     pub contour: Contour,
     pub fields: Fields,
-}
-
-/// Amounts (M·µm²) moved by each process since auditing began, per species.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Budget {
-    pub supply: [f64; 5],
-    pub conversion: [f64; 5],
-    pub degradation: [f64; 5],
-    pub membrane: [f64; 5],
-}
-
-impl Budget {
-    /// Net change the processes account for, per species.
-    pub fn net(&self) -> [f64; 5] {
-        std::array::from_fn(|z| {
-            self.supply[z] + self.conversion[z] + self.degradation[z] + self.membrane[z]
-        })
-    }
 }
 
 /// A measurement of a cell at one time.
@@ -204,8 +187,7 @@ impl Protocell {
     pub fn step(&mut self) {
         let dt = self.physics.dt;
         if let Some(b) = self.budget.as_mut() {
-            accumulate(
-                b,
+            b.record_step(
                 &self.state.lattice,
                 &self.masks,
                 &self.physics.coefficients,
@@ -265,32 +247,6 @@ impl Protocell {
             polarization: polarization(&s.lattice, &self.masks, &s.fields, area),
             pressure_min_pa: fold(f64::min, f64::INFINITY),
             pressure_max_pa: fold(f64::max, f64::NEG_INFINITY),
-        }
-    }
-}
-
-/// Adds this step's amounts per process to the budget, with the same terms the kernel integrates.
-fn accumulate(
-    b: &mut Budget,
-    lattice: &Lattice,
-    masks: &Masks,
-    k: &Coefficients,
-    dt: f64,
-    fields: &Fields,
-) {
-    let w = dt * lattice.dx * lattice.dx;
-    for i in 0..lattice.sites() {
-        if masks.inside[i] == 0.0 {
-            continue;
-        }
-        let c: [f64; 5] = std::array::from_fn(|z| fields.c[z][i]);
-        let t = k.kinetics.terms(c);
-        for z in 0..5 {
-            b.supply[z] += w * t.supply[z];
-            b.conversion[z] += w * t.conversion[z];
-            b.degradation[z] += w * t.degradation[z];
-            b.membrane[z] +=
-                w * transport::inflow(k.permeation[z], masks.membrane[i], k.bath[z], c[z]);
         }
     }
 }

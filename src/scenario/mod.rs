@@ -228,7 +228,7 @@ fn parse(text: &str, file: &str) -> Result<RawScenario, ScenarioError> {
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
-        let line = line_of(inner.span());
+        let line = locate_key(text, &path).unwrap_or_else(|| line_of(inner.span()));
         let source_line = text
             .lines()
             .nth(line.saturating_sub(1))
@@ -240,4 +240,29 @@ fn parse(text: &str, file: &str) -> Result<RawScenario, ScenarioError> {
             message: format!("key `{path}` (`{source_line}`): {}", inner.message().trim()),
         }
     })
+}
+
+/// The line (1-based) that defines the last segment of the dotted `path`, searched from the header of
+/// its table on.
+fn locate_key(text: &str, path: &str) -> Option<usize> {
+    let mut segments = path.split('.');
+    let table = segments.next()?;
+    let key = segments.next_back().unwrap_or(table);
+    let from = if key == table {
+        0
+    } else {
+        text.lines()
+            .position(|l| l.trim() == format!("[{table}]"))
+            .unwrap_or(0)
+    };
+    let defines = |l: &str| {
+        let l = l.trim_start().trim_start_matches('[').trim_start();
+        let rest = l.strip_prefix(key)?;
+        rest.trim_start().starts_with(['=', ']', '.']).then_some(())
+    };
+    let inline = |l: &str| l.contains(&format!("{{ {key} =")) || l.contains(&format!(", {key} ="));
+    text.lines()
+        .skip(from)
+        .position(|l| defines(l).is_some() || inline(l))
+        .map(|k| from + k + 1)
 }

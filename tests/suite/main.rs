@@ -1,1 +1,13 @@
+//! The integration suite: one test binary (`cargo test --release`).
 
+mod common;
+mod conservation;
+mod diffusion;
+mod dispersion;
+mod linear_regime;
+mod patterns;
+mod relaxation;
+mod reproducibility;
+mod run_outputs;
+mod scenario_errors;
+mod symmetry;
