@@ -3,7 +3,7 @@
 //! For every site, in one pass over structure-of-arrays storage:
 //! c' = c + dt [ D/dx² Σ_faces w (c_nb − c) + (h/dx) w_m (c_bath − c) + inside · rates(c) ].
 //! Exterior sites have all weights zero, so they keep their (bath) values without a branch. Rows are
-//! cut into equal-length slices so that the inner loop has no bounds checks and vectorizes.
+//! cut into equal-length slices so that the inner loops have no bounds checks and vectorize.
 
 use crate::diffusion::face_sum;
 use crate::fields::Fields;
@@ -25,6 +25,9 @@ pub struct Coefficients {
 
 /// Advances `cur` by `dt` into `next`. Both must have the lattice's size; the outer ring of `next`
 /// must already equal that of `cur` (it is never written).
+///
+/// Each row is done in two vectorizable passes: the reaction rates of all five species into a row
+/// buffer, then per species the face sums, membrane inflow and Euler update.
 pub fn step(
     lattice: &Lattice,
     masks: &Masks,
@@ -35,37 +38,104 @@ pub fn step(
 ) {
     let nx = lattice.nx;
     let m = nx - 2;
+    let mut rates = [
+        vec![0.0; m],
+        vec![0.0; m],
+        vec![0.0; m],
+        vec![0.0; m],
+        vec![0.0; m],
+    ];
     for row in 1..lattice.ny - 1 {
         let b = row * nx + 1;
         let span = |v, off| window(v, b, off, m);
         let ins = span(&masks.inside, 0);
+        reaction_row(
+            &k.kinetics,
+            cur.c.each_ref().map(|v| span(v, 0)),
+            ins,
+            &mut rates,
+        );
         let mem = span(&masks.membrane, 0);
-        let we = span(&masks.east, 0);
-        let ww = span(&masks.east, -1);
-        let wn = span(&masks.north, 0);
-        let ws = span(&masks.north, -(nx as isize));
-        let win = cur.c.each_ref().map(|v| {
-            [
-                span(v, 0),
+        let faces = [
+            span(&masks.east, 0),
+            span(&masks.east, -1),
+            span(&masks.north, 0),
+            span(&masks.north, -(nx as isize)),
+        ];
+        for z in 0..5 {
+            let v = &cur.c[z];
+            let nb = [
                 span(v, 1),
                 span(v, -1),
                 span(v, nx as isize),
                 span(v, -(nx as isize)),
-            ]
-        });
-        let out = next.c.each_mut().map(|v| &mut v[b..b + m]);
+            ];
+            let rule = Update {
+                d: k.diffusion[z],
+                h: k.permeation[z],
+                bath: k.bath[z],
+                dt,
+            };
+            rule.apply(
+                span(v, 0),
+                nb,
+                faces,
+                mem,
+                &rates[z],
+                &mut next.c[z][b..b + m],
+            );
+        }
+    }
+}
+
+/// Reaction rates of one row, masked to the interior, into `out`.
+#[inline(always)]
+fn reaction_row(kin: &Kinetics, c: [&[f64]; 5], ins: &[f64], out: &mut [Vec<f64>; 5]) {
+    let m = ins.len();
+    let [c0, c1, c2, c3, c4] = c.map(|v| &v[..m]);
+    let [o0, o1, o2, o3, o4] = out.each_mut().map(|v| &mut v[..m]);
+    for i in 0..m {
+        let r = kin.rates([c0[i], c1[i], c2[i], c3[i], c4[i]]);
+        let w = ins[i];
+        o0[i] = w * r[0];
+        o1[i] = w * r[1];
+        o2[i] = w * r[2];
+        o3[i] = w * r[3];
+        o4[i] = w * r[4];
+    }
+}
+
+/// The Euler update of one species along one row.
+struct Update {
+    d: f64,
+    h: f64,
+    bath: f64,
+    dt: f64,
+}
+
+impl Update {
+    #[inline(always)]
+    fn apply(
+        &self,
+        c: &[f64],
+        nb: [&[f64]; 4],
+        faces: [&[f64]; 4],
+        mem: &[f64],
+        rate: &[f64],
+        out: &mut [f64],
+    ) {
+        let m = out.len();
+        let (c, mem, rate) = (&c[..m], &mem[..m], &rate[..m]);
+        let [e, w, n, s] = nb.map(|v| &v[..m]);
+        let [fe, fw, fn_, fs] = faces.map(|v| &v[..m]);
         for i in 0..m {
-            let c = win.map(|w| w[0][i]);
-            let r = k.kinetics.rates(c);
-            let faces = [we[i], ww[i], wn[i], ws[i]];
-            for z in 0..5 {
-                let w = &win[z];
-                let lap = face_sum(c[z], [w[1][i], w[2][i], w[3][i], w[4][i]], faces);
-                let dc = k.diffusion[z] * lap
-                    + inflow(k.permeation[z], mem[i], k.bath[z], c[z])
-                    + ins[i] * r[z];
-                out[z][i] = c[z] + dt * dc;
-            }
+            let lap = face_sum(
+                c[i],
+                [e[i], w[i], n[i], s[i]],
+                [fe[i], fw[i], fn_[i], fs[i]],
+            );
+            out[i] =
+                c[i] + self.dt * (self.d * lap + inflow(self.h, mem[i], self.bath, c[i]) + rate[i]);
         }
     }
 }
