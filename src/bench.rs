@@ -40,8 +40,5 @@ pub fn rd_throughput(n: usize, min_seconds: f64) -> f64 {
 }
 
 pub fn run_all() -> BenchReport {
-    BenchReport {
-        rd_site_updates_per_s: rd_throughput(64, 2.0),
-        rd_128_site_updates_per_s: rd_throughput(128, 2.0),
-    }
+    BenchReport { rd_site_updates_per_s: rd_throughput(64, 2.0), rd_128_site_updates_per_s: rd_throughput(128, 2.0) }
 }

@@ -18,11 +18,7 @@ pub struct Sum {
 impl Sum {
     pub fn add(&mut self, x: f64) {
         let t = self.sum + x;
-        self.compensation += if self.sum.abs() >= x.abs() {
-            (self.sum - t) + x
-        } else {
-            (x - t) + self.sum
-        };
+        self.compensation += if self.sum.abs() >= x.abs() { (self.sum - t) + x } else { (x - t) + self.sum };
         self.sum = t;
     }
 
@@ -45,12 +41,7 @@ impl Budget {
     pub fn net(&self) -> [f64; 5] {
         std::array::from_fn(|z| {
             let mut s = Sum::default();
-            for part in [
-                &self.supply,
-                &self.conversion,
-                &self.degradation,
-                &self.membrane,
-            ] {
+            for part in [&self.supply, &self.conversion, &self.degradation, &self.membrane] {
                 s.add(part[z].value());
             }
             s.value()
@@ -58,14 +49,7 @@ impl Budget {
     }
 
     /// Adds the amounts the kernel will move in one step of `dt` from `fields`, with the same terms.
-    pub fn record_step(
-        &mut self,
-        lattice: &Lattice,
-        masks: &Masks,
-        k: &Coefficients,
-        dt: f64,
-        fields: &Fields,
-    ) {
+    pub fn record_step(&mut self, lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, fields: &Fields) {
         let mut step = [[0.0; 5]; 4];
         for i in (0..lattice.sites()).filter(|&i| masks.inside[i] > 0.0) {
             let c: [f64; 5] = std::array::from_fn(|z| fields.c[z][i]);
@@ -74,19 +58,12 @@ impl Budget {
                 step[0][z] += t.supply[z];
                 step[1][z] += t.conversion[z];
                 step[2][z] += t.degradation[z];
-                step[3][z] +=
-                    transport::inflow(k.permeation[z], masks.membrane[i], k.bath[z], c[z]);
+                step[3][z] += transport::inflow(k.permeation[z], masks.membrane[i], k.bath[z], c[z]);
             }
         }
         let w = dt * lattice.dx * lattice.dx;
-        for (part, sums) in [
-            &mut self.supply,
-            &mut self.conversion,
-            &mut self.degradation,
-            &mut self.membrane,
-        ]
-        .into_iter()
-        .zip(step)
+        for (part, sums) in
+            [&mut self.supply, &mut self.conversion, &mut self.degradation, &mut self.membrane].into_iter().zip(step)
         {
             for (acc, s) in part.iter_mut().zip(sums) {
                 acc.add(w * s);

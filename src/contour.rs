@@ -17,9 +17,7 @@ impl Contour {
     /// points is a multiple of 8 (at least 16) and the first octant is reflected into the others, so
     /// the polygon has the exact mirror symmetries of the square lattice.
     pub fn circle(cx: f64, cy: f64, r: f64, spacing: f64) -> Contour {
-        let n = ((std::f64::consts::TAU * r / spacing).ceil() as usize)
-            .max(16)
-            .next_multiple_of(8);
+        let n = ((std::f64::consts::TAU * r / spacing).ceil() as usize).max(16).next_multiple_of(8);
         let octant = n / 8;
         let unit = |k: usize| (std::f64::consts::TAU * k as f64 / n as f64).sin_cos();
         // (cos, sin) of angle k·2π/n for k in one quadrant, built from the first octant.
@@ -37,11 +35,7 @@ impl Contour {
         let rotations = [(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0)];
         let (x, y) = rotations
             .iter()
-            .flat_map(|&(rc, rs)| {
-                quadrant
-                    .iter()
-                    .map(move |&(c, s)| (rc * c - rs * s, rs * c + rc * s))
-            })
+            .flat_map(|&(rc, rs)| quadrant.iter().map(move |&(c, s)| (rc * c - rs * s, rs * c + rc * s)))
             .map(|(c, s)| (cx + r * c, cy + r * s))
             .unzip();
         Contour { x, y }
@@ -80,17 +74,12 @@ impl Contour {
     /// Enclosed area (shoelace formula), positive for a counter-clockwise contour. In 2D this is the
     /// cell "volume" V of eq. 16.
     pub fn area(&self) -> f64 {
-        0.5 * self
-            .segments()
-            .map(|((x0, y0), (x1, y1))| x0 * y1 - x1 * y0)
-            .sum::<f64>()
+        0.5 * self.segments().map(|((x0, y0), (x1, y1))| x0 * y1 - x1 * y0).sum::<f64>()
     }
 
     /// Contour length; in 2D this is the membrane "area" A of eq. 15.
     pub fn length(&self) -> f64 {
-        self.segments()
-            .map(|((x0, y0), (x1, y1))| (x1 - x0).hypot(y1 - y0))
-            .sum()
+        self.segments().map(|((x0, y0), (x1, y1))| (x1 - x0).hypot(y1 - y0)).sum()
     }
 
     /// Centroid of the enclosed region.
@@ -107,12 +96,7 @@ impl Contour {
 
     /// Axis-aligned bounding box (xmin, ymin, xmax, ymax).
     pub fn bounds(&self) -> (f64, f64, f64, f64) {
-        let fold = |v: &[f64]| {
-            v.iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &a| {
-                    (lo.min(a), hi.max(a))
-                })
-        };
+        let fold = |v: &[f64]| v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &a| (lo.min(a), hi.max(a)));
         let ((x0, x1), (y0, y1)) = (fold(&self.x), fold(&self.y));
         (x0, y0, x1, y1)
     }

@@ -22,12 +22,8 @@ pub fn rate_constants(d_um2_s: &PerSpecies<f64>, dx: f64) -> [f64; 5] {
 /// dt < 1 / (4 max_z max(D_z/dx², h_z/dx)), which is dx²/(4 D_max) when diffusion dominates
 /// (0.0104 s at the defaults).
 pub fn explicit_dt_limit(dx: f64, d_um2_s: &PerSpecies<f64>, h_um_s: &PerSpecies<f64>) -> f64 {
-    let worst = d_um2_s
-        .to_array()
-        .iter()
-        .zip(h_um_s.to_array())
-        .map(|(&d, h)| (d / (dx * dx)).max(h / dx))
-        .fold(0.0, f64::max);
+    let worst =
+        d_um2_s.to_array().iter().zip(h_um_s.to_array()).map(|(&d, h)| (d / (dx * dx)).max(h / dx)).fold(0.0, f64::max);
     if worst > 0.0 {
         1.0 / (4.0 * worst)
     } else {

@@ -12,18 +12,9 @@ pub enum ScenarioError {
         source: std::io::Error,
     },
     #[error("{file}:{line}: {message}")]
-    Syntax {
-        file: String,
-        line: usize,
-        message: String,
-    },
+    Syntax { file: String, line: usize, message: String },
     #[error("{file}: key `{key}` = {value}: {reason}")]
-    Invalid {
-        file: String,
-        key: String,
-        value: String,
-        reason: String,
-    },
+    Invalid { file: String, key: String, value: String, reason: String },
 }
 
 /// A rejected value, before the file name is known (see [`Invalid::in_file`]).
@@ -36,20 +27,11 @@ pub struct Invalid {
 
 impl Invalid {
     pub fn new(key: impl Into<String>, value: impl ToString, reason: impl Into<String>) -> Self {
-        Self {
-            key: key.into(),
-            value: value.to_string(),
-            reason: reason.into(),
-        }
+        Self { key: key.into(), value: value.to_string(), reason: reason.into() }
     }
 
     pub fn in_file(self, file: &str) -> ScenarioError {
-        ScenarioError::Invalid {
-            file: file.to_owned(),
-            key: self.key,
-            value: self.value,
-            reason: self.reason,
-        }
+        ScenarioError::Invalid { file: file.to_owned(), key: self.key, value: self.value, reason: self.reason }
     }
 }
 

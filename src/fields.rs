@@ -17,11 +17,7 @@ impl Fields {
     pub fn filled(masks: &Masks, inner: &PerSpecies<f64>, outer: &PerSpecies<f64>) -> Fields {
         let c = Species::ALL.map(|s| {
             let (a, b) = (inner.get(s), outer.get(s));
-            masks
-                .inside
-                .iter()
-                .map(|&m| if m > 0.0 { a } else { b })
-                .collect()
+            masks.inside.iter().map(|&m| if m > 0.0 { a } else { b }).collect()
         });
         Fields { c }
     }
@@ -38,16 +34,12 @@ impl Fields {
     pub fn totals(&self, lattice: &Lattice, masks: &Masks) -> PerSpecies<f64> {
         let a = lattice.dx * lattice.dx;
         PerSpecies::from_array(
-            self.c
-                .each_ref()
-                .map(|v| v.iter().zip(&masks.inside).map(|(c, m)| c * m).sum::<f64>() * a),
+            self.c.each_ref().map(|v| v.iter().zip(&masks.inside).map(|(c, m)| c * m).sum::<f64>() * a),
         )
     }
 
     /// Whether every value is finite and non-negative.
     pub fn is_physical(&self) -> bool {
-        self.c
-            .iter()
-            .all(|v| v.iter().all(|&x| x.is_finite() && x >= 0.0))
+        self.c.iter().all(|v| v.iter().all(|&x| x.is_finite() && x >= 0.0))
     }
 }

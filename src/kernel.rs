@@ -28,62 +28,23 @@ pub struct Coefficients {
 ///
 /// Each row is done in two vectorizable passes: the reaction rates of all five species into a row
 /// buffer, then per species the face sums, membrane inflow and Euler update.
-pub fn step(
-    lattice: &Lattice,
-    masks: &Masks,
-    k: &Coefficients,
-    dt: f64,
-    cur: &Fields,
-    next: &mut Fields,
-) {
+pub fn step(lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, cur: &Fields, next: &mut Fields) {
     let nx = lattice.nx;
     let m = nx - 2;
-    let mut rates = [
-        vec![0.0; m],
-        vec![0.0; m],
-        vec![0.0; m],
-        vec![0.0; m],
-        vec![0.0; m],
-    ];
+    let mut rates = [vec![0.0; m], vec![0.0; m], vec![0.0; m], vec![0.0; m], vec![0.0; m]];
     for row in 1..lattice.ny - 1 {
         let b = row * nx + 1;
         let span = |v, off| window(v, b, off, m);
         let ins = span(&masks.inside, 0);
-        reaction_row(
-            &k.kinetics,
-            cur.c.each_ref().map(|v| span(v, 0)),
-            ins,
-            &mut rates,
-        );
+        reaction_row(&k.kinetics, cur.c.each_ref().map(|v| span(v, 0)), ins, &mut rates);
         let mem = span(&masks.membrane, 0);
-        let faces = [
-            span(&masks.east, 0),
-            span(&masks.east, -1),
-            span(&masks.north, 0),
-            span(&masks.north, -(nx as isize)),
-        ];
+        let faces =
+            [span(&masks.east, 0), span(&masks.east, -1), span(&masks.north, 0), span(&masks.north, -(nx as isize))];
         for z in 0..5 {
             let v = &cur.c[z];
-            let nb = [
-                span(v, 1),
-                span(v, -1),
-                span(v, nx as isize),
-                span(v, -(nx as isize)),
-            ];
-            let rule = Update {
-                d: k.diffusion[z],
-                h: k.permeation[z],
-                bath: k.bath[z],
-                dt,
-            };
-            rule.apply(
-                span(v, 0),
-                nb,
-                faces,
-                mem,
-                &rates[z],
-                &mut next.c[z][b..b + m],
-            );
+            let nb = [span(v, 1), span(v, -1), span(v, nx as isize), span(v, -(nx as isize))];
+            let rule = Update { d: k.diffusion[z], h: k.permeation[z], bath: k.bath[z], dt };
+            rule.apply(span(v, 0), nb, faces, mem, &rates[z], &mut next.c[z][b..b + m]);
         }
     }
 }
@@ -115,27 +76,14 @@ struct Update {
 
 impl Update {
     #[inline(always)]
-    fn apply(
-        &self,
-        c: &[f64],
-        nb: [&[f64]; 4],
-        faces: [&[f64]; 4],
-        mem: &[f64],
-        rate: &[f64],
-        out: &mut [f64],
-    ) {
+    fn apply(&self, c: &[f64], nb: [&[f64]; 4], faces: [&[f64]; 4], mem: &[f64], rate: &[f64], out: &mut [f64]) {
         let m = out.len();
         let (c, mem, rate) = (&c[..m], &mem[..m], &rate[..m]);
         let [e, w, n, s] = nb.map(|v| &v[..m]);
         let [fe, fw, fn_, fs] = faces.map(|v| &v[..m]);
         for i in 0..m {
-            let lap = face_sum(
-                c[i],
-                [e[i], w[i], n[i], s[i]],
-                [fe[i], fw[i], fn_[i], fs[i]],
-            );
-            out[i] =
-                c[i] + self.dt * (self.d * lap + inflow(self.h, mem[i], self.bath, c[i]) + rate[i]);
+            let lap = face_sum(c[i], [e[i], w[i], n[i], s[i]], [fe[i], fw[i], fn_[i], fs[i]]);
+            out[i] = c[i] + self.dt * (self.d * lap + inflow(self.h, mem[i], self.bath, c[i]) + rate[i]);
         }
     }
 }

@@ -28,13 +28,7 @@ impl Lattice {
         let lo = |v: f64| ((v - margin) / dx).floor();
         let hi = |v: f64| ((v + margin) / dx).ceil();
         let (i0, j0) = (lo(xmin), lo(ymin));
-        Lattice {
-            nx: (hi(xmax) - i0) as usize,
-            ny: (hi(ymax) - j0) as usize,
-            dx,
-            x0: i0 * dx,
-            y0: j0 * dx,
-        }
+        Lattice { nx: (hi(xmax) - i0) as usize, ny: (hi(ymax) - j0) as usize, dx, x0: i0 * dx, y0: j0 * dx }
     }
 
     pub fn sites(&self) -> usize {
@@ -44,10 +38,7 @@ impl Lattice {
     /// Centre of site `idx`.
     pub fn centre(&self, idx: usize) -> (f64, f64) {
         let (i, j) = (idx % self.nx, idx / self.nx);
-        (
-            self.x0 + (i as f64 + 0.5) * self.dx,
-            self.y0 + (j as f64 + 0.5) * self.dx,
-        )
+        (self.x0 + (i as f64 + 0.5) * self.dx, self.y0 + (j as f64 + 0.5) * self.dx)
     }
 
     /// The site containing a point, if it lies on the lattice.
@@ -58,9 +49,18 @@ impl Lattice {
         inside.then(|| j as usize * self.nx + i as usize)
     }
 
-    fn on_ring(&self, idx: usize) -> bool {
-        let (i, j) = (idx % self.nx, idx / self.nx);
-        i == 0 || j == 0 || i + 1 == self.nx || j + 1 == self.ny
+    /// Global integer coordinates of site `idx` on the infinite lattice of spacing dx anchored at 0.
+    pub fn global(&self, idx: usize) -> (i64, i64) {
+        let (i0, j0) = ((self.x0 / self.dx).round() as i64, (self.y0 / self.dx).round() as i64);
+        (i0 + (idx % self.nx) as i64, j0 + (idx / self.nx) as i64)
+    }
+
+    /// The site at global coordinates (gi, gj), if it lies on this lattice.
+    pub fn local(&self, (gi, gj): (i64, i64)) -> Option<usize> {
+        let (i0, j0) = ((self.x0 / self.dx).round() as i64, (self.y0 / self.dx).round() as i64);
+        let (i, j) = (gi - i0, gj - j0);
+        (i >= 0 && j >= 0 && (i as usize) < self.nx && (j as usize) < self.ny)
+            .then(|| j as usize * self.nx + i as usize)
     }
 }
 
@@ -89,23 +89,9 @@ impl Masks {
     pub fn classify(lattice: &Lattice, contour: &Contour) -> Masks {
         let n = lattice.sites();
         let nx = lattice.nx;
-        let inside: Vec<f64> = (0..n)
-            .map(|i| {
-                let (x, y) = lattice.centre(i);
-                f64::from(u8::from(!lattice.on_ring(i) && contour.contains(x, y)))
-            })
-            .collect();
-        let joint =
-            |i: usize, j: usize| f64::from(u8::from(j < n && inside[i] > 0.0 && inside[j] > 0.0));
-        let east = (0..n)
-            .map(|i| {
-                if i % nx + 1 < nx {
-                    joint(i, i + 1)
-                } else {
-                    0.0
-                }
-            })
-            .collect();
+        let inside = scanline_inside(lattice, contour);
+        let joint = |i: usize, j: usize| f64::from(u8::from(j < n && inside[i] > 0.0 && inside[j] > 0.0));
+        let east = (0..n).map(|i| if i % nx + 1 < nx { joint(i, i + 1) } else { 0.0 }).collect();
         let north = (0..n).map(|i| joint(i, i + nx)).collect();
         let membrane = (0..n)
             .map(|i| {
@@ -114,33 +100,57 @@ impl Masks {
                 }
                 let (x, y) = lattice.centre(i);
                 let h = 0.5 * lattice.dx;
-                [
-                    (i + 1, h, 0.0),
-                    (i - 1, -h, 0.0),
-                    (i + nx, 0.0, h),
-                    (i - nx, 0.0, -h),
-                ]
-                .into_iter()
-                .filter(|&(j, _, _)| inside[j] == 0.0)
-                .map(|(_, ox, oy)| {
-                    let (mx, my) = contour.nearest_normal(x + ox, y + oy);
-                    1.0 / (mx.abs() + my.abs())
-                })
-                .sum()
+                [(i + 1, h, 0.0), (i - 1, -h, 0.0), (i + nx, 0.0, h), (i - nx, 0.0, -h)]
+                    .into_iter()
+                    .filter(|&(j, _, _)| inside[j] == 0.0)
+                    .map(|(_, ox, oy)| {
+                        let (mx, my) = contour.nearest_normal(x + ox, y + oy);
+                        1.0 / (mx.abs() + my.abs())
+                    })
+                    .sum()
             })
             .collect();
         let interior = inside.iter().filter(|&&v| v > 0.0).count();
-        Masks {
-            inside,
-            east,
-            north,
-            membrane,
-            interior,
-        }
+        Masks { inside, east, north, membrane, interior }
     }
 
     /// The contour length that the membrane faces carry, µm (≈ the true length).
     pub fn membrane_length(&self, dx: f64) -> f64 {
         self.membrane.iter().sum::<f64>() * dx
     }
+}
+
+/// Interior mask by scanlines: for each row, the crossings of the contour with the row's centre line,
+/// and the even-odd rule from them (the result of `Contour::contains` at every site centre, in
+/// O(rows × points + sites)). The outer ring is always exterior.
+fn scanline_inside(lattice: &Lattice, contour: &Contour) -> Vec<f64> {
+    let (nx, ny) = (lattice.nx, lattice.ny);
+    let mut inside = vec![0.0; nx * ny];
+    let m = contour.len();
+    let mut crossings = Vec::new();
+    for j in 1..ny.saturating_sub(1) {
+        let y = lattice.y0 + (j as f64 + 0.5) * lattice.dx;
+        crossings.clear();
+        for k in 0..m {
+            let (x0, y0) = (contour.x[k], contour.y[k]);
+            let (x1, y1) = (contour.x[(k + 1) % m], contour.y[(k + 1) % m]);
+            if (y0 > y) != (y1 > y) {
+                crossings.push(x0 + (y - y0) * (x1 - x0) / (y1 - y0));
+            }
+        }
+        crossings.sort_by(f64::total_cmp);
+        for pair in crossings.chunks_exact(2) {
+            let first = ((pair[0] - lattice.x0) / lattice.dx - 0.5).floor().max(1.0) as usize;
+            for i in first..nx - 1 {
+                let x = lattice.x0 + (i as f64 + 0.5) * lattice.dx;
+                if x >= pair[1] {
+                    break;
+                }
+                if x > pair[0] {
+                    inside[j * nx + i] = 1.0;
+                }
+            }
+        }
+    }
+    inside
 }

@@ -37,6 +37,9 @@ enum Command {
         /// Print nothing but errors.
         #[arg(long)]
         quiet: bool,
+        /// Do not write PNG frames at the snapshot interval.
+        #[arg(long)]
+        no_frames: bool,
     },
     /// Validate a scenario and print the resolved parameters.
     Check { scenario: PathBuf },
@@ -61,9 +64,7 @@ fn main() -> ExitCode {
     match execute(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            let input = e
-                .chain()
-                .any(|c| c.downcast_ref::<Error>().is_some_and(Error::is_input));
+            let input = e.chain().any(|c| c.downcast_ref::<Error>().is_some_and(Error::is_input));
             eprintln!("error: {e:#}");
             ExitCode::from(if input { 2 } else { 1 })
         }
@@ -76,48 +77,44 @@ fn load(path: &std::path::Path) -> anyhow::Result<Scenario> {
 
 fn execute(command: Command) -> anyhow::Result<()> {
     match command {
-        Command::Run {
-            scenario,
-            out,
-            seed,
-            threads,
-            quiet,
-        } => {
+        Command::Run { scenario, out, seed, threads, quiet, no_frames } => {
             let scenario = match scenario {
                 Some(p) => load(&p)?,
                 None => Scenario::embedded_default(),
             };
-            let threads = threads
-                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
             let command = std::env::args().collect::<Vec<_>>().join(" ");
-            let opts = RunOptions {
-                out_dir: out,
-                seed,
-                threads,
-                command,
-            };
-            let s = run(&scenario, &opts)
-                .with_context(|| format!("scenario `{}`", scenario.meta.name))?;
+            let opts = RunOptions { out_dir: out, seed, threads, command, frames: !no_frames };
+            let s = run(&scenario, &opts).with_context(|| format!("scenario `{}`", scenario.meta.name))?;
             if !quiet {
                 println!(
-                    "{}: {} samples to t = {} s in {:.2} s wall; polarization {:.3}; output in {}",
+                    "{}: t = {} s in {:.2} s wall; {} divisions; last cell {} ({}), polarization {:.3}; output in {}",
                     scenario.meta.name,
-                    s.samples,
                     s.last.time_s,
                     s.wall_s,
+                    s.divisions.len(),
+                    s.fate.name(),
+                    if s.divisions.is_empty() {
+                        "founder".to_owned()
+                    } else {
+                        format!("generation {}", s.divisions.len())
+                    },
                     s.last.polarization,
                     s.out_dir.display()
                 );
+                for d in &s.divisions {
+                    println!(
+                        "  division at t = {:7.1} s: cell {} -> {} ({}) + {} ({}), area fraction {:.3}, neck {:.2} µm, mass balance {:.1e}",
+                        d.time_s, d.parent_id, d.daughter_a_id, d.dominant_a, d.daughter_b_id, d.dominant_b, d.area_fraction_a, d.neck_width_um, d.mass_balance_rel_error
+                    );
+                }
             }
         }
         Command::Check { scenario } => print_check(&load(&scenario)?),
         Command::Dispersion { scenario, json } => {
             let s = load(&scenario)?;
             let d = analyse(&s.chemistry, s.membrane.initial_radius_um).ok_or_else(|| {
-                anyhow::anyhow!(
-                    "{}: the chemistry has no homogeneous steady state with both morphogens",
-                    s.source.file
-                )
+                anyhow::anyhow!("{}: the chemistry has no homogeneous steady state with both morphogens", s.source.file)
             })?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&d)?);
@@ -165,22 +162,13 @@ fn print_dispersion(d: &protocell::dispersion::Dispersion) {
         "homogeneous steady state (M): R1 = {:.4}, R2 = {:.4}, g1 = {:.4}, g2 = {:.4}, g0 = {:.4}",
         ss.r1, ss.r2, ss.g1, ss.g2, ss.g0
     );
-    println!(
-        "growth rate of the homogeneous mode: {:.4} s⁻¹",
-        d.homogeneous_rate_per_s
-    );
+    println!("growth rate of the homogeneous mode: {:.4} s⁻¹", d.homogeneous_rate_per_s);
     match d.band_um {
         Some([a, b]) => println!("unstable band: wavelengths {a:.2} to {b:.2} µm"),
         None => println!("unstable band: none (no Turing instability)"),
     }
-    println!(
-        "fastest-growing wavelength {:.2} µm at {:.4} s⁻¹",
-        d.fastest_wavelength_um, d.fastest_rate_per_s
-    );
-    println!(
-        "zero-flux disc of radius {} µm, modes J_n(q r) cos(nθ):",
-        d.disc_radius_um
-    );
+    println!("fastest-growing wavelength {:.2} µm at {:.4} s⁻¹", d.fastest_wavelength_um, d.fastest_rate_per_s);
+    println!("zero-flux disc of radius {} µm, modes J_n(q r) cos(nθ):", d.disc_radius_um);
     let mut modes = d.disc_modes.clone();
     modes.sort_by(|a, b| b.rate_per_s.total_cmp(&a.rate_per_s));
     for m in modes.iter().take(6) {
@@ -193,8 +181,5 @@ fn print_dispersion(d: &protocell::dispersion::Dispersion) {
             m.rate_per_s
         );
     }
-    println!(
-        "fastest disc mode: n = {}, m = {}",
-        d.disc_fastest.n, d.disc_fastest.m
-    );
+    println!("fastest disc mode: n = {}, m = {}", d.disc_fastest.n, d.disc_fastest.m);
 }

@@ -3,7 +3,7 @@
 //! The generator is ChaCha8 seeded from the run seed, with the cell id as its stream number, so a
 //! cell's draws do not depend on which thread runs it or on any other cell.
 
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
@@ -21,11 +21,14 @@ impl CellRng {
         CellRng(rng)
     }
 
+    /// A fair coin: 0 or 1.
+    pub fn coin(&mut self) -> usize {
+        (self.0.next_u64() >> 63) as usize
+    }
+
     /// A standard normal draw.
     pub fn gaussian(&mut self) -> f64 {
-        Normal::new(0.0, 1.0)
-            .expect("unit normal")
-            .sample(&mut self.0)
+        Normal::new(0.0, 1.0).expect("unit normal").sample(&mut self.0)
     }
 }
 

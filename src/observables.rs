@@ -24,10 +24,7 @@ pub fn centroid(lattice: &Lattice, masks: &Masks, fields: &Fields, s: Species) -
 
 /// Distance between the g1 and g2 centroids divided by the equivalent radius √(area/π).
 pub fn polarization(lattice: &Lattice, masks: &Masks, fields: &Fields, area: f64) -> f64 {
-    let (a, b) = (
-        centroid(lattice, masks, fields, Species::G1),
-        centroid(lattice, masks, fields, Species::G2),
-    );
+    let (a, b) = (centroid(lattice, masks, fields, Species::G1), centroid(lattice, masks, fields, Species::G2));
     (a.0 - b.0).hypot(a.1 - b.1) / (area / std::f64::consts::PI).sqrt()
 }
 

@@ -34,10 +34,7 @@ pub fn osmotic_pressure(
             let Some(centre) = lattice.site_at(contour.x[k], contour.y[k]) else {
                 return f64::NAN;
             };
-            let (ci, cj) = (
-                (centre % lattice.nx) as isize,
-                (centre / lattice.nx) as isize,
-            );
+            let (ci, cj) = ((centre % lattice.nx) as isize, (centre / lattice.nx) as isize);
             let (mut sum, mut n) = (0.0, 0.0);
             for dj in -1..=1 {
                 for di in -1..=1 {

@@ -26,26 +26,13 @@ pub fn fields_picture(cell: &Protocell) -> Canvas {
             .iter()
             .zip(&masks.inside)
             .filter(|(_, &m)| m > 0.0)
-            .fold((f64::INFINITY, 0.0f64), |(lo, hi), (&c, _)| {
-                (lo.min(c), hi.max(c))
-            });
+            .fold((f64::INFINITY, 0.0f64), |(lo, hi), (&c, _)| (lo.min(c), hi.max(c)));
         (lo, (hi - lo).max(1e-300))
     };
-    for (k, (s, tint)) in [
-        (Species::G1, RED),
-        (Species::G2, BLUE),
-        (Species::G0, GREEN),
-    ]
-    .into_iter()
-    .enumerate()
-    {
+    for (k, (s, tint)) in [(Species::G1, RED), (Species::G2, BLUE), (Species::G0, GREEN)].into_iter().enumerate() {
         let ((lo, span), f) = (range(s), field(s));
         canvas.blit(k * (pw + GAP), 0, scale, lat.nx, lat.ny, |i| {
-            Some(if inside(i) {
-                tint_ramp(tint, (f[i] - lo) / span)
-            } else {
-                EXTERIOR
-            })
+            Some(if inside(i) { tint_ramp(tint, (f[i] - lo) / span) } else { EXTERIOR })
         });
     }
     let ((l1, s1), (l2, s2)) = (range(Species::G1), range(Species::G2));
@@ -53,10 +40,7 @@ pub fn fields_picture(cell: &Protocell) -> Canvas {
         if !inside(i) {
             return Some(EXTERIOR);
         }
-        let (a, b) = (
-            (field(Species::G1)[i] - l1) / s1,
-            (field(Species::G2)[i] - l2) / s2,
-        );
+        let (a, b) = ((field(Species::G1)[i] - l1) / s1, (field(Species::G2)[i] - l2) / s2);
         Some([
             (255.0 * a.clamp(0.0, 1.0)) as u8,
             (60.0 * a.min(b).clamp(0.0, 1.0)) as u8,
@@ -71,10 +55,7 @@ pub fn fields_picture(cell: &Protocell) -> Canvas {
             .iter()
             .zip(&contour.y)
             .map(|(&x, &y)| {
-                (
-                    left + (x - lat.x0) / lat.dx * scale as f64,
-                    ph as f64 - (y - lat.y0) / lat.dx * scale as f64,
-                )
+                (left + (x - lat.x0) / lat.dx * scale as f64, ph as f64 - (y - lat.y0) / lat.dx * scale as f64)
             })
             .collect();
         canvas.polyline(&pts, [255, 255, 255]);

@@ -1,85 +1,50 @@
 //! One protocell and its time step, a fixed pipeline of named stages.
 //!
 //! Parameters ([`Physics`], read-only), state ([`CellState`], serializable) and scratch buffers are
-//! kept apart. A step runs, in order:
+//! kept apart. Every step runs, in order:
 //! 1. `budget` (only when auditing): the amounts each process will move this step;
 //! 2. `chemistry`: reactions, diffusion and membrane transport in one fused kernel ([`kernel`]);
-//! 3. `clock`: time and step count.
+//! 3. `clock`.
 //!
-//! The rigid membrane of this version never moves, so the site classification is computed once.
+//! With a moving membrane, every `steps_per_update` steps also:
+//! 4. `health`: a non-finite or negative value quarantines the cell;
+//! 5. `membrane`: the contour moves under its pressure and growth laws ([`crate::membrane`]);
+//! 6. `remap`: the lattice is re-fitted if needed and sites re-classified, conserving amounts
+//!    ([`crate::remap`]);
+//! 7. `fate`: rupture, division at a neck ([`crate::division`]), stall, extinction.
 
 use serde::{Deserialize, Serialize};
 
 use crate::budget::Budget;
 use crate::contour::Contour;
+use crate::division::{cut, find_neck, split, Neck, Share};
+use crate::fate::{Division, Fate, Outcome};
 use crate::fields::Fields;
-use crate::kernel::{self, Coefficients};
+use crate::kernel;
 use crate::lattice::{Lattice, Masks};
+use crate::membrane::geometry::self_intersection;
+use crate::membrane::{motion, Growth};
 use crate::noise::{perturb, CellRng};
 use crate::observables::polarization;
-use crate::osmosis::{osmotic_pressure, rt_pa_per_molar};
-use crate::reactions::Kinetics;
-use crate::scenario::Scenario;
+use crate::osmosis::osmotic_pressure;
+pub use crate::physics::{Moving, Physics};
+use crate::remap::{reclassify, refit, transfer};
 use crate::species::PerSpecies;
-use crate::{diffusion, transport};
-
-/// The read-only parameters a cell needs, derived once from a scenario.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Physics {
-    /// Chemistry time step, s.
-    pub dt: f64,
-    /// Lattice spacing, µm.
-    pub dx: f64,
-    /// Exterior margin around the contour, µm.
-    pub margin: f64,
-    pub coefficients: Coefficients,
-    pub reflection: PerSpecies<f64>,
-    pub bath: PerSpecies<f64>,
-    pub initial: PerSpecies<f64>,
-    /// RT, Pa per M.
-    pub rt: f64,
-    /// Relative amplitude of the initial noise.
-    pub noise_amplitude: f64,
-    /// Radius of a founder's circle, µm.
-    pub initial_radius: f64,
-    /// Spacing of the contour points, µm.
-    pub marker_spacing: f64,
-}
-
-impl Physics {
-    pub fn from_scenario(s: &Scenario) -> Physics {
-        let dx = s.lattice.dx_um;
-        Physics {
-            dt: s.lattice.dt_s,
-            dx,
-            margin: s.lattice.margin_um,
-            coefficients: Coefficients {
-                diffusion: diffusion::rate_constants(&s.chemistry.d_um2_s, dx),
-                permeation: transport::rate_constants(&s.membrane.permeability_um_s, dx),
-                bath: s.bath.to_array(),
-                kinetics: Kinetics::from(&s.chemistry),
-            },
-            reflection: s.membrane.reflection,
-            bath: s.bath,
-            initial: s.initial,
-            rt: rt_pa_per_molar(s.membrane.temperature_k),
-            noise_amplitude: s.noise.initial_relative,
-            initial_radius: s.membrane.initial_radius_um,
-            marker_spacing: s.membrane.marker_spacing_um,
-        }
-    }
-}
 
 /// The state of one protocell: everything needed to continue it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CellState {
-    /// Deterministic lineage id.
+    /// Deterministic lineage id: founders 0, 1, ...; the daughters of cell i are 2i + 1 and 2i + 2.
     pub id: u64,
+    pub generation: u32,
+    pub birth_time_s: f64,
     pub time_s: f64,
+    /// Chemistry steps since the start of the run (time = steps × dt).
     pub steps: u64,
     pub lattice: Lattice,
     pub contour: Contour,
     pub fields: Fields,
+    pub growth: Growth,
 }
 
 /// A measurement of a cell at one time.
@@ -87,6 +52,8 @@ pub struct CellState {
 pub struct Sample {
     pub time_s: f64,
     pub length_um: f64,
+    /// The length eq. 15 prescribes now (the actual length for a rigid membrane).
+    pub length_target_um: f64,
     pub area_um2: f64,
     pub totals: PerSpecies<f64>,
     pub polarization: f64,
@@ -94,15 +61,25 @@ pub struct Sample {
     pub pressure_max_pa: f64,
 }
 
+/// Repairs and rare paths taken, counted for the event log.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Counters {
+    pub lattice_refits: u64,
+    /// Sites that left the interior with no interior neighbour to take their contents.
+    pub stranded_sites: u64,
+}
+
 /// One protocell: state, the masks derived from its contour, scratch space and its random stream.
 #[derive(Debug, Clone)]
 pub struct Protocell {
     state: CellState,
     physics: Physics,
+    seed: u64,
     masks: Masks,
     scratch: Fields,
     rng: CellRng,
     budget: Option<Budget>,
+    counters: Counters,
 }
 
 impl Protocell {
@@ -120,25 +97,31 @@ impl Protocell {
         let mut fields = Fields::filled(&masks, &physics.initial, &physics.bath);
         let mut rng = CellRng::new(run_seed, id);
         perturb(&mut fields, &masks, physics.noise_amplitude, &mut rng);
+        let td = physics.moving.map_or(f64::INFINITY, |m| m.doubling_time_s);
+        let growth = Growth::new(0.0, contour.length(), contour.area(), td);
+        let state =
+            CellState { id, generation: 0, birth_time_s: 0.0, time_s: 0.0, steps: 0, lattice, contour, fields, growth };
+        Protocell::from_state(physics, run_seed, state, masks, rng)
+    }
+
+    fn from_state(physics: &Physics, seed: u64, state: CellState, masks: Masks, rng: CellRng) -> Protocell {
         Protocell {
-            scratch: fields.clone(),
-            state: CellState {
-                id,
-                time_s: 0.0,
-                steps: 0,
-                lattice,
-                contour,
-                fields,
-            },
+            scratch: state.fields.clone(),
+            state,
             physics: physics.clone(),
+            seed,
             masks,
             rng,
             budget: None,
+            counters: Counters::default(),
         }
     }
 
     pub fn state(&self) -> &CellState {
         &self.state
+    }
+    pub fn id(&self) -> u64 {
+        self.state.id
     }
     pub fn lattice(&self) -> &Lattice {
         &self.state.lattice
@@ -151,6 +134,9 @@ impl Protocell {
     }
     pub fn physics(&self) -> &Physics {
         &self.physics
+    }
+    pub fn counters(&self) -> Counters {
+        self.counters
     }
     pub fn rng(&mut self) -> &mut CellRng {
         &mut self.rng
@@ -183,65 +169,172 @@ impl Protocell {
         self.state.fields.totals(&self.state.lattice, &self.masks)
     }
 
-    /// Advances the cell by one chemistry step.
-    pub fn step(&mut self) {
+    /// Advances the cell by one chemistry step (and a membrane step when one is due). Returns the
+    /// outcome when the cell's life ends in this step.
+    pub fn step(&mut self) -> Option<Outcome> {
         let dt = self.physics.dt;
-        if let Some(b) = self.budget.as_mut() {
-            b.record_step(
-                &self.state.lattice,
-                &self.masks,
-                &self.physics.coefficients,
-                dt,
-                &self.state.fields,
-            );
-        }
         let s = &mut self.state;
-        kernel::step(
-            &s.lattice,
-            &self.masks,
-            &self.physics.coefficients,
-            dt,
-            &s.fields,
-            &mut self.scratch,
-        );
+        if let Some(b) = self.budget.as_mut() {
+            b.record_step(&s.lattice, &self.masks, &self.physics.coefficients, dt, &s.fields);
+        }
+        kernel::step(&s.lattice, &self.masks, &self.physics.coefficients, dt, &s.fields, &mut self.scratch);
         std::mem::swap(&mut s.fields, &mut self.scratch);
         s.steps += 1;
         s.time_s = s.steps as f64 * dt;
+        let moving = self.physics.moving?;
+        (s.steps % moving.steps_per_update == 0).then(|| self.membrane_stages(&moving)).flatten()
     }
 
-    /// Advances the cell by `n` steps.
-    pub fn advance(&mut self, n: u64) {
-        for _ in 0..n {
-            self.step();
+    /// Advances by `n` steps or until the cell's life ends.
+    pub fn advance(&mut self, n: u64) -> Option<Outcome> {
+        (0..n).find_map(|_| self.step())
+    }
+
+    /// Advances until time `t_end` (s) or until the cell's life ends.
+    pub fn advance_to(&mut self, t_end: f64) -> Outcome {
+        let last = (t_end / self.physics.dt).round() as u64;
+        self.advance(last.saturating_sub(self.state.steps)).unwrap_or(Outcome::Running)
+    }
+
+    fn membrane_stages(&mut self, mv: &Moving) -> Option<Outcome> {
+        if !self.state.fields.is_physical() {
+            return Some(Outcome::Ended(
+                Fate::Quarantined,
+                format!("non-finite or negative concentration at t = {} s", self.state.time_s),
+            ));
         }
+        let t = self.state.time_s;
+        let g = self.state.growth;
+        let dt = mv.steps_per_update as f64 * self.physics.dt;
+        let p_osm = self.osmotic();
+        let area_target = g.area_target(t);
+        let moved = motion::advance(
+            &self.state.contour,
+            &p_osm,
+            area_target,
+            g.rate_per_s * area_target,
+            g.length_target(t),
+            dt,
+            &mv.mechanics,
+        );
+        let contour = moved.contour;
+        if let Some(fate) = rupture(&contour) {
+            return Some(Outcome::Ended(Fate::Ruptured, fate));
+        }
+        self.remap(contour);
+        let age = t - self.state.birth_time_s;
+        if age >= mv.min_age_s {
+            if let Some(neck) = find_neck(&self.state.contour, mv.neck_threshold_um) {
+                return Some(Outcome::Divided(Box::new(self.divide(&neck, mv))));
+            }
+        }
+        let tot = self.totals();
+        if tot.g1 + tot.g2 < mv.extinct_amount {
+            return Some(Outcome::Ended(Fate::Extinct, format!("g1 + g2 = {:.3e} M·µm²", tot.g1 + tot.g2)));
+        }
+        (age > mv.stall_age_s).then(|| Outcome::Ended(Fate::Stalled, format!("no division after {age:.0} s")))
     }
 
     /// Osmotic pressure at each contour point, Pa.
-    pub fn pressure(&self) -> Vec<f64> {
+    fn osmotic(&self) -> Vec<f64> {
         let s = &self.state;
         let p = &self.physics;
-        osmotic_pressure(
+        osmotic_pressure(&s.lattice, &self.masks, &s.fields, &s.contour, &p.reflection, &p.bath, p.rt)
+    }
+
+    /// Total pressure at each contour point, Pa: osmotic alone for a rigid membrane; osmotic plus
+    /// mechanical and smoothed, as it drives the motion, for a moving one.
+    pub fn pressure(&self) -> Vec<f64> {
+        let p = self.osmotic();
+        match self.physics.moving {
+            Some(mv) => motion::total_pressure(&self.state.contour, &p, &mv.mechanics),
+            None => p,
+        }
+    }
+
+    /// Moves the cell's lattice content onto the new contour.
+    fn remap(&mut self, contour: Contour) {
+        let s = &mut self.state;
+        let bath = self.physics.bath;
+        if let Some(bigger) = refit(&s.lattice, &contour, self.physics.margin) {
+            s.fields = transfer(&s.lattice, &s.fields, &bigger, &bath);
+            s.lattice = bigger;
+            self.masks = Masks::classify(&s.lattice, &s.contour);
+            self.scratch = s.fields.clone();
+            self.counters.lattice_refits += 1;
+        }
+        let new = Masks::classify(&s.lattice, &contour);
+        let r = reclassify(&s.lattice, &self.masks, &new, &mut s.fields, &bath);
+        self.counters.stranded_sites += r.stranded as u64;
+        self.masks = new;
+        s.contour = contour;
+    }
+
+    fn divide(&mut self, neck: &Neck, mv: &Moving) -> Division {
+        let s = &self.state;
+        let parts = cut(&s.contour, neck, mv.mechanics.marker_spacing);
+        let shares = split(
             &s.lattice,
             &self.masks,
             &s.fields,
-            &s.contour,
-            &p.reflection,
-            &p.bath,
-            p.rt,
-        )
+            &parts,
+            self.physics.margin.max(neck.width_um + s.lattice.dx),
+            &self.physics.bath,
+        );
+        let parent_totals = self.totals();
+        let sums: Vec<[f64; 5]> = shares.iter().map(|sh| sh.fields.totals(&sh.lattice, &sh.masks).to_array()).collect();
+        let error = (0..5)
+            .map(|z| {
+                let p = parent_totals.to_array()[z];
+                ((sums[0][z] + sums[1][z]) - p).abs() / p.abs().max(1e-300)
+            })
+            .fold(0.0, f64::max);
+        let (ca, cb) = (parts[0].centroid(), parts[1].centroid());
+        let [a, b] = shares;
+        let [pa, pb] = parts;
+        let daughters = [self.daughter(0, a, pa, mv), self.daughter(1, b, pb, mv)];
+        Division {
+            parent_id: s.id,
+            parent_generation: s.generation,
+            time_s: s.time_s,
+            neck_width_um: neck.width_um,
+            axis_angle_rad: (cb.1 - ca.1).atan2(cb.0 - ca.0),
+            parent_totals,
+            mass_balance_rel_error: error,
+            daughters,
+        }
+    }
+
+    /// Daughter `side` (0 or 1) of this cell, with id 2·id + 1 + side and its own stream.
+    fn daughter(&self, side: u64, share: Share, contour: Contour, mv: &Moving) -> Protocell {
+        let s = &self.state;
+        let id = 2 * s.id + 1 + side;
+        let growth = Growth::new(s.time_s, contour.length(), contour.area(), mv.doubling_time_s);
+        let state = CellState {
+            id,
+            generation: s.generation + 1,
+            birth_time_s: s.time_s,
+            time_s: s.time_s,
+            steps: s.steps,
+            lattice: share.lattice,
+            contour,
+            fields: share.fields,
+            growth,
+        };
+        Protocell::from_state(&self.physics, self.seed, state, share.masks, CellRng::new(self.seed, id))
     }
 
     /// Measures the cell now.
     pub fn sample(&self) -> Sample {
         let s = &self.state;
         let area = s.contour.area();
+        let length = s.contour.length();
         let p = self.pressure();
-        let fold = |f: fn(f64, f64) -> f64, init| {
-            p.iter().copied().filter(|v| v.is_finite()).fold(init, f)
-        };
+        let fold = |f: fn(f64, f64) -> f64, init| p.iter().copied().filter(|v| v.is_finite()).fold(init, f);
         Sample {
             time_s: s.time_s,
-            length_um: s.contour.length(),
+            length_um: length,
+            length_target_um: if self.physics.moving.is_some() { s.growth.length_target(s.time_s) } else { length },
             area_um2: area,
             totals: self.totals(),
             polarization: polarization(&s.lattice, &self.masks, &s.fields, area),
@@ -249,4 +342,15 @@ impl Protocell {
             pressure_max_pa: fold(f64::max, f64::NEG_INFINITY),
         }
     }
+}
+
+/// Why a moved contour is no longer a cell, if it is not: it crossed itself, or its length outgrew
+/// what its area can hold (isoperimetric ratio 4πA/L² below 0.05; a circle has 1).
+fn rupture(c: &Contour) -> Option<String> {
+    let (a, l) = (c.area(), c.length());
+    let ratio = 4.0 * std::f64::consts::PI * a / (l * l);
+    if !(ratio >= 0.05) {
+        return Some(format!("length {l:.2} µm outgrew area {a:.2} µm² (4πA/L² = {ratio:.3})"));
+    }
+    self_intersection(c).map(|(i, j)| format!("contour crosses itself between points {i} and {j}"))
 }

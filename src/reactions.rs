@@ -53,13 +53,7 @@ impl Kinetics {
         let a1 = self.k1 * r1 * g1;
         let a2 = self.k2 * r2 * g2;
         let ann = self.k3 * g1 * g2;
-        [
-            self.s1 - a1,
-            self.s2 - a2,
-            a1 - ann - self.rho1 * g1,
-            a2 - ann - self.rho2 * g2,
-            2.0 * ann - self.rho3 * g0,
-        ]
+        [self.s1 - a1, self.s2 - a2, a1 - ann - self.rho1 * g1, a2 - ann - self.rho2 * g2, 2.0 * ann - self.rho3 * g0]
     }
 
     /// The same rates, split into supply, conversion and degradation.
@@ -104,10 +98,7 @@ mod tests {
         let t = k.terms(c);
         for (z, r) in k.rates(c).iter().enumerate() {
             let sum = t.supply[z] + t.conversion[z] + t.degradation[z];
-            assert!(
-                (sum - r).abs() <= 1e-15 * r.abs().max(1.0),
-                "species {z}: {sum} vs {r}"
-            );
+            assert!((sum - r).abs() <= 1e-15 * r.abs().max(1.0), "species {z}: {sum} vs {r}");
         }
     }
 
@@ -124,11 +115,7 @@ mod tests {
             let (ru, rd) = (k.rates(up), k.rates(dn));
             for i in 0..5 {
                 let fd = (ru[i] - rd[i]) / (2.0 * h);
-                assert!(
-                    (fd - jac[i][j]).abs() < 1e-8,
-                    "J[{i}][{j}] = {} vs {fd}",
-                    jac[i][j]
-                );
+                assert!((fd - jac[i][j]).abs() < 1e-8, "J[{i}][{j}] = {} vs {fd}", jac[i][j]);
             }
         }
     }

@@ -2,41 +2,32 @@
 
 use polars::prelude::{Column, DataFrame, PolarsResult};
 
+use crate::fate::Division;
+use crate::observables::dominant;
 use crate::pipeline::Sample;
+use crate::species::{PerSpecies, Species};
 
 /// One row of timeseries.parquet.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TimeseriesRow {
     pub cell_id: u64,
-    /// Length the growth law (eq. 15) prescribes at this time, µm.
-    pub length_target_um: f64,
     pub sample: Sample,
 }
 
 /// timeseries.parquet: one row per cell per sampling interval, sorted by cell and time.
 pub fn timeseries(rows: &[TimeseriesRow]) -> PolarsResult<DataFrame> {
     let mut rows: Vec<&TimeseriesRow> = rows.iter().collect();
-    rows.sort_by(|a, b| {
-        a.cell_id
-            .cmp(&b.cell_id)
-            .then(a.sample.time_s.total_cmp(&b.sample.time_s))
-    });
+    rows.sort_by(|a, b| a.cell_id.cmp(&b.cell_id).then(a.sample.time_s.total_cmp(&b.sample.time_s)));
     let f = |name: &str, get: fn(&TimeseriesRow) -> f64| {
-        Column::new(
-            name.into(),
-            rows.iter().map(|r| get(r)).collect::<Vec<f64>>(),
-        )
+        Column::new(name.into(), rows.iter().map(|r| get(r)).collect::<Vec<f64>>())
     };
     DataFrame::new(
         rows.len(),
         vec![
-            Column::new(
-                "cell_id".into(),
-                rows.iter().map(|r| r.cell_id).collect::<Vec<u64>>(),
-            ),
+            Column::new("cell_id".into(), rows.iter().map(|r| r.cell_id).collect::<Vec<u64>>()),
             f("time_s", |r| r.sample.time_s),
             f("length_um", |r| r.sample.length_um),
-            f("length_target_um", |r| r.length_target_um),
+            f("length_target_um", |r| r.sample.length_target_um),
             f("area_um2", |r| r.sample.area_um2),
             f("g1_total", |r| r.sample.totals.g1),
             f("g2_total", |r| r.sample.totals.g2),
@@ -46,6 +37,81 @@ pub fn timeseries(rows: &[TimeseriesRow]) -> PolarsResult<DataFrame> {
             f("polarization", |r| r.sample.polarization),
             f("pressure_min_pa", |r| r.sample.pressure_min_pa),
             f("pressure_max_pa", |r| r.sample.pressure_max_pa),
+        ],
+    )
+}
+
+/// One row of divisions.parquet.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DivisionRow {
+    pub parent_id: u64,
+    pub daughter_a_id: u64,
+    pub daughter_b_id: u64,
+    pub time_s: f64,
+    pub parent_generation: u32,
+    pub axis_angle_rad: f64,
+    pub neck_width_um: f64,
+    pub area_fraction_a: f64,
+    pub g1_fraction_a: f64,
+    pub g2_fraction_a: f64,
+    pub dominant_a: &'static str,
+    pub dominant_b: &'static str,
+    pub mass_balance_rel_error: f64,
+}
+
+impl DivisionRow {
+    pub fn from_division(d: &Division) -> DivisionRow {
+        let [a, b] = &d.daughters;
+        let (ta, tb) = (a.totals(), b.totals());
+        let (aa, ab) = (a.state().contour.area(), b.state().contour.area());
+        let name = |t: PerSpecies<f64>| dominant(t.g1, t.g2).map_or("none", Species::name);
+        DivisionRow {
+            parent_id: d.parent_id,
+            daughter_a_id: a.id(),
+            daughter_b_id: b.id(),
+            time_s: d.time_s,
+            parent_generation: d.parent_generation,
+            axis_angle_rad: d.axis_angle_rad,
+            neck_width_um: d.neck_width_um,
+            area_fraction_a: aa / (aa + ab),
+            g1_fraction_a: ta.g1 / (ta.g1 + tb.g1),
+            g2_fraction_a: ta.g2 / (ta.g2 + tb.g2),
+            dominant_a: name(ta),
+            dominant_b: name(tb),
+            mass_balance_rel_error: d.mass_balance_rel_error,
+        }
+    }
+}
+
+/// divisions.parquet: one row per division, sorted by time and parent.
+pub fn divisions(rows: &[DivisionRow]) -> PolarsResult<DataFrame> {
+    let mut rows: Vec<&DivisionRow> = rows.iter().collect();
+    rows.sort_by(|a, b| a.time_s.total_cmp(&b.time_s).then(a.parent_id.cmp(&b.parent_id)));
+    let u = |name: &str, get: fn(&DivisionRow) -> u64| {
+        Column::new(name.into(), rows.iter().map(|r| get(r)).collect::<Vec<u64>>())
+    };
+    let f = |name: &str, get: fn(&DivisionRow) -> f64| {
+        Column::new(name.into(), rows.iter().map(|r| get(r)).collect::<Vec<f64>>())
+    };
+    let s = |name: &str, get: fn(&DivisionRow) -> &'static str| {
+        Column::new(name.into(), rows.iter().map(|r| get(r)).collect::<Vec<&str>>())
+    };
+    DataFrame::new(
+        rows.len(),
+        vec![
+            u("parent_id", |r| r.parent_id),
+            u("daughter_a_id", |r| r.daughter_a_id),
+            u("daughter_b_id", |r| r.daughter_b_id),
+            f("time_s", |r| r.time_s),
+            Column::new("parent_generation".into(), rows.iter().map(|r| r.parent_generation).collect::<Vec<u32>>()),
+            f("axis_angle_rad", |r| r.axis_angle_rad),
+            f("neck_width_um", |r| r.neck_width_um),
+            f("area_fraction_a", |r| r.area_fraction_a),
+            f("g1_fraction_a", |r| r.g1_fraction_a),
+            f("g2_fraction_a", |r| r.g2_fraction_a),
+            s("dominant_a", |r| r.dominant_a),
+            s("dominant_b", |r| r.dominant_b),
+            f("mass_balance_rel_error", |r| r.mass_balance_rel_error),
         ],
     )
 }

@@ -20,13 +20,7 @@ pub enum Species {
 
 impl Species {
     /// All species, in storage order.
-    pub const ALL: [Species; 5] = [
-        Species::R1,
-        Species::R2,
-        Species::G1,
-        Species::G2,
-        Species::G0,
-    ];
+    pub const ALL: [Species; 5] = [Species::R1, Species::R2, Species::G1, Species::G2, Species::G0];
 
     /// Storage index (the order of [`Species::ALL`]).
     pub const fn index(self) -> usize {

@@ -54,12 +54,7 @@ mod tests {
         // Abramowitz & Stegun, Table 9.1 and 9.5.
         assert!((bessel_j(0, 1.0) - 0.765_197_686_557_966_6).abs() < 1e-14);
         assert!((bessel_j(1, 2.5) - 0.497_094_102_464_274_4).abs() < 1e-14);
-        let tabulated = [
-            (0, 3.831_705_970),
-            (1, 1.841_183_781),
-            (2, 3.054_236_928),
-            (3, 4.201_188_941),
-        ];
+        let tabulated = [(0, 3.831_705_970), (1, 1.841_183_781), (2, 3.054_236_928), (3, 4.201_188_941)];
         for (n, z) in tabulated {
             assert!((derivative_zeros(n, 1)[0] - z).abs() < 1e-8, "j'_{n},1");
         }

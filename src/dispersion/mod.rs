@@ -25,44 +25,29 @@ pub fn steady_state(p: &ChemistryParams) -> Option<PerSpecies<f64>> {
     let g2_of = |g1: f64| (s1 / g1 - p.rho1) / p.k3;
     let residual = |g1: f64| g2_of(g1) * (p.k3 * g1 + p.rho2) - s2;
     let hi = if p.rho1 > 0.0 { s1 / p.rho1 } else { 1e6 };
-    let grid: Vec<f64> = (0..=4000)
-        .map(|k| hi * 10f64.powf(-9.0 * (1.0 - k as f64 / 4000.0)) * (1.0 - 1e-12))
-        .collect();
-    let roots = grid
-        .windows(2)
-        .filter(|w| residual(w[0]) * residual(w[1]) < 0.0)
-        .map(|w| {
-            let (mut lo, mut up) = (w[0], w[1]);
-            for _ in 0..200 {
-                let mid = 0.5 * (lo + up);
-                if residual(lo) * residual(mid) <= 0.0 {
-                    up = mid;
-                } else {
-                    lo = mid;
-                }
+    let grid: Vec<f64> =
+        (0..=4000).map(|k| hi * 10f64.powf(-9.0 * (1.0 - k as f64 / 4000.0)) * (1.0 - 1e-12)).collect();
+    let roots = grid.windows(2).filter(|w| residual(w[0]) * residual(w[1]) < 0.0).map(|w| {
+        let (mut lo, mut up) = (w[0], w[1]);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + up);
+            if residual(lo) * residual(mid) <= 0.0 {
+                up = mid;
+            } else {
+                lo = mid;
             }
-            0.5 * (lo + up)
-        });
-    let g1 = roots
-        .filter(|&g| g2_of(g) > 0.0)
-        .max_by(|&a, &b| a.min(g2_of(a)).total_cmp(&b.min(g2_of(b))))?;
+        }
+        0.5 * (lo + up)
+    });
+    let g1 = roots.filter(|&g| g2_of(g) > 0.0).max_by(|&a, &b| a.min(g2_of(a)).total_cmp(&b.min(g2_of(b))))?;
     let g2 = g2_of(g1);
-    Some(PerSpecies::new(
-        s1 / (p.k1 * g1),
-        s2 / (p.k2 * g2),
-        g1,
-        g2,
-        2.0 * p.k3 * g1 * g2 / p.rho3,
-    ))
+    Some(PerSpecies::new(s1 / (p.k1 * g1), s2 / (p.k2 * g2), g1, g2, 2.0 * p.k3 * g1 * g2 / p.rho3))
 }
 
 /// Largest real part of the eigenvalues of J − D q², s⁻¹.
 pub fn growth_rate(jacobian: &[[f64; 5]; 5], d: &[f64; 5], q: f64) -> f64 {
     let m = Matrix5::from_fn(|i, j| jacobian[i][j] - if i == j { d[i] * q * q } else { 0.0 });
-    m.complex_eigenvalues()
-        .iter()
-        .map(|z| z.re)
-        .fold(f64::NEG_INFINITY, f64::max)
+    m.complex_eigenvalues().iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max)
 }
 
 /// One eigenmode J_n(q r) cos(nθ) of the zero-flux disc.
@@ -109,56 +94,26 @@ pub fn analyse(p: &ChemistryParams, radius: f64) -> Option<Dispersion> {
     let rate = |q: f64| growth_rate(&jac, &d, q);
 
     // Scan wavelengths 0.1 µm to 10 mm on a log grid, then refine the band edges and the maximum.
-    let qs: Vec<f64> = (0..=3000)
-        .map(|k| std::f64::consts::TAU / 10f64.powf(-1.0 + 5.0 * k as f64 / 3000.0))
-        .collect();
+    let qs: Vec<f64> = (0..=3000).map(|k| std::f64::consts::TAU / 10f64.powf(-1.0 + 5.0 * k as f64 / 3000.0)).collect();
     let rates: Vec<f64> = qs.iter().map(|&q| rate(q)).collect();
-    let best = (0..qs.len())
-        .max_by(|&a, &b| rates[a].total_cmp(&rates[b]))
-        .expect("non-empty grid");
-    let q_fast = golden_max(
-        &rate,
-        qs[(best + 1).min(qs.len() - 1)],
-        qs[best.saturating_sub(1)],
-    );
+    let best = (0..qs.len()).max_by(|&a, &b| rates[a].total_cmp(&rates[b])).expect("non-empty grid");
+    let q_fast = golden_max(&rate, qs[(best + 1).min(qs.len() - 1)], qs[best.saturating_sub(1)]);
     let edge = |a: f64, b: f64| bisect(|q| rate(q) > 0.0, a, b);
     let band_um = (rate(q_fast) > 0.0).then(|| {
-        let first = (0..qs.len())
-            .rev()
-            .find(|&k| rates[k] > 0.0)
-            .unwrap_or(best);
+        let first = (0..qs.len()).rev().find(|&k| rates[k] > 0.0).unwrap_or(best);
         let last = (0..qs.len()).find(|&k| rates[k] > 0.0).unwrap_or(best);
-        let q_lo = if first + 1 < qs.len() {
-            edge(qs[first], qs[first + 1])
-        } else {
-            0.0
-        };
-        let q_hi = if last > 0 {
-            edge(qs[last], qs[last - 1])
-        } else {
-            f64::INFINITY
-        };
+        let q_lo = if first + 1 < qs.len() { edge(qs[first], qs[first + 1]) } else { 0.0 };
+        let q_hi = if last > 0 { edge(qs[last], qs[last - 1]) } else { f64::INFINITY };
         [std::f64::consts::TAU / q_hi, std::f64::consts::TAU / q_lo]
     });
 
     let disc_modes: Vec<DiscMode> = (0..=MAX_N)
         .flat_map(|n| {
-            bessel::derivative_zeros(n as i32, MODES_PER_ORDER)
-                .into_iter()
-                .enumerate()
-                .map(move |(m, z)| (n, m, z))
+            bessel::derivative_zeros(n as i32, MODES_PER_ORDER).into_iter().enumerate().map(move |(m, z)| (n, m, z))
         })
-        .map(|(n, m, z)| DiscMode {
-            n,
-            m: m as u32 + 1,
-            q_per_um: z / radius,
-            rate_per_s: rate(z / radius),
-        })
+        .map(|(n, m, z)| DiscMode { n, m: m as u32 + 1, q_per_um: z / radius, rate_per_s: rate(z / radius) })
         .collect();
-    let top = disc_modes
-        .iter()
-        .max_by(|a, b| a.rate_per_s.total_cmp(&b.rate_per_s))
-        .expect("modes");
+    let top = disc_modes.iter().max_by(|a, b| a.rate_per_s.total_cmp(&b.rate_per_s)).expect("modes");
     Some(Dispersion {
         steady_state: state,
         homogeneous_rate_per_s: rate(0.0),

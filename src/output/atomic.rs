@@ -8,15 +8,9 @@ use crate::error::Error;
 
 /// Writes `dest` through `fill`: the content goes to a hidden temporary file in the same directory,
 /// which is synced and renamed over `dest` only when `fill` succeeds. On failure nothing is left.
-pub fn write_atomic<T>(
-    dest: &Path,
-    fill: impl FnOnce(&mut BufWriter<File>) -> Result<T, Error>,
-) -> Result<T, Error> {
+pub fn write_atomic<T>(dest: &Path, fill: impl FnOnce(&mut BufWriter<File>) -> Result<T, Error>) -> Result<T, Error> {
     let tmp = temporary_name(dest);
-    let fail = |source| Error::Write {
-        path: dest.to_owned(),
-        source,
-    };
+    let fail = |source| Error::Write { path: dest.to_owned(), source };
     let result = (|| {
         let mut w = BufWriter::new(File::create(&tmp).map_err(fail)?);
         let value = fill(&mut w)?;
@@ -33,19 +27,11 @@ pub fn write_atomic<T>(
 
 /// Writes bytes atomically.
 pub fn write_bytes(dest: &Path, bytes: &[u8]) -> Result<(), Error> {
-    write_atomic(dest, |w| {
-        w.write_all(bytes).map_err(|source| Error::Write {
-            path: dest.to_owned(),
-            source,
-        })
-    })
+    write_atomic(dest, |w| w.write_all(bytes).map_err(|source| Error::Write { path: dest.to_owned(), source }))
 }
 
 fn temporary_name(dest: &Path) -> PathBuf {
-    let name = dest
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let name = dest.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     dest.with_file_name(format!(".{name}.partial-{}", std::process::id()))
 }
 

@@ -15,11 +15,7 @@ pub struct Canvas {
 
 impl Canvas {
     pub fn new(width: usize, height: usize, background: [u8; 3]) -> Canvas {
-        Canvas {
-            width,
-            height,
-            rgb: background.repeat(width * height),
-        }
+        Canvas { width, height, rgb: background.repeat(width * height) }
     }
 
     pub fn put(&mut self, x: usize, y: usize, c: [u8; 3]) {
@@ -72,10 +68,7 @@ impl Canvas {
     /// Encodes the canvas as PNG at `path`, atomically.
     pub fn save_png(&self, path: &Path) -> Result<(), Error> {
         write_atomic(path, |w| {
-            let fail = |e: png::EncodingError| Error::Write {
-                path: path.to_owned(),
-                source: std::io::Error::other(e),
-            };
+            let fail = |e: png::EncodingError| Error::Write { path: path.to_owned(), source: std::io::Error::other(e) };
             let mut enc = png::Encoder::new(w, self.width as u32, self.height as u32);
             enc.set_color(png::ColorType::Rgb);
             enc.set_depth(png::BitDepth::Eight);
@@ -88,15 +81,7 @@ impl Canvas {
 
 /// Linear blend from black through `tint` to white as `t` goes 0 → 0.75 → 1.
 pub fn tint_ramp(tint: [u8; 3], t: f64) -> [u8; 3] {
-    let t = if t.is_finite() {
-        t.clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let (a, w) = if t < 0.75 {
-        (t / 0.75, 0.0)
-    } else {
-        (1.0, (t - 0.75) / 0.25)
-    };
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    let (a, w) = if t < 0.75 { (t / 0.75, 0.0) } else { (1.0, (t - 0.75) / 0.25) };
     tint.map(|c| (f64::from(c) * a * (1.0 - w) + 255.0 * w) as u8)
 }

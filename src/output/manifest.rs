@@ -28,14 +28,7 @@ pub struct Manifest {
 }
 
 impl Manifest {
-    pub fn new(
-        command: String,
-        name: &str,
-        file: &str,
-        text: &str,
-        seed: u64,
-        threads: usize,
-    ) -> Manifest {
+    pub fn new(command: String, name: &str, file: &str, text: &str, seed: u64, threads: usize) -> Manifest {
         Manifest {
             program: env!("CARGO_PKG_NAME"),
             version: env!("CARGO_PKG_VERSION"),

@@ -37,6 +37,8 @@ struct RawScenario {
     #[serde(default)]
     initial: RawSpecies,
     #[serde(default)]
+    division: RawDivision,
+    #[serde(default)]
     noise: RawNoise,
     #[serde(default)]
     population: RawPopulation,
@@ -63,6 +65,7 @@ pub struct Scenario {
     /// `[initial]`: interior concentrations at t = 0 before noise, M. Default: the homogeneous steady
     /// state of the chemistry (g0 = 0).
     pub initial: PerSpecies<f64>,
+    pub division: DivisionParams,
     pub noise: NoiseParams,
     pub population: PopulationParams,
     pub output: OutputParams,
@@ -72,48 +75,33 @@ pub struct Scenario {
 impl Scenario {
     /// The embedded default scenario.
     pub fn embedded_default() -> Scenario {
-        Scenario::from_toml(DEFAULT_TOML, DEFAULT_FILE)
-            .expect("the embedded default scenario is valid")
+        Scenario::from_toml(DEFAULT_TOML, DEFAULT_FILE).expect("the embedded default scenario is valid")
     }
 
     /// Reads and validates a scenario file.
     pub fn from_file(path: &std::path::Path) -> Result<Scenario, ScenarioError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
-            file: file.clone(),
-            source,
-        })?;
+        let text =
+            std::fs::read_to_string(path).map_err(|source| ScenarioError::Read { file: file.clone(), source })?;
         Scenario::from_toml(&text, &file)
     }
 
     /// Parses and validates scenario text; `file` names it in error messages.
     pub fn from_toml(text: &str, file: &str) -> Result<Scenario, ScenarioError> {
         let raw = parse(text, file)?;
-        Scenario::resolve(
-            raw,
-            Source {
-                file: file.to_owned(),
-                text: text.to_owned(),
-            },
-        )
-        .map_err(|e| e.in_file(file))
+        Scenario::resolve(raw, Source { file: file.to_owned(), text: text.to_owned() }).map_err(|e| e.in_file(file))
     }
 
     fn resolve(raw: RawScenario, source: Source) -> Result<Scenario, Invalid> {
         let chemistry = ChemistryParams::resolve(raw.chemistry)?;
-        let homogeneous =
-            steady_state(&chemistry).map_or(PerSpecies::default(), |s| PerSpecies { g0: 0.0, ..s });
+        let homogeneous = steady_state(&chemistry).map_or(PerSpecies::default(), |s| PerSpecies { g0: 0.0, ..s });
         let s = Scenario {
             meta: ScenarioMeta::resolve(raw.scenario)?,
             lattice: LatticeParams::resolve(raw.lattice)?,
             membrane: MembraneParams::resolve(raw.membrane)?,
-            bath: Param::resolve(
-                Some(raw.bath),
-                PerSpecies::default(),
-                "bath",
-                Rule::NonNegative,
-            )?,
+            bath: Param::resolve(Some(raw.bath), PerSpecies::default(), "bath", Rule::NonNegative)?,
             initial: Param::resolve(Some(raw.initial), homogeneous, "initial", Rule::NonNegative)?,
+            division: DivisionParams::resolve(raw.division)?,
             noise: NoiseParams::resolve(raw.noise)?,
             population: PopulationParams::resolve(raw.population)?,
             output: OutputParams::resolve(raw.output)?,
@@ -126,11 +114,7 @@ impl Scenario {
 
     /// The explicit stability limit of the chemistry step, s.
     pub fn dt_limit_s(&self) -> f64 {
-        explicit_dt_limit(
-            self.lattice.dx_um,
-            &self.chemistry.d_um2_s,
-            &self.membrane.permeability_um_s,
-        )
+        explicit_dt_limit(self.lattice.dx_um, &self.chemistry.d_um2_s, &self.membrane.permeability_um_s)
     }
 
     fn check_consistency(&self) -> Result<(), Invalid> {
@@ -138,8 +122,7 @@ impl Scenario {
         let dx = self.lattice.dx_um;
         let limit = self.dt_limit_s();
         if dt >= limit {
-            let why =
-                format!("exceeds the explicit stability limit dx²/(4 max(D, h·dx)) = {limit:.6} s");
+            let why = format!("exceeds the explicit stability limit dx²/(4 max(D, h·dx)) = {limit:.6} s");
             return Err(Invalid::new("lattice.dt_s", dt, why));
         }
         let r = self.membrane.initial_radius_um;
@@ -168,17 +151,10 @@ impl Scenario {
         for (key, v) in [
             ("scenario.t_end_s", self.meta.t_end_s),
             ("output.sample_interval_s", self.output.sample_interval_s),
-            (
-                "output.snapshot_interval_s",
-                self.output.snapshot_interval_s,
-            ),
+            ("output.snapshot_interval_s", self.output.snapshot_interval_s),
         ] {
             if v < dt {
-                return Err(Invalid::new(
-                    key,
-                    v,
-                    format!("must be at least the time step dt = {dt} s"),
-                ));
+                return Err(Invalid::new(key, v, format!("must be at least the time step dt = {dt} s")));
             }
         }
         Ok(())
@@ -186,26 +162,15 @@ impl Scenario {
 
     /// Every resolved key with its unit and documentation, in file order.
     pub fn entries(&self) -> Vec<Entry> {
-        let species = |key: &'static str, v: &PerSpecies<f64>, doc: &'static str| Entry {
-            key,
-            value: v.show(),
-            unit: "M",
-            doc,
-        };
+        let species =
+            |key: &'static str, v: &PerSpecies<f64>, doc: &'static str| Entry { key, value: v.show(), unit: "M", doc };
         let mut out = self.meta.entries();
         out.extend(self.lattice.entries());
         out.extend(self.chemistry.entries());
         out.extend(self.membrane.entries());
-        out.push(species(
-            "bath",
-            &self.bath,
-            "Concentrations of the well-mixed exterior.",
-        ));
-        out.push(species(
-            "initial",
-            &self.initial,
-            "Interior concentrations at t = 0, before noise.",
-        ));
+        out.push(species("bath", &self.bath, "Concentrations of the well-mixed exterior."));
+        out.push(species("initial", &self.initial, "Interior concentrations at t = 0, before noise."));
+        out.extend(self.division.entries());
         out.extend(self.noise.entries());
         out.extend(self.population.entries());
         out.extend(self.output.entries());
@@ -216,9 +181,7 @@ impl Scenario {
 /// Parses the TOML text, naming the offending key path and line on failure.
 fn parse(text: &str, file: &str) -> Result<RawScenario, ScenarioError> {
     let line_of = |span: Option<std::ops::Range<usize>>| {
-        span.map_or(0, |s| {
-            text[..s.start.min(text.len())].lines().count().max(1)
-        })
+        span.map_or(0, |s| text[..s.start.min(text.len())].lines().count().max(1))
     };
     let de = toml::Deserializer::parse(text).map_err(|e| ScenarioError::Syntax {
         file: file.to_owned(),
@@ -229,11 +192,7 @@ fn parse(text: &str, file: &str) -> Result<RawScenario, ScenarioError> {
         let path = e.path().to_string();
         let inner = e.into_inner();
         let line = locate_key(text, &path).unwrap_or_else(|| line_of(inner.span()));
-        let source_line = text
-            .lines()
-            .nth(line.saturating_sub(1))
-            .unwrap_or("")
-            .trim();
+        let source_line = text.lines().nth(line.saturating_sub(1)).unwrap_or("").trim();
         ScenarioError::Syntax {
             file: file.to_owned(),
             line,
@@ -248,21 +207,12 @@ fn locate_key(text: &str, path: &str) -> Option<usize> {
     let mut segments = path.split('.');
     let table = segments.next()?;
     let key = segments.next_back().unwrap_or(table);
-    let from = if key == table {
-        0
-    } else {
-        text.lines()
-            .position(|l| l.trim() == format!("[{table}]"))
-            .unwrap_or(0)
-    };
+    let from = if key == table { 0 } else { text.lines().position(|l| l.trim() == format!("[{table}]")).unwrap_or(0) };
     let defines = |l: &str| {
         let l = l.trim_start().trim_start_matches('[').trim_start();
         let rest = l.strip_prefix(key)?;
         rest.trim_start().starts_with(['=', ']', '.']).then_some(())
     };
     let inline = |l: &str| l.contains(&format!("{{ {key} =")) || l.contains(&format!(", {key} ="));
-    text.lines()
-        .skip(from)
-        .position(|l| defines(l).is_some() || inline(l))
-        .map(|k| from + k + 1)
+    text.lines().skip(from).position(|l| defines(l).is_some() || inline(l)).map(|k| from + k + 1)
 }

@@ -25,7 +25,7 @@ section! {
         /// Lattice spacing.
         dx_um: f64 = 0.5; "µm", Positive,
         /// Chemistry time step (explicit Euler); must stay below dx²/(4 D_max).
-        dt_s: f64 = 0.005; "s", Positive,
+        dt_s: f64 = 0.0083; "s", Positive,
         /// Exterior margin kept between the membrane and the lattice edge.
         margin_um: f64 = 1.0; "µm", Positive,
     }
@@ -70,8 +70,20 @@ section! {
         doubling_time_s: f64 = 300.0; "s", Positive,
         /// Hydraulic conductivity Lp of eq. 17.
         hydraulic_conductivity_um_pa_s: f64 = 4.1e-9; "µm Pa⁻¹ s⁻¹", NonNegative,
-        /// Displacement per unit pressure b of eq. 23 (per membrane step of 0.0083 s).
+        /// Displacement per unit pressure and time step, b of eq. 23.
         b_um_pa: f64 = 1.58e-9; "µm Pa⁻¹", NonNegative,
+        /// The time step b refers to; the velocity factor is β = b / this (1.9e-7 µm Pa⁻¹ s⁻¹).
+        b_time_step_s: f64 = 0.0083; "s", Positive,
+        /// Standard deviation of the smoothing of the pressure along the contour.
+        pressure_smoothing_um: f64 = 0.4; "µm", NonNegative,
+        /// Gain of the tension that holds the length to eq. 15 when it runs ahead.
+        tension_gain_um2_s: f64 = 10.0; "µm² s⁻¹", NonNegative,
+        /// Numerical bending of the implicit contour step (stabilisation, not physics).
+        numerical_bending_um4_s: f64 = 0.001; "µm⁴ s⁻¹", NonNegative,
+        /// Relaxation time of the enclosed area towards the area law.
+        area_feedback_s: f64 = 5.0; "s", Positive,
+        /// Chemistry steps per membrane step.
+        steps_per_membrane_step: u32 = 12; "-", Within(1.0, 1e4),
         /// Surface tension γ0 of eq. 22.
         surface_tension_pa_um: f64 = 10.0; "Pa µm", NonNegative,
         /// Bending modulus κ of eq. 22.
@@ -125,7 +137,7 @@ section! {
         /// Number of founder cells.
         founders: u32 = 1; "-", Within(1.0, 1e6),
         /// Generations followed (founders are generation 0).
-        max_generations: u32 = 3; "-", Within(0.0, 64.0),
+        max_generations: u32 = 3; "-", Within(0.0, 60.0),
         /// Largest number of cells alive at once in capped mode.
         max_cells: u32 = 4096; "-", Within(1.0, 1e7),
     }
@@ -138,5 +150,19 @@ section! {
         sample_interval_s: f64 = 10.0; "s", Positive,
         /// Interval of the field and membrane snapshots.
         snapshot_interval_s: f64 = 50.0; "s", Positive,
+    }
+}
+
+section! {
+    /// `[division]`: neck detection and the fates of MODEL.md §5.
+    DivisionParams, RawDivision, "division" {
+        /// Two contour points more than L/4 apart along it and closer than this form a neck.
+        neck_threshold_um: f64 = 1.0; "µm", Positive,
+        /// A newborn cannot divide again before this age.
+        min_age_s: f64 = 5.0; "s", NonNegative,
+        /// A cell that has not divided after this many doubling times is stalled.
+        stall_doubling_times: f64 = 5.0; "-", Positive,
+        /// A cell whose g1 + g2 amount falls below this is extinct.
+        extinct_amount_m_um2: f64 = 1e-3; "M µm²", NonNegative,
     }
 }

@@ -5,11 +5,8 @@ use protocell::Scenario;
 
 /// The Fig. 3 scenario file, with extra TOML appended (later keys of a table must not repeat).
 pub fn fig3() -> Scenario {
-    Scenario::from_file(std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/scenarios/fig3_rigid_disc.toml"
-    )))
-    .unwrap()
+    Scenario::from_file(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/fig3_rigid_disc.toml")))
+        .unwrap()
 }
 
 /// A scenario from TOML text.
@@ -18,7 +15,8 @@ pub fn scenario(text: &str) -> Scenario {
 }
 
 /// Table I chemistry switched off: no reactions, no supply, no degradation.
-pub const NO_REACTIONS: &str = "k1 = 0.0\nk2 = 0.0\nk3 = 0.0\nrho1 = 0.0\nrho2 = 0.0\nrho3 = 0.0\nr1_supply = 0.0\nr2_supply = 0.0\n";
+pub const NO_REACTIONS: &str =
+    "k1 = 0.0\nk2 = 0.0\nk3 = 0.0\nrho1 = 0.0\nrho2 = 0.0\nrho3 = 0.0\nr1_supply = 0.0\nr2_supply = 0.0\n";
 
 /// The founder cell of a scenario.
 pub fn founder(s: &Scenario, seed: u64) -> Protocell {
@@ -28,12 +26,7 @@ pub fn founder(s: &Scenario, seed: u64) -> Protocell {
 /// Interior values of one species.
 pub fn interior(cell: &Protocell, z: usize) -> Vec<f64> {
     let m = &cell.masks().inside;
-    cell.fields().c[z]
-        .iter()
-        .zip(m)
-        .filter(|(_, &w)| w > 0.0)
-        .map(|(&c, _)| c)
-        .collect()
+    cell.fields().c[z].iter().zip(m).filter(|(_, &w)| w > 0.0).map(|(&c, _)| c).collect()
 }
 
 /// Runs a cell for `seconds` of simulated time.

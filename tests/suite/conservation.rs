@@ -23,15 +23,10 @@ fn check_budget(mut cell: protocell::Protocell, steps: u64) {
     }
     let net = cell.budget().unwrap().net();
     let end = cell.totals().to_array();
-    let total_err = (0..5)
-        .map(|z| (end[z] - start[z] - net[z]).abs() / end[z].abs())
-        .fold(0.0, f64::max);
+    let total_err = (0..5).map(|z| (end[z] - start[z] - net[z]).abs() / end[z].abs()).fold(0.0, f64::max);
     println!("worst per-step relative error {worst_step:.2e}; over {steps} steps {total_err:.2e}");
     assert!(worst_step <= 1e-12, "per-step budget error {worst_step}");
-    assert!(
-        total_err <= 1e-12 * steps as f64,
-        "cumulative budget error {total_err}"
-    );
+    assert!(total_err <= 1e-12 * steps as f64, "cumulative budget error {total_err}");
     assert!(total_err <= 1e-10, "cumulative budget error {total_err}");
 }
 
@@ -44,7 +39,6 @@ fn impermeable_disc_balances_supply_reaction_and_degradation() {
 
 #[test]
 fn permeable_disc_balances_membrane_flux_too() {
-    let s =
-        scenario("[membrane]\nrigid = true\ninitial_radius_um = 3.0\n[bath]\nr1 = 0.3\ng0 = 0.1\n");
+    let s = scenario("[membrane]\nrigid = true\ninitial_radius_um = 3.0\n[bath]\nr1 = 0.3\ng0 = 0.1\n");
     check_budget(founder(&s, 7), 20_000);
 }

@@ -15,12 +15,7 @@ fn gaussian_error(dx: f64) -> f64 {
     ));
     let physics = Physics::from_scenario(&s);
     let h = 12.0;
-    let mut cell = Protocell::with_contour(
-        &physics,
-        1,
-        0,
-        Contour::polygon(&[(-h, -h), (h, -h), (h, h), (-h, h)]),
-    );
+    let mut cell = Protocell::with_contour(&physics, 1, 0, Contour::polygon(&[(-h, -h), (h, -h), (h, h), (-h, h)]));
     let exact = |x: f64, y: f64, t: f64| {
         let tau = 1.0 + t; // D (t0 + t) with D = 1
         (-(x * x + y * y) / (4.0 * tau)).exp() / (4.0 * std::f64::consts::PI * tau)
@@ -45,13 +40,7 @@ fn gaussian_error(dx: f64) -> f64 {
 fn gaussian_matches_analytic_solution_with_second_order_convergence() {
     let coarse = gaussian_error(0.5);
     let fine = gaussian_error(0.25);
-    println!(
-        "relative L2 error: dx = 0.5: {coarse:.3e}, dx = 0.25: {fine:.3e}, ratio {:.2}",
-        coarse / fine
-    );
+    println!("relative L2 error: dx = 0.5: {coarse:.3e}, dx = 0.25: {fine:.3e}, ratio {:.2}", coarse / fine);
     assert!(coarse < 1e-2, "dx = 0.5 error {coarse}");
-    assert!(
-        fine < coarse / 3.0,
-        "error must fall roughly as dx²: {coarse} -> {fine}"
-    );
+    assert!(fine < coarse / 3.0, "error must fall roughly as dx²: {coarse} -> {fine}");
 }

@@ -9,25 +9,12 @@ use crate::common::{fig3, founder, run_for};
 fn dipole_grows_at_the_rate_dispersion_predicts() {
     let mut s = fig3();
     s.noise.initial_relative = 0.0;
-    let predicted = analyse(&s.chemistry, 3.0)
-        .unwrap()
-        .disc_modes
-        .iter()
-        .find(|m| m.n == 1 && m.m == 1)
-        .unwrap()
-        .rate_per_s;
+    let predicted =
+        analyse(&s.chemistry, 3.0).unwrap().disc_modes.iter().find(|m| m.n == 1 && m.m == 1).unwrap().rate_per_s;
     let ss = s.initial.to_array();
     let mut cell = founder(&s, 1);
     let eps = 1e-4;
-    cell.set_interior(|x, _| {
-        [
-            ss[0],
-            ss[1],
-            ss[2] * (1.0 + eps * x / 3.0),
-            ss[3] * (1.0 - eps * x / 3.0),
-            ss[4],
-        ]
-    });
+    cell.set_interior(|x, _| [ss[0], ss[1], ss[2] * (1.0 + eps * x / 3.0), ss[3] * (1.0 - eps * x / 3.0), ss[4]]);
     let amplitude = |c: &protocell::Protocell| {
         let f = c.fields();
         (0..c.lattice().sites())
@@ -41,9 +28,6 @@ fn dipole_grows_at_the_rate_dispersion_predicts() {
     let a1 = amplitude(&cell);
     let measured = (a1 / a0).ln() / 30.0;
     println!("dipole growth: measured {measured:.4} s⁻¹, dispersion n = 1: {predicted:.4} s⁻¹");
-    assert!(
-        (measured / predicted - 1.0).abs() < 0.10,
-        "{measured} vs {predicted}"
-    );
+    assert!((measured / predicted - 1.0).abs() < 0.10, "{measured} vs {predicted}");
     assert!(a1 / a0 < 1e3, "still linear: amplitude grew {}×", a1 / a0);
 }

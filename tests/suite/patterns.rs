@@ -29,9 +29,6 @@ fn disc_of_radius_6_forms_several_stripes() {
         let n = domains(cell.lattice(), cell.masks(), cell.fields());
         println!("r = 6, seed {seed}: polarization {p:.3}, domains {n}");
         assert!(n >= 3, "seed {seed}: {n} domains; expected stripes");
-        assert!(
-            p < 0.5,
-            "seed {seed}: polarization {p:.3}; expected no single dipole"
-        );
+        assert!(p < 0.5, "seed {seed}: polarization {p:.3}; expected no single dipole");
     }
 }

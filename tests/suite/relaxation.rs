@@ -21,13 +21,7 @@ fn decay_rate_is_permeability_times_length_over_area() {
         let measured = (a0 / amount(&cell)).ln() / 40.0;
         let staircase = cell.masks().membrane_length(cell.lattice().dx);
         println!("r = {r}: rate {measured:.5} s⁻¹, h L/A = {expected:.5} s⁻¹; face length {staircase:.3} vs contour {length:.3} µm");
-        assert!(
-            (measured / expected - 1.0).abs() < 0.03,
-            "r = {r}: {measured} vs {expected}"
-        );
-        assert!(
-            (staircase / length - 1.0).abs() < 0.03,
-            "r = {r}: membrane faces carry {staircase} µm of {length}"
-        );
+        assert!((measured / expected - 1.0).abs() < 0.03, "r = {r}: {measured} vs {expected}");
+        assert!((staircase / length - 1.0).abs() < 0.03, "r = {r}: membrane faces carry {staircase} µm of {length}");
     }
 }

@@ -8,10 +8,7 @@ const BIN: &str = env!("CARGO_BIN_EXE_protocell");
 
 fn bad_files() -> Vec<std::path::PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenarios/bad");
-    let mut files: Vec<_> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
+    let mut files: Vec<_> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
     files.sort();
     files
 }
@@ -22,24 +19,13 @@ fn every_bad_scenario_exits_2_naming_file_and_key() {
     assert!(files.len() >= 15);
     for f in files {
         let text = std::fs::read_to_string(&f).unwrap();
-        let expect = text
-            .lines()
-            .next()
-            .unwrap()
-            .strip_prefix("# expect: ")
-            .expect("first line names the key")
-            .trim();
+        let expect = text.lines().next().unwrap().strip_prefix("# expect: ").expect("first line names the key").trim();
         for cmd in ["check", "dispersion", "run"] {
             let out = Command::new(BIN)
                 .args(
-                    [
-                        cmd,
-                        f.to_str().unwrap(),
-                        "--out",
-                        std::env::temp_dir().to_str().unwrap(),
-                    ]
-                    .iter()
-                    .take(if cmd == "run" { 4 } else { 2 }),
+                    [cmd, f.to_str().unwrap(), "--out", std::env::temp_dir().to_str().unwrap()]
+                        .iter()
+                        .take(if cmd == "run" { 4 } else { 2 }),
                 )
                 .output()
                 .unwrap();
@@ -50,11 +36,7 @@ fn every_bad_scenario_exits_2_naming_file_and_key() {
                 "{cmd} {}: {err}",
                 f.display()
             );
-            assert!(
-                !err.contains("panicked") && err.trim().lines().count() == 1,
-                "{cmd} {}: {err}",
-                f.display()
-            );
+            assert!(!err.contains("panicked") && err.trim().lines().count() == 1, "{cmd} {}: {err}", f.display());
         }
     }
 }
@@ -62,26 +44,17 @@ fn every_bad_scenario_exits_2_naming_file_and_key() {
 #[test]
 fn unstable_dt_message_carries_the_limit() {
     let f = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenarios/bad/unstable_dt.toml");
-    let out = Command::new(BIN)
-        .args(["check", f.to_str().unwrap()])
-        .output()
-        .unwrap();
+    let out = Command::new(BIN).args(["check", f.to_str().unwrap()]).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("0.02") && err.contains("0.010417"), "{err}");
 }
 
 #[test]
 fn missing_file_and_bad_flag_exit_2() {
-    let out = Command::new(BIN)
-        .args(["check", "/nonexistent/scenario.toml"])
-        .output()
-        .unwrap();
+    let out = Command::new(BIN).args(["check", "/nonexistent/scenario.toml"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/scenario.toml"));
-    let out = Command::new(BIN)
-        .args(["run", "--seed", "minus-one"])
-        .output()
-        .unwrap();
+    let out = Command::new(BIN).args(["run", "--seed", "minus-one"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
 
@@ -90,15 +63,7 @@ fn shipped_scenarios_are_valid() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
     for e in std::fs::read_dir(dir).unwrap() {
         let p = e.unwrap().path();
-        let out = Command::new(BIN)
-            .args(["check", p.to_str().unwrap()])
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}: {}",
-            p.display(),
-            String::from_utf8_lossy(&out.stderr)
-        );
+        let out = Command::new(BIN).args(["check", p.to_str().unwrap()]).output().unwrap();
+        assert!(out.status.success(), "{}: {}", p.display(), String::from_utf8_lossy(&out.stderr));
     }
 }

@@ -13,17 +13,9 @@ fn homogeneous_steady_state_stays_homogeneous_without_noise() {
     let ss = steady_state(&s.chemistry).unwrap().to_array();
     for z in 0..4 {
         let v = interior(&cell, z);
-        let (lo, hi) = v
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &c| {
-                (a.min(c), b.max(c))
-            });
+        let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &c| (a.min(c), b.max(c)));
         assert!(hi - lo <= 1e-12 * hi, "species {z}: spread {}", hi - lo);
-        assert!(
-            (hi / ss[z] - 1.0).abs() < 1e-9,
-            "species {z} left the steady state: {hi} vs {}",
-            ss[z]
-        );
+        assert!((hi / ss[z] - 1.0).abs() < 1e-9, "species {z} left the steady state: {hi} vs {}", ss[z]);
     }
 }
 
@@ -40,10 +32,7 @@ fn mirror_symmetric_initial_data_stays_mirror_symmetric() {
     });
     run_for(&mut cell, 300.0);
     let lat = *cell.lattice();
-    assert!(
-        (lat.x0 + lat.nx as f64 * lat.dx / 2.0).abs() < 1e-12,
-        "lattice centred on the disc"
-    );
+    assert!((lat.x0 + lat.nx as f64 * lat.dx / 2.0).abs() < 1e-12, "lattice centred on the disc");
     let mut worst: f64 = 0.0;
     for z in 0..5 {
         let c = &cell.fields().c[z];
@@ -55,8 +44,7 @@ fn mirror_symmetric_initial_data_stays_mirror_symmetric() {
         }
     }
     let g1 = interior(&cell, 2);
-    let spread =
-        g1.iter().cloned().fold(0.0, f64::max) - g1.iter().cloned().fold(f64::INFINITY, f64::min);
+    let spread = g1.iter().cloned().fold(0.0, f64::max) - g1.iter().cloned().fold(f64::INFINITY, f64::min);
     assert!(spread > 0.5, "a pattern formed (g1 spread {spread} M)");
     assert!(worst <= 1e-12, "mirror asymmetry {worst}");
 }

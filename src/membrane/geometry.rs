@@ -1,0 +1,165 @@
+//! Differential geometry of a closed contour: arclength, uniform resampling, curvature, normals,
+//! smoothing along the contour, and self-intersection.
+
+use crate::contour::Contour;
+
+/// Cumulative arclength at each point (0 at point 0) and the total length.
+pub fn arclengths(c: &Contour) -> (Vec<f64>, f64) {
+    let n = c.len();
+    let mut s = Vec::with_capacity(n);
+    let mut acc = 0.0;
+    for k in 0..n {
+        s.push(acc);
+        let j = (k + 1) % n;
+        acc += (c.x[j] - c.x[k]).hypot(c.y[j] - c.y[k]);
+    }
+    (s, acc)
+}
+
+/// The contour resampled to `n` points equally spaced in arclength, starting at point 0.
+pub fn resample_n(c: &Contour, n: usize) -> Contour {
+    let (s, total) = arclengths(c);
+    let m = c.len();
+    let mut seg = 0;
+    let (mut x, mut y) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    for k in 0..n {
+        let target = total * k as f64 / n as f64;
+        while seg + 1 < m && s[seg + 1] <= target {
+            seg += 1;
+        }
+        let j = (seg + 1) % m;
+        let end = if j == 0 { total } else { s[j] };
+        let t = if end > s[seg] { (target - s[seg]) / (end - s[seg]) } else { 0.0 };
+        x.push(c.x[seg] + t * (c.x[j] - c.x[seg]));
+        y.push(c.y[seg] + t * (c.y[j] - c.y[seg]));
+    }
+    Contour { x, y }
+}
+
+/// The contour resampled to points about `spacing` apart (at least 16).
+pub fn resample(c: &Contour, spacing: f64) -> Contour {
+    let n = ((c.length() / spacing).round() as usize).max(16);
+    resample_n(c, n)
+}
+
+/// Signed curvature at each point, positive where a counter-clockwise contour is convex: the Menger
+/// curvature 2 sin(turning angle) / |chord| of the point and its neighbours (exactly 1/r for points on
+/// a circle of radius r).
+pub fn curvature(c: &Contour) -> Vec<f64> {
+    let n = c.len();
+    (0..n)
+        .map(|k| {
+            let (p, q) = ((k + n - 1) % n, (k + 1) % n);
+            let (ax, ay) = (c.x[k] - c.x[p], c.y[k] - c.y[p]);
+            let (bx, by) = (c.x[q] - c.x[k], c.y[q] - c.y[k]);
+            let sin_turn = (ax * by - ay * bx) / (ax.hypot(ay) * bx.hypot(by)).max(1e-300);
+            let chord = (c.x[q] - c.x[p]).hypot(c.y[q] - c.y[p]).max(1e-300);
+            2.0 * sin_turn / chord
+        })
+        .collect()
+}
+
+/// Outward unit normal at each point: the bisector of the adjacent segments' normals.
+pub fn normals(c: &Contour) -> Vec<(f64, f64)> {
+    let n = c.len();
+    (0..n)
+        .map(|k| {
+            let (p, q) = ((k + n - 1) % n, (k + 1) % n);
+            let (tx, ty) = (c.x[q] - c.x[p], c.y[q] - c.y[p]);
+            let l = tx.hypot(ty).max(1e-300);
+            (ty / l, -tx / l)
+        })
+        .collect()
+}
+
+/// Circular Gaussian smoothing of values at equally spaced points (spacing `ds`), standard deviation
+/// `sigma` in the same length unit. `sigma` = 0 returns the values unchanged.
+pub fn smooth(values: &[f64], ds: f64, sigma: f64) -> Vec<f64> {
+    let n = values.len();
+    if sigma <= 0.0 || n == 0 {
+        return values.to_vec();
+    }
+    let reach = ((3.0 * sigma / ds).ceil() as usize).min(n / 2);
+    let weights: Vec<f64> = (0..=reach).map(|d| (-0.5 * (d as f64 * ds / sigma).powi(2)).exp()).collect();
+    let norm = weights[0] + 2.0 * weights[1..].iter().sum::<f64>();
+    (0..n)
+        .map(|k| {
+            let mut acc = weights[0] * values[k];
+            for (d, w) in weights.iter().enumerate().skip(1) {
+                acc += w * (values[(k + d) % n] + values[(k + n - d % n) % n]);
+            }
+            acc / norm
+        })
+        .collect()
+}
+
+/// The first pair of non-adjacent segments (i, j), i < j, that cross, if any.
+pub fn self_intersection(c: &Contour) -> Option<(usize, usize)> {
+    let n = c.len();
+    let seg = |k: usize| ((c.x[k], c.y[k]), (c.x[(k + 1) % n], c.y[(k + 1) % n]));
+    let cross = |(ax, ay): (f64, f64), (bx, by): (f64, f64), (px, py): (f64, f64)| {
+        (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+    };
+    for i in 0..n {
+        let (a, b) = seg(i);
+        let (lox, hix) = (a.0.min(b.0), a.0.max(b.0));
+        let (loy, hiy) = (a.1.min(b.1), a.1.max(b.1));
+        for j in i + 2..n {
+            if i == 0 && j == n - 1 {
+                continue;
+            }
+            let (p, q) = seg(j);
+            if p.0.max(q.0) < lox || p.0.min(q.0) > hix || p.1.max(q.1) < loy || p.1.min(q.1) > hiy {
+                continue;
+            }
+            let (d1, d2) = (cross(a, b, p), cross(a, b, q));
+            let (d3, d4) = (cross(p, q, a), cross(p, q, b));
+            if d1 * d2 < 0.0 && d3 * d4 < 0.0 {
+                return Some((i, j));
+            }
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn circle_geometry() {
+        let c = Contour::circle(0.3, -0.2, 2.0, 0.25);
+        for k in curvature(&c) {
+            assert!((k - 0.5).abs() < 1e-12, "curvature {k}");
+        }
+        let r = resample(&Contour::circle(0.3, -0.2, 2.0, 0.1), 0.25);
+        let (s, l) = arclengths(&r);
+        assert!((l / (std::f64::consts::TAU * 2.0) - 1.0).abs() < 1e-3);
+        let ds = l / r.len() as f64;
+        assert!(s.windows(2).all(|w| (w[1] - w[0] - ds).abs() < 1e-3 * ds), "uniform spacing");
+        for (k, (nx, ny)) in normals(&c).into_iter().enumerate() {
+            let (rx, ry) = ((c.x[k] - 0.3) / 2.0, (c.y[k] + 0.2) / 2.0);
+            assert!((nx - rx).abs() < 1e-3 && (ny - ry).abs() < 1e-3);
+        }
+        assert!(self_intersection(&c).is_none());
+    }
+
+    #[test]
+    fn figure_eight_crosses_itself() {
+        let pts: Vec<(f64, f64)> = (0..64)
+            .map(|k| {
+                let t = std::f64::consts::TAU * k as f64 / 64.0;
+                (t.sin(), (2.0 * t).sin() * 0.5)
+            })
+            .collect();
+        assert!(self_intersection(&Contour::polygon(&pts)).is_some());
+    }
+
+    #[test]
+    fn smoothing_keeps_constants_and_mean() {
+        let v: Vec<f64> = (0..40).map(|k| if k < 20 { 1.0 } else { 3.0 }).collect();
+        let s = smooth(&v, 0.25, 0.4);
+        assert!((s.iter().sum::<f64>() - v.iter().sum::<f64>()).abs() < 1e-12);
+        assert!(smooth(&[2.0; 30], 0.25, 0.4).iter().all(|&x| (x - 2.0).abs() < 1e-14));
+    }
+}

@@ -1,0 +1,9 @@
+//! The moving membrane: mechanics (eqs. 20-23), growth laws (eqs. 15-16) and the stabilised motion
+//! of the contour's characteristic points (MODEL.md §4).
+
+pub mod geometry;
+pub mod growth;
+pub mod motion;
+
+pub use growth::Growth;
+pub use motion::{Mechanics, Moved};

@@ -1,0 +1,146 @@
+//! Motion of the characteristic points along their normals (eq. 23; MODEL.md §4).
+//!
+//! Total pressure at point k: P_k = P_osm,k − γ0 κ_k + κ_b [κ_ss + ½ κ (κ² − c0²)] (eq. 22 with
+//! physical signs: osmotic excess pushes out, tension resists bulging, bending resists departure from
+//! the spontaneous curvature c0 = 1/r0). The normal velocity is
+//! v_k = β (P̃_k − ⟨P̃⟩) − U·n_k + λ1 − T κ_k,
+//! with P̃ the pressure smoothed along the contour, U the rigid translation removed, λ1 the multiplier
+//! that makes the enclosed area follow its law, and T ≥ 0 the tension that holds the length to eq. 15.
+//! The tension and a small numerical bending term (k⁴) are integrated implicitly in Fourier space.
+
+use rustfft::num_complex::Complex;
+use rustfft::FftPlanner;
+
+use super::geometry::{arclengths, curvature, normals, resample, smooth};
+use crate::contour::Contour;
+
+/// Read-only parameters of the membrane motion.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mechanics {
+    /// β = b/Δt of eq. 23, µm Pa⁻¹ s⁻¹.
+    pub beta: f64,
+    /// Standard deviation of the pressure smoothing along the contour, µm.
+    pub smoothing_um: f64,
+    /// Gain of the length-holding tension, µm² s⁻¹ per unit relative excess length.
+    pub tension_gain: f64,
+    /// Numerical bending of the implicit step, µm⁴ s⁻¹.
+    pub numerical_bending: f64,
+    /// Relaxation time of the area towards its target, s.
+    pub area_feedback_s: f64,
+    /// γ0, Pa µm.
+    pub surface_tension: f64,
+    /// κ_b, Pa µm³.
+    pub bending: f64,
+    /// c0 = 1/r0, µm⁻¹.
+    pub spontaneous_curvature: f64,
+    /// Spacing of the characteristic points, µm.
+    pub marker_spacing: f64,
+}
+
+/// A contour after one membrane step, with what drove it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Moved {
+    pub contour: Contour,
+    /// Smoothed total pressure at the points of the contour before the move, Pa.
+    pub pressure: Vec<f64>,
+    /// Tension applied, µm² s⁻¹.
+    pub tension: f64,
+}
+
+/// Mechanical pressure (tension and bending) at each point of a uniformly sampled contour, Pa.
+pub fn mechanical_pressure(kappa: &[f64], ds: f64, m: &Mechanics) -> Vec<f64> {
+    let n = kappa.len();
+    let c0 = m.spontaneous_curvature;
+    (0..n)
+        .map(|k| {
+            let (a, b, c) = (kappa[(k + n - 1) % n], kappa[k], kappa[(k + 1) % n]);
+            let kss = (a - 2.0 * b + c) / (ds * ds);
+            -m.surface_tension * b + m.bending * (kss + 0.5 * b * (b * b - c0 * c0))
+        })
+        .collect()
+}
+
+/// Total pressure (osmotic plus mechanical) at the points of a uniformly sampled contour, smoothed
+/// along it, Pa. Points where the osmotic pressure could not be sampled take the mean of the others.
+pub fn total_pressure(contour: &Contour, p_osm: &[f64], m: &Mechanics) -> Vec<f64> {
+    let (_, l) = arclengths(contour);
+    let ds = l / contour.len() as f64;
+    let finite: Vec<f64> = p_osm.iter().copied().filter(|p| p.is_finite()).collect();
+    let fallback = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
+    let total: Vec<f64> = p_osm
+        .iter()
+        .zip(mechanical_pressure(&curvature(contour), ds, m))
+        .map(|(&p, mech)| if p.is_finite() { p } else { fallback } + mech)
+        .collect();
+    smooth(&total, ds, m.smoothing_um)
+}
+
+/// Removes from `v` its least-squares fit by a rigid translation, U·n.
+fn remove_translation(v: &mut [f64], n: &[(f64, f64)]) {
+    let (mut a, mut b, mut c, mut rx, mut ry) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for (&vk, &(nx, ny)) in v.iter().zip(n) {
+        a += nx * nx;
+        b += nx * ny;
+        c += ny * ny;
+        rx += vk * nx;
+        ry += vk * ny;
+    }
+    let det = a * c - b * b;
+    if det.abs() < 1e-300 {
+        return;
+    }
+    let (ux, uy) = ((c * rx - b * ry) / det, (a * ry - b * rx) / det);
+    for (vk, &(nx, ny)) in v.iter_mut().zip(n) {
+        *vk -= ux * nx + uy * ny;
+    }
+}
+
+/// Implicit step of x_t = T x_ss − ν x_ssss on a uniformly sampled closed curve of length `l`.
+fn implicit_smoothing(c: &Contour, l: f64, tension: f64, nu: f64, dt: f64) -> Contour {
+    let n = c.len();
+    let mut z: Vec<Complex<f64>> = c.x.iter().zip(&c.y).map(|(&x, &y)| Complex::new(x, y)).collect();
+    let mut planner = FftPlanner::new();
+    planner.plan_fft_forward(n).process(&mut z);
+    for (m, zm) in z.iter_mut().enumerate() {
+        let freq = if m <= n / 2 { m as f64 } else { m as f64 - n as f64 };
+        let k = std::f64::consts::TAU * freq / l;
+        *zm /= (1.0 + dt * (tension * k * k + nu * k.powi(4))) * n as f64;
+    }
+    planner.plan_fft_inverse(n).process(&mut z);
+    Contour { x: z.iter().map(|v| v.re).collect(), y: z.iter().map(|v| v.im).collect() }
+}
+
+/// One membrane step of `dt`: `contour` is uniformly sampled, `p_osm` the osmotic pressure at its
+/// points (Pa), `area_target` and `area_rate` the area law's A* and dA*/dt, `length_target` L*.
+pub fn advance(
+    contour: &Contour,
+    p_osm: &[f64],
+    area_target: f64,
+    area_rate: f64,
+    length_target: f64,
+    dt: f64,
+    m: &Mechanics,
+) -> Moved {
+    let n = contour.len();
+    let (_, l) = arclengths(contour);
+    let ds = l / n as f64;
+    let normal = normals(contour);
+    let pressure = total_pressure(contour, p_osm, m);
+    let mean = pressure.iter().sum::<f64>() / n as f64;
+    let mut v: Vec<f64> = pressure.iter().map(|p| m.beta * (p - mean)).collect();
+    remove_translation(&mut v, &normal);
+
+    let excess = (l - length_target) / length_target;
+    let tension = m.tension_gain * excess.max(0.0);
+    let area = contour.area();
+    let wanted = area_rate + (area_target - area) / m.area_feedback_s;
+    let flux: f64 = v.iter().sum::<f64>() * ds;
+    let lambda1 = (wanted - flux + std::f64::consts::TAU * tension) / l;
+
+    let moved = Contour {
+        x: (0..n).map(|k| contour.x[k] + dt * (v[k] + lambda1) * normal[k].0).collect(),
+        y: (0..n).map(|k| contour.y[k] + dt * (v[k] + lambda1) * normal[k].1).collect(),
+    };
+    let smoothed = implicit_smoothing(&moved, l, tension, m.numerical_bending, dt);
+    Moved { contour: resample(&smoothed, m.marker_spacing), pressure, tension }
+}

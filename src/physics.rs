@@ -1,0 +1,100 @@
+//! The read-only parameters a cell needs, derived once from a validated scenario.
+
+use crate::diffusion;
+use crate::kernel::Coefficients;
+use crate::membrane::Mechanics;
+use crate::osmosis::rt_pa_per_molar;
+use crate::reactions::Kinetics;
+use crate::scenario::Scenario;
+use crate::species::PerSpecies;
+use crate::transport;
+
+/// Parameters of the growing, deforming membrane and of division (absent for a rigid membrane).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Moving {
+    pub mechanics: Mechanics,
+    /// Chemistry steps per membrane step.
+    pub steps_per_update: u64,
+    /// Td of eq. 15, s.
+    pub doubling_time_s: f64,
+    /// Neck threshold, µm.
+    pub neck_threshold_um: f64,
+    /// Youngest age at which a cell may divide, s.
+    pub min_age_s: f64,
+    /// Age after which a cell that has not divided is stalled, s.
+    pub stall_age_s: f64,
+    /// g1 + g2 amount below which a cell is extinct, M·µm².
+    pub extinct_amount: f64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Physics {
+    /// Run seed; each cell's stream derives from it and the cell id.
+    pub seed: u64,
+    /// Chemistry time step, s.
+    pub dt: f64,
+    /// Lattice spacing, µm.
+    pub dx: f64,
+    /// Exterior margin around the contour, µm.
+    pub margin: f64,
+    pub coefficients: Coefficients,
+    pub reflection: PerSpecies<f64>,
+    pub bath: PerSpecies<f64>,
+    pub initial: PerSpecies<f64>,
+    /// RT, Pa per M.
+    pub rt: f64,
+    /// Relative amplitude of the initial noise.
+    pub noise_amplitude: f64,
+    /// Radius of a founder's circle, µm.
+    pub initial_radius: f64,
+    /// Spacing of the contour points, µm.
+    pub marker_spacing: f64,
+    /// `None` for a rigid membrane.
+    pub moving: Option<Moving>,
+}
+
+impl Physics {
+    pub fn from_scenario(s: &Scenario) -> Physics {
+        let dx = s.lattice.dx_um;
+        let m = &s.membrane;
+        let moving = (!m.rigid).then(|| Moving {
+            mechanics: Mechanics {
+                beta: m.b_um_pa / m.b_time_step_s,
+                smoothing_um: m.pressure_smoothing_um,
+                tension_gain: m.tension_gain_um2_s,
+                numerical_bending: m.numerical_bending_um4_s,
+                area_feedback_s: m.area_feedback_s,
+                surface_tension: m.surface_tension_pa_um,
+                bending: m.bending_pa_um3,
+                spontaneous_curvature: 1.0 / m.spontaneous_radius_um,
+                marker_spacing: m.marker_spacing_um,
+            },
+            steps_per_update: u64::from(m.steps_per_membrane_step),
+            doubling_time_s: m.doubling_time_s,
+            neck_threshold_um: s.division.neck_threshold_um,
+            min_age_s: s.division.min_age_s,
+            stall_age_s: s.division.stall_doubling_times * m.doubling_time_s,
+            extinct_amount: s.division.extinct_amount_m_um2,
+        });
+        Physics {
+            seed: s.meta.seed,
+            dt: s.lattice.dt_s,
+            dx,
+            margin: s.lattice.margin_um,
+            coefficients: Coefficients {
+                diffusion: diffusion::rate_constants(&s.chemistry.d_um2_s, dx),
+                permeation: transport::rate_constants(&m.permeability_um_s, dx),
+                bath: s.bath.to_array(),
+                kinetics: Kinetics::from(&s.chemistry),
+            },
+            reflection: m.reflection,
+            bath: s.bath,
+            initial: s.initial,
+            rt: rt_pa_per_molar(m.temperature_k),
+            noise_amplitude: s.noise.initial_relative,
+            initial_radius: m.initial_radius_um,
+            marker_spacing: m.marker_spacing_um,
+            moving,
+        }
+    }
+}
