@@ -110,6 +110,20 @@ fn implicit_smoothing(c: &Contour, l: f64, tension: f64, nu: f64, dt: f64) -> Co
     Contour { x: z.iter().map(|v| v.re).collect(), y: z.iter().map(|v| v.im).collect() }
 }
 
+/// Shifts every point along its normal by the same distance so that the enclosed area is `target`:
+/// the area multiplier λ1 applied exactly, after the implicit step and the resampling (which cut
+/// corners) have taken their share.
+fn match_area(mut c: Contour, target: f64) -> Contour {
+    for _ in 0..3 {
+        let shift = (target - c.area()) / c.length();
+        for (k, (nx, ny)) in normals(&c).into_iter().enumerate() {
+            c.x[k] += shift * nx;
+            c.y[k] += shift * ny;
+        }
+    }
+    c
+}
+
 /// One membrane step of `dt`: `contour` is uniformly sampled, `p_osm` the osmotic pressure at its
 /// points (Pa), `area_target` and `area_rate` the area law's A* and dA*/dt, `length_target` L*.
 pub fn advance(
@@ -141,6 +155,6 @@ pub fn advance(
         x: (0..n).map(|k| contour.x[k] + dt * (v[k] + lambda1) * normal[k].0).collect(),
         y: (0..n).map(|k| contour.y[k] + dt * (v[k] + lambda1) * normal[k].1).collect(),
     };
-    let smoothed = implicit_smoothing(&moved, l, tension, m.numerical_bending, dt);
-    Moved { contour: resample(&smoothed, m.marker_spacing), pressure, tension }
+    let smoothed = resample(&implicit_smoothing(&moved, l, tension, m.numerical_bending, dt), m.marker_spacing);
+    Moved { contour: match_area(smoothed, area + dt * wanted), pressure, tension }
 }

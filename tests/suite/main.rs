@@ -2,6 +2,7 @@
 
 mod common;
 mod conservation;
+mod cycle;
 mod diffusion;
 mod dispersion;
 mod linear_regime;

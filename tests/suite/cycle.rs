@@ -1,0 +1,153 @@
+//! The growing, deforming, dividing protocell (Figs. 5-7): conservation through membrane motion and
+//! division, morphogen segregation, the pressure profile, repeated division.
+
+use protocell::division::find_neck;
+use protocell::fate::{Division, Outcome};
+use protocell::observables::{centroid, dominant};
+use protocell::run::{run, RunOptions};
+use protocell::{Protocell, Scenario, Species};
+
+use crate::common::founder;
+
+fn default() -> Scenario {
+    Scenario::embedded_default()
+}
+
+/// Runs a cell until it divides (or panics after `limit` s).
+fn until_division(cell: &mut Protocell, limit: f64) -> Division {
+    match cell.advance_to(limit) {
+        Outcome::Divided(d) => *d,
+        other => panic!("no division by {limit} s: {other:?}"),
+    }
+}
+
+#[test]
+fn amounts_change_only_by_accounted_processes_while_the_membrane_moves() {
+    let mut cell = founder(&default(), 1);
+    cell.enable_budget();
+    let start = cell.totals().to_array();
+    let d = until_division(&mut cell, 600.0);
+    let net = cell.budget().unwrap().net();
+    let before = d.parent_totals.to_array();
+    for z in 0..5 {
+        let err = (before[z] - start[z] - net[z]).abs() / before[z];
+        assert!(err <= 1e-9, "species {z}: relative budget error {err:.2e} over a whole cycle");
+    }
+    assert!(cell.counters().lattice_refits > 0, "the lattice grew with the cell");
+    assert_eq!(cell.counters().stranded_sites, 0);
+    println!("cycle budget ok; {} lattice refits; division at {:.1} s", cell.counters().lattice_refits, d.time_s);
+}
+
+#[test]
+fn division_conserves_mass_and_gives_each_daughter_one_morphogen() {
+    let mut cell = founder(&default(), 1);
+    let d = until_division(&mut cell, 600.0);
+    assert!(d.mass_balance_rel_error <= 1e-9, "mass balance at the cut {:.2e}", d.mass_balance_rel_error);
+    let [a, b] = &d.daughters;
+    let (ta, tb) = (a.totals(), b.totals());
+    let p = d.parent_totals.to_array();
+    for z in 0..5 {
+        let sum = ta.to_array()[z] + tb.to_array()[z];
+        assert!((sum - p[z]).abs() <= 1e-9 * p[z], "species {z}: {sum} vs {}", p[z]);
+    }
+    let (da, db) = (dominant(ta.g1, ta.g2), dominant(tb.g1, tb.g2));
+    assert!(da.is_some() && db.is_some() && da != db, "daughters dominated by {da:?} and {db:?}");
+    let (aa, ab) = (a.state().contour.area(), b.state().contour.area());
+    assert!(aa.max(ab) / aa.min(ab) < 1.5, "daughter areas {aa:.2} and {ab:.2} µm²");
+    assert_eq!((a.id(), b.id()), (1, 2), "daughter ids derive from the parent's");
+    assert_eq!(a.state().generation, 1);
+    println!("division at {:.1} s: areas {aa:.2}, {ab:.2} µm², dominant {da:?} / {db:?}", d.time_s);
+}
+
+#[test]
+fn the_cell_elongates_along_the_morphogen_axis_and_necks_where_pressure_is_lowest() {
+    let mut cell = founder(&default(), 1);
+    // Advance until the contour has a waist narrower than 2 µm, well before the 1 µm cut.
+    let mut neck = None;
+    while neck.is_none() {
+        assert!(cell.advance(12).is_none(), "divided before a 2 µm waist was seen");
+        assert!(cell.state().time_s < 600.0, "no waist formed");
+        neck = find_neck(&cell.state().contour, 2.0);
+    }
+    let neck = neck.unwrap();
+    let c = &cell.state().contour;
+    let (g1, g2) = (
+        centroid(cell.lattice(), cell.masks(), cell.fields(), Species::G1),
+        centroid(cell.lattice(), cell.masks(), cell.fields(), Species::G2),
+    );
+    // Elongation axis: from the waist's midpoint, the farthest contour point.
+    let (mx, my) = (0.5 * (c.x[neck.i] + c.x[neck.j]), 0.5 * (c.y[neck.i] + c.y[neck.j]));
+    let far = (0..c.len())
+        .max_by(|&a, &b| (c.x[a] - mx).hypot(c.y[a] - my).total_cmp(&(c.x[b] - mx).hypot(c.y[b] - my)))
+        .unwrap();
+    let axis = (c.y[far] - my).atan2(c.x[far] - mx);
+    let morph = (g1.1 - g2.1).atan2(g1.0 - g2.0);
+    let diff = ((axis - morph).rem_euclid(std::f64::consts::PI))
+        .min(std::f64::consts::PI - (axis - morph).rem_euclid(std::f64::consts::PI));
+    assert!(diff < 0.35, "elongation axis {axis:.2} rad vs g1-g2 axis {morph:.2} rad");
+    // The waist sits at the g1/g2 interface: between the two centroids, near their midpoint.
+    let (cx, cy) = (0.5 * (g1.0 + g2.0), 0.5 * (g1.1 + g2.1));
+    let half = 0.5 * (g1.0 - g2.0).hypot(g1.1 - g2.1);
+    assert!((mx - cx).hypot(my - cy) < 0.5 * half, "waist at ({mx:.2}, {my:.2}), interface at ({cx:.2}, {cy:.2})");
+    // Fig. 6: pressure lowest at the neck, highest at the poles.
+    let p = cell.pressure();
+    let (lo, hi) =
+        (0..p.len()).fold((0, 0), |(lo, hi), k| (if p[k] < p[lo] { k } else { lo }, if p[k] > p[hi] { k } else { hi }));
+    let to_neck = |k: usize| {
+        (c.x[k] - c.x[neck.i]).hypot(c.y[k] - c.y[neck.i]).min((c.x[k] - c.x[neck.j]).hypot(c.y[k] - c.y[neck.j]))
+    };
+    assert!(to_neck(lo) < 0.75, "minimum pressure {:.2e} Pa is {:.2} µm from the neck", p[lo], to_neck(lo));
+    assert!(to_neck(hi) > 1.5, "maximum pressure {:.2e} Pa is only {:.2} µm from the neck", p[hi], to_neck(hi));
+    let mean = p.iter().sum::<f64>() / p.len() as f64;
+    println!(
+        "waist {:.2} µm at t = {:.1} s: pressure at neck {:+.2e}, at pole {:+.2e} Pa relative to the mean",
+        neck.width_um,
+        cell.state().time_s,
+        p[lo] - mean,
+        p[hi] - mean
+    );
+}
+
+#[test]
+fn the_default_lineage_divides_repeatedly_with_segregated_daughters() {
+    let mut s = default();
+    s.meta.t_end_s = 1000.0;
+    let tmp = tempfile::tempdir().unwrap();
+    let summary =
+        run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), frames: true, ..Default::default() }).unwrap();
+    let times: Vec<f64> = summary.divisions.iter().map(|d| d.time_s).collect();
+    println!("divisions at {times:?}");
+    assert!(summary.divisions.len() >= 3, "{} divisions by 1000 s", summary.divisions.len());
+    for (k, d) in summary.divisions.iter().enumerate() {
+        assert!(
+            d.dominant_a != "none" && d.dominant_b != "none" && d.dominant_a != d.dominant_b,
+            "division {k}: {} / {}",
+            d.dominant_a,
+            d.dominant_b
+        );
+        assert!(d.mass_balance_rel_error <= 1e-9);
+        if k > 0 {
+            let prev = &summary.divisions[k - 1];
+            assert!(
+                d.parent_id == prev.daughter_a_id || d.parent_id == prev.daughter_b_id,
+                "a lineage: each parent is a daughter of the previous division"
+            );
+        }
+    }
+    assert!(tmp.path().join("divisions.parquet").exists() && tmp.path().join("frames").exists());
+}
+
+#[test]
+fn a_lineage_is_reproducible_from_its_seed() {
+    let mut s = default();
+    s.meta.t_end_s = 600.0;
+    let go = |seed| {
+        let tmp = tempfile::tempdir().unwrap();
+        let r = run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), seed: Some(seed), ..Default::default() })
+            .unwrap();
+        (r.divisions, r.last)
+    };
+    let (a, b, c) = (go(5), go(5), go(6));
+    assert_eq!(a, b);
+    assert_ne!(a.1, c.1);
+}
