@@ -135,6 +135,14 @@ fn execute(command: Command) -> anyhow::Result<()> {
                     "rd_128_site_updates_per_s  {:.3e}  (rigid, 128x128 interior sites, one core)",
                     r.rd_128_site_updates_per_s
                 );
+                println!(
+                    "step_site_updates_per_s    {:.3e}  (default founder, moving membrane, one core)",
+                    r.step_site_updates_per_s
+                );
+                println!(
+                    "cycle_wall_s               {:.3}  (default founder's first cycle, {:.1} s of model time)",
+                    r.cycle_wall_s, r.cycle_model_s
+                );
             }
         }
     }

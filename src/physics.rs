@@ -17,6 +17,8 @@ pub struct Moving {
     pub steps_per_update: u64,
     /// Td of eq. 15, s.
     pub doubling_time_s: f64,
+    /// Relative growth rate of the area over that of the length.
+    pub area_growth_factor: f64,
     /// Neck threshold, µm.
     pub neck_threshold_um: f64,
     /// Youngest age at which a cell may divide, s.
@@ -62,6 +64,7 @@ impl Physics {
                 beta: m.b_um_pa / m.b_time_step_s,
                 smoothing_um: m.pressure_smoothing_um,
                 tension_gain: m.tension_gain_um2_s,
+                max_stretch: m.max_stretch_um2_s,
                 numerical_bending: m.numerical_bending_um4_s,
                 area_feedback_s: m.area_feedback_s,
                 surface_tension: m.surface_tension_pa_um,
@@ -71,6 +74,7 @@ impl Physics {
             },
             steps_per_update: u64::from(m.steps_per_membrane_step),
             doubling_time_s: m.doubling_time_s,
+            area_growth_factor: m.area_growth_factor,
             neck_threshold_um: s.division.neck_threshold_um,
             min_age_s: s.division.min_age_s,
             stall_age_s: s.division.stall_doubling_times * m.doubling_time_s,

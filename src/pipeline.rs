@@ -98,7 +98,8 @@ impl Protocell {
         let mut rng = CellRng::new(run_seed, id);
         perturb(&mut fields, &masks, physics.noise_amplitude, &mut rng);
         let td = physics.moving.map_or(f64::INFINITY, |m| m.doubling_time_s);
-        let growth = Growth::new(0.0, contour.length(), contour.area(), td);
+        let af = physics.moving.map_or(1.0, |m| m.area_growth_factor);
+        let growth = Growth::new(0.0, contour.length(), contour.area(), td, af);
         let state =
             CellState { id, generation: 0, birth_time_s: 0.0, time_s: 0.0, steps: 0, lattice, contour, fields, growth };
         Protocell::from_state(physics, run_seed, state, masks, rng)
@@ -212,7 +213,7 @@ impl Protocell {
             &self.state.contour,
             &p_osm,
             area_target,
-            g.rate_per_s * area_target,
+            g.area_rate_per_s * area_target,
             g.length_target(t),
             dt,
             &mv.mechanics,
@@ -309,7 +310,7 @@ impl Protocell {
     fn daughter(&self, side: u64, share: Share, contour: Contour, mv: &Moving) -> Protocell {
         let s = &self.state;
         let id = 2 * s.id + 1 + side;
-        let growth = Growth::new(s.time_s, contour.length(), contour.area(), mv.doubling_time_s);
+        let growth = Growth::new(s.time_s, contour.length(), contour.area(), mv.doubling_time_s, mv.area_growth_factor);
         let state = CellState {
             id,
             generation: s.generation + 1,

@@ -5,7 +5,8 @@
 //! the spontaneous curvature c0 = 1/r0). The normal velocity is
 //! v_k = β (P̃_k − ⟨P̃⟩) − U·n_k + λ1 − T κ_k,
 //! with P̃ the pressure smoothed along the contour, U the rigid translation removed, λ1 the multiplier
-//! that makes the enclosed area follow its law, and T ≥ 0 the tension that holds the length to eq. 15.
+//! that makes the enclosed area follow its law, and T the tension that holds the length to eq. 15
+//! (negative, a bounded stretch, when the length lags).
 //! The tension and a small numerical bending term (k⁴) are integrated implicitly in Fourier space.
 
 use rustfft::num_complex::Complex;
@@ -23,6 +24,9 @@ pub struct Mechanics {
     pub smoothing_um: f64,
     /// Gain of the length-holding tension, µm² s⁻¹ per unit relative excess length.
     pub tension_gain: f64,
+    /// Largest negative tension (stretch) applied when the length lags its target, µm² s⁻¹; 0 makes
+    /// the length law one-sided (the prototype's).
+    pub max_stretch: f64,
     /// Numerical bending of the implicit step, µm⁴ s⁻¹.
     pub numerical_bending: f64,
     /// Relaxation time of the area towards its target, s.
@@ -145,7 +149,7 @@ pub fn advance(
     remove_translation(&mut v, &normal);
 
     let excess = (l - length_target) / length_target;
-    let tension = m.tension_gain * excess.max(0.0);
+    let tension = (m.tension_gain * excess).max(-m.max_stretch);
     let area = contour.area();
     let wanted = area_rate + (area_target - area) / m.area_feedback_s;
     let flux: f64 = v.iter().sum::<f64>() * ds;

@@ -78,8 +78,13 @@ section! {
         pressure_smoothing_um: f64 = 0.4; "µm", NonNegative,
         /// Gain of the tension that holds the length to eq. 15 when it runs ahead.
         tension_gain_um2_s: f64 = 10.0; "µm² s⁻¹", NonNegative,
+        /// Largest stretch (negative tension) applied when the length lags eq. 15; 0: one-sided.
+        max_stretch_um2_s: f64 = 0.0; "µm² s⁻¹", NonNegative,
         /// Numerical bending of the implicit contour step (stabilisation, not physics).
         numerical_bending_um4_s: f64 = 0.001; "µm⁴ s⁻¹", NonNegative,
+        /// Relative growth rate of the enclosed area over that of the length (1: the balanced law of
+        /// MODEL.md §4, both doubling in Td).
+        area_growth_factor: f64 = 1.0; "-", Within(0.1, 10.0),
         /// Relaxation time of the enclosed area towards the area law.
         area_feedback_s: f64 = 5.0; "s", Positive,
         /// Chemistry steps per membrane step.
