@@ -87,27 +87,7 @@ fn execute(command: Command) -> anyhow::Result<()> {
             let opts = RunOptions { out_dir: out, seed, threads, command, frames: !no_frames };
             let s = run(&scenario, &opts).with_context(|| format!("scenario `{}`", scenario.meta.name))?;
             if !quiet {
-                println!(
-                    "{}: t = {} s in {:.2} s wall; {} divisions; last cell {} ({}), polarization {:.3}; output in {}",
-                    scenario.meta.name,
-                    s.last.time_s,
-                    s.wall_s,
-                    s.divisions.len(),
-                    s.fate.name(),
-                    if s.divisions.is_empty() {
-                        "founder".to_owned()
-                    } else {
-                        format!("generation {}", s.divisions.len())
-                    },
-                    s.last.polarization,
-                    s.out_dir.display()
-                );
-                for d in &s.divisions {
-                    println!(
-                        "  division at t = {:7.1} s: cell {} -> {} ({}) + {} ({}), area fraction {:.3}, neck {:.2} µm, mass balance {:.1e}",
-                        d.time_s, d.parent_id, d.daughter_a_id, d.dominant_a, d.daughter_b_id, d.dominant_b, d.area_fraction_a, d.neck_width_um, d.mass_balance_rel_error
-                    );
-                }
+                print_summary(&scenario.meta.name, &s);
             }
         }
         Command::Check { scenario } => print_check(&load(&scenario)?),
@@ -190,4 +170,40 @@ fn print_dispersion(d: &protocell::dispersion::Dispersion) {
         );
     }
     println!("fastest disc mode: n = {}, m = {}", d.disc_fastest.n, d.disc_fastest.m);
+}
+
+fn print_summary(name: &str, s: &protocell::run::RunSummary) {
+    let mut fates: std::collections::BTreeMap<&str, usize> = Default::default();
+    for c in &s.cells {
+        *fates.entry(c.fate).or_default() += 1;
+    }
+    let generations = s.cells.iter().map(|c| c.generation).max().unwrap_or(0);
+    let fates: Vec<String> = fates.iter().map(|(f, n)| format!("{n} {f}")).collect();
+    println!(
+        "{name}: t = {:.0} s in {:.2} s wall; {} cells over {} generations, {} divisions ({}); output in {}",
+        s.t_end_s,
+        s.wall_s,
+        s.cells.len(),
+        generations + 1,
+        s.divisions.len(),
+        fates.join(", "),
+        s.out_dir.display()
+    );
+    for d in s.divisions.iter().take(20) {
+        println!(
+            "  t = {:7.1} s: cell {} -> {} ({}) + {} ({}), area fraction {:.3}, neck {:.2} µm, mass balance {:.1e}",
+            d.time_s,
+            d.parent_id,
+            d.daughter_a_id,
+            d.dominant_a,
+            d.daughter_b_id,
+            d.dominant_b,
+            d.area_fraction_a,
+            d.neck_width_um,
+            d.mass_balance_rel_error
+        );
+    }
+    if s.divisions.len() > 20 {
+        println!("  ... {} more in divisions.parquet", s.divisions.len() - 20);
+    }
 }

@@ -34,7 +34,7 @@ use crate::species::PerSpecies;
 /// The state of one protocell: everything needed to continue it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CellState {
-    /// Deterministic lineage id: founders 0, 1, ...; the daughters of cell i are 2i + 1 and 2i + 2.
+    /// Deterministic lineage id ([`crate::identity`]).
     pub id: u64,
     pub generation: u32,
     pub birth_time_s: f64,
@@ -306,10 +306,10 @@ impl Protocell {
         }
     }
 
-    /// Daughter `side` (0 or 1) of this cell, with id 2·id + 1 + side and its own stream.
+    /// Daughter `side` (0 or 1) of this cell, with its lineage id and its own stream.
     fn daughter(&self, side: u64, share: Share, contour: Contour, mv: &Moving) -> Protocell {
         let s = &self.state;
-        let id = 2 * s.id + 1 + side;
+        let id = crate::identity::daughter_id(s.id, side);
         let growth = Growth::new(s.time_s, contour.length(), contour.area(), mv.doubling_time_s, mv.area_growth_factor);
         let state = CellState {
             id,

@@ -115,3 +115,79 @@ pub fn divisions(rows: &[DivisionRow]) -> PolarsResult<DataFrame> {
         ],
     )
 }
+
+/// One row of cells.parquet: a cell's identity, its birth and its end.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CellRecord {
+    pub cell_id: u64,
+    pub parent_id: Option<u64>,
+    pub founder_id: u64,
+    pub generation: u32,
+    pub birth: Snapshot,
+    pub end: Snapshot,
+    pub fate: &'static str,
+}
+
+/// Size and morphogen amounts of a cell at one moment.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Snapshot {
+    pub time_s: f64,
+    pub length_um: f64,
+    pub area_um2: f64,
+    pub g1: f64,
+    pub g2: f64,
+}
+
+impl Snapshot {
+    pub fn of(sample: &Sample) -> Snapshot {
+        Snapshot {
+            time_s: sample.time_s,
+            length_um: sample.length_um,
+            area_um2: sample.area_um2,
+            g1: sample.totals.g1,
+            g2: sample.totals.g2,
+        }
+    }
+
+    /// g1, g2 or none.
+    pub fn dominant(&self) -> &'static str {
+        dominant(self.g1, self.g2).map_or("none", Species::name)
+    }
+}
+
+/// cells.parquet: one row per cell that ever existed, sorted by id.
+pub fn cells(rows: &[CellRecord]) -> PolarsResult<DataFrame> {
+    let mut rows: Vec<&CellRecord> = rows.iter().collect();
+    rows.sort_by_key(|r| r.cell_id);
+    let f = |name: &str, get: fn(&CellRecord) -> f64| {
+        Column::new(name.into(), rows.iter().map(|r| get(r)).collect::<Vec<f64>>())
+    };
+    let s = |name: &str, get: fn(&CellRecord) -> &'static str| {
+        Column::new(name.into(), rows.iter().map(|r| get(r)).collect::<Vec<&str>>())
+    };
+    let cycle: Vec<Option<f64>> =
+        rows.iter().map(|r| (r.fate == "divided").then(|| r.end.time_s - r.birth.time_s)).collect();
+    DataFrame::new(
+        rows.len(),
+        vec![
+            Column::new("cell_id".into(), rows.iter().map(|r| r.cell_id).collect::<Vec<u64>>()),
+            Column::new("parent_id".into(), rows.iter().map(|r| r.parent_id).collect::<Vec<Option<u64>>>()),
+            Column::new("founder_id".into(), rows.iter().map(|r| r.founder_id).collect::<Vec<u64>>()),
+            Column::new("generation".into(), rows.iter().map(|r| r.generation).collect::<Vec<u32>>()),
+            f("birth_time_s", |r| r.birth.time_s),
+            f("end_time_s", |r| r.end.time_s),
+            Column::new("cycle_time_s".into(), cycle),
+            s("fate", |r| r.fate),
+            s("dominant_at_birth", |r| r.birth.dominant()),
+            s("dominant_at_end", |r| r.end.dominant()),
+            f("length_birth_um", |r| r.birth.length_um),
+            f("length_end_um", |r| r.end.length_um),
+            f("area_birth_um2", |r| r.birth.area_um2),
+            f("area_end_um2", |r| r.end.area_um2),
+            f("g1_birth", |r| r.birth.g1),
+            f("g2_birth", |r| r.birth.g2),
+            f("g1_end", |r| r.end.g1),
+            f("g2_end", |r| r.end.g2),
+        ],
+    )
+}

@@ -9,8 +9,13 @@ use protocell::{Protocell, Scenario, Species};
 
 use crate::common::founder;
 
+/// The Figs. 5-7 scenario: the default cell, followed along one lineage.
 fn default() -> Scenario {
-    Scenario::embedded_default()
+    Scenario::from_file(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/fig5_growth_division.toml"
+    )))
+    .unwrap()
 }
 
 /// Runs a cell until it divides (or panics after `limit` s).
@@ -109,16 +114,18 @@ fn the_cell_elongates_along_the_morphogen_axis_and_necks_where_pressure_is_lowes
 }
 
 #[test]
-fn the_default_lineage_divides_repeatedly_with_segregated_daughters() {
+fn the_lineage_divides_repeatedly_with_segregated_daughters() {
     let mut s = default();
     s.meta.t_end_s = 1000.0;
     let tmp = tempfile::tempdir().unwrap();
     let summary =
         run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), frames: true, ..Default::default() }).unwrap();
-    let times: Vec<f64> = summary.divisions.iter().map(|d| d.time_s).collect();
+    let mut divs = summary.divisions.clone();
+    divs.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+    let times: Vec<f64> = divs.iter().map(|d| d.time_s).collect();
     println!("divisions at {times:?}");
     assert!(summary.divisions.len() >= 3, "{} divisions by 1000 s", summary.divisions.len());
-    for (k, d) in summary.divisions.iter().enumerate() {
+    for (k, d) in divs.iter().enumerate() {
         assert!(
             d.dominant_a != "none" && d.dominant_b != "none" && d.dominant_a != d.dominant_b,
             "division {k}: {} / {}",
@@ -127,7 +134,7 @@ fn the_default_lineage_divides_repeatedly_with_segregated_daughters() {
         );
         assert!(d.mass_balance_rel_error <= 1e-9);
         if k > 0 {
-            let prev = &summary.divisions[k - 1];
+            let prev = &divs[k - 1];
             assert!(
                 d.parent_id == prev.daughter_a_id || d.parent_id == prev.daughter_b_id,
                 "a lineage: each parent is a daughter of the previous division"
@@ -145,9 +152,10 @@ fn a_lineage_is_reproducible_from_its_seed() {
         let tmp = tempfile::tempdir().unwrap();
         let r = run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), seed: Some(seed), ..Default::default() })
             .unwrap();
-        (r.divisions, r.last)
+        (r.divisions, r.cells)
     };
     let (a, b, c) = (go(5), go(5), go(6));
     assert_eq!(a, b);
     assert_ne!(a.1, c.1);
+    assert!(a.0.len() >= 2, "the lineage divided");
 }

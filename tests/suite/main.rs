@@ -7,6 +7,7 @@ mod diffusion;
 mod dispersion;
 mod linear_regime;
 mod patterns;
+mod population;
 mod relaxation;
 mod reproducibility;
 mod run_outputs;

@@ -1,0 +1,139 @@
+//! A protocell's life as a schedulable task: from birth to division, failure or the end of the run,
+//! with its samples, its record and, when it divides, its daughters.
+
+use std::path::PathBuf;
+
+use crate::error::Error;
+use crate::fate::{Fate, Outcome};
+use crate::identity::{founder_of, parent_id};
+use crate::output::image::Canvas;
+use crate::pictures::fields_picture;
+use crate::pipeline::Protocell;
+use crate::population::{Agent, Offspring, Retired};
+use crate::records::{CellRecord, DivisionRow, Snapshot, TimeseriesRow};
+
+/// Run-wide settings every task reads.
+#[derive(Debug, Clone)]
+pub struct Settings {
+    /// Step at which the run ends.
+    pub end_step: u64,
+    pub sample_every: u64,
+    pub snapshot_every: u64,
+    /// Where to write PNG frames at the snapshot interval, if anywhere.
+    pub frames_dir: Option<PathBuf>,
+}
+
+/// What one life leaves for the output files.
+#[derive(Debug, Clone)]
+pub struct Life {
+    pub record: CellRecord,
+    pub samples: Vec<TimeseriesRow>,
+    pub division: Option<DivisionRow>,
+    /// Picture of the cell at the end of the run, if it was still alive.
+    pub final_picture: Option<Canvas>,
+}
+
+/// A cell with the settings of its run.
+pub struct CellTask<'a> {
+    pub cell: Protocell,
+    pub settings: &'a Settings,
+}
+
+fn record(cell: &Protocell, birth: Snapshot, end: Snapshot, fate: &'static str) -> CellRecord {
+    let id = cell.id();
+    CellRecord {
+        cell_id: id,
+        parent_id: parent_id(id),
+        founder_id: founder_of(id),
+        generation: cell.state().generation,
+        birth,
+        end,
+        fate,
+    }
+}
+
+impl<'a> Agent for CellTask<'a> {
+    type Life = Life;
+
+    fn id(&self) -> u64 {
+        self.cell.id()
+    }
+
+    fn generation(&self) -> u32 {
+        self.cell.state().generation
+    }
+
+    fn live(self) -> Result<(Life, Option<Offspring<Self>>), Error> {
+        let CellTask { mut cell, settings: st } = self;
+        let first = cell.sample();
+        let birth = Snapshot::of(&first);
+        let mut samples = vec![TimeseriesRow { cell_id: cell.id(), sample: first }];
+        loop {
+            let now = cell.state().steps;
+            if now >= st.end_step {
+                let end = Snapshot::of(&samples.last().expect("a sample").sample);
+                let life = Life {
+                    record: record(&cell, birth, end, Fate::Alive.name()),
+                    samples,
+                    division: None,
+                    final_picture: Some(fields_picture(&cell)),
+                };
+                return Ok((life, None));
+            }
+            let next = ((now / st.sample_every + 1) * st.sample_every)
+                .min((now / st.snapshot_every + 1) * st.snapshot_every)
+                .min(st.end_step);
+            match cell.advance(next - now) {
+                None => {
+                    let now = cell.state().steps;
+                    if now % st.sample_every == 0 || now == st.end_step {
+                        samples.push(TimeseriesRow { cell_id: cell.id(), sample: cell.sample() });
+                    }
+                    if let Some(dir) = st.frames_dir.as_ref().filter(|_| now % st.snapshot_every == 0) {
+                        let name = format!("cell{:06}_t{:08.1}.png", cell.id(), cell.state().time_s);
+                        fields_picture(&cell).save_png(&dir.join(name))?;
+                    }
+                }
+                Some(Outcome::Divided(d)) => {
+                    let row = DivisionRow::from_division(&d);
+                    let end = Snapshot { time_s: d.time_s, ..Snapshot::of(&cell.sample()) };
+                    let preferred = cell.rng().coin();
+                    let life = Life {
+                        record: record(&cell, birth, end, Fate::Divided.name()),
+                        samples,
+                        division: Some(row),
+                        final_picture: None,
+                    };
+                    let daughters = d.daughters.into_iter().map(|c| CellTask { cell: c, settings: st }).collect();
+                    return Ok((life, Some(Offspring { daughters, preferred })));
+                }
+                Some(Outcome::Ended(fate, _)) => {
+                    let last = cell.sample();
+                    samples.push(TimeseriesRow { cell_id: cell.id(), sample: last.clone() });
+                    let life = Life {
+                        record: record(&cell, birth, Snapshot::of(&last), fate.name()),
+                        samples,
+                        division: None,
+                        final_picture: None,
+                    };
+                    return Ok((life, None));
+                }
+                Some(Outcome::Running) => unreachable!("advance reports only ends of life"),
+            }
+        }
+    }
+
+    fn retire(self, why: Retired) -> Life {
+        let birth = Snapshot::of(&self.cell.sample());
+        let fate = match why {
+            Retired::Unfollowed => "unfollowed",
+            Retired::SampledOut => "sampled_out",
+        };
+        Life {
+            record: record(&self.cell, birth, birth, fate),
+            samples: Vec::new(),
+            division: None,
+            final_picture: None,
+        }
+    }
+}

@@ -1,0 +1,129 @@
+//! Populations: determinism across thread counts, lineage consistency of the output files, modes.
+
+use std::path::Path;
+
+use polars::prelude::*;
+use protocell::run::{run, RunOptions};
+use protocell::Scenario;
+
+use crate::common::scenario;
+
+fn small_tree(mode: &str, founders: u32) -> Scenario {
+    scenario(&format!(
+        "[scenario]\nname = \"small\"\nt_end_s = 700.0\n[membrane]\nrigid = false\n\
+         [population]\nmode = \"{mode}\"\nfounders = {founders}\nmax_generations = 2\nmax_cells = 2\n[output]\nsample_interval_s = 20.0\n"
+    ))
+}
+
+/// Generations of the simulated (not unfollowed) cells of a cells table.
+trait Simulated {
+    fn simulated_generations(&self) -> Vec<u32>;
+}
+
+impl Simulated for DataFrame {
+    fn simulated_generations(&self) -> Vec<u32> {
+        let fate = self.column("fate").unwrap().str().unwrap().clone();
+        let generation = self.column("generation").unwrap().u32().unwrap().clone();
+        fate.iter().zip(generation.iter()).filter(|(f, _)| *f != Some("unfollowed")).map(|(_, g)| g.unwrap()).collect()
+    }
+}
+
+fn read(dir: &Path, name: &str) -> DataFrame {
+    ParquetReader::new(std::fs::File::open(dir.join(name)).unwrap()).finish().unwrap()
+}
+
+fn go(s: &Scenario, dir: &Path, threads: usize, seed: u64) {
+    run(s, &RunOptions { out_dir: Some(dir.to_owned()), threads, seed: Some(seed), ..Default::default() }).unwrap();
+}
+
+#[test]
+fn results_are_identical_for_one_and_two_threads_and_differ_with_the_seed() {
+    let s = small_tree("tree", 2);
+    let tmp = tempfile::tempdir().unwrap();
+    let (one, two, other) = (tmp.path().join("one"), tmp.path().join("two"), tmp.path().join("other"));
+    go(&s, &one, 1, 1);
+    go(&s, &two, 2, 1);
+    go(&s, &other, 2, 2);
+    for f in ["cells.parquet", "divisions.parquet", "timeseries.parquet"] {
+        assert!(read(&one, f).equals_missing(&read(&two, f)), "{f} differs between 1 and 2 threads");
+    }
+    for f in ["lineage.nwk", "lineage.dot"] {
+        assert_eq!(std::fs::read(one.join(f)).unwrap(), std::fs::read(two.join(f)).unwrap(), "{f}");
+    }
+    assert!(!read(&one, "cells.parquet").equals_missing(&read(&other, "cells.parquet")), "another seed, another tree");
+}
+
+#[test]
+fn lineage_tables_are_consistent() {
+    let s = small_tree("tree", 2);
+    let tmp = tempfile::tempdir().unwrap();
+    go(&s, tmp.path(), 2, 3);
+    let cells = read(tmp.path(), "cells.parquet");
+    let divisions = read(tmp.path(), "divisions.parquet");
+    let id = cells.column("cell_id").unwrap().u64().unwrap().clone();
+    let parent = cells.column("parent_id").unwrap().u64().unwrap().clone();
+    let generation = cells.column("generation").unwrap().u32().unwrap().clone();
+    let fate = cells.column("fate").unwrap().str().unwrap().clone();
+    let birth = cells.column("birth_time_s").unwrap().f64().unwrap().clone();
+    let end = cells.column("end_time_s").unwrap().f64().unwrap().clone();
+    let cycle = cells.column("cycle_time_s").unwrap().f64().unwrap().clone();
+    let n = cells.height();
+    let row_of = |x: u64| (0..n).find(|&k| id.get(k) == Some(x));
+    let founders = (0..n).filter(|&k| parent.get(k).is_none()).count();
+    assert_eq!(founders, 2);
+    assert!(divisions.height() >= 4, "{} divisions", divisions.height());
+    assert_eq!(n, founders + 2 * divisions.height(), "cells = founders + 2 × divisions");
+    for k in 0..n {
+        if let Some(p) = parent.get(k) {
+            let pk = row_of(p).expect("the parent is recorded");
+            assert_eq!(fate.get(pk), Some("divided"));
+            assert_eq!(generation.get(k).unwrap(), generation.get(pk).unwrap() + 1);
+            assert!((birth.get(k).unwrap() - end.get(pk).unwrap()).abs() < 1e-9, "born when the parent divided");
+        }
+        match fate.get(k) {
+            Some("divided") => {
+                assert!((cycle.get(k).unwrap() - (end.get(k).unwrap() - birth.get(k).unwrap())).abs() < 1e-9)
+            }
+            _ => assert!(cycle.get(k).is_none()),
+        }
+    }
+    let daughters = |p: u64| (0..n).filter(|&k| parent.get(k) == Some(p)).count();
+    for p in divisions.column("parent_id").unwrap().u64().unwrap().into_no_null_iter() {
+        assert_eq!(daughters(p), 2);
+    }
+    // The Newick trees carry the same leaves and branch lengths.
+    let nwk = std::fs::read_to_string(tmp.path().join("lineage.nwk")).unwrap();
+    assert_eq!(nwk.lines().count(), founders);
+    for k in 0..n {
+        let label = format!("c{}:", id.get(k).unwrap());
+        let at = nwk.find(&label).unwrap_or_else(|| panic!("{label} missing"));
+        let rest = &nwk[at + label.len()..];
+        let length: f64 = rest[..rest.find('[').unwrap()].parse().unwrap();
+        assert!((length - (end.get(k).unwrap() - birth.get(k).unwrap())).abs() < 1e-9);
+        let leaf = daughters(id.get(k).unwrap()) == 0;
+        let preceded_by_paren = nwk[..at].ends_with(')');
+        assert_eq!(leaf, !preceded_by_paren, "c{} leaf {leaf}", id.get(k).unwrap());
+    }
+}
+
+#[test]
+fn capped_mode_thins_reproducibly_and_lineage_mode_follows_one_daughter() {
+    let tmp = tempfile::tempdir().unwrap();
+    let capped = small_tree("capped", 1);
+    go(&capped, &tmp.path().join("a"), 2, 1);
+    go(&capped, &tmp.path().join("b"), 1, 1);
+    let (a, b) = (read(&tmp.path().join("a"), "cells.parquet"), read(&tmp.path().join("b"), "cells.parquet"));
+    assert!(a.equals_missing(&b));
+    let fates = a.column("fate").unwrap().str().unwrap().clone();
+    assert!(fates.iter().any(|f| f == Some("sampled_out")), "max_cells = 2 thins generation 2");
+    let lineage = small_tree("lineage", 1);
+    go(&lineage, &tmp.path().join("l"), 2, 1);
+    let l = read(&tmp.path().join("l"), "cells.parquet");
+    let simulated = l.simulated_generations();
+    assert_eq!(
+        simulated.len() as u32,
+        simulated.iter().max().unwrap() + 1,
+        "one simulated cell per generation: {simulated:?}"
+    );
+    assert!(simulated.len() >= 2, "the lineage divided");
+}
