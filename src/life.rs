@@ -7,10 +7,12 @@ use crate::error::Error;
 use crate::fate::{Fate, Outcome};
 use crate::identity::{founder_of, parent_id};
 use crate::output::image::Canvas;
+use crate::output::mcap::{ContourFrame, GridFrame};
 use crate::pictures::fields_picture;
 use crate::pipeline::Protocell;
 use crate::population::{Agent, Offspring, Retired};
 use crate::records::{CellRecord, DivisionRow, Snapshot, TimeseriesRow};
+use crate::species::Species;
 
 /// Run-wide settings every task reads.
 #[derive(Debug, Clone)]
@@ -31,6 +33,37 @@ pub struct Life {
     pub division: Option<DivisionRow>,
     /// Picture of the cell at the end of the run, if it was still alive.
     pub final_picture: Option<Canvas>,
+    /// Fields and contour at every snapshot interval, for run.mcap.
+    pub snapshots: Vec<(GridFrame, ContourFrame)>,
+}
+
+/// The cell's fields and contour as MCAP frames; the contour is coloured by total pressure, blue
+/// (lowest) through white to red (highest).
+pub fn snapshot(cell: &Protocell) -> (GridFrame, ContourFrame) {
+    let time_ns = (cell.state().time_s * 1e9).round() as u64;
+    let l = cell.lattice();
+    let fields = Species::ALL
+        .iter()
+        .map(|&s| (s.name(), cell.fields().species(s).iter().map(|&v| v as f32).collect()))
+        .collect();
+    let grid =
+        GridFrame { time_ns, cell_id: cell.id(), origin: (l.x0, l.y0), cell_size: l.dx, nx: l.nx, ny: l.ny, fields };
+    let c = &cell.state().contour;
+    let p = cell.pressure();
+    let (lo, hi) = p.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    let colours = p
+        .iter()
+        .map(|&v| {
+            let t = if hi > lo { ((v - lo) / (hi - lo)) as f32 } else { 0.5 };
+            if t < 0.5 {
+                [2.0 * t, 2.0 * t, 1.0, 1.0]
+            } else {
+                [1.0, 2.0 - 2.0 * t, 2.0 - 2.0 * t, 1.0]
+            }
+        })
+        .collect();
+    let points = c.x.iter().copied().zip(c.y.iter().copied()).collect();
+    (grid, ContourFrame { time_ns, cell_id: cell.id(), points, colours })
 }
 
 /// A cell with the settings of its run.
@@ -68,6 +101,7 @@ impl<'a> Agent for CellTask<'a> {
         let first = cell.sample();
         let birth = Snapshot::of(&first);
         let mut samples = vec![TimeseriesRow { cell_id: cell.id(), sample: first }];
+        let mut snapshots = vec![snapshot(&cell)];
         loop {
             let now = cell.state().steps;
             if now >= st.end_step {
@@ -77,6 +111,7 @@ impl<'a> Agent for CellTask<'a> {
                     samples,
                     division: None,
                     final_picture: Some(fields_picture(&cell)),
+                    snapshots,
                 };
                 return Ok((life, None));
             }
@@ -89,9 +124,12 @@ impl<'a> Agent for CellTask<'a> {
                     if now % st.sample_every == 0 || now == st.end_step {
                         samples.push(TimeseriesRow { cell_id: cell.id(), sample: cell.sample() });
                     }
-                    if let Some(dir) = st.frames_dir.as_ref().filter(|_| now % st.snapshot_every == 0) {
-                        let name = format!("cell{:06}_t{:08.1}.png", cell.id(), cell.state().time_s);
-                        fields_picture(&cell).save_png(&dir.join(name))?;
+                    if now % st.snapshot_every == 0 {
+                        snapshots.push(snapshot(&cell));
+                        if let Some(dir) = &st.frames_dir {
+                            let name = format!("cell{:06}_t{:08.1}.png", cell.id(), cell.state().time_s);
+                            fields_picture(&cell).save_png(&dir.join(name))?;
+                        }
                     }
                 }
                 Some(Outcome::Divided(d)) => {
@@ -103,6 +141,7 @@ impl<'a> Agent for CellTask<'a> {
                         samples,
                         division: Some(row),
                         final_picture: None,
+                        snapshots,
                     };
                     let daughters = d.daughters.into_iter().map(|c| CellTask { cell: c, settings: st }).collect();
                     return Ok((life, Some(Offspring { daughters, preferred })));
@@ -110,11 +149,13 @@ impl<'a> Agent for CellTask<'a> {
                 Some(Outcome::Ended(fate, _)) => {
                     let last = cell.sample();
                     samples.push(TimeseriesRow { cell_id: cell.id(), sample: last.clone() });
+                    snapshots.push(snapshot(&cell));
                     let life = Life {
                         record: record(&cell, birth, Snapshot::of(&last), fate.name()),
                         samples,
                         division: None,
                         final_picture: None,
+                        snapshots,
                     };
                     return Ok((life, None));
                 }
@@ -134,6 +175,7 @@ impl<'a> Agent for CellTask<'a> {
             samples: Vec::new(),
             division: None,
             final_picture: None,
+            snapshots: Vec::new(),
         }
     }
 }

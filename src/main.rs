@@ -7,6 +7,7 @@ use anyhow::Context;
 use clap::{Parser, Subcommand};
 use protocell::dispersion::analyse;
 use protocell::run::{run, RunOptions};
+use protocell::scenario::PopulationMode;
 use protocell::{bench, Error, Scenario};
 
 #[derive(Parser)]
@@ -37,7 +38,10 @@ enum Command {
         /// Print nothing but errors.
         #[arg(long)]
         quiet: bool,
-        /// Do not write PNG frames at the snapshot interval.
+        /// Write PNG frames of every simulated cell at the snapshot interval (the default in lineage mode).
+        #[arg(long, conflicts_with = "no_frames")]
+        frames: bool,
+        /// Write no PNG frames.
         #[arg(long)]
         no_frames: bool,
     },
@@ -77,14 +81,15 @@ fn load(path: &std::path::Path) -> anyhow::Result<Scenario> {
 
 fn execute(command: Command) -> anyhow::Result<()> {
     match command {
-        Command::Run { scenario, out, seed, threads, quiet, no_frames } => {
+        Command::Run { scenario, out, seed, threads, quiet, frames, no_frames } => {
             let scenario = match scenario {
                 Some(p) => load(&p)?,
                 None => Scenario::embedded_default(),
             };
             let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
             let command = std::env::args().collect::<Vec<_>>().join(" ");
-            let opts = RunOptions { out_dir: out, seed, threads, command, frames: !no_frames };
+            let frames = frames || (!no_frames && scenario.population.mode == PopulationMode::Lineage);
+            let opts = RunOptions { out_dir: out, seed, threads, command, frames };
             let s = run(&scenario, &opts).with_context(|| format!("scenario `{}`", scenario.meta.name))?;
             if !quiet {
                 print_summary(&scenario.meta.name, &s);

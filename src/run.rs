@@ -14,6 +14,7 @@ use crate::identity::founder_id;
 use crate::life::{CellTask, Life, Settings};
 use crate::lineage::Lineage;
 use crate::output::atomic::write_bytes;
+use crate::output::mcap::{write_mcap, EventRecord, Level, McapContent};
 use crate::output::table::write_parquet;
 use crate::output::Manifest;
 use crate::pipeline::{Physics, Protocell};
@@ -122,6 +123,7 @@ fn write_outputs(out_dir: &Path, lives: &[(u64, Life)], manifest: &Manifest) -> 
     let tree = Lineage::build(&records);
     write_bytes(&out_dir.join("lineage.nwk"), tree.newick().as_bytes())?;
     write_bytes(&out_dir.join("lineage.dot"), tree.dot().as_bytes())?;
+    write_mcap(&out_dir.join("run.mcap"), &mcap_content(lives, manifest))?;
     let finals: Vec<_> = lives.iter().filter_map(|(id, l)| l.final_picture.as_ref().map(|p| (*id, p))).collect();
     for (id, picture) in &finals {
         let name =
@@ -129,4 +131,60 @@ fn write_outputs(out_dir: &Path, lives: &[(u64, Life)], manifest: &Manifest) -> 
         picture.save_png(&out_dir.join(name))?;
     }
     Ok(())
+}
+
+fn ns(t: f64) -> u64 {
+    (t * 1e9).round() as u64
+}
+
+/// Snapshots, life events, log lines and the run's identity, for run.mcap.
+fn mcap_content(lives: &[(u64, Life)], manifest: &Manifest) -> McapContent {
+    let mut c = McapContent::default();
+    for (id, life) in lives {
+        let r = &life.record;
+        for (g, m) in &life.snapshots {
+            c.grids.push(g.clone());
+            c.contours.push(m.clone());
+        }
+        if !life.samples.is_empty() {
+            let detail = serde_json::json!({ "generation": r.generation, "parent_id": r.parent_id, "area_um2": r.birth.area_um2, "dominant": r.birth.dominant() });
+            c.events.push(EventRecord { time_ns: ns(r.birth.time_s), kind: "birth", cell_id: *id, detail });
+        }
+        if let Some(d) = &life.division {
+            let detail = serde_json::json!({
+                "daughters": [d.daughter_a_id, d.daughter_b_id], "dominant": [d.dominant_a, d.dominant_b],
+                "area_fraction_a": d.area_fraction_a, "neck_width_um": d.neck_width_um, "mass_balance_rel_error": d.mass_balance_rel_error });
+            c.events.push(EventRecord { time_ns: ns(d.time_s), kind: "division", cell_id: *id, detail });
+        }
+        let kind = if r.fate == "quarantined" { "quarantine" } else { "fate" };
+        let detail = serde_json::json!({ "fate": r.fate, "lifetime_s": r.end.time_s - r.birth.time_s });
+        c.events.push(EventRecord { time_ns: ns(r.end.time_s), kind, cell_id: *id, detail });
+        if !matches!(r.fate, "divided" | "alive" | "unfollowed" | "sampled_out") {
+            c.logs.push((
+                ns(r.end.time_s),
+                Level::Warning,
+                format!("cell {id} {} at t = {:.1} s", r.fate, r.end.time_s),
+            ));
+        }
+    }
+    let end = lives.iter().map(|(_, l)| ns(l.record.end.time_s)).max().unwrap_or(0);
+    c.logs.push((
+        0,
+        Level::Info,
+        format!(
+            "{} {}: scenario {}, seed {}",
+            manifest.program, manifest.version, manifest.scenario_name, manifest.seed
+        ),
+    ));
+    c.logs.push((end, Level::Info, format!("{} cells recorded", lives.len())));
+    let scenario = [
+        ("name", &manifest.scenario_name),
+        ("file", &manifest.scenario_file),
+        ("sha256", &manifest.scenario_sha256),
+        ("text", &manifest.scenario_text),
+    ];
+    c.metadata.push(("scenario".to_owned(), scenario.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect()));
+    let json = serde_json::to_string(manifest).expect("a manifest serializes");
+    c.metadata.push(("manifest".to_owned(), [("json".to_owned(), json)].into_iter().collect()));
+    c
 }

@@ -5,6 +5,7 @@
 pub mod atomic;
 pub mod image;
 pub mod manifest;
+pub mod mcap;
 pub mod table;
 
 pub use atomic::write_atomic;

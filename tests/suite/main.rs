@@ -6,6 +6,7 @@ mod cycle;
 mod diffusion;
 mod dispersion;
 mod linear_regime;
+mod mcap_output;
 mod patterns;
 mod population;
 mod relaxation;

@@ -1,0 +1,66 @@
+//! run.mcap read back with the mcap crate: topics, message counts, Grid layout, metadata.
+
+use std::collections::BTreeMap;
+
+use base64::Engine;
+use mcap::records::Record;
+use protocell::run::{run, RunOptions};
+
+use crate::common::scenario;
+
+#[test]
+fn mcap_round_trip() {
+    let s = scenario("[scenario]\nt_end_s = 400.0\n[membrane]\nrigid = false\n[population]\nmode = \"tree\"\nmax_generations = 1\n[output]\nsnapshot_interval_s = 50.0\n");
+    let tmp = tempfile::tempdir().unwrap();
+    let summary =
+        run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), threads: 2, ..Default::default() }).unwrap();
+    let bytes = std::fs::read(tmp.path().join("run.mcap")).unwrap();
+    let mut per_topic: BTreeMap<String, usize> = BTreeMap::new();
+    let mut last_time = 0;
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        *per_topic.entry(m.channel.topic.clone()).or_default() += 1;
+        assert!(m.log_time >= last_time, "messages in time order");
+        last_time = m.log_time;
+        let schema = m.channel.schema.as_ref().unwrap();
+        assert_eq!(schema.encoding, "jsonschema");
+        assert_eq!(m.channel.message_encoding, "json");
+        let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+        if m.channel.topic.ends_with("/fields") {
+            assert_eq!(schema.name, "foxglove.Grid");
+            let names: Vec<&str> =
+                v["fields"].as_array().unwrap().iter().map(|f| f["name"].as_str().unwrap()).collect();
+            assert_eq!(names, ["r1", "r2", "g1", "g2", "g0"]);
+            assert!(v["fields"].as_array().unwrap().iter().all(|f| f["type"] == 7), "FLOAT32");
+            let data = base64::engine::general_purpose::STANDARD.decode(v["data"].as_str().unwrap()).unwrap();
+            let (cols, stride) =
+                (v["column_count"].as_u64().unwrap() as usize, v["cell_stride"].as_u64().unwrap() as usize);
+            assert_eq!(stride, 20);
+            assert_eq!(v["row_stride"].as_u64().unwrap() as usize, cols * stride);
+            assert_eq!(data.len() % (cols * stride), 0, "whole rows");
+            let rows = data.len() / (cols * stride);
+            assert!(cols >= 8 && rows >= 8, "a lattice around the cell: {cols} x {rows}");
+        } else if m.channel.topic.ends_with("/membrane") {
+            assert_eq!(schema.name, "foxglove.SceneUpdate");
+            let line = &v["entities"][0]["lines"][0];
+            assert_eq!(line["type"], 1, "LINE_LOOP");
+            assert_eq!(line["points"].as_array().unwrap().len(), line["colors"].as_array().unwrap().len());
+        } else if m.channel.topic == "/log" {
+            assert_eq!(schema.name, "foxglove.Log");
+        }
+    }
+    let simulated = summary.cells.iter().filter(|c| c.fate != "unfollowed").count();
+    assert_eq!(simulated, 3, "founder and its two daughters");
+    assert_eq!(per_topic.keys().filter(|k| k.ends_with("/fields")).count(), simulated);
+    assert_eq!(per_topic["/cell/0/fields"], per_topic["/cell/0/membrane"]);
+    let events = per_topic["/events"];
+    assert_eq!(events, simulated + summary.cells.len() + summary.divisions.len(), "births, fates, divisions");
+    let metadata: Vec<String> = mcap::read::LinearReader::new(&bytes)
+        .unwrap()
+        .filter_map(|r| match r.unwrap() {
+            Record::Metadata(m) => Some(m.name),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(metadata, ["scenario", "manifest"]);
+}
