@@ -34,6 +34,8 @@ pub struct Budget {
     pub conversion: [Sum; 5],
     pub degradation: [Sum; 5],
     pub membrane: [Sum; 5],
+    /// Chemical Langevin noise, after the clipping that keeps concentrations non-negative.
+    pub noise: [Sum; 5],
 }
 
 impl Budget {
@@ -41,7 +43,7 @@ impl Budget {
     pub fn net(&self) -> [f64; 5] {
         std::array::from_fn(|z| {
             let mut s = Sum::default();
-            for part in [&self.supply, &self.conversion, &self.degradation, &self.membrane] {
+            for part in [&self.supply, &self.conversion, &self.degradation, &self.membrane, &self.noise] {
                 s.add(part[z].value());
             }
             s.value()
@@ -68,6 +70,15 @@ impl Budget {
             for (acc, s) in part.iter_mut().zip(sums) {
                 acc.add(w * s);
             }
+        }
+    }
+}
+
+impl Budget {
+    /// Adds amounts (M·µm²) moved by the Langevin noise.
+    pub fn record_noise(&mut self, amounts: [f64; 5]) {
+        for (acc, a) in self.noise.iter_mut().zip(amounts) {
+            acc.add(a);
         }
     }
 }

@@ -47,6 +47,8 @@ pub struct Physics {
     pub rt: f64,
     /// Relative amplitude of the initial noise.
     pub noise_amplitude: f64,
+    /// 1/Ω of the chemical Langevin noise, M (0: off).
+    pub langevin: f64,
     /// Radius of a founder's circle, µm.
     pub initial_radius: f64,
     /// Spacing of the contour points, µm.
@@ -96,6 +98,7 @@ impl Physics {
             initial: s.initial,
             rt: rt_pa_per_molar(m.temperature_k),
             noise_amplitude: s.noise.initial_relative,
+            langevin: s.noise.langevin,
             initial_radius: m.initial_radius_um,
             marker_spacing: m.marker_spacing_um,
             moving,

@@ -4,14 +4,15 @@
 //! kept apart. Every step runs, in order:
 //! 1. `budget` (only when auditing): the amounts each process will move this step;
 //! 2. `chemistry`: reactions, diffusion and membrane transport in one fused kernel ([`kernel`]);
-//! 3. `clock`.
+//! 3. `noise` (when enabled): chemical Langevin kicks from the cell's stream;
+//! 4. `clock`.
 //!
 //! With a moving membrane, every `steps_per_update` steps also:
-//! 4. `health`: a non-finite or negative value quarantines the cell;
-//! 5. `membrane`: the contour moves under its pressure and growth laws ([`crate::membrane`]);
-//! 6. `remap`: the lattice is re-fitted if needed and sites re-classified, conserving amounts
+//! 5. `health`: a non-finite or negative value quarantines the cell;
+//! 6. `membrane`: the contour moves under its pressure and growth laws ([`crate::membrane`]);
+//! 7. `remap`: the lattice is re-fitted if needed and sites re-classified, conserving amounts
 //!    ([`crate::remap`]);
-//! 7. `fate`: rupture, division at a neck ([`crate::division`]), stall, extinction.
+//! 8. `fate`: rupture, division at a neck ([`crate::division`]), stall, extinction.
 
 use serde::{Deserialize, Serialize};
 
@@ -24,7 +25,7 @@ use crate::kernel;
 use crate::lattice::{Lattice, Masks};
 use crate::membrane::geometry::self_intersection;
 use crate::membrane::{motion, Growth};
-use crate::noise::{perturb, CellRng};
+use crate::noise::{langevin_step, perturb, CellRng};
 use crate::observables::polarization;
 use crate::osmosis::osmotic_pressure;
 pub use crate::physics::{Moving, Physics};
@@ -180,6 +181,14 @@ impl Protocell {
         }
         kernel::step(&s.lattice, &self.masks, &self.physics.coefficients, dt, &s.fields, &mut self.scratch);
         std::mem::swap(&mut s.fields, &mut self.scratch);
+        if self.physics.langevin > 0.0 {
+            let k = &self.physics.coefficients.kinetics;
+            let added =
+                langevin_step(&s.lattice, &mut s.fields, &self.masks, k, dt, self.physics.langevin, &mut self.rng);
+            if let Some(b) = self.budget.as_mut() {
+                b.record_noise(added);
+            }
+        }
         s.steps += 1;
         s.time_s = s.steps as f64 * dt;
         let moving = self.physics.moving?;

@@ -107,8 +107,9 @@ section! {
     NoiseParams, RawNoise, "noise" {
         /// Relative amplitude of the Gaussian initial perturbation ξ(r, 0).
         initial_relative: f64 = 0.01; "-", NonNegative,
-        /// Chemical Langevin noise strength (0: deterministic after t = 0).
-        langevin: f64 = 0.0; "-", NonNegative,
+        /// Chemical Langevin noise: the concentration of one molecule in a site's volume, 1/Ω (about
+        /// 1.3e-8 M for a 0.5 µm cube). Each reaction channel j adds √(r_j dt / Ω) N(0, 1); 0: off.
+        langevin: f64 = 0.0; "M", NonNegative,
     }
 }
 
