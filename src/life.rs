@@ -10,7 +10,7 @@ use crate::output::image::Canvas;
 use crate::output::mcap::{ContourFrame, GridFrame};
 use crate::pictures::fields_picture;
 use crate::pipeline::Protocell;
-use crate::population::{Agent, Offspring, Retired};
+use crate::population::{Agent, Offspring, Progress, Retired};
 use crate::records::{CellRecord, DivisionRow, Snapshot, TimeseriesRow};
 use crate::species::Species;
 
@@ -96,7 +96,7 @@ impl<'a> Agent for CellTask<'a> {
         self.cell.state().generation
     }
 
-    fn live(self) -> Result<(Life, Option<Offspring<Self>>), Error> {
+    fn live(self, progress: &Progress) -> Result<(Life, Option<Offspring<Self>>), Error> {
         let CellTask { mut cell, settings: st } = self;
         let first = cell.sample();
         let birth = Snapshot::of(&first);
@@ -120,6 +120,7 @@ impl<'a> Agent for CellTask<'a> {
                 .min(st.end_step);
             match cell.advance(next - now) {
                 None => {
+                    progress.reached(cell.state().time_s);
                     let now = cell.state().steps;
                     if now % st.sample_every == 0 || now == st.end_step {
                         samples.push(TimeseriesRow { cell_id: cell.id(), sample: cell.sample() });

@@ -1,11 +1,16 @@
 //! The `protocell` command: a thin layer over the library. Exit codes: 0 ok, 2 bad input, 1 internal.
 
+use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use protocell::dispersion::analyse;
+use protocell::population::Progress;
 use protocell::run::{run, RunOptions};
 use protocell::scenario::PopulationMode;
 use protocell::{bench, Error, Scenario};
@@ -89,8 +94,18 @@ fn execute(command: Command) -> anyhow::Result<()> {
             let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
             let command = std::env::args().collect::<Vec<_>>().join(" ");
             let frames = frames || (!no_frames && scenario.population.mode == PopulationMode::Lineage);
-            let opts = RunOptions { out_dir: out, seed, threads, command, frames };
-            let s = run(&scenario, &opts).with_context(|| format!("scenario `{}`", scenario.meta.name))?;
+            let progress = Arc::new(Progress::default());
+            let opts = RunOptions { out_dir: out, seed, threads, command, frames, progress: Some(progress.clone()) };
+            let done = AtomicBool::new(false);
+            let result = std::thread::scope(|scope| {
+                if !quiet {
+                    scope.spawn(|| show_progress(&progress, &done, scenario.meta.t_end_s));
+                }
+                let r = run(&scenario, &opts);
+                done.store(true, Ordering::Relaxed);
+                r
+            });
+            let s = result.with_context(|| format!("scenario `{}`", scenario.meta.name))?;
             if !quiet {
                 print_summary(&scenario.meta.name, &s);
             }
@@ -210,5 +225,36 @@ fn print_summary(name: &str, s: &protocell::run::RunSummary) {
     }
     if s.divisions.len() > 20 {
         println!("  ... {} more in divisions.parquet", s.divisions.len() - 20);
+    }
+}
+
+/// A progress bar on a terminal (cells, divisions, model time, ETA); plain lines every 10 s otherwise.
+fn show_progress(p: &Progress, done: &AtomicBool, t_end: f64) {
+    let load = |a: &std::sync::atomic::AtomicU64| a.load(Ordering::Relaxed);
+    let status = || {
+        let (started, finished) = (load(&p.started), load(&p.finished));
+        format!("{} cells running, {} finished, {} divisions", started - finished, finished, load(&p.divisions))
+    };
+    let total_ms = (t_end * 1e3) as u64;
+    if std::io::stderr().is_terminal() {
+        let bar = indicatif::ProgressBar::new(total_ms);
+        let style = indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% of model time  {msg}  ETA {eta}")
+            .expect("a valid template");
+        bar.set_style(style);
+        while !done.load(Ordering::Relaxed) {
+            bar.set_position(load(&p.frontier_ms).min(total_ms));
+            bar.set_message(status());
+            std::thread::sleep(Duration::from_millis(200));
+        }
+        bar.finish_and_clear();
+    } else {
+        let mut last = std::time::Instant::now();
+        while !done.load(Ordering::Relaxed) {
+            std::thread::sleep(Duration::from_millis(100));
+            if last.elapsed() >= Duration::from_secs(10) {
+                eprintln!("t = {:.0} / {t_end:.0} s: {}", load(&p.frontier_ms) as f64 / 1e3, status());
+                last = std::time::Instant::now();
+            }
+        }
     }
 }

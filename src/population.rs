@@ -29,8 +29,8 @@ pub trait Agent: Send + Sized {
     type Life: Send;
     fn id(&self) -> u64;
     fn generation(&self) -> u32;
-    /// Runs the agent to the end of its life.
-    fn live(self) -> Result<(Self::Life, Option<Offspring<Self>>), Error>;
+    /// Runs the agent to the end of its life, reporting the model time it reaches.
+    fn live(self, progress: &Progress) -> Result<(Self::Life, Option<Offspring<Self>>), Error>;
     /// The record of a daughter that is not simulated.
     fn retire(self, why: Retired) -> Self::Life;
 }
@@ -85,6 +85,15 @@ pub struct Progress {
     pub started: AtomicU64,
     pub finished: AtomicU64,
     pub divisions: AtomicU64,
+    /// The latest model time any agent has reached, ms.
+    pub frontier_ms: AtomicU64,
+}
+
+impl Progress {
+    /// Records that an agent has reached model time `t_s`.
+    pub fn reached(&self, t_s: f64) {
+        self.frontier_ms.fetch_max((t_s * 1e3) as u64, Ordering::Relaxed);
+    }
 }
 
 /// Runs `founders` and every followed descendant on `threads` threads. Returns the lives sorted by
@@ -127,7 +136,7 @@ fn spawn<'s, A: Agent + 's>(
     progress.started.fetch_add(1, Ordering::Relaxed);
     s.spawn(move |s| {
         let id = agent.id();
-        match agent.live() {
+        match agent.live(progress) {
             Ok((life, offspring)) => {
                 lives.lock().expect("lock").push((id, life));
                 if let Some(off) = offspring {

@@ -35,6 +35,8 @@ pub struct RunOptions {
     pub command: String,
     /// Write PNG frames of every simulated cell at the snapshot interval.
     pub frames: bool,
+    /// Counters the run updates as it goes, for a progress display.
+    pub progress: Option<std::sync::Arc<Progress>>,
 }
 
 /// What a finished run reports.
@@ -91,7 +93,8 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, Error> 
     let founders: Vec<CellTask> = (0..scenario.population.founders)
         .map(|k| CellTask { cell: Protocell::founder(&physics, seed, founder_id(k)), settings: &settings })
         .collect();
-    let lives = schedule(founders, policy(scenario, seed), threads, &Progress::default()).inspect_err(|_| {
+    let progress = opts.progress.clone().unwrap_or_default();
+    let lives = schedule(founders, policy(scenario, seed), threads, &progress).inspect_err(|_| {
         manifest.finish("failed");
         let _ = manifest.write(&out_dir.join("manifest.json"));
     })?;
