@@ -29,16 +29,7 @@ pub fn derivative_zeros(n: i32, count: usize) -> Vec<f64> {
     while zeros.len() < count && a < 200.0 {
         let b = a + step;
         if f(a) * f(b) < 0.0 {
-            let (mut lo, mut hi) = (a, b);
-            for _ in 0..60 {
-                let mid = 0.5 * (lo + hi);
-                if f(lo) * f(mid) <= 0.0 {
-                    hi = mid;
-                } else {
-                    lo = mid;
-                }
-            }
-            zeros.push(0.5 * (lo + hi));
+            zeros.push(super::bisect(|x| (f(x) > 0.0) == (f(a) > 0.0), a, b));
         }
         a = b;
     }

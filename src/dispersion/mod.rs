@@ -27,18 +27,10 @@ pub fn steady_state(p: &ChemistryParams) -> Option<PerSpecies<f64>> {
     let hi = if p.rho1 > 0.0 { s1 / p.rho1 } else { 1e6 };
     let grid: Vec<f64> =
         (0..=4000).map(|k| hi * 10f64.powf(-9.0 * (1.0 - k as f64 / 4000.0)) * (1.0 - 1e-12)).collect();
-    let roots = grid.windows(2).filter(|w| residual(w[0]) * residual(w[1]) < 0.0).map(|w| {
-        let (mut lo, mut up) = (w[0], w[1]);
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + up);
-            if residual(lo) * residual(mid) <= 0.0 {
-                up = mid;
-            } else {
-                lo = mid;
-            }
-        }
-        0.5 * (lo + up)
-    });
+    let roots = grid
+        .windows(2)
+        .filter(|w| residual(w[0]) * residual(w[1]) < 0.0)
+        .map(|w| bisect(|g| (residual(g) > 0.0) == (residual(w[0]) > 0.0), w[0], w[1]));
     let g1 = roots.filter(|&g| g2_of(g) > 0.0).max_by(|&a, &b| a.min(g2_of(a)).total_cmp(&b.min(g2_of(b))))?;
     let g2 = g2_of(g1);
     Some(PerSpecies::new(s1 / (p.k1 * g1), s2 / (p.k2 * g2), g1, g2, 2.0 * p.k3 * g1 * g2 / p.rho3))
@@ -126,8 +118,8 @@ pub fn analyse(p: &ChemistryParams, radius: f64) -> Option<Dispersion> {
     })
 }
 
-/// The boundary between `inside(a)` and its negation on [a, b] (either order).
-fn bisect(inside: impl Fn(f64) -> bool, mut a: f64, mut b: f64) -> f64 {
+/// The boundary between `inside(a)` and its negation on [a, b] (either order), by bisection.
+pub(crate) fn bisect(inside: impl Fn(f64) -> bool, mut a: f64, mut b: f64) -> f64 {
     let ia = inside(a);
     for _ in 0..100 {
         let mid = 0.5 * (a + b);
