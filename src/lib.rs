@@ -36,6 +36,7 @@ pub mod population;
 pub mod reactions;
 pub mod records;
 pub mod remap;
+pub mod render;
 pub mod run;
 pub mod scenario;
 pub mod species;

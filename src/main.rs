@@ -13,7 +13,7 @@ use protocell::dispersion::analyse;
 use protocell::population::Progress;
 use protocell::run::{run, RunOptions};
 use protocell::scenario::PopulationMode;
-use protocell::{bench, Error, Scenario};
+use protocell::{bench, Error, Scenario, Species};
 
 #[derive(Parser)]
 #[command(
@@ -58,6 +58,19 @@ enum Command {
         /// Machine-readable output.
         #[arg(long)]
         json: bool,
+    },
+    /// Pictures of one cell over time, from DIR/run.mcap.
+    Render {
+        dir: PathBuf,
+        /// The cell id (cells.parquet).
+        #[arg(long)]
+        cell: u64,
+        /// An animated GIF (FILE.gif) or a directory of PNG frames [default: DIR/render/cell<ID>.gif].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Draw one species (r1, r2, g1, g2, g0) instead of g1 red over g2 blue.
+        #[arg(long)]
+        species: Option<String>,
     },
     /// Throughput measurements.
     Bench {
@@ -109,6 +122,22 @@ fn execute(command: Command) -> anyhow::Result<()> {
             if !quiet {
                 print_summary(&scenario.meta.name, &s);
             }
+        }
+        Command::Render { dir, cell, out, species } => {
+            let species = match species.as_deref() {
+                None => None,
+                Some(name) => Some(Species::ALL.into_iter().find(|s| s.name() == name).ok_or_else(|| Error::Path {
+                    path: name.into(),
+                    reason: "--species must be one of r1, r2, g1, g2, g0".into(),
+                })?),
+            };
+            let out = out.unwrap_or_else(|| dir.join("render").join(format!("cell{cell}.gif")));
+            if let Some(parent) = out.parent().filter(|_| out.extension().is_some_and(|e| e == "gif")) {
+                std::fs::create_dir_all(parent)
+                    .map_err(|e| Error::Path { path: parent.to_owned(), reason: e.to_string() })?;
+            }
+            let n = protocell::render::render(&dir, cell, &out, species)?;
+            println!("{n} frames of cell {cell} in {}", out.display());
         }
         Command::Check { scenario } => print_check(&load(&scenario)?),
         Command::Dispersion { scenario, json } => {

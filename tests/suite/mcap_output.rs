@@ -63,4 +63,17 @@ fn mcap_round_trip() {
         })
         .collect();
     assert_eq!(metadata, ["scenario", "manifest"]);
+
+    // `render` reads the same file back into pictures.
+    let gif = tmp.path().join("cell0.gif");
+    let n = protocell::render::render(tmp.path(), 0, &gif, None).unwrap();
+    assert_eq!(n, per_topic["/cell/0/fields"]);
+    assert_eq!(&std::fs::read(&gif).unwrap()[..6], b"GIF89a");
+    let frames = tmp.path().join("frames");
+    assert_eq!(
+        protocell::render::render(tmp.path(), 1, &frames, Some(protocell::Species::G0)).unwrap(),
+        per_topic["/cell/1/fields"]
+    );
+    assert_eq!(std::fs::read_dir(&frames).unwrap().count(), per_topic["/cell/1/fields"]);
+    assert!(protocell::render::render(tmp.path(), 99, &gif, None).is_err(), "an unknown cell is an error");
 }
