@@ -40,6 +40,7 @@ pub mod render;
 pub mod run;
 pub mod scenario;
 pub mod species;
+pub mod stats;
 pub mod transport;
 
 pub use error::{Error, ScenarioError};

@@ -59,6 +59,16 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Lineage statistics of a run, from DIR's Parquet files.
+    Stats {
+        dir: PathBuf,
+        /// Machine-readable output.
+        #[arg(long)]
+        json: bool,
+        /// Also write the per-generation table to this Parquet file.
+        #[arg(long)]
+        parquet: Option<PathBuf>,
+    },
     /// Pictures of one cell over time, from DIR/run.mcap.
     Render {
         dir: PathBuf,
@@ -121,6 +131,19 @@ fn execute(command: Command) -> anyhow::Result<()> {
             let s = result.with_context(|| format!("scenario `{}`", scenario.meta.name))?;
             if !quiet {
                 print_summary(&scenario.meta.name, &s);
+            }
+        }
+        Command::Stats { dir, json, parquet } => {
+            let st = protocell::stats::compute(&dir)?;
+            if let Some(path) = parquet {
+                let mut df =
+                    st.generation_frame().map_err(|e| Error::Parquet { path: path.clone(), message: e.to_string() })?;
+                protocell::output::table::write_parquet(&path, &mut df, &[])?;
+            }
+            if json {
+                println!("{}", serde_json::to_string_pretty(&st)?);
+            } else {
+                print_stats(&st);
             }
         }
         Command::Render { dir, cell, out, species } => {
@@ -286,4 +309,51 @@ fn show_progress(p: &Progress, done: &AtomicBool, t_end: f64) {
             }
         }
     }
+}
+
+fn print_stats(s: &protocell::stats::Stats) {
+    let opt = |v: Option<f64>, digits: usize| v.map_or("-".to_owned(), |x| format!("{x:.digits$}"));
+    println!("{} founders, {} divisions", s.founders, s.divisions);
+    println!(
+        "{:>3} {:>6} {:>8} {:>7} {:>8} {:>7} {:>7} {:>11} {:>5} {:>10} {:>9} {:>7} {:>8}",
+        "gen",
+        "cells",
+        "div frac",
+        "divided",
+        "ruptured",
+        "stalled",
+        "extinct",
+        "quarantined",
+        "alive",
+        "cycle (s)",
+        "± sd",
+        "balance",
+        "survival"
+    );
+    for g in &s.generations {
+        let f = &g.fates;
+        println!(
+            "{:>3} {:>6} {:>8.3} {:>7} {:>8} {:>7} {:>7} {:>11} {:>5} {:>10} {:>9} {:>7} {:>8.3}",
+            g.generation,
+            g.cells,
+            g.divided_fraction,
+            f[0],
+            f[1],
+            f[2],
+            f[3],
+            f[4],
+            f[5],
+            opt(g.cycle_mean_s, 1),
+            opt(g.cycle_std_s, 1),
+            opt(g.size_balance, 3),
+            g.lineage_survival
+        );
+    }
+    println!("divisions with daughters dominated by different morphogens: {}", opt(s.segregated_fraction, 3));
+    println!("daughters whose dominant morphogen differs from the parent's: {}", opt(s.alternation_fraction, 3));
+    println!(
+        "mother-daughter cycle-time correlation: {} ({} pairs)",
+        opt(s.mother_daughter_cycle_correlation, 3),
+        s.mother_daughter_pairs
+    );
 }

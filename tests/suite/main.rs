@@ -14,4 +14,5 @@ mod relaxation;
 mod reproducibility;
 mod run_outputs;
 mod scenario_errors;
+mod stats;
 mod symmetry;
