@@ -57,3 +57,26 @@ pub fn osmotic_pressure(
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::species::PerSpecies;
+
+    #[test]
+    fn uniform_interior_gives_rt_sigma_delta_c() {
+        let c = Contour::circle(0.0, 0.0, 2.0, 0.25);
+        let lat = Lattice::around(&c, 0.5, 1.0);
+        let masks = Masks::classify(&lat, &c);
+        let inner = PerSpecies::new(0.2, 0.2, 0.5, 0.3, 2.0);
+        let bath = PerSpecies::new(0.1, 0.0, 0.0, 0.0, 0.5);
+        let fields = Fields::filled(&masks, &inner, &bath);
+        let sigma = PerSpecies::new(0.0, 0.0, 1.0, 1.0, 0.5);
+        let rt = rt_pa_per_molar(273.0);
+        assert!((rt / 2.27e6 - 1.0).abs() < 1e-3, "RT at 273 K = {rt} Pa/M");
+        let expected = rt * (0.5 + 0.3 + 0.5 * (2.0 - 0.5));
+        for p in osmotic_pressure(&lat, &masks, &fields, &c, &sigma, &bath, rt) {
+            assert!((p - expected).abs() < 1e-6 * expected, "{p} vs {expected}");
+        }
+    }
+}

@@ -162,3 +162,85 @@ pub fn advance(
     let smoothed = resample(&implicit_smoothing(&moved, l, tension, m.numerical_bending, dt), m.marker_spacing);
     Moved { contour: match_area(smoothed, area + dt * wanted), pressure, tension }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mech() -> Mechanics {
+        Mechanics {
+            beta: 1.9e-7,
+            smoothing_um: 0.4,
+            tension_gain: 10.0,
+            max_stretch: 0.0,
+            numerical_bending: 0.0,
+            area_feedback_s: 5.0,
+            surface_tension: 10.0,
+            bending: 0.1,
+            spontaneous_curvature: 1.0 / 6.0,
+            marker_spacing: 0.25,
+        }
+    }
+
+    #[test]
+    fn tension_pulls_in_and_bending_pushes_a_small_circle_out() {
+        let r = 2.0;
+        let c = Contour::circle(0.0, 0.0, r, 0.25);
+        let m = mech();
+        let p = mechanical_pressure(&curvature(&c), c.length() / c.len() as f64, &m);
+        let c0 = m.spontaneous_curvature;
+        let expected = -m.surface_tension / r + m.bending * 0.5 / r * (1.0 / (r * r) - c0 * c0);
+        assert!(p.iter().all(|&v| (v - expected).abs() < 1e-9 * expected.abs()), "{} vs {expected}", p[0]);
+        let bend_only = Mechanics { surface_tension: 0.0, ..m };
+        assert!(mechanical_pressure(&curvature(&c), 0.25, &bend_only)[0] > 0.0, "r < r0: bending favours growth");
+        let at_r0 = Contour::circle(0.0, 0.0, 6.0, 0.25);
+        assert!(mechanical_pressure(&curvature(&at_r0), 0.25, &bend_only)[0].abs() < 1e-12, "no bending stress at r0");
+    }
+
+    #[test]
+    fn a_pressure_dipole_is_a_translation_and_is_removed() {
+        let c = Contour::circle(0.3, 0.1, 2.0, 0.25);
+        let n = normals(&c);
+        let mut v: Vec<f64> = n.iter().map(|&(nx, ny)| 0.7 * nx - 0.2 * ny).collect();
+        remove_translation(&mut v, &n);
+        assert!(v.iter().all(|x| x.abs() < 1e-12));
+    }
+
+    #[test]
+    fn the_area_law_is_met_exactly_and_uniform_pressure_moves_nothing_else() {
+        let c = Contour::circle(0.0, 0.0, 1.75, 0.25);
+        let (a, l) = (c.area(), c.length());
+        let p = vec![2.4e6; c.len()];
+        let m = Mechanics { numerical_bending: 0.001, ..mech() };
+        let rate = 1e-3 * a;
+        let moved = advance(&c, &p, a, rate, l, 0.1, &m);
+        assert!(
+            (moved.contour.area() - (a + 0.1 * rate)).abs() < 1e-9 * a,
+            "area {} vs {}",
+            moved.contour.area(),
+            a + 0.1 * rate
+        );
+        let spread = |c: &Contour| {
+            let r: Vec<f64> = c.x.iter().zip(&c.y).map(|(x, y)| x.hypot(*y)).collect();
+            r.iter().cloned().fold(0.0, f64::max) - r.iter().cloned().fold(f64::INFINITY, f64::min)
+        };
+        // Only the chords of the resampling make the radii differ.
+        let chords = spread(&resample(&c, m.marker_spacing));
+        assert!(
+            spread(&moved.contour) <= chords + 1e-6,
+            "still a circle: spread {} vs {chords}",
+            spread(&moved.contour)
+        );
+    }
+
+    #[test]
+    fn implicit_tension_shrinks_a_circle_at_rate_t_over_r() {
+        let r = 2.0;
+        let c = Contour::circle(0.0, 0.0, r, 0.25);
+        let (t, dt) = (0.5, 0.01);
+        let out = implicit_smoothing(&c, c.length(), t, 0.0, dt);
+        let r1 = out.x.iter().zip(&out.y).map(|(x, y)| x.hypot(*y)).sum::<f64>() / out.len() as f64;
+        // Mode 1 is damped by 1/(1 + dt T / r²): dr/dt = −T/r to first order.
+        assert!(((r - r1) / dt - t / r).abs() < 0.01 * t / r, "{} vs {}", (r - r1) / dt, t / r);
+    }
+}
