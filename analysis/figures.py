@@ -1,12 +1,14 @@
 """Figures of a protocell run (PNG, matplotlib): cycle-time histogram, reliability by generation, the
-lineage tree on a time axis coloured by dominant morphogen, and membrane length against the growth law
-(like Fig. 7d/e).
+lineage tree on a time axis coloured by dominant morphogen, membrane length against the growth law
+(like Fig. 7d/e), and the pressure along the founder's contour at its last snapshot before dividing
+(like Fig. 6, from run.mcap).
 
 Usage: python analysis/figures.py RUN_DIR [OUT_DIR]   (OUT_DIR defaults to RUN_DIR/figures)
 """
 
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 
@@ -14,6 +16,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 import polars as pl  # noqa: E402
 
 import lineage_stats  # noqa: E402
@@ -84,6 +87,27 @@ def length_vs_law(ts: pl.DataFrame, ax, max_cells: int = 6) -> None:
     ax.legend(fontsize=7)
 
 
+def pressure_profile(run: Path, ax, cell: int = 0) -> None:
+    """Total pressure against arclength at the cell's last snapshot, from run.mcap."""
+    from mcap.reader import make_reader
+
+    last = None
+    with open(run / "run.mcap", "rb") as f:
+        for _, channel, message in make_reader(f).iter_messages(topics=[f"/cell/{cell}/pressure"]):
+            last = (message.log_time, json.loads(message.data))
+    if last is None:
+        ax.set_title(f"no pressure snapshots of cell {cell}")
+        return
+    t, m = last
+    x, y, p = np.array(m["x_um"]), np.array(m["y_um"]), np.array(m["pressure_pa"])
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x), np.diff(y)))])
+    ax.plot(s, (p - p.mean()) / 1e6, color="#333333")
+    ax.axhline(0.0, color="#aaaaaa", lw=0.8)
+    ax.set_xlabel("arclength along the contour (µm)")
+    ax.set_ylabel("pressure − mean (MPa)")
+    ax.set_title(f"Pressure along cell {cell} at t = {t / 1e9:.0f} s (Fig. 6)")
+
+
 def main(argv: list[str]) -> int:
     if not argv:
         print(__doc__)
@@ -107,6 +131,12 @@ def main(argv: list[str]) -> int:
         fig.savefig(out / name)
         plt.close(fig)
         print(out / name)
+    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=100)
+    pressure_profile(run, ax)
+    fig.tight_layout()
+    fig.savefig(out / "pressure_profile.png")
+    plt.close(fig)
+    print(out / "pressure_profile.png")
     return 0
 
 

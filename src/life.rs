@@ -63,7 +63,7 @@ pub fn snapshot(cell: &Protocell) -> (GridFrame, ContourFrame) {
         })
         .collect();
     let points = c.x.iter().copied().zip(c.y.iter().copied()).collect();
-    (grid, ContourFrame { time_ns, cell_id: cell.id(), points, colours })
+    (grid, ContourFrame { time_ns, cell_id: cell.id(), points, colours, pressure_pa: p })
 }
 
 /// A cell with the settings of its run.

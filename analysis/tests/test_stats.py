@@ -75,6 +75,6 @@ def test_figures_are_written_and_not_empty(run_dir, tmp_path):
     import figures
 
     assert figures.main([str(run_dir), str(tmp_path)]) == 0
-    for name in ("cycle_times.png", "reliability.png", "lineage_tree.png", "length_vs_law.png"):
+    for name in ("cycle_times.png", "reliability.png", "lineage_tree.png", "length_vs_law.png", "pressure_profile.png"):
         data = (tmp_path / name).read_bytes()
         assert data[:4] == b"\x89PNG" and len(data) > 5000, name

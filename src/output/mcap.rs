@@ -1,7 +1,8 @@
 //! `run.mcap`: time-stamped fields, membranes, events and log lines for Foxglove and `render`.
 //!
-//! Messages are JSON with JSON Schema schemas. `foxglove.Grid`, `foxglove.SceneUpdate` and
-//! `foxglove.Log` follow Foxglove's published schemas field by field (names, types, enum values; the
+//! Messages are JSON with JSON Schema schemas. Topics: `/cell/<id>/fields`, `/cell/<id>/membrane`,
+//! `/cell/<id>/pressure` (the pressure values along the contour), `/events`, `/log`. `foxglove.Grid`,
+//! `foxglove.SceneUpdate` and `foxglove.Log` follow Foxglove's published schemas field by field (names, types, enum values; the
 //! Grid's `data` is base64 of little-endian FLOAT32 cells, row-major); `/events` has a schema of its
 //! own. Log time is simulated time in nanoseconds. The writer knows nothing of physics.
 
@@ -27,13 +28,14 @@ pub struct GridFrame {
     pub fields: Vec<(&'static str, Vec<f32>)>,
 }
 
-/// One closed contour with a colour per point.
+/// One closed contour with a colour and a value (total pressure, Pa) per point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ContourFrame {
     pub time_ns: u64,
     pub cell_id: u64,
     pub points: Vec<(f64, f64)>,
     pub colours: Vec<[f32; 4]>,
+    pub pressure_pa: Vec<f64>,
 }
 
 /// A life event: birth, division, fate or quarantine.
@@ -134,6 +136,19 @@ pub fn log_schema() -> Value {
     })
 }
 
+/// JSON Schema of the `/cell/<id>/pressure` messages: the total pressure at each contour point.
+pub fn pressure_schema() -> Value {
+    json!({
+        "title": "protocell.ContourPressure", "type": "object",
+        "properties": {
+            "timestamp": time_schema(),
+            "x_um": { "type": "array", "items": { "type": "number" } },
+            "y_um": { "type": "array", "items": { "type": "number" } },
+            "pressure_pa": { "type": "array", "items": { "type": "number" } }
+        }
+    })
+}
+
 /// JSON Schema of the `/events` messages.
 pub fn event_schema() -> Value {
     json!({
@@ -190,6 +205,7 @@ pub fn write_mcap(path: &Path, content: &McapContent) -> Result<(), Error> {
         let scene = schema(&mut out, "foxglove.SceneUpdate", scene_update_schema()).map_err(fail)?;
         let log = schema(&mut out, "foxglove.Log", log_schema()).map_err(fail)?;
         let event = schema(&mut out, "protocell.Event", event_schema()).map_err(fail)?;
+        let pressure = schema(&mut out, "protocell.ContourPressure", pressure_schema()).map_err(fail)?;
         let none = BTreeMap::new();
         let events = out.add_channel(event, "/events", "json", &none).map_err(fail)?;
         let logs = out.add_channel(log, "/log", "json", &none).map_err(fail)?;
@@ -199,11 +215,11 @@ pub fn write_mcap(path: &Path, content: &McapContent) -> Result<(), Error> {
             messages.push((g.time_ns, format!("/cell/{}/fields", g.cell_id), grid_message(g).to_string().into_bytes()));
         }
         for c in &content.contours {
-            messages.push((
-                c.time_ns,
-                format!("/cell/{}/membrane", c.cell_id),
-                contour_message(c).to_string().into_bytes(),
-            ));
+            let membrane = contour_message(c).to_string().into_bytes();
+            messages.push((c.time_ns, format!("/cell/{}/membrane", c.cell_id), membrane));
+            let (x, y): (Vec<f64>, Vec<f64>) = c.points.iter().copied().unzip();
+            let p = json!({ "timestamp": time(c.time_ns), "x_um": x, "y_um": y, "pressure_pa": c.pressure_pa });
+            messages.push((c.time_ns, format!("/cell/{}/pressure", c.cell_id), p.to_string().into_bytes()));
         }
         for e in &content.events {
             let m = json!({ "timestamp": time(e.time_ns), "kind": e.kind, "cell_id": e.cell_id, "detail": e.detail });
@@ -222,7 +238,13 @@ pub fn write_mcap(path: &Path, content: &McapContent) -> Result<(), Error> {
                 _ => match channels.get(&topic) {
                     Some(&c) => c,
                     None => {
-                        let s = if topic.ends_with("/fields") { grid } else { scene };
+                        let s = if topic.ends_with("/fields") {
+                            grid
+                        } else if topic.ends_with("/pressure") {
+                            pressure
+                        } else {
+                            scene
+                        };
                         let c = out.add_channel(s, &topic, "json", &none).map_err(fail)?;
                         channels.insert(topic.clone(), c);
                         c

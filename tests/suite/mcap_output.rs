@@ -45,6 +45,10 @@ fn mcap_round_trip() {
             let line = &v["entities"][0]["lines"][0];
             assert_eq!(line["type"], 1, "LINE_LOOP");
             assert_eq!(line["points"].as_array().unwrap().len(), line["colors"].as_array().unwrap().len());
+        } else if m.channel.topic.ends_with("/pressure") {
+            assert_eq!(schema.name, "protocell.ContourPressure");
+            let n = v["pressure_pa"].as_array().unwrap().len();
+            assert!(n >= 16 && v["x_um"].as_array().unwrap().len() == n);
         } else if m.channel.topic == "/log" {
             assert_eq!(schema.name, "foxglove.Log");
         }
@@ -53,6 +57,7 @@ fn mcap_round_trip() {
     assert_eq!(simulated, 3, "founder and its two daughters");
     assert_eq!(per_topic.keys().filter(|k| k.ends_with("/fields")).count(), simulated);
     assert_eq!(per_topic["/cell/0/fields"], per_topic["/cell/0/membrane"]);
+    assert_eq!(per_topic["/cell/0/pressure"], per_topic["/cell/0/membrane"]);
     let events = per_topic["/events"];
     assert_eq!(events, simulated + summary.cells.len() + summary.divisions.len(), "births, fates, divisions");
     let metadata: Vec<String> = mcap::read::LinearReader::new(&bytes)
