@@ -16,6 +16,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 import polars as pl  # noqa: E402
 
@@ -38,6 +39,7 @@ def reliability(table: pl.DataFrame, ax) -> None:
     if "size_balance" in table.columns:
         ax.plot(table["generation"], table["size_balance"], "^:", label="daughter size balance")
     ax.set_ylim(0, 1.05)
+    ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
     ax.set_xlabel("generation")
     ax.set_title("Reliability by generation")
     ax.legend(loc="lower left")
