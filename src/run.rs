@@ -126,13 +126,16 @@ fn write_outputs(out_dir: &Path, lives: &[(u64, Life)], manifest: &Manifest) -> 
     let tree = Lineage::build(&records);
     write_bytes(&out_dir.join("lineage.nwk"), tree.newick().as_bytes())?;
     write_bytes(&out_dir.join("lineage.dot"), tree.dot().as_bytes())?;
-    write_mcap(&out_dir.join("run.mcap"), &mcap_content(lives, manifest))?;
     let finals: Vec<_> = lives.iter().filter_map(|(id, l)| l.final_picture.as_ref().map(|p| (*id, p))).collect();
     for (id, picture) in &finals {
         let name =
             if finals.len() == 1 { "final_fields.png".to_owned() } else { format!("final_fields_cell{id:06}.png") };
         picture.save_png(&out_dir.join(name))?;
     }
+    // run.mcap is written last (before manifest.json): its copy of the manifest already reads complete.
+    let mut finished = manifest.clone();
+    finished.finish("complete");
+    write_mcap(&out_dir.join("run.mcap"), &mcap_content(lives, &finished))?;
     Ok(())
 }
 
