@@ -5,7 +5,7 @@ use crate::kernel::Coefficients;
 use crate::membrane::Mechanics;
 use crate::osmosis::rt_pa_per_molar;
 use crate::reactions::Kinetics;
-use crate::scenario::Scenario;
+use crate::scenario::{DaughterLength, Scenario};
 use crate::species::PerSpecies;
 use crate::transport;
 
@@ -21,6 +21,8 @@ pub struct Moving {
     pub area_growth_factor: f64,
     /// Neck threshold, µm.
     pub neck_threshold_um: f64,
+    /// Where a daughter's length target restarts.
+    pub daughter_length: DaughterLength,
     /// Youngest age at which a cell may divide, s.
     pub min_age_s: f64,
     /// Age after which a cell that has not divided is stalled, s.
@@ -78,6 +80,7 @@ impl Physics {
             doubling_time_s: m.doubling_time_s,
             area_growth_factor: m.area_growth_factor,
             neck_threshold_um: s.division.neck_threshold_um,
+            daughter_length: s.division.daughter_length,
             min_age_s: s.division.min_age_s,
             stall_age_s: s.division.stall_doubling_times * m.doubling_time_s,
             extinct_amount: s.division.extinct_amount_m_um2,

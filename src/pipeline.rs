@@ -30,6 +30,7 @@ use crate::observables::polarization;
 use crate::osmosis::osmotic_pressure;
 pub use crate::physics::{Moving, Physics};
 use crate::remap::{reclassify, refit, transfer};
+use crate::scenario::DaughterLength;
 use crate::species::PerSpecies;
 
 /// The state of one protocell: everything needed to continue it.
@@ -302,7 +303,7 @@ impl Protocell {
         let (ca, cb) = (parts[0].centroid(), parts[1].centroid());
         let [a, b] = shares;
         let [pa, pb] = parts;
-        let daughters = [self.daughter(0, a, pa, mv), self.daughter(1, b, pb, mv)];
+        let daughters = [self.daughter(0, a, pa, neck, mv), self.daughter(1, b, pb, neck, mv)];
         Division {
             parent_id: s.id,
             parent_generation: s.generation,
@@ -316,10 +317,14 @@ impl Protocell {
     }
 
     /// Daughter `side` (0 or 1) of this cell, with its lineage id and its own stream.
-    fn daughter(&self, side: u64, share: Share, contour: Contour, mv: &Moving) -> Protocell {
+    fn daughter(&self, side: u64, share: Share, contour: Contour, neck: &Neck, mv: &Moving) -> Protocell {
         let s = &self.state;
         let id = crate::identity::daughter_id(s.id, side);
-        let growth = Growth::new(s.time_s, contour.length(), contour.area(), mv.doubling_time_s, mv.area_growth_factor);
+        let length = match mv.daughter_length {
+            DaughterLength::Inherited => contour.length() - neck.width_um,
+            DaughterLength::Contour => contour.length(),
+        };
+        let growth = Growth::new(s.time_s, length, contour.area(), mv.doubling_time_s, mv.area_growth_factor);
         let state = CellState {
             id,
             generation: s.generation + 1,

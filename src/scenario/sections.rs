@@ -77,7 +77,7 @@ section! {
         /// Standard deviation of the smoothing of the pressure along the contour.
         pressure_smoothing_um: f64 = 0.4; "µm", NonNegative,
         /// Gain of the tension that holds the length to eq. 15 when it runs ahead.
-        tension_gain_um2_s: f64 = 10.0; "µm² s⁻¹", NonNegative,
+        tension_gain_um2_s: f64 = 100.0; "µm² s⁻¹", NonNegative,
         /// Largest stretch (negative tension) applied when the length lags eq. 15; 0: one-sided.
         max_stretch_um2_s: f64 = 0.0; "µm² s⁻¹", NonNegative,
         /// Numerical bending of the implicit contour step (stabilisation, not physics).
@@ -113,25 +113,48 @@ section! {
     }
 }
 
-/// How the population follows daughters.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum PopulationMode {
-    /// Follow every daughter up to `max_generations`.
-    Tree,
-    /// Follow one daughter per division.
-    Lineage,
-    /// Follow every daughter, keeping at most `max_cells` alive.
-    Capped,
+/// Declares a lowercase enum-valued scenario key, read as a string.
+macro_rules! choice {
+    ($(#[$doc:meta])* $name:ident { $($(#[$vdoc:meta])* $variant:ident),+ $(,)? }) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+        #[serde(rename_all = "snake_case")]
+        pub enum $name {
+            $($(#[$vdoc])* $variant),+
+        }
+
+        impl Param for $name {
+            type Raw = $name;
+            fn resolve(raw: Option<Self>, default: Self, _: &str, _: Rule) -> Result<Self, Invalid> {
+                Ok(raw.unwrap_or(default))
+            }
+            fn show(&self) -> String {
+                serde_json::to_value(self).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default()
+            }
+        }
+    };
 }
 
-impl Param for PopulationMode {
-    type Raw = PopulationMode;
-    fn resolve(raw: Option<Self>, default: Self, _: &str, _: Rule) -> Result<Self, Invalid> {
-        Ok(raw.unwrap_or(default))
+choice! {
+    /// How the population follows daughters.
+    PopulationMode {
+        /// Follow every daughter up to `max_generations`.
+        Tree,
+        /// Follow one daughter per division.
+        Lineage,
+        /// Follow every daughter, keeping at most `max_cells` alive.
+        Capped,
     }
-    fn show(&self) -> String {
-        format!("{self:?}").to_lowercase()
+}
+
+choice! {
+    /// Where a daughter's length target (eq. 15) restarts at division.
+    DaughterLength {
+        /// From the membrane it inherits: its contour without the segment that closes the cut, so
+        /// that the sisters' targets add up to the mother's membrane (lipid is conserved at the cut).
+        Inherited,
+        /// From its whole contour, closing segment included (MODEL.md §5 as written).
+        Contour,
     }
 }
 
@@ -164,6 +187,8 @@ section! {
     DivisionParams, RawDivision, "division" {
         /// Two contour points more than L/4 apart along it and closer than this form a neck.
         neck_threshold_um: f64 = 1.0; "µm", Positive,
+        /// Where a daughter's length target restarts: inherited or contour.
+        daughter_length: DaughterLength = DaughterLength::Inherited; "-", Any,
         /// A newborn cannot divide again before this age.
         min_age_s: f64 = 5.0; "s", NonNegative,
         /// A cell that has not divided after this many doubling times is stalled.
