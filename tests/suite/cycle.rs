@@ -159,3 +159,55 @@ fn a_lineage_is_reproducible_from_its_seed() {
     assert_ne!(a.1, c.1);
     assert!(a.0.len() >= 2, "the lineage divided");
 }
+
+/// Follows daughter a of each division for `cycles` cycles, sampling every second: (cycle times,
+/// birth areas, L/L* − 1 at ages over `settle_s`).
+fn follow(cycles: usize, settle_s: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let s = default();
+    let mut cell = founder(&s, 0);
+    let (mut times, mut areas, mut excess) = (vec![], vec![], vec![]);
+    for _ in 0..cycles {
+        let birth = cell.state().time_s;
+        areas.push(cell.state().contour.area());
+        let division = loop {
+            if let Some(outcome) = cell.advance((1.0 / s.lattice.dt_s).round() as u64) {
+                match outcome {
+                    Outcome::Divided(d) => break *d,
+                    other => panic!("cycle {} ended as {other:?}", times.len()),
+                }
+            }
+            let m = cell.sample();
+            if m.time_s - birth > settle_s {
+                excess.push(m.length_um / m.length_target_um - 1.0);
+            }
+        };
+        times.push(division.time_s - birth);
+        let [a, _] = division.daughters;
+        cell = a;
+    }
+    (times, areas, excess)
+}
+
+/// Fig. 7 and 7e. Daughters inherit their share of the mother's membrane, so their cycle lasts Td
+/// and their size holds. The first 30 s of a cycle are left out: the contour that closes the cut is
+/// not inherited membrane, and at birth it keeps the length a few per cent above L*.
+#[test]
+fn cycles_track_the_doubling_time_at_a_steady_size_and_the_length_follows_eq_15() {
+    let td = default().membrane.doubling_time_s;
+    let (times, areas, excess) = follow(4, 30.0);
+    println!("cycle times {times:.0?} s, birth areas {areas:.2?} µm²");
+    for (k, t) in times.iter().enumerate().skip(1) {
+        assert!((t / td - 1.0).abs() < 0.2, "cycle {k}: {t:.0} s for Td = {td} s");
+    }
+    let (first, last) = (areas[1], areas[areas.len() - 1]);
+    assert!((last / first - 1.0).abs() < 0.15, "birth area drifts from {first:.2} to {last:.2} µm²");
+    let within = excess.iter().filter(|e| e.abs() <= 0.02).count() as f64 / excess.len() as f64;
+    let mut abs: Vec<f64> = excess.iter().map(|e| e.abs()).collect();
+    abs.sort_by(f64::total_cmp);
+    let median = abs[abs.len() / 2];
+    println!(
+        "L/L* − 1 after 30 s of age: median |.| {median:.4}, within 2%: {within:.3}, max {:.3}",
+        abs[abs.len() - 1]
+    );
+    assert!(median < 0.01 && within > 0.9, "median {median:.4}, within 2% {within:.3}");
+}
