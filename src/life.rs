@@ -72,7 +72,7 @@ pub struct CellTask<'a> {
     pub settings: &'a Settings,
 }
 
-fn record(cell: &Protocell, birth: Snapshot, end: Snapshot, fate: &'static str) -> CellRecord {
+fn record(cell: &Protocell, birth: Snapshot, end: Snapshot, fate: &'static str, detail: String) -> CellRecord {
     let id = cell.id();
     CellRecord {
         cell_id: id,
@@ -82,6 +82,8 @@ fn record(cell: &Protocell, birth: Snapshot, end: Snapshot, fate: &'static str) 
         birth,
         end,
         fate,
+        fate_detail: detail,
+        counters: cell.counters(),
     }
 }
 
@@ -107,7 +109,7 @@ impl<'a> Agent for CellTask<'a> {
             if now >= st.end_step {
                 let end = Snapshot::of(&samples.last().expect("a sample").sample);
                 let life = Life {
-                    record: record(&cell, birth, end, Fate::Alive.name()),
+                    record: record(&cell, birth, end, Fate::Alive.name(), String::new()),
                     samples,
                     division: None,
                     final_picture: Some(fields_picture(&cell)),
@@ -138,7 +140,7 @@ impl<'a> Agent for CellTask<'a> {
                     let end = Snapshot { time_s: d.time_s, ..Snapshot::of(&cell.sample()) };
                     let preferred = cell.rng().coin();
                     let life = Life {
-                        record: record(&cell, birth, end, Fate::Divided.name()),
+                        record: record(&cell, birth, end, Fate::Divided.name(), String::new()),
                         samples,
                         division: Some(row),
                         final_picture: None,
@@ -147,12 +149,12 @@ impl<'a> Agent for CellTask<'a> {
                     let daughters = d.daughters.into_iter().map(|c| CellTask { cell: c, settings: st }).collect();
                     return Ok((life, Some(Offspring { daughters, preferred })));
                 }
-                Some(Outcome::Ended(fate, _)) => {
+                Some(Outcome::Ended(fate, why)) => {
                     let last = cell.sample();
                     samples.push(TimeseriesRow { cell_id: cell.id(), sample: last.clone() });
                     snapshots.push(snapshot(&cell));
                     let life = Life {
-                        record: record(&cell, birth, Snapshot::of(&last), fate.name()),
+                        record: record(&cell, birth, Snapshot::of(&last), fate.name(), why),
                         samples,
                         division: None,
                         final_picture: None,
@@ -172,7 +174,7 @@ impl<'a> Agent for CellTask<'a> {
             Retired::SampledOut => "sampled_out",
         };
         Life {
-            record: record(&self.cell, birth, birth, fate),
+            record: record(&self.cell, birth, birth, fate, String::new()),
             samples: Vec::new(),
             division: None,
             final_picture: None,

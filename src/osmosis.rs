@@ -1,7 +1,8 @@
 //! Osmotic pressure at the membrane (paper, eq. 17 and eqs. 20-21; MODEL.md §4).
 //!
 //! P_osm = RT Σ_j σ_j (c_j,in − c_j,out) at each characteristic point, with c_in the mean of the
-//! interior sites in the 3×3 block around the point and c_out the bath.
+//! interior sites in the 3×3 block around the point and c_out the bath, plus an optional impermeant
+//! bath osmolyte (σ = 1).
 
 use crate::contour::Contour;
 use crate::fields::Fields;
@@ -16,18 +17,22 @@ pub fn rt_pa_per_molar(t_k: f64) -> f64 {
     GAS_CONSTANT * t_k * 1000.0
 }
 
-/// Osmotic pressure at every point of the contour, Pa.
+/// Σ_j σ_j c_j,out plus an impermeant bath osmolyte: the osmolarity the interior works against, M.
+pub fn outside_osmolarity(reflection: &PerSpecies<f64>, bath: &PerSpecies<f64>, osmolyte: f64) -> f64 {
+    reflection.to_array().iter().zip(bath.to_array()).map(|(s, b)| s * b).sum::<f64>() + osmolyte
+}
+
+/// Osmotic pressure at every point of the contour against the `outside` osmolarity (M), Pa.
 pub fn osmotic_pressure(
     lattice: &Lattice,
     masks: &Masks,
     fields: &Fields,
     contour: &Contour,
     reflection: &PerSpecies<f64>,
-    bath: &PerSpecies<f64>,
+    outside: f64,
     rt: f64,
 ) -> Vec<f64> {
     let sigma = reflection.to_array();
-    let out: f64 = sigma.iter().zip(bath.to_array()).map(|(s, b)| s * b).sum();
     let excess = |i: usize| -> f64 { sigma.iter().zip(&fields.c).map(|(s, c)| s * c[i]).sum() };
     (0..contour.len())
         .map(|k| {
@@ -50,7 +55,7 @@ pub fn osmotic_pressure(
                 }
             }
             if n > 0.0 {
-                rt * (sum / n - out)
+                rt * (sum / n - outside)
             } else {
                 f64::NAN
             }
@@ -74,8 +79,10 @@ mod tests {
         let sigma = PerSpecies::new(0.0, 0.0, 1.0, 1.0, 0.5);
         let rt = rt_pa_per_molar(273.0);
         assert!((rt / 2.27e6 - 1.0).abs() < 1e-3, "RT at 273 K = {rt} Pa/M");
-        let expected = rt * (0.5 + 0.3 + 0.5 * (2.0 - 0.5));
-        for p in osmotic_pressure(&lat, &masks, &fields, &c, &sigma, &bath, rt) {
+        let osmolyte = 0.1;
+        let expected = rt * (0.5 + 0.3 + 0.5 * (2.0 - 0.5) - osmolyte);
+        let outside = outside_osmolarity(&sigma, &bath, osmolyte);
+        for p in osmotic_pressure(&lat, &masks, &fields, &c, &sigma, outside, rt) {
             assert!((p - expected).abs() < 1e-6 * expected, "{p} vs {expected}");
         }
     }

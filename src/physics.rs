@@ -3,7 +3,7 @@
 use crate::diffusion;
 use crate::kernel::Coefficients;
 use crate::membrane::Mechanics;
-use crate::osmosis::rt_pa_per_molar;
+use crate::osmosis::{outside_osmolarity, rt_pa_per_molar};
 use crate::reactions::Kinetics;
 use crate::scenario::{DaughterLength, Scenario};
 use crate::species::PerSpecies;
@@ -44,6 +44,8 @@ pub struct Physics {
     pub coefficients: Coefficients,
     pub reflection: PerSpecies<f64>,
     pub bath: PerSpecies<f64>,
+    /// Σ σ c_out plus the impermeant bath osmolyte, M.
+    pub outside_osmolarity: f64,
     pub initial: PerSpecies<f64>,
     /// RT, Pa per M.
     pub rt: f64,
@@ -70,6 +72,8 @@ impl Physics {
                 tension_gain: m.tension_gain_um2_s,
                 max_stretch: m.max_stretch_um2_s,
                 numerical_bending: m.numerical_bending_um4_s,
+                area_law: m.area_law,
+                hydraulic_conductivity: m.hydraulic_conductivity_um_pa_s,
                 area_feedback_s: m.area_feedback_s,
                 surface_tension: m.surface_tension_pa_um,
                 bending: m.bending_pa_um3,
@@ -97,6 +101,7 @@ impl Physics {
                 kinetics: Kinetics::from(&s.chemistry),
             },
             reflection: m.reflection,
+            outside_osmolarity: outside_osmolarity(&m.reflection, &s.bath, m.bath_osmolyte_m),
             bath: s.bath,
             initial: s.initial,
             rt: rt_pa_per_molar(m.temperature_k),

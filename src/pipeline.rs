@@ -250,7 +250,7 @@ impl Protocell {
     fn osmotic(&self) -> Vec<f64> {
         let s = &self.state;
         let p = &self.physics;
-        osmotic_pressure(&s.lattice, &self.masks, &s.fields, &s.contour, &p.reflection, &p.bath, p.rt)
+        osmotic_pressure(&s.lattice, &self.masks, &s.fields, &s.contour, &p.reflection, p.outside_osmolarity, p.rt)
     }
 
     /// Total pressure at each contour point, Pa: osmotic alone for a rigid membrane; osmotic plus

@@ -1,11 +1,19 @@
 //! The tables of the output contract (INTERFACE.md), built from samples.
 
-use polars::prelude::{Column, DataFrame, PolarsResult};
+use polars::prelude::{Column, DataFrame, NamedFrom, PolarsResult, Series};
 
 use crate::fate::Division;
 use crate::observables::dominant;
-use crate::pipeline::Sample;
+use crate::pipeline::{Counters, Sample};
 use crate::species::{PerSpecies, Species};
+
+/// A column of `rows` named `name`, one value per row.
+fn column<'a, R, T>(rows: &[&'a R], name: &str, get: impl Fn(&'a R) -> T) -> Column
+where
+    Series: NamedFrom<Vec<T>, [T]>,
+{
+    Column::new(name.into(), rows.iter().map(|&r| get(r)).collect::<Vec<T>>())
+}
 
 /// One row of timeseries.parquet.
 #[derive(Debug, Clone, PartialEq)]
@@ -18,13 +26,11 @@ pub struct TimeseriesRow {
 pub fn timeseries(rows: &[TimeseriesRow]) -> PolarsResult<DataFrame> {
     let mut rows: Vec<&TimeseriesRow> = rows.iter().collect();
     rows.sort_by(|a, b| a.cell_id.cmp(&b.cell_id).then(a.sample.time_s.total_cmp(&b.sample.time_s)));
-    let f = |name: &str, get: fn(&TimeseriesRow) -> f64| {
-        Column::new(name.into(), rows.iter().map(|r| get(r)).collect::<Vec<f64>>())
-    };
+    let f = |name: &str, get: fn(&TimeseriesRow) -> f64| column(&rows, name, get);
     DataFrame::new(
         rows.len(),
         vec![
-            Column::new("cell_id".into(), rows.iter().map(|r| r.cell_id).collect::<Vec<u64>>()),
+            column(&rows, "cell_id", |r| r.cell_id),
             f("time_s", |r| r.sample.time_s),
             f("length_um", |r| r.sample.length_um),
             f("length_target_um", |r| r.sample.length_target_um),
@@ -87,23 +93,16 @@ impl DivisionRow {
 pub fn divisions(rows: &[DivisionRow]) -> PolarsResult<DataFrame> {
     let mut rows: Vec<&DivisionRow> = rows.iter().collect();
     rows.sort_by(|a, b| a.time_s.total_cmp(&b.time_s).then(a.parent_id.cmp(&b.parent_id)));
-    let u = |name: &str, get: fn(&DivisionRow) -> u64| {
-        Column::new(name.into(), rows.iter().map(|r| get(r)).collect::<Vec<u64>>())
-    };
-    let f = |name: &str, get: fn(&DivisionRow) -> f64| {
-        Column::new(name.into(), rows.iter().map(|r| get(r)).collect::<Vec<f64>>())
-    };
-    let s = |name: &str, get: fn(&DivisionRow) -> &'static str| {
-        Column::new(name.into(), rows.iter().map(|r| get(r)).collect::<Vec<&str>>())
-    };
+    let f = |name: &str, get: fn(&DivisionRow) -> f64| column(&rows, name, get);
+    let s = |name: &str, get: fn(&DivisionRow) -> &'static str| column(&rows, name, get);
     DataFrame::new(
         rows.len(),
         vec![
-            u("parent_id", |r| r.parent_id),
-            u("daughter_a_id", |r| r.daughter_a_id),
-            u("daughter_b_id", |r| r.daughter_b_id),
+            column(&rows, "parent_id", |r| r.parent_id),
+            column(&rows, "daughter_a_id", |r| r.daughter_a_id),
+            column(&rows, "daughter_b_id", |r| r.daughter_b_id),
             f("time_s", |r| r.time_s),
-            Column::new("parent_generation".into(), rows.iter().map(|r| r.parent_generation).collect::<Vec<u32>>()),
+            column(&rows, "parent_generation", |r| r.parent_generation),
             f("axis_angle_rad", |r| r.axis_angle_rad),
             f("neck_width_um", |r| r.neck_width_um),
             f("area_fraction_a", |r| r.area_fraction_a),
@@ -126,6 +125,10 @@ pub struct CellRecord {
     pub birth: Snapshot,
     pub end: Snapshot,
     pub fate: &'static str,
+    /// Why the life ended (for ruptured, stalled, extinct and quarantined cells), else empty.
+    pub fate_detail: String,
+    /// Repairs and rare paths taken during the life.
+    pub counters: Counters,
 }
 
 /// Size and morphogen amounts of a cell at one moment.
@@ -159,25 +162,20 @@ impl Snapshot {
 pub fn cells(rows: &[CellRecord]) -> PolarsResult<DataFrame> {
     let mut rows: Vec<&CellRecord> = rows.iter().collect();
     rows.sort_by_key(|r| r.cell_id);
-    let f = |name: &str, get: fn(&CellRecord) -> f64| {
-        Column::new(name.into(), rows.iter().map(|r| get(r)).collect::<Vec<f64>>())
-    };
-    let s = |name: &str, get: fn(&CellRecord) -> &'static str| {
-        Column::new(name.into(), rows.iter().map(|r| get(r)).collect::<Vec<&str>>())
-    };
-    let cycle: Vec<Option<f64>> =
-        rows.iter().map(|r| (r.fate == "divided").then(|| r.end.time_s - r.birth.time_s)).collect();
+    let f = |name: &str, get: fn(&CellRecord) -> f64| column(&rows, name, get);
+    let s = |name: &str, get: fn(&CellRecord) -> &'static str| column(&rows, name, get);
     DataFrame::new(
         rows.len(),
         vec![
-            Column::new("cell_id".into(), rows.iter().map(|r| r.cell_id).collect::<Vec<u64>>()),
-            Column::new("parent_id".into(), rows.iter().map(|r| r.parent_id).collect::<Vec<Option<u64>>>()),
-            Column::new("founder_id".into(), rows.iter().map(|r| r.founder_id).collect::<Vec<u64>>()),
-            Column::new("generation".into(), rows.iter().map(|r| r.generation).collect::<Vec<u32>>()),
+            column(&rows, "cell_id", |r| r.cell_id),
+            column(&rows, "parent_id", |r| r.parent_id),
+            column(&rows, "founder_id", |r| r.founder_id),
+            column(&rows, "generation", |r| r.generation),
             f("birth_time_s", |r| r.birth.time_s),
             f("end_time_s", |r| r.end.time_s),
-            Column::new("cycle_time_s".into(), cycle),
+            column(&rows, "cycle_time_s", |r| (r.fate == "divided").then(|| r.end.time_s - r.birth.time_s)),
             s("fate", |r| r.fate),
+            column(&rows, "fate_detail", |r| r.fate_detail.as_str()),
             s("dominant_at_birth", |r| r.birth.dominant()),
             s("dominant_at_end", |r| r.end.dominant()),
             f("length_birth_um", |r| r.birth.length_um),
@@ -188,6 +186,8 @@ pub fn cells(rows: &[CellRecord]) -> PolarsResult<DataFrame> {
             f("g2_birth", |r| r.birth.g2),
             f("g1_end", |r| r.end.g1),
             f("g2_end", |r| r.end.g2),
+            column(&rows, "lattice_refits", |r| r.counters.lattice_refits),
+            column(&rows, "stranded_sites", |r| r.counters.stranded_sites),
         ],
     )
 }

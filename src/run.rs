@@ -163,14 +163,20 @@ fn mcap_content(lives: &[(u64, Life)], manifest: &Manifest) -> McapContent {
             c.events.push(EventRecord { time_ns: ns(d.time_s), kind: "division", cell_id: *id, detail });
         }
         let kind = if r.fate == "quarantined" { "quarantine" } else { "fate" };
-        let detail = serde_json::json!({ "fate": r.fate, "lifetime_s": r.end.time_s - r.birth.time_s });
+        let detail = serde_json::json!({
+            "fate": r.fate, "why": r.fate_detail, "lifetime_s": r.end.time_s - r.birth.time_s,
+            "lattice_refits": r.counters.lattice_refits, "stranded_sites": r.counters.stranded_sites });
         c.events.push(EventRecord { time_ns: ns(r.end.time_s), kind, cell_id: *id, detail });
         if !matches!(r.fate, "divided" | "alive" | "unfollowed" | "sampled_out") {
             c.logs.push((
                 ns(r.end.time_s),
                 Level::Warning,
-                format!("cell {id} {} at t = {:.1} s", r.fate, r.end.time_s),
+                format!("cell {id} {} at t = {:.1} s: {}", r.fate, r.end.time_s, r.fate_detail),
             ));
+        }
+        if r.counters.stranded_sites > 0 {
+            let text = format!("cell {id}: {} sites left the interior with no interior site to take their contents; their amounts were dropped", r.counters.stranded_sites);
+            c.logs.push((ns(r.end.time_s), Level::Warning, text));
         }
     }
     let end = lives.iter().map(|(_, l)| ns(l.record.end.time_s)).max().unwrap_or(0);

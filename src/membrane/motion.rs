@@ -14,6 +14,7 @@ use rustfft::FftPlanner;
 
 use super::geometry::{arclengths, curvature, normals, resample, smooth};
 use crate::contour::Contour;
+use crate::scenario::AreaLaw;
 
 /// Read-only parameters of the membrane motion.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -29,7 +30,11 @@ pub struct Mechanics {
     pub max_stretch: f64,
     /// Numerical bending of the implicit step, µm⁴ s⁻¹.
     pub numerical_bending: f64,
-    /// Relaxation time of the area towards its target, s.
+    /// How the enclosed area grows.
+    pub area_law: AreaLaw,
+    /// Lp of eq. 17, µm Pa⁻¹ s⁻¹ (water law).
+    pub hydraulic_conductivity: f64,
+    /// Relaxation time of the area towards its target, s (balanced law).
     pub area_feedback_s: f64,
     /// γ0, Pa µm.
     pub surface_tension: f64,
@@ -129,7 +134,7 @@ fn match_area(mut c: Contour, target: f64) -> Contour {
 }
 
 /// One membrane step of `dt`: `contour` is uniformly sampled, `p_osm` the osmotic pressure at its
-/// points (Pa), `area_target` and `area_rate` the area law's A* and dA*/dt, `length_target` L*.
+/// points (Pa), `area_target` and `area_rate` the balanced law's A* and dA*/dt, `length_target` L*.
 pub fn advance(
     contour: &Contour,
     p_osm: &[f64],
@@ -151,7 +156,10 @@ pub fn advance(
     let excess = (l - length_target) / length_target;
     let tension = (m.tension_gain * excess).max(-m.max_stretch);
     let area = contour.area();
-    let wanted = area_rate + (area_target - area) / m.area_feedback_s;
+    let wanted = match m.area_law {
+        AreaLaw::Balanced => area_rate + (area_target - area) / m.area_feedback_s,
+        AreaLaw::Water => m.hydraulic_conductivity * mean * l,
+    };
     let flux: f64 = v.iter().sum::<f64>() * ds;
     let lambda1 = (wanted - flux + std::f64::consts::TAU * tension) / l;
 
@@ -174,6 +182,8 @@ mod tests {
             tension_gain: 10.0,
             max_stretch: 0.0,
             numerical_bending: 0.0,
+            area_law: AreaLaw::Balanced,
+            hydraulic_conductivity: 4.1e-9,
             area_feedback_s: 5.0,
             surface_tension: 10.0,
             bending: 0.1,
@@ -231,6 +241,17 @@ mod tests {
             "still a circle: spread {} vs {chords}",
             spread(&moved.contour)
         );
+    }
+
+    #[test]
+    fn under_the_water_law_the_area_grows_by_lp_times_the_pressure_integral() {
+        let c = Contour::circle(0.0, 0.0, 1.75, 0.25);
+        let (a, l) = (c.area(), c.length());
+        let m = Mechanics { area_law: AreaLaw::Water, surface_tension: 0.0, bending: 0.0, ..mech() };
+        let (p, dt) = (4.5e5, 0.1);
+        let moved = advance(&c, &vec![p; c.len()], 0.0, 0.0, l, dt, &m);
+        let expected = a + dt * m.hydraulic_conductivity * p * l;
+        assert!((moved.contour.area() - expected).abs() < 1e-9 * a, "{} vs {expected}", moved.contour.area());
     }
 
     #[test]

@@ -82,10 +82,14 @@ section! {
         max_stretch_um2_s: f64 = 0.0; "µm² s⁻¹", NonNegative,
         /// Numerical bending of the implicit contour step (stabilisation, not physics).
         numerical_bending_um4_s: f64 = 0.001; "µm⁴ s⁻¹", NonNegative,
-        /// Relative growth rate of the enclosed area over that of the length (1: the balanced law of
-        /// MODEL.md §4, both doubling in Td).
+        /// How the enclosed area grows: balanced (a target doubling with the length) or water (eq. 17).
+        area_law: AreaLaw = AreaLaw::Balanced; "-", Any,
+        /// An impermeant osmolyte in the bath (σ = 1). With the water law it sets the mean osmotic
+        /// excess, hence how fast water enters; 0 is a pure-water bath.
+        bath_osmolyte_m: f64 = 0.0; "M", NonNegative,
+        /// Balanced law: relative growth rate of the area over that of the length (1: both double in Td).
         area_growth_factor: f64 = 1.0; "-", Within(0.1, 10.0),
-        /// Relaxation time of the enclosed area towards the area law.
+        /// Balanced law: relaxation time of the enclosed area towards its target.
         area_feedback_s: f64 = 5.0; "s", Positive,
         /// Chemistry steps per membrane step.
         steps_per_membrane_step: u32 = 12; "-", Within(1.0, 1e4),
@@ -144,6 +148,18 @@ choice! {
         Lineage,
         /// Follow every daughter, keeping at most `max_cells` alive.
         Capped,
+    }
+}
+
+choice! {
+    /// The law of the enclosed area (MODEL.md §4).
+    AreaLaw {
+        /// The area target grows as the length does, `area_growth_factor` times as fast; the
+        /// multiplier λ1 holds the area to it.
+        Balanced,
+        /// Water flux of eq. 17: dA/dt = ∮ Lp P ds, with P the total pressure (osmotic minus
+        /// mechanical) at the membrane.
+        Water,
     }
 }
 
