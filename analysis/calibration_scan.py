@@ -75,7 +75,7 @@ def summary(out: Path) -> dict:
         "divisions": len(divided),
         "cycle (s)": f"{cycles.mean():.0f} ± {cycles.std():.0f}" if len(cycles) > 1 else "–",
         "birth areas (µm²)": birth,
-        "|L/L*−1| median": f"{ts['rel'].median() * 100:.1f}%",
+        "L vs L*, median deviation": f"{ts['rel'].median() * 100:.1f}%",
         "within 2% after 30 s": f"{(settled['rel'] <= 0.02).mean() * 100:.0f}%" if len(settled) else "–",
         "fates": fates,
     }
