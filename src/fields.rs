@@ -5,6 +5,9 @@ use serde::{Deserialize, Serialize};
 use crate::lattice::{Lattice, Masks};
 use crate::species::{PerSpecies, Species};
 
+/// Negative concentrations down to this are round-off, M.
+pub const NEGATIVE_ROUND_OFF_M: f64 = 1e-12;
+
 /// Concentrations (M) of the five species at every lattice site, one array per species in the
 /// order of [`Species::ALL`]. Exterior sites hold the bath concentrations.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -38,8 +41,11 @@ impl Fields {
         )
     }
 
-    /// Whether every value is finite and non-negative.
-    pub fn is_physical(&self) -> bool {
-        self.c.iter().all(|v| v.iter().all(|&x| x.is_finite() && x >= 0.0))
+    /// The first value that is not finite or is negative beyond round-off (−1e-12 M), as (species
+    /// index, site, value).
+    pub fn first_unphysical(&self) -> Option<(usize, usize, f64)> {
+        self.c.iter().enumerate().find_map(|(z, v)| {
+            v.iter().position(|&x| !(x.is_finite() && x >= -NEGATIVE_ROUND_OFF_M)).map(|i| (z, i, v[i]))
+        })
     }
 }

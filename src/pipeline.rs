@@ -31,7 +31,7 @@ use crate::osmosis::osmotic_pressure;
 pub use crate::physics::{Moving, Physics};
 use crate::remap::{reclassify, refit, transfer};
 use crate::scenario::DaughterLength;
-use crate::species::PerSpecies;
+use crate::species::{PerSpecies, Species};
 
 /// The state of one protocell: everything needed to continue it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -62,6 +62,10 @@ pub struct Sample {
     pub pressure_min_pa: f64,
     pub pressure_max_pa: f64,
 }
+
+/// Chemistry steps between two health checks (the membrane steps at the default 12 are
+/// multiples, so a moving cell is checked before its contour moves).
+const HEALTH_CHECK_STEPS: u64 = 12;
 
 /// Repairs and rare paths taken, counted for the event log.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -192,8 +196,14 @@ impl Protocell {
         }
         s.steps += 1;
         s.time_s = s.steps as f64 * dt;
+        let steps = s.steps;
+        if steps % HEALTH_CHECK_STEPS == 0 {
+            if let Some(sick) = self.health() {
+                return Some(sick);
+            }
+        }
         let moving = self.physics.moving?;
-        (s.steps % moving.steps_per_update == 0).then(|| self.membrane_stages(&moving)).flatten()
+        (steps % moving.steps_per_update == 0).then(|| self.membrane_stages(&moving)).flatten()
     }
 
     /// Advances by `n` steps or until the cell's life ends.
@@ -207,13 +217,17 @@ impl Protocell {
         self.advance(last.saturating_sub(self.state.steps)).unwrap_or(Outcome::Running)
     }
 
+    /// Quarantine: a value that is not finite, or negative beyond round-off, stops the cell.
+    fn health(&self) -> Option<Outcome> {
+        let s = &self.state;
+        let (z, i, v) = s.fields.first_unphysical()?;
+        let (x, y) = s.lattice.centre(i);
+        let species = Species::ALL[z].name();
+        let why = format!("{species} = {v:e} M at ({x:.2}, {y:.2}) µm, step {}, t = {:.4} s", s.steps, s.time_s);
+        Some(Outcome::Ended(Fate::Quarantined, why))
+    }
+
     fn membrane_stages(&mut self, mv: &Moving) -> Option<Outcome> {
-        if !self.state.fields.is_physical() {
-            return Some(Outcome::Ended(
-                Fate::Quarantined,
-                format!("non-finite or negative concentration at t = {} s", self.state.time_s),
-            ));
-        }
         let t = self.state.time_s;
         let g = self.state.growth;
         let dt = mv.steps_per_update as f64 * self.physics.dt;

@@ -5,6 +5,7 @@ mod conservation;
 mod cycle;
 mod diffusion;
 mod dispersion;
+mod faults;
 mod langevin;
 mod linear_regime;
 mod mcap_output;

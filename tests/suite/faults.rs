@@ -1,0 +1,44 @@
+//! Numerical faults: a cell that blows up is quarantined, recorded and logged; the others go on.
+
+use protocell::run::{run, RunOptions};
+use protocell::Scenario;
+
+#[test]
+fn a_cell_that_blows_up_is_quarantined_and_the_others_finish() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenarios/faults/stiff_annihilation.toml");
+    let s = Scenario::from_file(&path).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let summary =
+        run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), threads: 2, ..Default::default() }).unwrap();
+    let (sick, well): (Vec<_>, Vec<_>) = summary.cells.iter().partition(|c| c.fate == "quarantined");
+    assert!(!sick.is_empty() && !well.is_empty(), "{} quarantined, {} not", sick.len(), well.len());
+    for c in &sick {
+        assert!(c.fate_detail.contains("step") && c.fate_detail.contains(" M at "), "{}", c.fate_detail);
+        assert!(c.end.time_s < s.meta.t_end_s, "stopped early");
+    }
+    for c in &well {
+        assert_eq!(c.fate, "alive");
+        assert!(
+            (c.end.time_s - s.meta.t_end_s).abs() < s.lattice.dt_s,
+            "cell {} ended at {} s",
+            c.cell_id,
+            c.end.time_s
+        );
+    }
+    let bytes = std::fs::read(tmp.path().join("run.mcap")).unwrap();
+    let mut logged = Vec::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        if m.channel.topic == "/events" {
+            let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+            if v["kind"] == "quarantine" {
+                logged.push(v["cell_id"].as_u64().unwrap());
+                assert!(v["detail"]["why"].as_str().unwrap().contains("step"), "{v}");
+            }
+        }
+    }
+    logged.sort();
+    let mut ids: Vec<u64> = sick.iter().map(|c| c.cell_id).collect();
+    ids.sort();
+    assert_eq!(logged, ids, "one /events message per quarantined cell");
+}
