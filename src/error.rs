@@ -54,6 +54,9 @@ pub enum Error {
     /// The Parquet encoder failed.
     #[error("{path}: cannot encode Parquet: {message}")]
     Parquet { path: PathBuf, message: String },
+    /// The run was asked to stop (an interrupt); what had finished is written.
+    #[error("interrupted")]
+    Interrupted,
     /// The numerics failed in a way that is not a property of the input.
     #[error("numerical failure: {0}")]
     Numerical(String),

@@ -1,6 +1,7 @@
 //! A protocell's life as a schedulable task: from birth to division, failure or the end of the run,
 //! with its samples, its record and, when it divides, its daughters.
 
+use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
 use crate::error::Error;
@@ -26,7 +27,7 @@ pub struct Settings {
 }
 
 /// What one life leaves for the output files.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Life {
     pub record: CellRecord,
     pub samples: Vec<TimeseriesRow>,
@@ -44,7 +45,7 @@ pub fn snapshot(cell: &Protocell) -> (GridFrame, ContourFrame) {
     let l = cell.lattice();
     let fields = Species::ALL
         .iter()
-        .map(|&s| (s.name(), cell.fields().species(s).iter().map(|&v| v as f32).collect()))
+        .map(|&s| (s.name().to_owned(), cell.fields().species(s).iter().map(|&v| v as f32).collect()))
         .collect();
     let grid =
         GridFrame { time_ns, cell_id: cell.id(), origin: (l.x0, l.y0), cell_size: l.dx, nx: l.nx, ny: l.ny, fields };
@@ -81,7 +82,7 @@ fn record(cell: &Protocell, birth: Snapshot, end: Snapshot, fate: &'static str, 
         generation: cell.state().generation,
         birth,
         end,
-        fate,
+        fate: fate.into(),
         fate_detail: detail,
         counters: cell.counters(),
     }
@@ -120,6 +121,9 @@ impl<'a> Agent for CellTask<'a> {
             let next = ((now / st.sample_every + 1) * st.sample_every)
                 .min((now / st.snapshot_every + 1) * st.snapshot_every)
                 .min(st.end_step);
+            if progress.stopping() {
+                return Err(Error::Interrupted);
+            }
             match cell.advance(next - now) {
                 None => {
                     progress.reached(cell.state().time_s);

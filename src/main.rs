@@ -49,6 +49,16 @@ enum Command {
         /// Write no PNG frames.
         #[arg(long)]
         no_frames: bool,
+        /// Replace the outputs of an earlier run in the output directory.
+        #[arg(long)]
+        force: bool,
+        /// Wall seconds between rewrites of the output files while the run goes on (0: after every
+        /// finished cell). Every finished cell is in the journal at once, whatever this is.
+        #[arg(long, value_name = "SECONDS", default_value_t = 30.0)]
+        checkpoint: f64,
+        /// Finish the interrupted or killed run in DIR (its scenario, seed and options come from DIR).
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["scenario", "out", "seed", "force", "frames", "no_frames"])]
+        resume: Option<PathBuf>,
     },
     /// Validate a scenario and print the resolved parameters.
     Check { scenario: PathBuf },
@@ -96,11 +106,26 @@ fn main() -> ExitCode {
     match execute(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            let input = e.chain().any(|c| c.downcast_ref::<Error>().is_some_and(Error::is_input));
+            let ours = |f: fn(&Error) -> bool| e.chain().any(|c| c.downcast_ref::<Error>().is_some_and(f));
+            if ours(|e| matches!(e, Error::Interrupted)) {
+                eprintln!("interrupted: the finished cells are written; `protocell run --resume DIR` finishes the run");
+                return ExitCode::from(130);
+            }
             eprintln!("error: {e:#}");
-            ExitCode::from(if input { 2 } else { 1 })
+            ExitCode::from(if ours(Error::is_input) { 2 } else { 1 })
         }
     }
+}
+
+/// The scenario recorded in a run directory's manifest, for the progress display of `--resume`.
+fn resumed_scenario(dir: &std::path::Path) -> anyhow::Result<Scenario> {
+    let path = dir.join("manifest.json");
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| Error::Path { path: path.clone(), reason: format!("not a run directory: {e}") })?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| Error::Path { path: path.clone(), reason: format!("unreadable manifest: {e}") })?;
+    let (file, body) = (v["scenario_file"].as_str().unwrap_or("?"), v["scenario_text"].as_str().unwrap_or(""));
+    Ok(Scenario::from_toml(body, file).map_err(Error::from)?)
 }
 
 fn load(path: &std::path::Path) -> anyhow::Result<Scenario> {
@@ -109,22 +134,46 @@ fn load(path: &std::path::Path) -> anyhow::Result<Scenario> {
 
 fn execute(command: Command) -> anyhow::Result<()> {
     match command {
-        Command::Run { scenario, out, seed, threads, quiet, frames, no_frames } => {
-            let scenario = match scenario {
-                Some(p) => load(&p)?,
-                None => Scenario::embedded_default(),
+        Command::Run { scenario, out, seed, threads, quiet, frames, no_frames, force, checkpoint, resume } => {
+            let scenario = match (&scenario, &resume) {
+                (Some(p), _) => load(p)?,
+                (None, Some(dir)) => resumed_scenario(dir)?,
+                (None, None) => Scenario::embedded_default(),
             };
             let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
             let command = std::env::args().collect::<Vec<_>>().join(" ");
             let frames = frames || (!no_frames && scenario.population.mode == PopulationMode::Lineage);
             let progress = Arc::new(Progress::default());
-            let opts = RunOptions { out_dir: out, seed, threads, command, frames, progress: Some(progress.clone()) };
+            let opts = RunOptions {
+                out_dir: out,
+                seed,
+                threads,
+                command,
+                frames,
+                force,
+                checkpoint: Some(Duration::try_from_secs_f64(checkpoint).map_err(|_| Error::Path {
+                    path: "--checkpoint".into(),
+                    reason: format!("must be a non-negative number of seconds, not {checkpoint}"),
+                })?),
+                progress: Some(progress.clone()),
+            };
+            let stop = progress.clone();
+            ctrlc::set_handler(move || {
+                if stop.stop.swap(true, Ordering::Relaxed) {
+                    std::process::exit(130);
+                }
+                eprintln!("\ninterrupted: finishing the journal and the outputs (again to quit at once)");
+            })
+            .context("cannot install the interrupt handler")?;
             let done = AtomicBool::new(false);
             let result = std::thread::scope(|scope| {
                 if !quiet {
                     scope.spawn(|| show_progress(&progress, &done, scenario.meta.t_end_s));
                 }
-                let r = run(&scenario, &opts);
+                let r = match &resume {
+                    Some(dir) => protocell::run::resume(dir, &opts),
+                    None => run(&scenario, &opts),
+                };
                 done.store(true, Ordering::Relaxed);
                 r
             });
@@ -247,7 +296,7 @@ fn print_dispersion(d: &protocell::dispersion::Dispersion) {
 fn print_summary(name: &str, s: &protocell::run::RunSummary) {
     let mut fates: std::collections::BTreeMap<&str, usize> = Default::default();
     for c in &s.cells {
-        *fates.entry(c.fate).or_default() += 1;
+        *fates.entry(c.fate.as_ref()).or_default() += 1;
     }
     let generations = s.cells.iter().map(|c| c.generation).max().unwrap_or(0);
     let fates: Vec<String> = fates.iter().map(|(f, n)| format!("{n} {f}")).collect();

@@ -50,7 +50,7 @@ pub struct CellState {
 }
 
 /// A measurement of a cell at one time.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Sample {
     pub time_s: f64,
     pub length_um: f64,
@@ -68,7 +68,7 @@ pub struct Sample {
 const HEALTH_CHECK_STEPS: u64 = 12;
 
 /// Repairs and rare paths taken, counted for the event log.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct Counters {
     pub lattice_refits: u64,
     /// Sites that left the interior with no interior neighbour to take their contents.
@@ -109,6 +109,14 @@ impl Protocell {
         let state =
             CellState { id, generation: 0, birth_time_s: 0.0, time_s: 0.0, steps: 0, lattice, contour, fields, growth };
         Protocell::from_state(physics, run_seed, state, masks, rng)
+    }
+
+    /// A cell restarted from its state at birth (the journal of an interrupted run): masks from
+    /// its contour, and its stream from (seed, id) as at birth.
+    pub fn restore(physics: &Physics, seed: u64, state: CellState) -> Protocell {
+        let masks = Masks::classify(&state.lattice, &state.contour);
+        let rng = CellRng::new(seed, state.id);
+        Protocell::from_state(physics, seed, state, masks, rng)
     }
 
     fn from_state(physics: &Physics, seed: u64, state: CellState, masks: Masks, rng: CellRng) -> Protocell {

@@ -4,7 +4,7 @@
 //! lineage mode), never on timing, and results are sorted by id, so the outcome is the same for any
 //! number of threads.
 
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Mutex;
 
 use crate::error::Error;
@@ -79,7 +79,7 @@ fn unit_hash(seed: u64, id: u64) -> f64 {
     (z >> 11) as f64 / (1u64 << 53) as f64
 }
 
-/// Live counts, for progress display.
+/// Live counts, for progress display, and the request to stop.
 #[derive(Debug, Default)]
 pub struct Progress {
     pub started: AtomicU64,
@@ -87,6 +87,8 @@ pub struct Progress {
     pub divisions: AtomicU64,
     /// The latest model time any agent has reached, ms.
     pub frontier_ms: AtomicU64,
+    /// Set to ask every agent to stop at its next chance (an interrupt); no new agent starts.
+    pub stop: AtomicBool,
 }
 
 impl Progress {
@@ -94,66 +96,83 @@ impl Progress {
     pub fn reached(&self, t_s: f64) {
         self.frontier_ms.fetch_max((t_s * 1e3) as u64, Ordering::Relaxed);
     }
+
+    pub fn stopping(&self) -> bool {
+        self.stop.load(Ordering::Relaxed)
+    }
 }
 
-/// Runs `founders` and every followed descendant on `threads` threads. Returns the lives sorted by
-/// id; the first error (by id) if any agent failed.
+/// Where finished lives go, one unit at a time: the life of an agent that ended, the records of its
+/// daughters that are not followed, and the followed daughters, before they start.
+pub trait Sink<A: Agent>: Sync {
+    fn finished(&self, id: u64, life: A::Life, retired: Vec<(u64, A::Life)>, followed: &[A]) -> Result<(), Error>;
+}
+
+/// Runs `agents` and every followed descendant on `threads` threads, handing each finished life to
+/// `sink`. Returns the first error (by agent id) if any agent or the sink failed.
 pub fn schedule<A: Agent>(
-    founders: Vec<A>,
+    agents: Vec<A>,
     policy: Policy,
     threads: usize,
     progress: &Progress,
-) -> Result<Vec<(u64, A::Life)>, Error> {
-    let lives = Mutex::new(Vec::new());
+    sink: &dyn Sink<A>,
+) -> Result<(), Error> {
     let errors = Mutex::new(Vec::new());
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
         .build()
         .map_err(|e| Error::Numerical(format!("cannot start the thread pool: {e}")))?;
+    let ctx = Context { policy: &policy, errors: &errors, progress, sink };
     pool.scope(|s| {
-        for f in founders {
-            spawn(s, f, &policy, &lives, &errors, progress);
+        for a in agents {
+            spawn(s, a, ctx);
         }
     });
     let mut errors = errors.into_inner().expect("no worker panicked");
     errors.sort_by_key(|(id, _)| *id);
-    if let Some((_, e)) = errors.into_iter().next() {
-        return Err(e);
-    }
-    let mut lives = lives.into_inner().expect("no worker panicked");
-    lives.sort_by_key(|(id, _)| *id);
-    Ok(lives)
+    errors.into_iter().next().map_or(Ok(()), |(_, e)| Err(e))
 }
 
-fn spawn<'s, A: Agent + 's>(
-    s: &rayon::Scope<'s>,
-    agent: A,
+struct Context<'s, A: Agent> {
     policy: &'s Policy,
-    lives: &'s Mutex<Vec<(u64, A::Life)>>,
     errors: &'s Mutex<Vec<(u64, Error)>>,
     progress: &'s Progress,
-) {
-    progress.started.fetch_add(1, Ordering::Relaxed);
+    sink: &'s dyn Sink<A>,
+}
+
+impl<A: Agent> Clone for Context<'_, A> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<A: Agent> Copy for Context<'_, A> {}
+
+fn spawn<'s, A: Agent + 's>(s: &rayon::Scope<'s>, agent: A, ctx: Context<'s, A>) {
+    if ctx.progress.stopping() {
+        return;
+    }
+    ctx.progress.started.fetch_add(1, Ordering::Relaxed);
     s.spawn(move |s| {
         let id = agent.id();
-        match agent.live(progress) {
-            Ok((life, offspring)) => {
-                lives.lock().expect("lock").push((id, life));
-                if let Some(off) = offspring {
-                    progress.divisions.fetch_add(1, Ordering::Relaxed);
-                    for (side, d) in off.daughters.into_iter().enumerate() {
-                        match policy.follow(d.id(), d.generation(), side, off.preferred) {
-                            Ok(()) => spawn(s, d, policy, lives, errors, progress),
-                            Err(why) => {
-                                let did = d.id();
-                                lives.lock().expect("lock").push((did, d.retire(why)));
-                            }
-                        }
+        let result = agent.live(ctx.progress).and_then(|(life, offspring)| {
+            let (mut retired, mut followed) = (Vec::new(), Vec::new());
+            if let Some(off) = offspring {
+                ctx.progress.divisions.fetch_add(1, Ordering::Relaxed);
+                for (side, d) in off.daughters.into_iter().enumerate() {
+                    match ctx.policy.follow(d.id(), d.generation(), side, off.preferred) {
+                        Ok(()) => followed.push(d),
+                        Err(why) => retired.push((d.id(), d.retire(why))),
                     }
                 }
             }
-            Err(e) => errors.lock().expect("lock").push((id, e)),
+            ctx.sink.finished(id, life, retired, &followed)?;
+            Ok(followed)
+        });
+        match result {
+            Ok(followed) => followed.into_iter().for_each(|d| spawn(s, d, ctx)),
+            Err(e) => ctx.errors.lock().expect("lock").push((id, e)),
         }
-        progress.finished.fetch_add(1, Ordering::Relaxed);
+        ctx.progress.finished.fetch_add(1, Ordering::Relaxed);
     });
 }

@@ -1,5 +1,8 @@
 //! The tables of the output contract (INTERFACE.md), built from samples.
 
+use std::borrow::Cow;
+
+use serde::{Deserialize, Serialize};
 use polars::prelude::{Column, DataFrame, NamedFrom, PolarsResult, Series};
 
 use crate::fate::Division;
@@ -16,7 +19,7 @@ where
 }
 
 /// One row of timeseries.parquet.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TimeseriesRow {
     pub cell_id: u64,
     pub sample: Sample,
@@ -48,7 +51,7 @@ pub fn timeseries(rows: &[TimeseriesRow]) -> PolarsResult<DataFrame> {
 }
 
 /// One row of divisions.parquet.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DivisionRow {
     pub parent_id: u64,
     pub daughter_a_id: u64,
@@ -60,8 +63,8 @@ pub struct DivisionRow {
     pub area_fraction_a: f64,
     pub g1_fraction_a: f64,
     pub g2_fraction_a: f64,
-    pub dominant_a: &'static str,
-    pub dominant_b: &'static str,
+    pub dominant_a: Cow<'static, str>,
+    pub dominant_b: Cow<'static, str>,
     pub mass_balance_rel_error: f64,
 }
 
@@ -82,8 +85,8 @@ impl DivisionRow {
             area_fraction_a: aa / (aa + ab),
             g1_fraction_a: ta.g1 / (ta.g1 + tb.g1),
             g2_fraction_a: ta.g2 / (ta.g2 + tb.g2),
-            dominant_a: name(ta),
-            dominant_b: name(tb),
+            dominant_a: Cow::Borrowed(name(ta)),
+            dominant_b: Cow::Borrowed(name(tb)),
             mass_balance_rel_error: d.mass_balance_rel_error,
         }
     }
@@ -94,7 +97,6 @@ pub fn divisions(rows: &[DivisionRow]) -> PolarsResult<DataFrame> {
     let mut rows: Vec<&DivisionRow> = rows.iter().collect();
     rows.sort_by(|a, b| a.time_s.total_cmp(&b.time_s).then(a.parent_id.cmp(&b.parent_id)));
     let f = |name: &str, get: fn(&DivisionRow) -> f64| column(&rows, name, get);
-    let s = |name: &str, get: fn(&DivisionRow) -> &'static str| column(&rows, name, get);
     DataFrame::new(
         rows.len(),
         vec![
@@ -108,15 +110,15 @@ pub fn divisions(rows: &[DivisionRow]) -> PolarsResult<DataFrame> {
             f("area_fraction_a", |r| r.area_fraction_a),
             f("g1_fraction_a", |r| r.g1_fraction_a),
             f("g2_fraction_a", |r| r.g2_fraction_a),
-            s("dominant_a", |r| r.dominant_a),
-            s("dominant_b", |r| r.dominant_b),
+            column(&rows, "dominant_a", |r| r.dominant_a.as_ref()),
+            column(&rows, "dominant_b", |r| r.dominant_b.as_ref()),
             f("mass_balance_rel_error", |r| r.mass_balance_rel_error),
         ],
     )
 }
 
 /// One row of cells.parquet: a cell's identity, its birth and its end.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CellRecord {
     pub cell_id: u64,
     pub parent_id: Option<u64>,
@@ -124,7 +126,7 @@ pub struct CellRecord {
     pub generation: u32,
     pub birth: Snapshot,
     pub end: Snapshot,
-    pub fate: &'static str,
+    pub fate: Cow<'static, str>,
     /// Why the life ended (for ruptured, stalled, extinct and quarantined cells), else empty.
     pub fate_detail: String,
     /// Repairs and rare paths taken during the life.
@@ -132,7 +134,7 @@ pub struct CellRecord {
 }
 
 /// Size and morphogen amounts of a cell at one moment.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Snapshot {
     pub time_s: f64,
     pub length_um: f64,
@@ -174,7 +176,7 @@ pub fn cells(rows: &[CellRecord]) -> PolarsResult<DataFrame> {
             f("birth_time_s", |r| r.birth.time_s),
             f("end_time_s", |r| r.end.time_s),
             column(&rows, "cycle_time_s", |r| (r.fate == "divided").then(|| r.end.time_s - r.birth.time_s)),
-            s("fate", |r| r.fate),
+            column(&rows, "fate", |r| r.fate.as_ref()),
             column(&rows, "fate_detail", |r| r.fate_detail.as_str()),
             s("dominant_at_birth", |r| r.birth.dominant()),
             s("dominant_at_end", |r| r.end.dominant()),
@@ -191,3 +193,4 @@ pub fn cells(rows: &[CellRecord]) -> PolarsResult<DataFrame> {
         ],
     )
 }
+

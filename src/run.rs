@@ -1,26 +1,27 @@
-//! `protocell run`: a scenario from t = 0 to its end, written to an output directory.
+//! `protocell run`: a scenario from t = 0 to its end, written to an output directory; and
+//! `protocell run --resume DIR`, which finishes a run that was killed or interrupted.
 //!
 //! Founders and every followed daughter run as independent tasks ([`crate::population`]); the
 //! `[population]` mode decides which daughters are followed: all (tree), one chosen by a coin from
-//! the parent's stream (lineage, as the paper does), or a reproducible thinning (capped).
+//! the parent's stream (lineage, as the paper does), or a reproducible thinning (capped). Every
+//! finished life is committed to the journal before its daughters start ([`crate::recorder`]).
 
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
-
-use polars::prelude::{DataFrame, PolarsResult};
+use std::time::{Duration, Instant};
 
 use crate::error::Error;
 use crate::identity::founder_id;
 use crate::life::{CellTask, Life, Settings};
-use crate::lineage::Lineage;
-use crate::output::atomic::write_bytes;
-use crate::output::mcap::{write_mcap, EventRecord, Level, McapContent};
-use crate::output::table::write_parquet;
 use crate::output::Manifest;
-use crate::pipeline::{Physics, Protocell};
+use crate::pipeline::{CellState, Physics, Protocell};
 use crate::population::{schedule, Policy, Progress};
-use crate::records::{cells, divisions, timeseries, CellRecord, DivisionRow};
+use crate::recorder::{journal_dir, load_units, Recorder};
+use crate::records::{CellRecord, DivisionRow};
 use crate::scenario::{PopulationMode, Scenario};
+
+/// Wall time between two rewrites of the output files during a run, by default.
+pub const CHECKPOINT_EVERY: Duration = Duration::from_secs(30);
 
 /// How to run, besides the scenario.
 #[derive(Debug, Clone, Default)]
@@ -35,7 +36,11 @@ pub struct RunOptions {
     pub command: String,
     /// Write PNG frames of every simulated cell at the snapshot interval.
     pub frames: bool,
-    /// Counters the run updates as it goes, for a progress display.
+    /// Replace the outputs of an earlier run in the output directory.
+    pub force: bool,
+    /// Wall time between checkpoints of the output files; default [`CHECKPOINT_EVERY`].
+    pub checkpoint: Option<Duration>,
+    /// Counters the run updates as it goes, for a progress display, and its stop request.
     pub progress: Option<std::sync::Arc<Progress>>,
 }
 
@@ -62,26 +67,107 @@ fn policy(s: &Scenario, seed: u64) -> Policy {
     }
 }
 
+/// The files and directories a run writes, for `--force` to remove.
+const OWN_FILES: [&str; 7] =
+    ["cells.parquet", "divisions.parquet", "timeseries.parquet", "run.mcap", "lineage.nwk", "lineage.dot", "manifest.json"];
+
+fn path_error(path: &Path, reason: impl Into<String>) -> Error {
+    Error::Path { path: path.to_owned(), reason: reason.into() }
+}
+
+/// Makes `dir` ready for a new run: created if missing; refused if it holds anything, unless `force`,
+/// which removes the files of an earlier run (and nothing else).
+fn prepare_out_dir(dir: &Path, force: bool) -> Result<(), Error> {
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        let names: Vec<String> = entries.filter_map(|e| e.ok()).map(|e| e.file_name().to_string_lossy().into()).collect();
+        if !names.is_empty() && !force {
+            return Err(path_error(
+                dir,
+                "the output directory exists and is not empty: pass --force to replace its run, or --resume to finish it",
+            ));
+        }
+        for name in names {
+            let p = dir.join(&name);
+            let own = OWN_FILES.contains(&name.as_str())
+                || (name.starts_with("final_fields") && name.ends_with(".png"))
+                || name.contains(".partial-");
+            let removed = if name == "frames" || name == "journal" {
+                std::fs::remove_dir_all(&p)
+            } else if own {
+                std::fs::remove_file(&p)
+            } else {
+                Ok(())
+            };
+            removed.map_err(|e| path_error(&p, format!("cannot remove the earlier run's file: {e}")))?;
+        }
+    }
+    std::fs::create_dir_all(dir).map_err(|e| path_error(dir, format!("cannot create the directory: {e}")))?;
+    let probe = dir.join(format!(".write-probe-{}", std::process::id()));
+    std::fs::write(&probe, b"").map_err(|e| path_error(dir, format!("the directory is not writable: {e}")))?;
+    let _ = std::fs::remove_file(probe);
+    Ok(())
+}
+
 /// Runs a scenario and writes its output directory.
 pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, Error> {
     let out_dir = opts.out_dir.clone().unwrap_or_else(|| Path::new("runs").join(&scenario.meta.name));
-    let mkdir = |p: &Path| {
-        std::fs::create_dir_all(p)
-            .map_err(|e| Error::Path { path: p.to_owned(), reason: format!("cannot create the directory: {e}") })
-    };
-    mkdir(&out_dir)?;
+    prepare_out_dir(&out_dir, opts.force)?;
+    let seed = opts.seed.unwrap_or(scenario.meta.seed);
+    let src = &scenario.source;
+    let threads = opts.threads.max(1);
+    let mut manifest = Manifest::new(opts.command.clone(), &scenario.meta.name, &src.file, &src.text, seed, threads);
+    manifest.frames = opts.frames;
+    execute(scenario, &out_dir, manifest, Vec::new(), Vec::new(), opts)
+}
+
+/// Finishes the run in `dir` from its journal: the cells it had finished are kept, the cells that
+/// were running or waiting start again from their birth. The result is the same as that of an
+/// uninterrupted run.
+pub fn resume(dir: &Path, opts: &RunOptions) -> Result<RunSummary, Error> {
+    let manifest_path = dir.join("manifest.json");
+    let text = std::fs::read_to_string(&manifest_path)
+        .map_err(|e| path_error(&manifest_path, format!("not a run directory: {e}")))?;
+    let old: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| path_error(&manifest_path, format!("unreadable manifest: {e}")))?;
+    let field = |k: &str| old[k].as_str().map(str::to_owned).ok_or_else(|| path_error(&manifest_path, format!("no `{k}`")));
+    let (file, scenario_text) = (field("scenario_file")?, field("scenario_text")?);
+    let seed = old["seed"].as_u64().ok_or_else(|| path_error(&manifest_path, "no `seed`"))?;
+    let scenario = Scenario::from_toml(&scenario_text, &file).map_err(Error::from)?;
+    if !journal_dir(dir).is_dir() {
+        return Err(path_error(dir, "has no journal to resume from"));
+    }
+    let mut lives = Vec::new();
+    let mut waiting: Vec<CellState> = Vec::new();
+    for unit in load_units(dir)? {
+        lives.extend(unit.lives);
+        waiting.extend(unit.followed);
+    }
+    let done: BTreeSet<u64> = lives.iter().map(|(id, _)| *id).collect();
+    waiting.retain(|s| !done.contains(&s.id));
+    let threads = opts.threads.max(1);
+    let mut manifest = Manifest::new(opts.command.clone(), &scenario.meta.name, &file, &scenario_text, seed, threads);
+    manifest.frames = old["frames"].as_bool().unwrap_or(false);
+    manifest.resumed_from = Some(done.len());
+    let opts = RunOptions { seed: Some(seed), frames: manifest.frames, ..opts.clone() };
+    execute(&scenario, dir, manifest, lives, waiting, &opts)
+}
+
+/// Runs the founders not yet in `lives` and the `waiting` daughters, then writes the outputs.
+fn execute(
+    scenario: &Scenario,
+    out_dir: &Path,
+    manifest: Manifest,
+    lives: Vec<(u64, Life)>,
+    waiting: Vec<CellState>,
+    opts: &RunOptions,
+) -> Result<RunSummary, Error> {
     let frames_dir = opts.frames.then(|| out_dir.join("frames"));
     if let Some(d) = &frames_dir {
-        mkdir(d)?;
+        std::fs::create_dir_all(d).map_err(|e| path_error(d, format!("cannot create the directory: {e}")))?;
     }
     let mut physics = Physics::from_scenario(scenario);
-    physics.seed = opts.seed.unwrap_or(scenario.meta.seed);
+    physics.seed = manifest.seed;
     let seed = physics.seed;
-    let threads = opts.threads.max(1);
-    let src = &scenario.source;
-    let mut manifest = Manifest::new(opts.command.clone(), &scenario.meta.name, &src.file, &src.text, seed, threads);
-    manifest.write(&out_dir.join("manifest.json"))?;
-
     let start = Instant::now();
     let steps = |t: f64| ((t / physics.dt).round() as u64).max(1);
     let settings = Settings {
@@ -90,19 +176,27 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, Error> 
         snapshot_every: steps(scenario.output.snapshot_interval_s),
         frames_dir,
     };
-    let founders: Vec<CellTask> = (0..scenario.population.founders)
-        .map(|k| CellTask { cell: Protocell::founder(&physics, seed, founder_id(k)), settings: &settings })
-        .collect();
+    let done: BTreeSet<u64> = lives.iter().map(|(id, _)| *id).collect();
+    let founders = (0..scenario.population.founders).map(founder_id).filter(|id| !done.contains(id));
+    let mut agents: Vec<CellTask> =
+        founders.map(|id| CellTask { cell: Protocell::founder(&physics, seed, id), settings: &settings }).collect();
+    agents.extend(waiting.into_iter().map(|s| CellTask { cell: Protocell::restore(&physics, seed, s), settings: &settings }));
+
+    let recorder = Recorder::new(out_dir, manifest, lives, opts.checkpoint.unwrap_or(CHECKPOINT_EVERY))?;
+    recorder.write("running")?;
     let progress = opts.progress.clone().unwrap_or_default();
-    let lives = schedule(founders, policy(scenario, seed), threads, &progress).inspect_err(|_| {
-        manifest.finish("failed");
-        let _ = manifest.write(&out_dir.join("manifest.json"));
-    })?;
-    write_outputs(&out_dir, &lives, &manifest)?;
-    manifest.finish("complete");
-    manifest.write(&out_dir.join("manifest.json"))?;
+    let threads = opts.threads.max(1);
+    match schedule(agents, policy(scenario, seed), threads, &progress, &recorder) {
+        Ok(()) => recorder.write("complete")?,
+        Err(e) => {
+            let status = if matches!(e, Error::Interrupted) { "interrupted" } else { "failed" };
+            let _ = recorder.write(status);
+            return Err(e);
+        }
+    }
+    let lives = recorder.into_lives();
     Ok(RunSummary {
-        out_dir,
+        out_dir: out_dir.to_owned(),
         cells: lives.iter().map(|(_, l)| l.record.clone()).collect(),
         divisions: lives.iter().filter_map(|(_, l)| l.division.clone()).collect(),
         t_end_s: settings.end_step as f64 * physics.dt,
@@ -110,93 +204,3 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, Error> 
     })
 }
 
-fn write_outputs(out_dir: &Path, lives: &[(u64, Life)], manifest: &Manifest) -> Result<(), Error> {
-    let meta = manifest.key_fields();
-    let table = |name: &str, df: PolarsResult<DataFrame>| {
-        let path = out_dir.join(name);
-        let mut df = df.map_err(|e| Error::Parquet { path: path.clone(), message: e.to_string() })?;
-        write_parquet(&path, &mut df, &meta)
-    };
-    let records: Vec<CellRecord> = lives.iter().map(|(_, l)| l.record.clone()).collect();
-    let samples: Vec<_> = lives.iter().flat_map(|(_, l)| l.samples.iter().cloned()).collect();
-    let division_rows: Vec<DivisionRow> = lives.iter().filter_map(|(_, l)| l.division.clone()).collect();
-    table("cells.parquet", cells(&records))?;
-    table("divisions.parquet", divisions(&division_rows))?;
-    table("timeseries.parquet", timeseries(&samples))?;
-    let tree = Lineage::build(&records);
-    write_bytes(&out_dir.join("lineage.nwk"), tree.newick().as_bytes())?;
-    write_bytes(&out_dir.join("lineage.dot"), tree.dot().as_bytes())?;
-    let finals: Vec<_> = lives.iter().filter_map(|(id, l)| l.final_picture.as_ref().map(|p| (*id, p))).collect();
-    for (id, picture) in &finals {
-        let name =
-            if finals.len() == 1 { "final_fields.png".to_owned() } else { format!("final_fields_cell{id:06}.png") };
-        picture.save_png(&out_dir.join(name))?;
-    }
-    // run.mcap is written last (before manifest.json): its copy of the manifest already reads complete.
-    let mut finished = manifest.clone();
-    finished.finish("complete");
-    write_mcap(&out_dir.join("run.mcap"), &mcap_content(lives, &finished))?;
-    Ok(())
-}
-
-fn ns(t: f64) -> u64 {
-    (t * 1e9).round() as u64
-}
-
-/// Snapshots, life events, log lines and the run's identity, for run.mcap.
-fn mcap_content(lives: &[(u64, Life)], manifest: &Manifest) -> McapContent {
-    let mut c = McapContent::default();
-    for (id, life) in lives {
-        let r = &life.record;
-        for (g, m) in &life.snapshots {
-            c.grids.push(g.clone());
-            c.contours.push(m.clone());
-        }
-        if !life.samples.is_empty() {
-            let detail = serde_json::json!({ "generation": r.generation, "parent_id": r.parent_id, "area_um2": r.birth.area_um2, "dominant": r.birth.dominant() });
-            c.events.push(EventRecord { time_ns: ns(r.birth.time_s), kind: "birth", cell_id: *id, detail });
-        }
-        if let Some(d) = &life.division {
-            let detail = serde_json::json!({
-                "daughters": [d.daughter_a_id, d.daughter_b_id], "dominant": [d.dominant_a, d.dominant_b],
-                "area_fraction_a": d.area_fraction_a, "neck_width_um": d.neck_width_um, "mass_balance_rel_error": d.mass_balance_rel_error });
-            c.events.push(EventRecord { time_ns: ns(d.time_s), kind: "division", cell_id: *id, detail });
-        }
-        let kind = if r.fate == "quarantined" { "quarantine" } else { "fate" };
-        let detail = serde_json::json!({
-            "fate": r.fate, "why": r.fate_detail, "lifetime_s": r.end.time_s - r.birth.time_s,
-            "lattice_refits": r.counters.lattice_refits, "stranded_sites": r.counters.stranded_sites });
-        c.events.push(EventRecord { time_ns: ns(r.end.time_s), kind, cell_id: *id, detail });
-        if !matches!(r.fate, "divided" | "alive" | "unfollowed" | "sampled_out") {
-            c.logs.push((
-                ns(r.end.time_s),
-                Level::Warning,
-                format!("cell {id} {} at t = {:.1} s: {}", r.fate, r.end.time_s, r.fate_detail),
-            ));
-        }
-        if r.counters.stranded_sites > 0 {
-            let text = format!("cell {id}: {} sites left the interior with no interior site to take their contents; their amounts were dropped", r.counters.stranded_sites);
-            c.logs.push((ns(r.end.time_s), Level::Warning, text));
-        }
-    }
-    let end = lives.iter().map(|(_, l)| ns(l.record.end.time_s)).max().unwrap_or(0);
-    c.logs.push((
-        0,
-        Level::Info,
-        format!(
-            "{} {}: scenario {}, seed {}",
-            manifest.program, manifest.version, manifest.scenario_name, manifest.seed
-        ),
-    ));
-    c.logs.push((end, Level::Info, format!("{} cells recorded", lives.len())));
-    let scenario = [
-        ("name", &manifest.scenario_name),
-        ("file", &manifest.scenario_file),
-        ("sha256", &manifest.scenario_sha256),
-        ("text", &manifest.scenario_text),
-    ];
-    c.metadata.push(("scenario".to_owned(), scenario.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect()));
-    let json = serde_json::to_string(manifest).expect("a manifest serializes");
-    c.metadata.push(("manifest".to_owned(), [("json".to_owned(), json)].into_iter().collect()));
-    c
-}

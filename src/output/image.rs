@@ -6,7 +6,7 @@ use super::atomic::write_atomic;
 use crate::error::Error;
 
 /// An RGB image, row 0 at the top.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Canvas {
     pub width: usize,
     pub height: usize,

@@ -21,9 +21,13 @@ pub struct Manifest {
     pub scenario_text: String,
     pub seed: u64,
     pub threads: usize,
+    /// Whether PNG frames are written (kept for `--resume`).
+    pub frames: bool,
+    /// When resumed: how many cells the journal already held.
+    pub resumed_from: Option<usize>,
     pub started: String,
     pub finished: Option<String>,
-    /// running, complete or failed.
+    /// running, complete, interrupted or failed.
     pub status: String,
 }
 
@@ -39,6 +43,8 @@ impl Manifest {
             scenario_text: text.to_owned(),
             seed,
             threads,
+            frames: false,
+            resumed_from: None,
             started: now(),
             finished: None,
             status: "running".to_owned(),

@@ -6,6 +6,7 @@
 //! Grid's `data` is base64 of little-endian FLOAT32 cells, row-major); `/events` has a schema of its
 //! own. Log time is simulated time in nanoseconds. The writer knows nothing of physics.
 
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -17,7 +18,7 @@ use crate::error::Error;
 
 /// One lattice snapshot: `fields` are named FLOAT32 layers of `nx` × `ny` cells, row-major from the
 /// corner at `origin`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GridFrame {
     pub time_ns: u64,
     pub cell_id: u64,
@@ -25,11 +26,11 @@ pub struct GridFrame {
     pub cell_size: f64,
     pub nx: usize,
     pub ny: usize,
-    pub fields: Vec<(&'static str, Vec<f32>)>,
+    pub fields: Vec<(String, Vec<f32>)>,
 }
 
 /// One closed contour with a colour and a value (total pressure, Pa) per point.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ContourFrame {
     pub time_ns: u64,
     pub cell_id: u64,

@@ -4,6 +4,7 @@
 
 pub mod atomic;
 pub mod image;
+pub mod journal;
 pub mod manifest;
 pub mod mcap;
 pub mod table;

@@ -16,7 +16,7 @@ fn bad_files() -> Vec<std::path::PathBuf> {
 #[test]
 fn every_bad_scenario_exits_2_naming_file_and_key() {
     let files = bad_files();
-    assert!(files.len() >= 15);
+    assert!(files.len() >= 40, "{} bad scenarios", files.len());
     for f in files {
         let text = std::fs::read_to_string(&f).unwrap();
         let expect = text.lines().next().unwrap().strip_prefix("# expect: ").expect("first line names the key").trim();

@@ -14,7 +14,7 @@ fn stats_match_an_independent_count() {
     let st = compute(tmp.path()).unwrap();
     assert_eq!(st.founders, 2);
     assert_eq!(st.divisions as usize, summary.divisions.len());
-    let simulated: Vec<_> = summary.cells.iter().filter(|c| FATES.contains(&c.fate)).collect();
+    let simulated: Vec<_> = summary.cells.iter().filter(|c| FATES.contains(&c.fate.as_ref())).collect();
     for g in &st.generations {
         let cells: Vec<_> = simulated.iter().filter(|c| c.generation == g.generation).collect();
         assert_eq!(g.cells as usize, cells.len(), "generation {}", g.generation);

@@ -1,0 +1,74 @@
+//! The journal: one file per completed unit of work, written atomically, so that a run killed at any
+//! moment can be resumed from what it had finished. Units are serialized with postcard (compact,
+//! exact for every f64, NaN included) and compressed with zstd.
+
+use std::path::{Path, PathBuf};
+
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+
+use super::atomic::write_bytes;
+use crate::error::Error;
+
+const EXTENSION: &str = "unit";
+
+/// A directory of committed units, each named by a u64 key.
+#[derive(Debug, Clone)]
+pub struct Journal {
+    dir: PathBuf,
+}
+
+impl Journal {
+    /// The journal in `dir`, created if missing.
+    pub fn open(dir: &Path) -> Result<Journal, Error> {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| Error::Path { path: dir.to_owned(), reason: format!("cannot create the journal: {e}") })?;
+        Ok(Journal { dir: dir.to_owned() })
+    }
+
+    /// Commits one unit under `key`; once this returns, the unit survives a crash.
+    pub fn commit<T: Serialize>(&self, key: u64, unit: &T) -> Result<(), Error> {
+        let path = self.dir.join(format!("{key:020}.{EXTENSION}"));
+        let encoded = postcard::to_stdvec(unit).map_err(|e| Error::Numerical(format!("cannot encode a unit: {e}")))?;
+        let packed = zstd::encode_all(&encoded[..], 3).map_err(|source| Error::Write { path: path.clone(), source })?;
+        write_bytes(&path, &packed)
+    }
+
+    /// Every committed unit, in key order. Temporary files of an interrupted commit are ignored.
+    pub fn load<T: DeserializeOwned>(&self) -> Result<Vec<T>, Error> {
+        let unreadable = |path: &Path, reason: String| Error::Path { path: path.to_owned(), reason };
+        let entries = std::fs::read_dir(&self.dir).map_err(|e| unreadable(&self.dir, e.to_string()))?;
+        let mut paths: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == EXTENSION))
+            .collect();
+        paths.sort();
+        paths
+            .iter()
+            .map(|p| {
+                let packed = std::fs::read(p).map_err(|e| unreadable(p, e.to_string()))?;
+                let bytes = zstd::decode_all(&packed[..]).map_err(|e| unreadable(p, format!("corrupt unit: {e}")))?;
+                postcard::from_bytes(&bytes).map_err(|e| unreadable(p, format!("corrupt unit: {e}")))
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn units_round_trip_exactly_and_partial_files_are_ignored() {
+        let dir = std::env::temp_dir().join(format!("protocell-journal-{}", std::process::id()));
+        let j = Journal::open(&dir).unwrap();
+        j.commit(2, &(2u64, vec![f64::NAN, -0.0, 1e-300])).unwrap();
+        j.commit(1, &(1u64, vec![0.1])).unwrap();
+        std::fs::write(dir.join(".00000000000000000003.unit.partial-1"), b"half").unwrap();
+        let units: Vec<(u64, Vec<f64>)> = j.load().unwrap();
+        assert_eq!(units.len(), 2);
+        assert_eq!(units[0], (1, vec![0.1]));
+        assert!(units[1].1[0].is_nan() && units[1].1[1].to_bits() == (-0.0f64).to_bits());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

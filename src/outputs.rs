@@ -1,0 +1,106 @@
+//! The output directory's files, built from the lives recorded so far (MODEL-free: records,
+//! samples and snapshots only). Written at every checkpoint and at the end; each file atomically.
+
+use std::path::Path;
+
+use polars::prelude::{DataFrame, PolarsResult};
+
+use crate::error::Error;
+use crate::life::Life;
+use crate::lineage::Lineage;
+use crate::output::atomic::write_bytes;
+use crate::output::mcap::{write_mcap, EventRecord, Level, McapContent};
+use crate::output::table::write_parquet;
+use crate::output::Manifest;
+use crate::records::{cells, divisions, timeseries, CellRecord, DivisionRow};
+
+/// Writes every output file for `lives` (sorted by id); run.mcap carries `manifest` as it will read
+/// once this write is done.
+pub fn write_outputs(out_dir: &Path, lives: &[&(u64, Life)], manifest: &Manifest) -> Result<(), Error> {
+    let meta = manifest.key_fields();
+    let table = |name: &str, df: PolarsResult<DataFrame>| {
+        let path = out_dir.join(name);
+        let mut df = df.map_err(|e| Error::Parquet { path: path.clone(), message: e.to_string() })?;
+        write_parquet(&path, &mut df, &meta)
+    };
+    let records: Vec<CellRecord> = lives.iter().map(|(_, l)| l.record.clone()).collect();
+    let samples: Vec<_> = lives.iter().flat_map(|(_, l)| l.samples.iter().cloned()).collect();
+    let division_rows: Vec<DivisionRow> = lives.iter().filter_map(|(_, l)| l.division.clone()).collect();
+    table("cells.parquet", cells(&records))?;
+    table("divisions.parquet", divisions(&division_rows))?;
+    table("timeseries.parquet", timeseries(&samples))?;
+    let tree = Lineage::build(&records);
+    write_bytes(&out_dir.join("lineage.nwk"), tree.newick().as_bytes())?;
+    write_bytes(&out_dir.join("lineage.dot"), tree.dot().as_bytes())?;
+    let finals: Vec<_> = lives.iter().filter_map(|(id, l)| l.final_picture.as_ref().map(|p| (*id, p))).collect();
+    for (id, picture) in &finals {
+        let name =
+            if finals.len() == 1 { "final_fields.png".to_owned() } else { format!("final_fields_cell{id:06}.png") };
+        picture.save_png(&out_dir.join(name))?;
+    }
+    // run.mcap is written last (before manifest.json), with the manifest the run is about to write.
+    write_mcap(&out_dir.join("run.mcap"), &mcap_content(lives, manifest))?;
+    Ok(())
+}
+
+fn ns(t: f64) -> u64 {
+    (t * 1e9).round() as u64
+}
+
+/// Snapshots, life events, log lines and the run's identity, for run.mcap.
+fn mcap_content(lives: &[&(u64, Life)], manifest: &Manifest) -> McapContent {
+    let mut c = McapContent::default();
+    for (id, life) in lives {
+        let r = &life.record;
+        for (g, m) in &life.snapshots {
+            c.grids.push(g.clone());
+            c.contours.push(m.clone());
+        }
+        if !life.samples.is_empty() {
+            let detail = serde_json::json!({ "generation": r.generation, "parent_id": r.parent_id, "area_um2": r.birth.area_um2, "dominant": r.birth.dominant() });
+            c.events.push(EventRecord { time_ns: ns(r.birth.time_s), kind: "birth", cell_id: *id, detail });
+        }
+        if let Some(d) = &life.division {
+            let detail = serde_json::json!({
+                "daughters": [d.daughter_a_id, d.daughter_b_id], "dominant": [d.dominant_a, d.dominant_b],
+                "area_fraction_a": d.area_fraction_a, "neck_width_um": d.neck_width_um, "mass_balance_rel_error": d.mass_balance_rel_error });
+            c.events.push(EventRecord { time_ns: ns(d.time_s), kind: "division", cell_id: *id, detail });
+        }
+        let kind = if r.fate == "quarantined" { "quarantine" } else { "fate" };
+        let detail = serde_json::json!({
+            "fate": r.fate, "why": r.fate_detail, "lifetime_s": r.end.time_s - r.birth.time_s,
+            "lattice_refits": r.counters.lattice_refits, "stranded_sites": r.counters.stranded_sites });
+        c.events.push(EventRecord { time_ns: ns(r.end.time_s), kind, cell_id: *id, detail });
+        if !matches!(r.fate.as_ref(), "divided" | "alive" | "unfollowed" | "sampled_out") {
+            c.logs.push((
+                ns(r.end.time_s),
+                Level::Warning,
+                format!("cell {id} {} at t = {:.1} s: {}", r.fate, r.end.time_s, r.fate_detail),
+            ));
+        }
+        if r.counters.stranded_sites > 0 {
+            let text = format!("cell {id}: {} sites left the interior with no interior site to take their contents; their amounts were dropped", r.counters.stranded_sites);
+            c.logs.push((ns(r.end.time_s), Level::Warning, text));
+        }
+    }
+    let end = lives.iter().map(|(_, l)| ns(l.record.end.time_s)).max().unwrap_or(0);
+    c.logs.push((
+        0,
+        Level::Info,
+        format!(
+            "{} {}: scenario {}, seed {}",
+            manifest.program, manifest.version, manifest.scenario_name, manifest.seed
+        ),
+    ));
+    c.logs.push((end, Level::Info, format!("{} cells recorded", lives.len())));
+    let scenario = [
+        ("name", &manifest.scenario_name),
+        ("file", &manifest.scenario_file),
+        ("sha256", &manifest.scenario_sha256),
+        ("text", &manifest.scenario_text),
+    ];
+    c.metadata.push(("scenario".to_owned(), scenario.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect()));
+    let json = serde_json::to_string(manifest).expect("a manifest serializes");
+    c.metadata.push(("manifest".to_owned(), [("json".to_owned(), json)].into_iter().collect()));
+    c
+}

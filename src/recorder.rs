@@ -1,0 +1,121 @@
+//! Where finished lives go during a run: each one is committed to the journal as a unit (the life,
+//! its unfollowed daughters' records and its followed daughters' states at birth) before those
+//! daughters start, and the output files are rewritten from everything committed so far at most
+//! every checkpoint interval. A run killed at any moment therefore leaves complete, readable files of
+//! its last checkpoint, and a journal from which `resume` finishes it.
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::Error;
+use crate::life::{CellTask, Life};
+use crate::output::journal::Journal;
+use crate::output::Manifest;
+use crate::outputs::write_outputs;
+use crate::pipeline::CellState;
+use crate::population::Sink;
+
+/// One committed unit, as read back.
+#[derive(Debug, Deserialize)]
+pub struct Unit {
+    pub lives: Vec<(u64, Life)>,
+    pub followed: Vec<CellState>,
+}
+
+/// One unit, as written (the same layout, by reference).
+#[derive(Serialize)]
+struct UnitRef<'a> {
+    lives: Vec<(u64, &'a Life)>,
+    followed: Vec<&'a CellState>,
+}
+
+/// The journal and the lives committed so far.
+pub struct Recorder {
+    journal: Journal,
+    out_dir: PathBuf,
+    manifest: Manifest,
+    lives: Mutex<Vec<(u64, Life)>>,
+    every: Duration,
+    last_checkpoint: Mutex<Instant>,
+}
+
+impl Recorder {
+    /// A recorder that already holds `lives` (from the journal, when resuming).
+    pub fn new(out_dir: &Path, manifest: Manifest, lives: Vec<(u64, Life)>, every: Duration) -> Result<Self, Error> {
+        Ok(Recorder {
+            journal: Journal::open(&journal_dir(out_dir))?,
+            out_dir: out_dir.to_owned(),
+            manifest,
+            lives: Mutex::new(lives),
+            every,
+            last_checkpoint: Mutex::new(Instant::now()),
+        })
+    }
+
+    /// Writes the output files from the lives committed so far, the manifest reading `status`.
+    pub fn write(&self, status: &str) -> Result<(), Error> {
+        let mut manifest = self.manifest.clone();
+        if status != "running" {
+            manifest.finish(status);
+        }
+        let mut lives = self.lives.lock().expect("lock");
+        lives.sort_by_key(|(id, _)| *id);
+        let refs: Vec<&(u64, Life)> = lives.iter().collect();
+        write_outputs(&self.out_dir, &refs, &manifest)?;
+        manifest.write(&self.out_dir.join("manifest.json"))
+    }
+
+    /// The lives committed, sorted by id.
+    pub fn into_lives(self) -> Vec<(u64, Life)> {
+        let mut lives = self.lives.into_inner().expect("lock");
+        lives.sort_by_key(|(id, _)| *id);
+        lives
+    }
+
+    fn checkpoint_due(&self) -> bool {
+        let mut last = self.last_checkpoint.lock().expect("lock");
+        let due = last.elapsed() >= self.every;
+        if due {
+            *last = Instant::now();
+        }
+        due
+    }
+}
+
+impl<'a> Sink<CellTask<'a>> for Recorder {
+    fn finished(
+        &self,
+        id: u64,
+        life: Life,
+        retired: Vec<(u64, Life)>,
+        followed: &[CellTask<'a>],
+    ) -> Result<(), Error> {
+        let unit = UnitRef {
+            lives: std::iter::once((id, &life)).chain(retired.iter().map(|(i, l)| (*i, l))).collect(),
+            followed: followed.iter().map(|t| t.cell.state()).collect(),
+        };
+        self.journal.commit(id, &unit)?;
+        {
+            let mut lives = self.lives.lock().expect("lock");
+            lives.push((id, life));
+            lives.extend(retired);
+        }
+        if self.checkpoint_due() {
+            self.write("running")?;
+        }
+        Ok(())
+    }
+}
+
+/// The journal of the run in `out_dir`.
+pub fn journal_dir(out_dir: &Path) -> PathBuf {
+    out_dir.join("journal")
+}
+
+/// Every unit committed in `out_dir`'s journal.
+pub fn load_units(out_dir: &Path) -> Result<Vec<Unit>, Error> {
+    Journal::open(&journal_dir(out_dir))?.load()
+}
