@@ -5,7 +5,7 @@
 //! its last checkpoint, and a journal from which `resume` finishes it.
 
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::{Condvar, Mutex};
 use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
@@ -39,7 +39,9 @@ pub struct Recorder {
     manifest: Manifest,
     lives: Mutex<Vec<(u64, Life)>>,
     every: Duration,
-    last_checkpoint: Mutex<Instant>,
+    /// Whether lives were committed since the last checkpoint, and whether the run is over.
+    pending: Mutex<(bool, bool)>,
+    wake: Condvar,
 }
 
 impl Recorder {
@@ -51,7 +53,8 @@ impl Recorder {
             manifest,
             lives: Mutex::new(lives),
             every,
-            last_checkpoint: Mutex::new(Instant::now()),
+            pending: Mutex::new((false, false)),
+            wake: Condvar::new(),
         })
     }
 
@@ -75,24 +78,36 @@ impl Recorder {
         lives
     }
 
-    fn checkpoint_due(&self) -> bool {
-        let mut last = self.last_checkpoint.lock().expect("lock");
-        let due = last.elapsed() >= self.every;
-        if due {
-            *last = Instant::now();
+    /// Rewrites the output files whenever lives were committed and a checkpoint interval has
+    /// passed, until [`Recorder::stop_checkpoints`]. Runs on its own thread: the writers (polars)
+    /// must not run inside the scheduler's worker threads.
+    pub fn checkpoints(&self) -> Result<(), Error> {
+        let mut last = Instant::now();
+        loop {
+            let mut pending = self.pending.lock().expect("lock");
+            while !pending.1 && !(pending.0 && last.elapsed() >= self.every) {
+                let wait = self.every.saturating_sub(last.elapsed()).max(Duration::from_millis(1));
+                pending = self.wake.wait_timeout(pending, wait).expect("lock").0;
+            }
+            if pending.1 {
+                return Ok(());
+            }
+            pending.0 = false;
+            drop(pending);
+            self.write("running")?;
+            last = Instant::now();
         }
-        due
+    }
+
+    /// Ends the checkpoint loop.
+    pub fn stop_checkpoints(&self) {
+        self.pending.lock().expect("lock").1 = true;
+        self.wake.notify_all();
     }
 }
 
 impl<'a> Sink<CellTask<'a>> for Recorder {
-    fn finished(
-        &self,
-        id: u64,
-        life: Life,
-        retired: Vec<(u64, Life)>,
-        followed: &[CellTask<'a>],
-    ) -> Result<(), Error> {
+    fn finished(&self, id: u64, life: Life, retired: Vec<(u64, Life)>, followed: &[CellTask<'a>]) -> Result<(), Error> {
         let unit = UnitRef {
             lives: std::iter::once((id, &life)).chain(retired.iter().map(|(i, l)| (*i, l))).collect(),
             followed: followed.iter().map(|t| t.cell.state()).collect(),
@@ -103,9 +118,8 @@ impl<'a> Sink<CellTask<'a>> for Recorder {
             lives.push((id, life));
             lives.extend(retired);
         }
-        if self.checkpoint_due() {
-            self.write("running")?;
-        }
+        self.pending.lock().expect("lock").0 = true;
+        self.wake.notify_all();
         Ok(())
     }
 }

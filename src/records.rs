@@ -2,8 +2,8 @@
 
 use std::borrow::Cow;
 
-use serde::{Deserialize, Serialize};
 use polars::prelude::{Column, DataFrame, NamedFrom, PolarsResult, Series};
+use serde::{Deserialize, Serialize};
 
 use crate::fate::Division;
 use crate::observables::dominant;
@@ -193,4 +193,3 @@ pub fn cells(rows: &[CellRecord]) -> PolarsResult<DataFrame> {
         ],
     )
 }
-

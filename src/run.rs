@@ -68,8 +68,15 @@ fn policy(s: &Scenario, seed: u64) -> Policy {
 }
 
 /// The files and directories a run writes, for `--force` to remove.
-const OWN_FILES: [&str; 7] =
-    ["cells.parquet", "divisions.parquet", "timeseries.parquet", "run.mcap", "lineage.nwk", "lineage.dot", "manifest.json"];
+const OWN_FILES: [&str; 7] = [
+    "cells.parquet",
+    "divisions.parquet",
+    "timeseries.parquet",
+    "run.mcap",
+    "lineage.nwk",
+    "lineage.dot",
+    "manifest.json",
+];
 
 fn path_error(path: &Path, reason: impl Into<String>) -> Error {
     Error::Path { path: path.to_owned(), reason: reason.into() }
@@ -79,7 +86,8 @@ fn path_error(path: &Path, reason: impl Into<String>) -> Error {
 /// which removes the files of an earlier run (and nothing else).
 fn prepare_out_dir(dir: &Path, force: bool) -> Result<(), Error> {
     if let Ok(entries) = std::fs::read_dir(dir) {
-        let names: Vec<String> = entries.filter_map(|e| e.ok()).map(|e| e.file_name().to_string_lossy().into()).collect();
+        let names: Vec<String> =
+            entries.filter_map(|e| e.ok()).map(|e| e.file_name().to_string_lossy().into()).collect();
         if !names.is_empty() && !force {
             return Err(path_error(
                 dir,
@@ -129,7 +137,8 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<RunSummary, Error> {
         .map_err(|e| path_error(&manifest_path, format!("not a run directory: {e}")))?;
     let old: serde_json::Value =
         serde_json::from_str(&text).map_err(|e| path_error(&manifest_path, format!("unreadable manifest: {e}")))?;
-    let field = |k: &str| old[k].as_str().map(str::to_owned).ok_or_else(|| path_error(&manifest_path, format!("no `{k}`")));
+    let field =
+        |k: &str| old[k].as_str().map(str::to_owned).ok_or_else(|| path_error(&manifest_path, format!("no `{k}`")));
     let (file, scenario_text) = (field("scenario_file")?, field("scenario_text")?);
     let seed = old["seed"].as_u64().ok_or_else(|| path_error(&manifest_path, "no `seed`"))?;
     let scenario = Scenario::from_toml(&scenario_text, &file).map_err(Error::from)?;
@@ -180,13 +189,22 @@ fn execute(
     let founders = (0..scenario.population.founders).map(founder_id).filter(|id| !done.contains(id));
     let mut agents: Vec<CellTask> =
         founders.map(|id| CellTask { cell: Protocell::founder(&physics, seed, id), settings: &settings }).collect();
-    agents.extend(waiting.into_iter().map(|s| CellTask { cell: Protocell::restore(&physics, seed, s), settings: &settings }));
+    agents.extend(
+        waiting.into_iter().map(|s| CellTask { cell: Protocell::restore(&physics, seed, s), settings: &settings }),
+    );
 
     let recorder = Recorder::new(out_dir, manifest, lives, opts.checkpoint.unwrap_or(CHECKPOINT_EVERY))?;
     recorder.write("running")?;
     let progress = opts.progress.clone().unwrap_or_default();
     let threads = opts.threads.max(1);
-    match schedule(agents, policy(scenario, seed), threads, &progress, &recorder) {
+    let outcome = std::thread::scope(|scope| {
+        let checkpoints = scope.spawn(|| recorder.checkpoints());
+        let result = schedule(agents, policy(scenario, seed), threads, &progress, &recorder);
+        recorder.stop_checkpoints();
+        let written = checkpoints.join().expect("the checkpoint thread does not panic");
+        result.and(written)
+    });
+    match outcome {
         Ok(()) => recorder.write("complete")?,
         Err(e) => {
             let status = if matches!(e, Error::Interrupted) { "interrupted" } else { "failed" };
@@ -203,4 +221,3 @@ fn execute(
         wall_s: start.elapsed().as_secs_f64(),
     })
 }
-

@@ -2,6 +2,7 @@
 
 mod common;
 mod conservation;
+mod crash_resume;
 mod cycle;
 mod diffusion;
 mod dispersion;

@@ -1,0 +1,188 @@
+//! Crash safety: a run killed with SIGKILL, or stopped with SIGINT, leaves files that polars and the
+//! mcap reader open; `run --resume` finishes it with the same result as an uninterrupted run.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use polars::prelude::{DataFrame, ParquetReader, SerReader};
+
+const BIN: &str = env!("CARGO_BIN_EXE_protocell");
+
+/// A tree of two founders, three generations: about 30 cells, a few seconds on one thread.
+const SCENARIO: &str = "[scenario]\nname = \"crash\"\nseed = 11\nt_end_s = 1000.0\n[membrane]\nrigid = false\n\
+    [population]\nmode = \"tree\"\nfounders = 2\nmax_generations = 3\n[output]\nsample_interval_s = 5.0\n\
+    snapshot_interval_s = 100.0\n";
+
+fn scenario_file(dir: &Path) -> PathBuf {
+    let p = dir.join("crash.toml");
+    std::fs::write(&p, SCENARIO).unwrap();
+    p
+}
+
+fn start(scenario: &Path, out: &Path) -> Child {
+    Command::new(BIN)
+        .args(["run", scenario.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--threads", "1"])
+        .args(["--checkpoint", "0"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+fn units(out: &Path) -> usize {
+    std::fs::read_dir(out.join("journal")).map_or(0, |d| {
+        d.filter(|e| e.as_ref().is_ok_and(|e| e.path().extension().is_some_and(|x| x == "unit"))).count()
+    })
+}
+
+/// Waits until the journal of `out` holds `n` units (or the child ends).
+fn wait_for_units(child: &mut Child, out: &Path, n: usize) {
+    let deadline = Instant::now() + Duration::from_secs(120);
+    while units(out) < n && child.try_wait().unwrap().is_none() {
+        assert!(Instant::now() < deadline, "no progress");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+fn table(dir: &Path, name: &str) -> DataFrame {
+    ParquetReader::new(std::fs::File::open(dir.join(name)).unwrap()).finish().unwrap()
+}
+
+/// (topic, log time, payload) of every message of DIR/run.mcap.
+fn messages(dir: &Path) -> Vec<(String, u64, Vec<u8>)> {
+    let bytes = std::fs::read(dir.join("run.mcap")).unwrap();
+    mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| {
+            let m = m.unwrap();
+            (m.channel.topic.clone(), m.log_time, m.data.into_owned())
+        })
+        .collect()
+}
+
+fn status(dir: &Path) -> String {
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
+    v["status"].as_str().unwrap().to_owned()
+}
+
+/// The files of a stopped run open, and every cell they hold is a whole cell of the complete run.
+fn readable(dir: &Path, whole: &Path) {
+    table(dir, "divisions.parquet");
+    table(dir, "timeseries.parquet");
+    let _ = messages(dir);
+    let (part, all) = (table(dir, "cells.parquet"), table(whole, "cells.parquet"));
+    let ids =
+        |df: &DataFrame| -> Vec<u64> { df.column("cell_id").unwrap().u64().unwrap().into_no_null_iter().collect() };
+    let all_ids = ids(&all);
+    for (i, id) in ids(&part).into_iter().enumerate() {
+        let j = all_ids.iter().position(|&x| x == id).expect("a cell of the run");
+        assert_eq!(part.get_row(i).unwrap(), all.get_row(j).unwrap(), "cell {id} differs");
+    }
+}
+
+fn resume(dir: &Path) {
+    let out = Command::new(BIN).args(["run", "--resume", dir.to_str().unwrap(), "--quiet"]).output().unwrap();
+    assert!(out.status.success(), "resume: {}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(status(dir), "complete");
+}
+
+fn same_results(a: &Path, b: &Path) {
+    for name in ["cells.parquet", "divisions.parquet", "timeseries.parquet"] {
+        assert!(table(a, name).equals_missing(&table(b, name)), "{name} differs");
+    }
+    for name in ["lineage.nwk", "lineage.dot"] {
+        assert_eq!(std::fs::read(a.join(name)).unwrap(), std::fs::read(b.join(name)).unwrap(), "{name} differs");
+    }
+    assert!(messages(a) == messages(b), "run.mcap messages differ");
+}
+
+fn reference(tmp: &Path, scenario: &Path) -> PathBuf {
+    let whole = tmp.join("whole");
+    let status = start(scenario, &whole).wait().unwrap();
+    assert!(status.success());
+    whole
+}
+
+#[test]
+fn a_killed_run_leaves_readable_files_and_resumes_to_the_same_result() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = scenario_file(tmp.path());
+    let whole = reference(tmp.path(), &scenario);
+    let total = units(&whole);
+    // Kill at several depths: before any cell finished, early, and late in the run.
+    for (k, at) in [0, 3, total * 2 / 3].into_iter().enumerate() {
+        let out = tmp.path().join(format!("killed{k}"));
+        let mut child = start(&scenario, &out);
+        wait_for_units(&mut child, &out, at.max(1).min(total));
+        if at == 0 {
+            // As early as the first files exist.
+            while !out.join("run.mcap").exists() && child.try_wait().unwrap().is_none() {
+                std::thread::sleep(Duration::from_millis(1));
+            }
+        }
+        child.kill().unwrap();
+        child.wait().unwrap();
+        readable(&out, &whole);
+        resume(&out);
+        same_results(&whole, &out);
+    }
+}
+
+#[test]
+fn sigint_stops_cleanly_and_the_run_resumes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = scenario_file(tmp.path());
+    let whole = reference(tmp.path(), &scenario);
+    let out = tmp.path().join("interrupted");
+    let mut child = start(&scenario, &out);
+    wait_for_units(&mut child, &out, 4);
+    let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(kill.success());
+    let end = child.wait_with_output().unwrap();
+    assert_eq!(end.status.code(), Some(130), "{}", String::from_utf8_lossy(&end.stderr));
+    assert!(String::from_utf8_lossy(&end.stderr).contains("--resume"));
+    assert_eq!(status(&out), "interrupted");
+    readable(&out, &whole);
+    let cells = table(&out, "cells.parquet");
+    assert!(cells.height() >= 4, "the finished cells are written: {}", cells.height());
+    resume(&out);
+    same_results(&whole, &out);
+}
+
+#[test]
+fn an_earlier_run_is_kept_unless_forced_and_an_unusable_directory_exits_2() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = tmp.path().join("tiny.toml");
+    std::fs::write(&scenario, "[scenario]\nt_end_s = 5.0\n[membrane]\nrigid = true\n").unwrap();
+    let out = tmp.path().join("out");
+    let go = |extra: &[&str]| {
+        Command::new(BIN)
+            .args(["run", scenario.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    assert!(go(&[]).status.success());
+    let again = go(&[]);
+    let err = String::from_utf8_lossy(&again.stderr);
+    assert_eq!(again.status.code(), Some(2), "{err}");
+    assert!(err.contains(out.to_str().unwrap()) && err.contains("--force") && err.lines().count() == 1, "{err}");
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    assert!(go(&["--force"]).status.success());
+    assert!(out.join("notes.txt").exists(), "--force removes only the run's own files");
+    assert_eq!(status(&out), "complete");
+    let file = tmp.path().join("a_file");
+    std::fs::write(&file, "").unwrap();
+    let under_file = file.join("out");
+    let bad = Command::new(BIN)
+        .args(["run", scenario.to_str().unwrap(), "--out", under_file.to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert_eq!(bad.status.code(), Some(2), "{err}");
+    assert!(err.contains("a_file") && !err.contains("panicked"), "{err}");
+    let nothing =
+        Command::new(BIN).args(["run", "--resume", tmp.path().join("none").to_str().unwrap()]).output().unwrap();
+    assert_eq!(nothing.status.code(), Some(2));
+}
