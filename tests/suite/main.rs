@@ -16,5 +16,6 @@ mod relaxation;
 mod reproducibility;
 mod run_outputs;
 mod scenario_errors;
+mod scenario_fuzz;
 mod stats;
 mod symmetry;
