@@ -41,6 +41,8 @@ pub struct Physics {
     pub dx: f64,
     /// Exterior margin around the contour, µm.
     pub margin: f64,
+    /// Largest lattice a cell may have, sites.
+    pub max_sites: usize,
     pub coefficients: Coefficients,
     pub reflection: PerSpecies<f64>,
     pub bath: PerSpecies<f64>,
@@ -94,6 +96,7 @@ impl Physics {
             dt: s.lattice.dt_s,
             dx,
             margin: s.lattice.margin_um,
+            max_sites: s.lattice.max_sites as usize,
             coefficients: Coefficients {
                 diffusion: diffusion::rate_constants(&s.chemistry.d_um2_s, dx),
                 permeation: transport::rate_constants(&m.permeability_um_s, dx),

@@ -254,7 +254,9 @@ impl Protocell {
         if let Some(fate) = rupture(&contour) {
             return Some(Outcome::Ended(Fate::Ruptured, fate));
         }
-        self.remap(contour);
+        if let Some(end) = self.remap(contour) {
+            return Some(end);
+        }
         let age = t - self.state.birth_time_s;
         if age >= mv.min_age_s {
             if let Some(neck) = find_neck(&self.state.contour, mv.neck_threshold_um) {
@@ -285,11 +287,17 @@ impl Protocell {
         }
     }
 
-    /// Moves the cell's lattice content onto the new contour.
-    fn remap(&mut self, contour: Contour) {
+    /// Moves the cell's lattice content onto the new contour; the cell stalls if that needs a
+    /// lattice beyond the size limit.
+    fn remap(&mut self, contour: Contour) -> Option<Outcome> {
         let s = &mut self.state;
         let bath = self.physics.bath;
         if let Some(bigger) = refit(&s.lattice, &contour, self.physics.margin) {
+            if bigger.sites() > self.physics.max_sites {
+                let why =
+                    format!("outgrew lattice.max_sites: {} sites needed at t = {:.1} s", bigger.sites(), s.time_s);
+                return Some(Outcome::Ended(Fate::Stalled, why));
+            }
             s.fields = transfer(&s.lattice, &s.fields, &bigger, &bath);
             s.lattice = bigger;
             self.masks = Masks::classify(&s.lattice, &s.contour);
@@ -301,6 +309,7 @@ impl Protocell {
         self.counters.stranded_sites += r.stranded as u64;
         self.masks = new;
         s.contour = contour;
+        None
     }
 
     fn divide(&mut self, neck: &Neck, mv: &Moving) -> Division {

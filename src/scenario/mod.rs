@@ -141,11 +141,12 @@ impl Scenario {
             ));
         }
         let sites = ((2.0 * (r + self.lattice.margin_um)) / dx).powi(2);
-        if sites > 1e8 {
+        let max = f64::from(self.lattice.max_sites);
+        if sites > max {
             return Err(Invalid::new(
                 "membrane.initial_radius_um",
                 r,
-                format!("needs a lattice of {sites:.1e} sites (> 1e8)"),
+                format!("needs a lattice of {sites:.1e} sites (lattice.max_sites = {max:.1e})"),
             ));
         }
         for (key, v) in [

@@ -28,6 +28,9 @@ section! {
         dt_s: f64 = 0.0083; "s", Positive,
         /// Exterior margin kept between the membrane and the lattice edge.
         margin_um: f64 = 1.0; "µm", Positive,
+        /// Largest lattice a cell may have (about 110 bytes per site): a founder that needs more is
+        /// rejected, a cell that outgrows it stops as stalled.
+        max_sites: u32 = 4_000_000; "sites", Within(16.0, 1e9),
     }
 }
 

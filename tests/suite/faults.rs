@@ -42,3 +42,15 @@ fn a_cell_that_blows_up_is_quarantined_and_the_others_finish() {
     ids.sort();
     assert_eq!(logged, ids, "one /events message per quarantined cell");
 }
+
+#[test]
+fn a_cell_that_outgrows_the_lattice_limit_stalls_with_the_reason() {
+    let s = crate::common::scenario(
+        "[scenario]\nt_end_s = 200.0\n[lattice]\nmax_sites = 200\n[membrane]\nrigid = false\n[population]\nmax_generations = 0\n",
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    let summary = run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), ..Default::default() }).unwrap();
+    let c = &summary.cells[0];
+    assert_eq!(c.fate, "stalled");
+    assert!(c.fate_detail.contains("lattice.max_sites"), "{}", c.fate_detail);
+}
