@@ -54,6 +54,9 @@ pub enum Error {
     /// The Parquet encoder failed.
     #[error("{path}: cannot encode Parquet: {message}")]
     Parquet { path: PathBuf, message: String },
+    /// Not enough free disk space for the next write. Exit code 1; the journal is intact.
+    #[error("{path}: not enough disk space: {needed_mb} MB needed, {available_mb} MB free; free some, then `protocell run --resume`")]
+    DiskSpace { path: PathBuf, needed_mb: u64, available_mb: u64 },
     /// The run was asked to stop (an interrupt); what had finished is written.
     #[error("interrupted")]
     Interrupted,

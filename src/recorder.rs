@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::Error;
 use crate::life::{CellTask, Life};
 use crate::output::journal::Journal;
-use crate::output::Manifest;
+use crate::output::{space, Manifest};
 use crate::outputs::write_outputs;
 use crate::pipeline::CellState;
 use crate::population::Sink;
@@ -67,6 +67,7 @@ impl Recorder {
         let mut lives = self.lives.lock().expect("lock");
         lives.sort_by_key(|(id, _)| *id);
         let refs: Vec<&(u64, Life)> = lives.iter().collect();
+        space::ensure(&self.out_dir, 2 * output_bytes(&refs))?;
         write_outputs(&self.out_dir, &refs, &manifest)?;
         manifest.write(&self.out_dir.join("manifest.json"))
     }
@@ -122,6 +123,17 @@ impl<'a> Sink<CellTask<'a>> for Recorder {
         self.wake.notify_all();
         Ok(())
     }
+}
+
+/// An upper bound of the bytes the output files of `lives` take (fields as f32 and samples before
+/// compression); a rewrite needs twice that while the old files still exist.
+fn output_bytes(lives: &[&(u64, Life)]) -> u64 {
+    let per_life = |l: &Life| -> u64 {
+        let grids: usize =
+            l.snapshots.iter().map(|(g, c)| 4 * g.nx * g.ny * g.fields.len() + 40 * c.points.len()).sum();
+        (grids + 160 * l.samples.len() + 1024) as u64
+    };
+    lives.iter().map(|(_, l)| per_life(l)).sum()
 }
 
 /// The journal of the run in `out_dir`.

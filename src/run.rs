@@ -198,11 +198,14 @@ fn execute(
     let progress = opts.progress.clone().unwrap_or_default();
     let threads = opts.threads.max(1);
     let outcome = std::thread::scope(|scope| {
-        let checkpoints = scope.spawn(|| recorder.checkpoints());
+        let checkpoints = scope.spawn(|| {
+            // A checkpoint that cannot be written (a full disk) stops the run.
+            recorder.checkpoints().inspect_err(|_| progress.stop.store(true, std::sync::atomic::Ordering::Relaxed))
+        });
         let result = schedule(agents, policy(scenario, seed), threads, &progress, &recorder);
         recorder.stop_checkpoints();
         let written = checkpoints.join().expect("the checkpoint thread does not panic");
-        result.and(written)
+        written.and(result)
     });
     match outcome {
         Ok(()) => recorder.write("complete")?,

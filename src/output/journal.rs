@@ -31,6 +31,7 @@ impl Journal {
         let path = self.dir.join(format!("{key:020}.{EXTENSION}"));
         let encoded = postcard::to_stdvec(unit).map_err(|e| Error::Numerical(format!("cannot encode a unit: {e}")))?;
         let packed = zstd::encode_all(&encoded[..], 3).map_err(|source| Error::Write { path: path.clone(), source })?;
+        super::space::ensure(&self.dir, packed.len() as u64)?;
         write_bytes(&path, &packed)
     }
 

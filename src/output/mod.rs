@@ -7,6 +7,7 @@ pub mod image;
 pub mod journal;
 pub mod manifest;
 pub mod mcap;
+pub mod space;
 pub mod table;
 
 pub use atomic::write_atomic;
