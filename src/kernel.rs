@@ -27,8 +27,27 @@ pub struct Coefficients {
 /// must already equal that of `cur` (it is never written).
 ///
 /// Each row is done in two vectorizable passes: the reaction rates of all five species into a row
-/// buffer, then per species the face sums, membrane inflow and Euler update.
+/// buffer, then per species the face sums, membrane inflow and Euler update. (One pass over all
+/// five species per site was measured 3× slower: too many streams to vectorize.) On x86-64 CPUs
+/// with AVX2 the same code is compiled for 256-bit vectors and chosen at run time; the arithmetic
+/// is the same operation for operation (no fused multiply-add), so results are bitwise identical.
 pub fn step(lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, cur: &Fields, next: &mut Fields) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        return unsafe { step_avx2(lattice, masks, k, dt, cur, next) };
+    }
+    step_portable(lattice, masks, k, dt, cur, next)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn step_avx2(lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, cur: &Fields, next: &mut Fields) {
+    step_portable(lattice, masks, k, dt, cur, next)
+}
+
+#[inline(always)]
+fn step_portable(lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, cur: &Fields, next: &mut Fields) {
     let nx = lattice.nx;
     let m = nx - 2;
     let mut rates = [vec![0.0; m], vec![0.0; m], vec![0.0; m], vec![0.0; m], vec![0.0; m]];
