@@ -7,6 +7,7 @@ use serde::Serialize;
 use crate::contour::Contour;
 use crate::fate::Outcome;
 use crate::pipeline::{Physics, Protocell};
+use crate::run::{run, RunOptions};
 use crate::scenario::Scenario;
 
 /// Measured figures; keys follow INTERFACE.md.
@@ -23,18 +24,47 @@ pub struct BenchReport {
     pub cycle_wall_s: f64,
     /// Simulated length of that cycle, s.
     pub cycle_model_s: f64,
+    /// Cell cycles (divisions) per wall minute of a default tree of 4 founders over 3 generations,
+    /// outputs included, with 1 thread and with 2.
+    pub population_cycles_per_min_1_thread: f64,
+    pub population_cycles_per_min_2_threads: f64,
 }
 
-/// Site updates per second of the chemistry step on an `n`×`n` block of interior sites (Table I
-/// chemistry near its steady state), timed over at least `min_seconds`.
-pub fn rd_throughput(n: usize, min_seconds: f64) -> f64 {
+/// A rigid square of `n`×`n` interior sites with Table I chemistry near its steady state (1% noise),
+/// its membrane open to the default bath: the benchmark lattice.
+fn square_cell(n: usize) -> (Physics, Protocell) {
     let mut scenario = Scenario::embedded_default();
     scenario.membrane.rigid = true;
     scenario.lattice.margin_um = scenario.lattice.dx_um;
     let physics = Physics::from_scenario(&scenario);
     let h = 0.5 * n as f64 * physics.dx;
     let square = Contour::polygon(&[(-h, -h), (h, -h), (h, h), (-h, h)]);
-    let mut cell = Protocell::with_contour(&physics, 1, 0, square);
+    let cell = Protocell::with_contour(&physics, 1, 0, square);
+    (physics, cell)
+}
+
+/// The kernel's input and its result after `steps` steps on the `n`×`n` benchmark lattice, for an
+/// independent implementation to reproduce (benchmarks/rd_compare.py).
+pub fn reference_case(n: usize, steps: u64) -> serde_json::Value {
+    let (physics, mut cell) = square_cell(n);
+    let (l, m, k) = (*cell.lattice(), cell.masks().clone(), physics.coefficients);
+    let initial = cell.fields().c.clone();
+    cell.advance(steps);
+    let kin = &k.kinetics;
+    serde_json::json!({
+        "nx": l.nx, "ny": l.ny, "dt": physics.dt, "steps": steps,
+        "diffusion": k.diffusion, "permeation": k.permeation, "bath": k.bath,
+        "kinetics": { "k1": kin.k1, "k2": kin.k2, "k3": kin.k3, "rho1": kin.rho1, "rho2": kin.rho2,
+                      "rho3": kin.rho3, "s1": kin.s1, "s2": kin.s2 },
+        "inside": m.inside, "east": m.east, "north": m.north, "membrane": m.membrane,
+        "initial": initial, "final": cell.fields().c,
+    })
+}
+
+/// Site updates per second of the chemistry step on an `n`×`n` block of interior sites (Table I
+/// chemistry near its steady state), timed over at least `min_seconds`.
+pub fn rd_throughput(n: usize, min_seconds: f64) -> f64 {
+    let (_, mut cell) = square_cell(n);
     // Computed sites: every site off the outer ring.
     let lattice = *cell.lattice();
     let sites = ((lattice.nx - 2) * (lattice.ny - 2)) as f64;
@@ -68,13 +98,30 @@ pub fn cycle_throughput() -> (f64, f64, f64) {
     (wall, model, updates / wall)
 }
 
-pub fn run_all() -> BenchReport {
+/// Divisions per wall minute of a tree of the default cell (4 founders, 3 generations, 1200 s) on
+/// `threads` threads, written to a temporary directory.
+pub fn population_throughput(threads: usize) -> Result<f64, crate::Error> {
+    let mut scenario = Scenario::embedded_default();
+    scenario.population.founders = 4;
+    scenario.population.max_generations = 3;
+    scenario.meta.t_end_s = 1200.0;
+    let dir = std::env::temp_dir().join(format!("protocell-bench-{}-{threads}", std::process::id()));
+    let opts = RunOptions { out_dir: Some(dir.clone()), threads, force: true, ..Default::default() };
+    let r = run(&scenario, &opts);
+    let _ = std::fs::remove_dir_all(&dir);
+    let r = r?;
+    Ok(r.divisions.len() as f64 / (r.wall_s / 60.0))
+}
+
+pub fn run_all() -> Result<BenchReport, crate::Error> {
     let (cycle_wall_s, cycle_model_s, step_site_updates_per_s) = cycle_throughput();
-    BenchReport {
+    Ok(BenchReport {
         rd_site_updates_per_s: rd_throughput(64, 2.0),
         rd_128_site_updates_per_s: rd_throughput(128, 2.0),
         step_site_updates_per_s,
         cycle_wall_s,
         cycle_model_s,
-    }
+        population_cycles_per_min_1_thread: population_throughput(1)?,
+        population_cycles_per_min_2_threads: population_throughput(2)?,
+    })
 }

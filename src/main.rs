@@ -98,6 +98,16 @@ enum Command {
         json: bool,
         #[arg(long)]
         threads: Option<usize>,
+        /// Instead, write the kernel's input and result on an N×N lattice (see --reference-size) to
+        /// this JSON file, for benchmarks/rd_compare.py to reproduce.
+        #[arg(long, value_name = "FILE")]
+        reference: Option<PathBuf>,
+        /// Size of the reference lattice (interior sites per side).
+        #[arg(long, default_value_t = 16)]
+        reference_size: usize,
+        /// Chemistry steps of the reference case.
+        #[arg(long, default_value_t = 20)]
+        reference_steps: u64,
     },
 }
 
@@ -223,8 +233,12 @@ fn execute(command: Command) -> anyhow::Result<()> {
                 print_dispersion(&d);
             }
         }
-        Command::Bench { json, threads: _ } => {
-            let r = bench::run_all();
+        Command::Bench { reference: Some(path), reference_size, reference_steps, .. } => {
+            let case = bench::reference_case(reference_size.max(2), reference_steps);
+            protocell::output::atomic::write_bytes(&path, case.to_string().as_bytes())?;
+        }
+        Command::Bench { json, .. } => {
+            let r = bench::run_all()?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
@@ -244,6 +258,8 @@ fn execute(command: Command) -> anyhow::Result<()> {
                     "cycle_wall_s               {:.3}  (default founder's first cycle, {:.1} s of model time)",
                     r.cycle_wall_s, r.cycle_model_s
                 );
+                let (one, two) = (r.population_cycles_per_min_1_thread, r.population_cycles_per_min_2_threads);
+                println!("population_cycles_per_min  {one:.0} (1 thread), {two:.0} (2 threads): {:.2}x", two / one);
             }
         }
     }
