@@ -116,6 +116,12 @@ impl Contour {
     pub fn nearest_normal(&self, px: f64, py: f64) -> (f64, f64) {
         let mut best = (f64::INFINITY, (0.0, 0.0));
         for ((x0, y0), (x1, y1)) in self.segments() {
+            // A segment whose bounding box is surely farther than the best so far cannot win.
+            let gap = |a: f64, b: f64, p: f64| (a.min(b) - p).max(p - a.max(b)).max(0.0);
+            let (gx, gy) = (gap(x0, x1, px), gap(y0, y1, py));
+            if gx * gx + gy * gy > best.0 * (1.0 + 1e-9) {
+                continue;
+            }
             let (tx, ty) = (x1 - x0, y1 - y0);
             let l2 = tx * tx + ty * ty;
             if l2 == 0.0 {

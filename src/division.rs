@@ -23,13 +23,19 @@ pub fn find_neck(c: &Contour, threshold: f64) -> Option<Neck> {
     let (s, l) = arclengths(c);
     let n = c.len();
     let mut best: Option<Neck> = None;
+    // Pairs surely farther apart than the threshold skip the (slow) exact hypot.
+    let cutoff2 = threshold * threshold * (1.0 + 1e-9);
     for i in 0..n {
         for j in i + 1..n {
             let along = (s[j] - s[i]).min(l - (s[j] - s[i]));
             if along <= 0.25 * l {
                 continue;
             }
-            let d = (c.x[i] - c.x[j]).hypot(c.y[i] - c.y[j]);
+            let (dx, dy) = (c.x[i] - c.x[j], c.y[i] - c.y[j]);
+            if dx * dx + dy * dy > cutoff2 {
+                continue;
+            }
+            let d = dx.hypot(dy);
             if d < threshold && best.is_none_or(|b| d < b.width_um) {
                 best = Some(Neck { i, j, width_um: d });
             }
