@@ -43,6 +43,8 @@ pub mod run;
 pub mod scenario;
 pub mod species;
 pub mod stats;
+pub mod sweep;
+pub mod sweep_stats;
 pub mod transport;
 
 pub use error::{Error, ScenarioError};

@@ -60,6 +60,22 @@ enum Command {
         #[arg(long, value_name = "DIR", conflicts_with_all = ["scenario", "out", "seed", "force", "frames", "no_frames"])]
         resume: Option<PathBuf>,
     },
+    /// Run a parameter sweep (or this process's share of it: task I of N).
+    Sweep {
+        sweep: PathBuf,
+        /// Output directory [default: runs/<sweep name>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// This process's task index [default: $SLURM_ARRAY_TASK_ID − $SLURM_ARRAY_TASK_MIN, or 0].
+        #[arg(long)]
+        task: Option<usize>,
+        /// Number of processes sharing the sweep [default: $SLURM_ARRAY_TASK_COUNT, or 1].
+        #[arg(long)]
+        tasks: Option<usize>,
+        /// Worker threads per task [default: all cores].
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// Validate a scenario and print the resolved parameters.
     Check { scenario: PathBuf },
     /// Linear stability of the homogeneous steady state inside the cell.
@@ -192,6 +208,32 @@ fn execute(command: Command) -> anyhow::Result<()> {
                 print_summary(&scenario.meta.name, &s);
             }
         }
+        Command::Sweep { sweep, out, task, tasks, threads } => {
+            let sw = protocell::sweep::Sweep::from_file(&sweep).map_err(Error::from)?;
+            let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<usize>().ok());
+            let task = task.or_else(|| Some(env("SLURM_ARRAY_TASK_ID")? - env("SLURM_ARRAY_TASK_MIN").unwrap_or(0)));
+            let tasks = tasks.or_else(|| env("SLURM_ARRAY_TASK_COUNT")).unwrap_or(1);
+            let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&sw.name));
+            let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            let r = protocell::sweep::run_share(&sw, &out, task.unwrap_or(0), tasks, threads)?;
+            println!(
+                "{}: {} points × {} replicates = {} tasks; this share {}: {} run, {} resumed, {} already complete; output in {}",
+                sw.name, sw.points(), sw.replicates, r.total, r.mine, r.ran, r.resumed, r.skipped, out.display()
+            );
+        }
+        Command::Stats { dir, json, parquet } if protocell::sweep_stats::is_sweep(&dir) => {
+            let mut df = protocell::sweep_stats::reliability(&dir)?;
+            let path = parquet.unwrap_or_else(|| dir.join("reliability.parquet"));
+            protocell::output::table::write_parquet(&path, &mut df, &[])?;
+            if json {
+                return Err(Error::Path {
+                    path: "--json".into(),
+                    reason: "for a sweep, read reliability.parquet".into(),
+                }
+                .into());
+            }
+            println!("{df}\nwritten to {}", path.display());
+        }
         Command::Stats { dir, json, parquet } => {
             let st = protocell::stats::compute(&dir)?;
             if let Some(path) = parquet {
@@ -220,6 +262,14 @@ fn execute(command: Command) -> anyhow::Result<()> {
             }
             let n = protocell::render::render(&dir, cell, &out, species)?;
             println!("{n} frames of cell {cell} in {}", out.display());
+        }
+        Command::Check { scenario } if protocell::sweep::is_sweep_file(&scenario) => {
+            let sw = protocell::sweep::Sweep::from_file(&scenario).map_err(Error::from)?;
+            let axes: Vec<String> = sw.axes.iter().map(|a| format!("{} = [{}]", a.key, a.values.join(", "))).collect();
+            println!("sweep {}: {} points × {} replicates, every point valid", sw.name, sw.points(), sw.replicates);
+            for a in axes {
+                println!("  {a}");
+            }
         }
         Command::Check { scenario } => print_check(&load(&scenario)?),
         Command::Dispersion { scenario, json } => {

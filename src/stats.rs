@@ -47,7 +47,7 @@ pub struct Stats {
     pub mother_daughter_pairs: u32,
 }
 
-fn read(dir: &Path, name: &str) -> Result<DataFrame, Error> {
+pub(crate) fn read(dir: &Path, name: &str) -> Result<DataFrame, Error> {
     let path = dir.join(name);
     let file = std::fs::File::open(&path).map_err(|e| Error::Path { path: path.clone(), reason: e.to_string() })?;
     ParquetReader::new(file)
@@ -55,7 +55,7 @@ fn read(dir: &Path, name: &str) -> Result<DataFrame, Error> {
         .map_err(|e| Error::Path { path, reason: format!("not a readable Parquet file: {e}") })
 }
 
-fn polars_error(e: PolarsError) -> Error {
+pub(crate) fn polars_error(e: PolarsError) -> Error {
     Error::Numerical(format!("statistics: {e}"))
 }
 

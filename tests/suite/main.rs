@@ -18,4 +18,5 @@ mod run_outputs;
 mod scenario_errors;
 mod scenario_fuzz;
 mod stats;
+mod sweep;
 mod symmetry;

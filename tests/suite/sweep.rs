@@ -1,0 +1,74 @@
+//! Sweeps: the same sweep run as one task and as four gives the same merged results; complete tasks
+//! are skipped on rerun; a bad axis names the file and key.
+
+use std::path::Path;
+use std::process::Command;
+
+use polars::prelude::{DataFrame, ParquetReader, SerReader};
+
+const BIN: &str = env!("CARGO_BIN_EXE_protocell");
+
+const SWEEP: &str = "[sweep]\nname = \"tiny\"\nseed = 4\nreplicates = 2\n[sweep.set]\n\"scenario.t_end_s\" = 400.0\n\
+    \"population.mode\" = \"lineage\"\n\"population.max_generations\" = 40\n[axes]\n\
+    \"membrane.doubling_time_s\" = [250.0, 400.0]\n\"chemistry.k3\" = [0.4, 0.6]\n";
+
+fn sweep(args: &[&str]) -> std::process::Output {
+    Command::new(BIN).arg("sweep").args(args).args(["--threads", "1"]).output().unwrap()
+}
+
+fn parquet(path: &Path) -> DataFrame {
+    ParquetReader::new(std::fs::File::open(path).unwrap()).finish().unwrap()
+}
+
+fn stats(dir: &Path) -> DataFrame {
+    let out = Command::new(BIN).args(["stats", dir.to_str().unwrap()]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    parquet(&dir.join("reliability.parquet"))
+}
+
+#[test]
+fn one_task_and_four_tasks_give_the_same_merged_results() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("tiny.toml");
+    std::fs::write(&file, SWEEP).unwrap();
+    let (one, four) = (tmp.path().join("one"), tmp.path().join("four"));
+    let f = file.to_str().unwrap();
+    assert!(sweep(&[f, "--out", one.to_str().unwrap()]).status.success());
+    for i in 0..4 {
+        let i = i.to_string();
+        let out = sweep(&[f, "--out", four.to_str().unwrap(), "--task", &i, "--tasks", "4"]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(String::from_utf8_lossy(&out.stdout).contains("this share 2: 2 run"));
+    }
+    let (a, b) = (stats(&one), stats(&four));
+    assert_eq!(a.height(), 4, "{a}");
+    assert!(a.equals_missing(&b), "{a}\n{b}");
+    let task = "doubling_time_s=400/k3=0.6/replicate=1";
+    let task =
+        if one.join(task).exists() { task.to_owned() } else { "k3=0.6/doubling_time_s=400/replicate=1".to_owned() };
+    for name in ["cells.parquet", "divisions.parquet", "timeseries.parquet"] {
+        assert!(parquet(&one.join(&task).join(name)).equals_missing(&parquet(&four.join(&task).join(name))), "{name}");
+    }
+    let again = sweep(&[f, "--out", one.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&again.stdout).contains("8 already complete"), "{:?}", again);
+}
+
+#[test]
+fn replicates_have_their_own_seeds_and_a_bad_axis_is_named() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("tiny.toml");
+    std::fs::write(&file, SWEEP).unwrap();
+    let sw = protocell::sweep::Sweep::from_file(&file).unwrap();
+    let tasks = sw.tasks().unwrap();
+    assert_eq!(tasks.len(), 8);
+    let mut seeds: Vec<u64> = tasks.iter().map(|t| t.seed).collect();
+    seeds.sort();
+    seeds.dedup();
+    assert_eq!(seeds.len(), 8, "every task its own seed");
+    let bad = tmp.path().join("bad.toml");
+    std::fs::write(&bad, SWEEP.replace("[250.0, 400.0]", "[250.0, -1.0]")).unwrap();
+    let out = sweep(&[bad.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("bad.toml") && err.contains("membrane.doubling_time_s") && err.contains("-1"), "{err}");
+}
