@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# A real Slurm test on one machine: installs Debian's slurm-wlm and munge (if missing), starts munged,
+# slurmctld and slurmd on localhost, submits a 4-task array of a tiny sweep with sweep.sbatch, waits,
+# and checks that the merged results equal those of the same sweep run as one task.
+#
+#   sudo scripts/slurm/local_cluster_test.sh [target/release/protocell]
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+BIN=$(realpath "${1:-target/release/protocell}")
+if ! command -v slurmctld >/dev/null; then
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -q slurm-wlm munge
+fi
+WORK=$(mktemp -d /tmp/protocell-slurm.XXXXXX)
+chmod 755 "$WORK"
+HOST=$(hostname -s)
+CPUS=$(nproc)
+mkdir -p /etc/slurm /var/spool/slurmctld /var/spool/slurmd /var/log/slurm /run/munge
+cat > /etc/slurm/slurm.conf <<CONF
+ClusterName=protocell-test
+SlurmctldHost=$HOST
+AuthType=auth/munge
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+SwitchType=switch/none
+MpiDefault=none
+ReturnToService=2
+SlurmctldPidFile=/run/slurmctld.pid
+SlurmdPidFile=/run/slurmd.pid
+SlurmdSpoolDir=/var/spool/slurmd
+StateSaveLocation=/var/spool/slurmctld
+SlurmUser=root
+SchedulerType=sched/builtin
+SelectType=select/cons_tres
+SelectTypeParameters=CR_Core
+JobCompType=jobcomp/none
+AccountingStorageType=accounting_storage/none
+SlurmctldLogFile=/var/log/slurm/slurmctld.log
+SlurmdLogFile=/var/log/slurm/slurmd.log
+NodeName=$HOST CPUs=$CPUS State=UNKNOWN
+PartitionName=test Nodes=$HOST Default=YES MaxTime=INFINITE State=UP
+CONF
+[ -f /etc/munge/munge.key ] || (dd if=/dev/urandom bs=1 count=1024 of=/etc/munge/munge.key 2>/dev/null)
+chown munge:munge /etc/munge/munge.key /run/munge 2>/dev/null || true
+chmod 400 /etc/munge/munge.key
+pgrep munged >/dev/null || su -s /bin/sh munge -c munged 2>/dev/null || munged --force
+pgrep slurmctld >/dev/null || slurmctld
+pgrep slurmd >/dev/null || slurmd
+for _ in $(seq 60); do sinfo -h -o %T 2>/dev/null | grep -qE "idle|mixed" && break; sleep 1; done
+sinfo
+
+cat > "$WORK/tiny.toml" <<TOML
+[sweep]
+name = "tiny"
+seed = 4
+replicates = 2
+[sweep.set]
+"scenario.t_end_s" = 400.0
+"population.mode" = "lineage"
+[axes]
+"membrane.doubling_time_s" = [250.0, 400.0]
+"chemistry.k3" = [0.4, 0.6]
+TOML
+JOB=$(cd "$WORK" && PROTOCELL="$BIN" sbatch --parsable --array=0-3 --cpus-per-task=1 --time=00:10:00 \
+    "$OLDPWD/scripts/slurm/sweep.sbatch" "$WORK/tiny.toml" "$WORK/slurm")
+echo "submitted array job $JOB"
+for _ in $(seq 600); do [ -z "$(squeue -h -j "$JOB" 2>/dev/null)" ] && break; sleep 1; done
+cat "$WORK"/protocell-sweep-*.out
+"$BIN" stats "$WORK/slurm" >/dev/null
+"$BIN" sweep "$WORK/tiny.toml" --out "$WORK/one" --threads 1 >/dev/null
+"$BIN" stats "$WORK/one" >/dev/null
+python3 - "$WORK" <<'PY'
+import sys, pathlib
+w = pathlib.Path(sys.argv[1])
+a, b = (w / "slurm" / "reliability.parquet").read_bytes(), (w / "one" / "reliability.parquet").read_bytes()
+tasks = sorted(p.relative_to(w / "slurm") for p in (w / "slurm").glob("**/cells.parquet"))
+same = all((w / "slurm" / t).read_bytes() == (w / "one" / t).read_bytes() for t in tasks)
+print(f"{len(tasks)} task outputs; identical cells.parquet: {same}; identical reliability.parquet: {a == b}")
+sys.exit(0 if same and a == b and len(tasks) == 8 else 1)
+PY
+echo "slurm test passed ($WORK)"
