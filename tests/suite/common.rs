@@ -34,3 +34,15 @@ pub fn run_for(cell: &mut Protocell, seconds: f64) {
     let n = (seconds / cell.physics().dt).round() as u64;
     cell.advance(n);
 }
+
+/// (topic, log time, payload) of every message of DIR/run.mcap.
+pub fn messages(dir: &std::path::Path) -> Vec<(String, u64, Vec<u8>)> {
+    let bytes = std::fs::read(dir.join("run.mcap")).unwrap();
+    mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| {
+            let m = m.unwrap();
+            (m.channel.topic.clone(), m.log_time, m.data.into_owned())
+        })
+        .collect()
+}

@@ -7,6 +7,8 @@ use std::time::{Duration, Instant};
 
 use polars::prelude::{DataFrame, ParquetReader, SerReader};
 
+use crate::common::messages;
+
 const BIN: &str = env!("CARGO_BIN_EXE_protocell");
 
 /// A tree of two founders, three generations: about 30 cells, a few seconds on one thread.
@@ -46,18 +48,6 @@ fn wait_for_units(child: &mut Child, out: &Path, n: usize) {
 
 fn table(dir: &Path, name: &str) -> DataFrame {
     ParquetReader::new(std::fs::File::open(dir.join(name)).unwrap()).finish().unwrap()
-}
-
-/// (topic, log time, payload) of every message of DIR/run.mcap.
-fn messages(dir: &Path) -> Vec<(String, u64, Vec<u8>)> {
-    let bytes = std::fs::read(dir.join("run.mcap")).unwrap();
-    mcap::MessageStream::new(&bytes)
-        .unwrap()
-        .map(|m| {
-            let m = m.unwrap();
-            (m.channel.topic.clone(), m.log_time, m.data.into_owned())
-        })
-        .collect()
 }
 
 fn status(dir: &Path) -> String {

@@ -6,7 +6,7 @@ use polars::prelude::*;
 use protocell::run::{run, RunOptions};
 use protocell::Scenario;
 
-use crate::common::scenario;
+use crate::common::{messages, scenario};
 
 fn small_tree(mode: &str, founders: u32) -> Scenario {
     scenario(&format!(
@@ -47,16 +47,6 @@ fn results_are_identical_for_one_and_two_threads_and_differ_with_the_seed() {
     for f in ["cells.parquet", "divisions.parquet", "timeseries.parquet"] {
         assert!(read(&one, f).equals_missing(&read(&two, f)), "{f} differs between 1 and 2 threads");
     }
-    let messages = |dir: &Path| {
-        let bytes = std::fs::read(dir.join("run.mcap")).unwrap();
-        mcap::MessageStream::new(&bytes)
-            .unwrap()
-            .map(|m| {
-                let m = m.unwrap();
-                (m.channel.topic.clone(), m.log_time, m.data.into_owned())
-            })
-            .collect::<Vec<_>>()
-    };
     assert_eq!(messages(&one), messages(&two), "MCAP messages differ between 1 and 2 threads");
     for f in ["lineage.nwk", "lineage.dot"] {
         assert_eq!(std::fs::read(one.join(f)).unwrap(), std::fs::read(two.join(f)).unwrap(), "{f}");
