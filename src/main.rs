@@ -225,6 +225,8 @@ fn execute(command: Command) -> anyhow::Result<()> {
             let mut df = protocell::sweep_stats::reliability(&dir)?;
             let path = parquet.unwrap_or_else(|| dir.join("reliability.parquet"));
             protocell::output::table::write_parquet(&path, &mut df, &[])?;
+            let mut survival = protocell::sweep_stats::survival(&dir)?;
+            protocell::output::table::write_parquet(&dir.join("survival.parquet"), &mut survival, &[])?;
             if json {
                 return Err(Error::Path {
                     path: "--json".into(),
@@ -232,7 +234,7 @@ fn execute(command: Command) -> anyhow::Result<()> {
                 }
                 .into());
             }
-            println!("{df}\nwritten to {}", path.display());
+            println!("{df}\nwritten to {}; lineage survival per generation in survival.parquet", path.display());
         }
         Command::Stats { dir, json, parquet } => {
             let st = protocell::stats::compute(&dir)?;

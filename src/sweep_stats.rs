@@ -63,6 +63,29 @@ fn axes(dir: &Path) -> Result<Vec<String>, Error> {
         .collect())
 }
 
+/// Lineage survival per point and generation: the fraction of founders (over all replicates) with a
+/// dividing descendant at that generation.
+pub fn survival(dir: &Path) -> Result<DataFrame, Error> {
+    let cells = merged_cells(dir)?.lazy();
+    let keys: Vec<Expr> = axes(dir)?.iter().map(|a| col(a.as_str())).collect();
+    let founders =
+        cells.clone().filter(col("parent_id").is_null()).group_by(keys.clone()).agg([len().alias("founders")]);
+    let lineage = [keys.clone(), vec![col("replicate"), col("founder_id"), col("generation")]].concat();
+    cells
+        .filter(col("fate").eq(lit("divided")))
+        .select(lineage)
+        .unique(None, UniqueKeepStrategy::First)
+        .group_by([keys.clone(), vec![col("generation")]].concat())
+        .agg([len().alias("lineages")])
+        .join(founders, keys.clone(), keys.clone(), JoinArgs::new(JoinType::Left))
+        .with_column(
+            (col("lineages").cast(DataType::Float64) / col("founders").cast(DataType::Float64)).alias("survival"),
+        )
+        .sort_by_exprs([keys, vec![col("generation")]].concat(), SortMultipleOptions::default())
+        .collect()
+        .map_err(polars_error)
+}
+
 /// Reliability per point: replicates, cells simulated, ended cycles, divisions, reliability, cycle
 /// time (mean, sd), the deepest generation that divided (mean over replicates), sorted by the axes.
 pub fn reliability(dir: &Path) -> Result<DataFrame, Error> {

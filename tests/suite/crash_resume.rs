@@ -127,8 +127,8 @@ fn sigint_stops_cleanly_and_the_run_resumes() {
     let out = tmp.path().join("interrupted");
     let mut child = start(&scenario, &out);
     wait_for_units(&mut child, &out, 4);
-    let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
-    assert!(kill.success());
+    // SAFETY: signalling a child process we own.
+    assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) }, 0);
     let end = child.wait_with_output().unwrap();
     assert_eq!(end.status.code(), Some(130), "{}", String::from_utf8_lossy(&end.stderr));
     assert!(String::from_utf8_lossy(&end.stderr).contains("--resume"));

@@ -43,6 +43,9 @@ fn one_task_and_four_tasks_give_the_same_merged_results() {
     let (a, b) = (stats(&one), stats(&four));
     assert_eq!(a.height(), 4, "{a}");
     assert!(a.equals_missing(&b), "{a}\n{b}");
+    let survival = |d: &Path| parquet(&d.join("survival.parquet"));
+    assert!(survival(&one).equals_missing(&survival(&four)), "survival differs");
+    assert!(survival(&one).height() > 0);
     let task = "doubling_time_s=400/k3=0.6/replicate=1";
     let task =
         if one.join(task).exists() { task.to_owned() } else { "k3=0.6/doubling_time_s=400/replicate=1".to_owned() };
