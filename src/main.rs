@@ -145,13 +145,8 @@ fn main() -> ExitCode {
 
 /// The scenario recorded in a run directory's manifest, for the progress display of `--resume`.
 fn resumed_scenario(dir: &std::path::Path) -> anyhow::Result<Scenario> {
-    let path = dir.join("manifest.json");
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| Error::Path { path: path.clone(), reason: format!("not a run directory: {e}") })?;
-    let v: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| Error::Path { path: path.clone(), reason: format!("unreadable manifest: {e}") })?;
-    let (file, body) = (v["scenario_file"].as_str().unwrap_or("?"), v["scenario_text"].as_str().unwrap_or(""));
-    Ok(Scenario::from_toml(body, file).map_err(Error::from)?)
+    let r = protocell::output::manifest::Recorded::read(dir)?;
+    Ok(Scenario::from_toml(&r.scenario_text, &r.scenario_file).map_err(Error::from)?)
 }
 
 fn load(path: &std::path::Path) -> anyhow::Result<Scenario> {

@@ -13,6 +13,7 @@ use std::time::{Duration, Instant};
 use crate::error::Error;
 use crate::identity::founder_id;
 use crate::life::{CellTask, Life, Settings};
+use crate::output::manifest::Recorded;
 use crate::output::Manifest;
 use crate::pipeline::{CellState, Physics, Protocell};
 use crate::population::{schedule, Policy, Progress};
@@ -132,15 +133,8 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, Error> 
 /// were running or waiting start again from their birth. The result is the same as that of an
 /// uninterrupted run.
 pub fn resume(dir: &Path, opts: &RunOptions) -> Result<RunSummary, Error> {
-    let manifest_path = dir.join("manifest.json");
-    let text = std::fs::read_to_string(&manifest_path)
-        .map_err(|e| path_error(&manifest_path, format!("not a run directory: {e}")))?;
-    let old: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| path_error(&manifest_path, format!("unreadable manifest: {e}")))?;
-    let field =
-        |k: &str| old[k].as_str().map(str::to_owned).ok_or_else(|| path_error(&manifest_path, format!("no `{k}`")));
-    let (file, scenario_text) = (field("scenario_file")?, field("scenario_text")?);
-    let seed = old["seed"].as_u64().ok_or_else(|| path_error(&manifest_path, "no `seed`"))?;
+    let old = Recorded::read(dir)?;
+    let (file, scenario_text, seed) = (old.scenario_file, old.scenario_text, old.seed);
     let scenario = Scenario::from_toml(&scenario_text, &file).map_err(Error::from)?;
     if !journal_dir(dir).is_dir() {
         return Err(path_error(dir, "has no journal to resume from"));
@@ -155,7 +149,7 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<RunSummary, Error> {
     waiting.retain(|s| !done.contains(&s.id));
     let threads = opts.threads.max(1);
     let mut manifest = Manifest::new(opts.command.clone(), &scenario.meta.name, &file, &scenario_text, seed, threads);
-    manifest.frames = old["frames"].as_bool().unwrap_or(false);
+    manifest.frames = old.frames;
     manifest.resumed_from = Some(done.len());
     let opts = RunOptions { seed: Some(seed), frames: manifest.frames, ..opts.clone() };
     execute(&scenario, dir, manifest, lives, waiting, &opts)

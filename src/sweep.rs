@@ -11,6 +11,7 @@ use serde::Serialize;
 
 use crate::error::{Error, Invalid, ScenarioError};
 use crate::output::atomic::write_bytes;
+use crate::output::manifest::Recorded;
 use crate::run::{resume, run, RunOptions};
 use crate::scenario::{Scenario, DEFAULT_FILE, DEFAULT_TOML};
 
@@ -242,9 +243,7 @@ pub struct SweepSummary {
 }
 
 fn status(dir: &Path) -> Option<String> {
-    let text = std::fs::read_to_string(dir.join("manifest.json")).ok()?;
-    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
-    v["status"].as_str().map(str::to_owned)
+    Recorded::read(dir).ok().map(|r| r.status)
 }
 
 /// Runs task `task` modulo `tasks` of `sweep` into `out`.

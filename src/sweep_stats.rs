@@ -7,6 +7,7 @@ use std::path::Path;
 use polars::prelude::*;
 
 use crate::error::Error;
+use crate::output::manifest::Recorded;
 use crate::stats::{polars_error, read};
 
 /// Whether `dir` holds a sweep (its `sweep.json`).
@@ -45,10 +46,7 @@ pub fn merged_cells(dir: &Path) -> Result<DataFrame, Error> {
 }
 
 fn complete(dir: &Path) -> bool {
-    std::fs::read_to_string(dir.join("manifest.json"))
-        .ok()
-        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-        .is_some_and(|v| v["status"] == "complete")
+    Recorded::read(dir).is_ok_and(|r| r.status == "complete")
 }
 
 /// The axis columns of a sweep, in order.

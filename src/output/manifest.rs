@@ -3,7 +3,7 @@
 use std::path::Path;
 use std::time::SystemTime;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use super::atomic::write_bytes;
@@ -73,6 +73,27 @@ impl Manifest {
     pub fn write(&self, path: &Path) -> Result<(), Error> {
         let text = serde_json::to_string_pretty(self).expect("a manifest serializes");
         write_bytes(path, text.as_bytes())
+    }
+}
+
+/// What later commands read back from a run directory's manifest.json.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct Recorded {
+    pub scenario_file: String,
+    pub scenario_text: String,
+    pub seed: u64,
+    #[serde(default)]
+    pub frames: bool,
+    pub status: String,
+}
+
+impl Recorded {
+    /// Reads DIR/manifest.json; an error names the file.
+    pub fn read(dir: &Path) -> Result<Recorded, Error> {
+        let path = dir.join("manifest.json");
+        let fail = |reason: String| Error::Path { path: path.clone(), reason };
+        let text = std::fs::read_to_string(&path).map_err(|e| fail(format!("not a run directory: {e}")))?;
+        serde_json::from_str(&text).map_err(|e| fail(format!("unreadable manifest: {e}")))
     }
 }
 
