@@ -2,15 +2,11 @@
 
 import subprocess
 import sys
-from pathlib import Path
 
 import polars as pl
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-import phase_diagram  # noqa: E402
-
-ROOT = Path(__file__).resolve().parents[2]
-BIN = ROOT / "target" / "release" / "protocell"
+import phase_diagram
+from conftest import BIN, ROOT
 SWEEP = """
 [sweep]
 name = "tiny"

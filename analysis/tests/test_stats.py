@@ -2,16 +2,12 @@
 
 import json
 import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-import lineage_stats  # noqa: E402
+import lineage_stats
+from conftest import BIN
 
-ROOT = Path(__file__).resolve().parents[2]
-BIN = ROOT / "target" / "release" / "protocell"
 SCENARIO = """
 [scenario]
 name = "pytest"
