@@ -6,6 +6,7 @@ use serde::Serialize;
 
 use crate::contour::Contour;
 use crate::fate::Outcome;
+use crate::kernel;
 use crate::pipeline::{Physics, Protocell};
 use crate::run::{run, RunOptions};
 use crate::scenario::Scenario;
@@ -61,21 +62,34 @@ pub fn reference_case(n: usize, steps: u64) -> serde_json::Value {
     })
 }
 
-/// Site updates per second of the chemistry step on an `n`×`n` block of interior sites (Table I
-/// chemistry near its steady state), timed over at least `min_seconds`.
+/// Site updates per second of the fused kernel ([`kernel::step`]) alone on an `n`×`n` block of
+/// interior sites (Table I chemistry near its steady state): the median of five timings of at
+/// least `min_seconds` / 5 each, on this thread.
 pub fn rd_throughput(n: usize, min_seconds: f64) -> f64 {
-    let (_, mut cell) = square_cell(n);
+    let (physics, cell) = square_cell(n);
+    let (lattice, masks, k, dt) = (cell.lattice(), cell.masks(), &physics.coefficients, physics.dt);
+    let (mut cur, mut next) = (cell.fields().clone(), cell.fields().clone());
     // Computed sites: every site off the outer ring.
-    let lattice = *cell.lattice();
     let sites = ((lattice.nx - 2) * (lattice.ny - 2)) as f64;
-    cell.advance(50);
-    let mut steps = 0u64;
-    let start = Instant::now();
-    while start.elapsed().as_secs_f64() < min_seconds {
-        cell.advance(100);
-        steps += 100;
-    }
-    sites * steps as f64 / start.elapsed().as_secs_f64()
+    let mut run = |steps: u64| {
+        for _ in 0..steps {
+            kernel::step(lattice, masks, k, dt, &cur, &mut next);
+            std::mem::swap(&mut cur, &mut next);
+        }
+    };
+    run(50);
+    let mut rates: Vec<f64> = (0..5)
+        .map(|_| {
+            let (mut steps, start) = (0u64, Instant::now());
+            while start.elapsed().as_secs_f64() < min_seconds / 5.0 {
+                run(100);
+                steps += 100;
+            }
+            sites * steps as f64 / start.elapsed().as_secs_f64()
+        })
+        .collect();
+    rates.sort_by(f64::total_cmp);
+    rates[2]
 }
 
 /// The default founder's first cycle: (wall s, model s, lattice site updates per s).

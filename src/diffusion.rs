@@ -7,10 +7,11 @@
 use crate::species::PerSpecies;
 
 /// Σ over the four faces of site i of w_face (c_neighbour − c_i): the masked 5-point Laplacian times
-/// dx². The face weights are 1.0 (diffusion face) or 0.0 (membrane or exterior face).
+/// dx². The face weights are 1.0 (diffusion face) or 0.0 (membrane or exterior face). Evaluated
+/// with fused multiply-adds, south face first.
 #[inline(always)]
 pub fn face_sum(c: f64, [e, w, n, s]: [f64; 4], [we, ww, wn, ws]: [f64; 4]) -> f64 {
-    we * (e - c) + ww * (w - c) + wn * (n - c) + ws * (s - c)
+    we.mul_add(e - c, ww.mul_add(w - c, wn.mul_add(n - c, ws * (s - c))))
 }
 
 /// D/dx² for each species, s⁻¹.

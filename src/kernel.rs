@@ -2,14 +2,14 @@
 //!
 //! For every site, in one pass over structure-of-arrays storage:
 //! c' = c + dt [ D/dx² Σ_faces w (c_nb − c) + (h/dx) w_m (c_bath − c) + inside · rates(c) ].
-//! Exterior sites have all weights zero, so they keep their (bath) values without a branch. Rows are
-//! cut into equal-length slices so that the inner loops have no bounds checks and vectorize.
+//! Exterior sites have all weights zero, so they keep their (bath) values without a branch. The
+//! lattice is swept as flat chunks of equal-length slices, so that the inner loops have no bounds
+//! checks and vectorize.
 
 use crate::diffusion::face_sum;
 use crate::fields::Fields;
 use crate::lattice::{Lattice, Masks};
 use crate::reactions::Kinetics;
-use crate::transport::inflow;
 
 /// Everything the kernel needs besides the fields and masks; built once per cell.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -26,36 +26,59 @@ pub struct Coefficients {
 /// Advances `cur` by `dt` into `next`. Both must have the lattice's size; the outer ring of `next`
 /// must already equal that of `cur` (it is never written).
 ///
-/// Each row is done in two vectorizable passes: the reaction rates of all five species into a row
-/// buffer, then per species the face sums, membrane inflow and Euler update. (One pass over all
-/// five species per site was measured 3× slower: too many streams to vectorize.) On x86-64 CPUs
-/// with AVX2 the same code is compiled for 256-bit vectors and chosen at run time; the arithmetic
-/// is the same operation for operation (no fused multiply-add), so results are bitwise identical.
+/// The sites from the second row's first to the second-to-last row's last are swept as one flat
+/// range (the ring sites inside it have all weights zero and keep their values exactly), in chunks
+/// of [`CHUNK`] sites. Each chunk is done in two vectorizable passes: the reaction rates of all
+/// five species into a chunk buffer, then per species the face sums, membrane inflow and Euler
+/// update. (One pass over all five species per site was measured 3× slower: too many streams to
+/// vectorize.) The update is written with fused multiply-adds (`mul_add`, one rounding each). On
+/// x86-64 CPUs with AVX-512 or AVX2 and FMA the same code is compiled for wider vectors and chosen
+/// at run time; elsewhere `mul_add` is still a fused operation (in software on x86-64 CPUs without
+/// FMA, which are slow but rare), so results are bitwise identical on every CPU.
 pub fn step(lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, cur: &Fields, next: &mut Fields) {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2, checked just above.
-        return unsafe { step_avx2(lattice, masks, k, dt, cur, next) };
+    {
+        let fma = std::arch::is_x86_feature_detected!("fma");
+        if fma && std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F and FMA, checked just above.
+            return unsafe { step_avx512(lattice, masks, k, dt, cur, next) };
+        }
+        if fma && std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 and FMA, checked just above.
+            return unsafe { step_avx2(lattice, masks, k, dt, cur, next) };
+        }
     }
     step_portable(lattice, masks, k, dt, cur, next)
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx512f,fma")]
+unsafe fn step_avx512(lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, cur: &Fields, next: &mut Fields) {
+    step_portable(lattice, masks, k, dt, cur, next)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
 unsafe fn step_avx2(lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, cur: &Fields, next: &mut Fields) {
     step_portable(lattice, masks, k, dt, cur, next)
 }
 
+/// Sites per chunk: the five rate buffers (10 KiB) stay in L1 alongside the rows being read.
+const CHUNK: usize = 256;
+
 #[inline(always)]
 fn step_portable(lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, cur: &Fields, next: &mut Fields) {
     let nx = lattice.nx;
-    let m = nx - 2;
-    let mut rates = [vec![0.0; m], vec![0.0; m], vec![0.0; m], vec![0.0; m], vec![0.0; m]];
-    for row in 1..lattice.ny - 1 {
-        let b = row * nx + 1;
+    if lattice.ny < 3 {
+        return;
+    }
+    let (first, end) = (nx, (lattice.ny - 1) * nx);
+    let mut rates = [[0.0; CHUNK]; 5];
+    let mut b = first;
+    while b < end {
+        let m = CHUNK.min(end - b);
         let span = |v, off| window(v, b, off, m);
-        let ins = span(&masks.inside, 0);
-        reaction_row(&k.kinetics, cur.c.each_ref().map(|v| span(v, 0)), ins, &mut rates);
+        reaction_chunk(&k.kinetics, cur.c.each_ref().map(|v| span(v, 0)), span(&masks.inside, 0), &mut rates);
         let mem = span(&masks.membrane, 0);
         let faces =
             [span(&masks.east, 0), span(&masks.east, -1), span(&masks.north, 0), span(&masks.north, -(nx as isize))];
@@ -63,14 +86,15 @@ fn step_portable(lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, cu
             let v = &cur.c[z];
             let nb = [span(v, 1), span(v, -1), span(v, nx as isize), span(v, -(nx as isize))];
             let rule = Update { d: k.diffusion[z], h: k.permeation[z], bath: k.bath[z], dt };
-            rule.apply(span(v, 0), nb, faces, mem, &rates[z], &mut next.c[z][b..b + m]);
+            rule.apply(span(v, 0), nb, faces, mem, &rates[z][..m], &mut next.c[z][b..b + m]);
         }
+        b += m;
     }
 }
 
-/// Reaction rates of one row, masked to the interior, into `out`.
+/// Reaction rates of one chunk, masked to the interior, into `out`.
 #[inline(always)]
-fn reaction_row(kin: &Kinetics, c: [&[f64]; 5], ins: &[f64], out: &mut [Vec<f64>; 5]) {
+fn reaction_chunk(kin: &Kinetics, c: [&[f64]; 5], ins: &[f64], out: &mut [[f64; CHUNK]; 5]) {
     let m = ins.len();
     let [c0, c1, c2, c3, c4] = c.map(|v| &v[..m]);
     let [o0, o1, o2, o3, o4] = out.each_mut().map(|v| &mut v[..m]);
@@ -101,8 +125,11 @@ impl Update {
         let [e, w, n, s] = nb.map(|v| &v[..m]);
         let [fe, fw, fn_, fs] = faces.map(|v| &v[..m]);
         for i in 0..m {
-            let lap = face_sum(c[i], [e[i], w[i], n[i], s[i]], [fe[i], fw[i], fn_[i], fs[i]]);
-            out[i] = c[i] + self.dt * (self.d * lap + inflow(self.h, mem[i], self.bath, c[i]) + rate[i]);
+            let x = c[i];
+            let lap = face_sum(x, [e[i], w[i], n[i], s[i]], [fe[i], fw[i], fn_[i], fs[i]]);
+            // D lap + inflow (transport::inflow) + rate, fused.
+            let src = self.d.mul_add(lap, (self.h * mem[i]).mul_add(self.bath - x, rate[i]));
+            out[i] = self.dt.mul_add(src, x);
         }
     }
 }
@@ -112,4 +139,36 @@ impl Update {
 fn window(v: &[f64], base: usize, offset: isize, len: usize) -> &[f64] {
     let s = base.wrapping_add_signed(offset);
     &v[s..s + len]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contour::Contour;
+
+    /// Every vector width the dispatcher may choose gives the portable result bit for bit.
+    #[test]
+    fn dispatched_step_equals_the_portable_step_bitwise() {
+        let disc = Contour::circle(0.0, 0.0, 3.1, 0.3);
+        let lattice = Lattice::around(&disc, 0.5, 1.0);
+        let masks = Masks::classify(&lattice, &disc);
+        let kinetics = Kinetics { k1: 1.0, k2: 1.2, k3: 0.5, rho1: 0.1, rho2: 0.1, rho3: 0.05, s1: 0.3, s2: 0.3 };
+        let k = Coefficients {
+            diffusion: [8.0, 8.0, 0.4, 0.4, 4.0],
+            permeation: [1.0, 1.0, 0.0, 0.0, 2.0],
+            bath: [1.0, 1.0, 0.0, 0.0, 0.0],
+            kinetics,
+        };
+        let c = std::array::from_fn(|z| {
+            (0..lattice.sites()).map(|i| 0.5 + 0.3 * ((i * 7 + z * 13) % 17) as f64 / 17.0).collect()
+        });
+        let cur = Fields { c };
+        let (mut a, mut b) = (cur.clone(), cur.clone());
+        step(&lattice, &masks, &k, 0.01, &cur, &mut a);
+        step_portable(&lattice, &masks, &k, 0.01, &cur, &mut b);
+        assert_ne!(a, cur);
+        for z in 0..5 {
+            assert!(a.c[z].iter().zip(&b.c[z]).all(|(x, y)| x.to_bits() == y.to_bits()), "species {z} differs");
+        }
+    }
 }

@@ -3,6 +3,7 @@
 
 use protocell::division::find_neck;
 use protocell::fate::{Division, Outcome};
+use protocell::identity::{founder_id, founder_of};
 use protocell::observables::{centroid, dominant};
 use protocell::run::{run, RunOptions};
 use protocell::{Protocell, Scenario, Species};
@@ -113,18 +114,25 @@ fn the_cell_elongates_along_the_morphogen_axis_and_necks_where_pressure_is_lowes
     );
 }
 
+/// Four lineages of the Fig. 5 cell to 1000 s (three cycles each). Every division segregates and
+/// conserves mass, and each lineage is a chain. Single trajectories are chaotic (a change of
+/// round-off, such as fused multiply-adds in the kernel, changes which cells become giants, about
+/// one cycle in 10-20), so the count is over all four: at least 8 of the 12 possible divisions.
 #[test]
-fn the_lineage_divides_repeatedly_with_segregated_daughters() {
+fn lineages_divide_repeatedly_with_segregated_daughters() {
     let mut s = default();
     s.meta.t_end_s = 1000.0;
+    s.population.founders = 4;
     let tmp = tempfile::tempdir().unwrap();
     let summary =
         run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), frames: true, ..Default::default() }).unwrap();
     let mut divs = summary.divisions.clone();
     divs.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
-    let times: Vec<f64> = divs.iter().map(|d| d.time_s).collect();
-    println!("divisions at {times:?}");
-    assert!(summary.divisions.len() >= 3, "{} divisions by 1000 s", summary.divisions.len());
+    let per_founder: Vec<usize> =
+        (0..4).map(|f| divs.iter().filter(|d| founder_of(d.parent_id) == founder_id(f)).count()).collect();
+    println!("divisions per lineage {per_founder:?} at {:?}", divs.iter().map(|d| d.time_s).collect::<Vec<_>>());
+    assert!(per_founder.iter().all(|&n| n >= 1), "every founder divides: {per_founder:?}");
+    assert!(divs.len() >= 8, "{} of 12 possible divisions by 1000 s: {per_founder:?}", divs.len());
     for (k, d) in divs.iter().enumerate() {
         assert!(
             d.dominant_a != "none" && d.dominant_b != "none" && d.dominant_a != d.dominant_b,
@@ -133,11 +141,10 @@ fn the_lineage_divides_repeatedly_with_segregated_daughters() {
             d.dominant_b
         );
         assert!(d.mass_balance_rel_error <= 1e-9);
-        if k > 0 {
-            let prev = &divs[k - 1];
+        if let Some(prev) = divs[..k].iter().rev().find(|p| founder_of(p.parent_id) == founder_of(d.parent_id)) {
             assert!(
                 d.parent_id == prev.daughter_a_id || d.parent_id == prev.daughter_b_id,
-                "a lineage: each parent is a daughter of the previous division"
+                "a lineage: each parent is a daughter of its lineage's previous division"
             );
         }
     }

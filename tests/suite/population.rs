@@ -110,13 +110,15 @@ fn lineage_tables_are_consistent() {
 #[test]
 fn capped_mode_thins_reproducibly_and_lineage_mode_follows_one_daughter() {
     let tmp = tempfile::tempdir().unwrap();
-    let capped = small_tree("capped", 1);
+    // Two founders, max_cells = 2: generation 1 (four cells) is thinned already, whatever the
+    // later cycles do.
+    let capped = small_tree("capped", 2);
     go(&capped, &tmp.path().join("a"), 2, 1);
     go(&capped, &tmp.path().join("b"), 1, 1);
     let (a, b) = (read(&tmp.path().join("a"), "cells.parquet"), read(&tmp.path().join("b"), "cells.parquet"));
     assert!(a.equals_missing(&b));
     let fates = a.column("fate").unwrap().str().unwrap().clone();
-    assert!(fates.iter().any(|f| f == Some("sampled_out")), "max_cells = 2 thins generation 2");
+    assert!(fates.iter().any(|f| f == Some("sampled_out")), "max_cells = 2 thins the four cells of generation 1");
     let lineage = small_tree("lineage", 1);
     go(&lineage, &tmp.path().join("l"), 2, 1);
     let l = read(&tmp.path().join("l"), "cells.parquet");
