@@ -112,28 +112,63 @@ impl Contour {
         inside
     }
 
-    /// The outward unit normal of the segment nearest to a point.
-    pub fn nearest_normal(&self, px: f64, py: f64) -> (f64, f64) {
-        let mut best = (f64::INFINITY, (0.0, 0.0));
+    /// Its segments laid out for repeated nearest-segment queries.
+    pub fn segment_table(&self) -> SegmentTable {
+        let mut t = SegmentTable::default();
         for ((x0, y0), (x1, y1)) in self.segments() {
-            // A segment whose bounding box is surely farther than the best so far cannot win.
-            let gap = |a: f64, b: f64, p: f64| (a.min(b) - p).max(p - a.max(b)).max(0.0);
-            let (gx, gy) = (gap(x0, x1, px), gap(y0, y1, py));
-            if gx * gx + gy * gy > best.0 * (1.0 + 1e-9) {
-                continue;
-            }
             let (tx, ty) = (x1 - x0, y1 - y0);
-            let l2 = tx * tx + ty * ty;
-            if l2 == 0.0 {
-                continue;
+            t.x0.push(x0);
+            t.y0.push(y0);
+            t.tx.push(tx);
+            t.ty.push(ty);
+            t.l2.push(tx * tx + ty * ty);
+        }
+        t
+    }
+}
+
+/// The segments of a contour as columns (start point, direction, squared length), for
+/// [`SegmentTable::nearest_normal`].
+#[derive(Debug, Clone, Default)]
+pub struct SegmentTable {
+    x0: Vec<f64>,
+    y0: Vec<f64>,
+    tx: Vec<f64>,
+    ty: Vec<f64>,
+    l2: Vec<f64>,
+}
+
+impl SegmentTable {
+    /// The outward unit normal of the segment nearest to a point (the first one, in contour order,
+    /// of those at the least distance; zero-length segments never count).
+    ///
+    /// Every segment's squared distance is computed without branches, a block at a time, so the
+    /// loop vectorizes; that is faster than pruning by bounding boxes on contours of ~100 points.
+    pub fn nearest_normal(&self, px: f64, py: f64) -> (f64, f64) {
+        const BLOCK: usize = 64;
+        let (mut best, mut at) = (f64::INFINITY, usize::MAX);
+        let mut d2 = [0.0; BLOCK];
+        for start in (0..self.x0.len()).step_by(BLOCK) {
+            let m = BLOCK.min(self.x0.len() - start);
+            let r = start..start + m;
+            let (x0, y0, tx, ty) = (&self.x0[r.clone()], &self.y0[r.clone()], &self.tx[r.clone()], &self.ty[r.clone()]);
+            let l2 = &self.l2[r];
+            for i in 0..m {
+                // A zero-length segment gives 0/0: NaN, which is never less than the best.
+                let s = (((px - x0[i]) * tx[i] + (py - y0[i]) * ty[i]) / l2[i]).clamp(0.0, 1.0);
+                let (dx, dy) = (x0[i] + s * tx[i] - px, y0[i] + s * ty[i] - py);
+                d2[i] = dx * dx + dy * dy;
             }
-            let s = (((px - x0) * tx + (py - y0) * ty) / l2).clamp(0.0, 1.0);
-            let d2 = (x0 + s * tx - px).powi(2) + (y0 + s * ty - py).powi(2);
-            if d2 < best.0 {
-                let l = l2.sqrt();
-                best = (d2, (ty / l, -tx / l));
+            for (i, &d) in d2[..m].iter().enumerate() {
+                if d < best {
+                    (best, at) = (d, start + i);
+                }
             }
         }
-        best.1
+        if at == usize::MAX {
+            return (0.0, 0.0);
+        }
+        let l = self.l2[at].sqrt();
+        (self.ty[at] / l, -self.tx[at] / l)
     }
 }

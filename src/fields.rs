@@ -44,8 +44,11 @@ impl Fields {
     /// The first value that is not finite or is negative beyond round-off (−1e-12 M), as (species
     /// index, site, value).
     pub fn first_unphysical(&self) -> Option<(usize, usize, f64)> {
+        let physical = |x: f64| x >= -NEGATIVE_ROUND_OFF_M && x < f64::INFINITY;
         self.c.iter().enumerate().find_map(|(z, v)| {
-            v.iter().position(|&x| !(x.is_finite() && x >= -NEGATIVE_ROUND_OFF_M)).map(|i| (z, i, v[i]))
+            // A branch-free pass (vectorizes) first; the search only when something failed.
+            let all = v.iter().fold(true, |ok, &x| ok & physical(x));
+            (!all).then(|| v.iter().position(|&x| !physical(x)).map(|i| (z, i, v[i]))).flatten()
         })
     }
 }

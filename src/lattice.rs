@@ -90,6 +90,7 @@ impl Masks {
         let n = lattice.sites();
         let nx = lattice.nx;
         let inside = scanline_inside(lattice, contour);
+        let segments = contour.segment_table();
         let joint = |i: usize, j: usize| f64::from(u8::from(j < n && inside[i] > 0.0 && inside[j] > 0.0));
         let east = (0..n).map(|i| if i % nx + 1 < nx { joint(i, i + 1) } else { 0.0 }).collect();
         let north = (0..n).map(|i| joint(i, i + nx)).collect();
@@ -104,7 +105,7 @@ impl Masks {
                     .into_iter()
                     .filter(|&(j, _, _)| inside[j] == 0.0)
                     .map(|(_, ox, oy)| {
-                        let (mx, my) = contour.nearest_normal(x + ox, y + oy);
+                        let (mx, my) = segments.nearest_normal(x + ox, y + oy);
                         1.0 / (mx.abs() + my.abs())
                     })
                     .sum()
