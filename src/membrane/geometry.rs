@@ -93,33 +93,43 @@ pub fn smooth(values: &[f64], ds: f64, sigma: f64) -> Vec<f64> {
         .collect()
 }
 
-/// The first pair of non-adjacent segments (i, j), i < j, that cross, if any.
+/// The first pair of non-adjacent segments (i, j), i < j (first by i, then by j), that cross, if
+/// any. A sweep over the segments sorted by their least x tests only pairs whose x ranges overlap.
 pub fn self_intersection(c: &Contour) -> Option<(usize, usize)> {
     let n = c.len();
     let seg = |k: usize| ((c.x[k], c.y[k]), (c.x[(k + 1) % n], c.y[(k + 1) % n]));
+    let boxes: Vec<[f64; 4]> = (0..n)
+        .map(|k| {
+            let (a, b) = seg(k);
+            [a.0.min(b.0), a.0.max(b.0), a.1.min(b.1), a.1.max(b.1)]
+        })
+        .collect();
     let cross = |(ax, ay): (f64, f64), (bx, by): (f64, f64), (px, py): (f64, f64)| {
         (bx - ax) * (py - ay) - (by - ay) * (px - ax)
     };
-    for i in 0..n {
-        let (a, b) = seg(i);
-        let (lox, hix) = (a.0.min(b.0), a.0.max(b.0));
-        let (loy, hiy) = (a.1.min(b.1), a.1.max(b.1));
-        for j in i + 2..n {
-            if i == 0 && j == n - 1 {
-                continue;
+    let crosses = |i: usize, j: usize| {
+        let ((a, b), (p, q)) = (seg(i), seg(j));
+        let (d1, d2) = (cross(a, b, p), cross(a, b, q));
+        let (d3, d4) = (cross(p, q, a), cross(p, q, b));
+        d1 * d2 < 0.0 && d3 * d4 < 0.0
+    };
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&i, &j| boxes[i][0].total_cmp(&boxes[j][0]));
+    let mut first: Option<(usize, usize)> = None;
+    for (rank, &a) in order.iter().enumerate() {
+        for &b in &order[rank + 1..] {
+            if boxes[b][0] > boxes[a][1] {
+                break;
             }
-            let (p, q) = seg(j);
-            if p.0.max(q.0) < lox || p.0.min(q.0) > hix || p.1.max(q.1) < loy || p.1.min(q.1) > hiy {
-                continue;
-            }
-            let (d1, d2) = (cross(a, b, p), cross(a, b, q));
-            let (d3, d4) = (cross(p, q, a), cross(p, q, b));
-            if d1 * d2 < 0.0 && d3 * d4 < 0.0 {
-                return Some((i, j));
+            let (i, j) = (a.min(b), a.max(b));
+            let adjacent = j < i + 2 || (i == 0 && j == n - 1);
+            let apart_in_y = boxes[j][3] < boxes[i][2] || boxes[j][2] > boxes[i][3];
+            if !adjacent && !apart_in_y && first.is_none_or(|f| (i, j) < f) && crosses(i, j) {
+                first = Some((i, j));
             }
         }
     }
-    None
+    first
 }
 
 #[cfg(test)]
@@ -153,6 +163,34 @@ mod tests {
             })
             .collect();
         assert!(self_intersection(&Contour::polygon(&pts)).is_some());
+    }
+
+    /// The sweep finds the same first crossing as testing every pair in order.
+    #[test]
+    fn sweep_finds_the_first_crossing_of_all_pairs() {
+        let first_of_all_pairs = |c: &Contour| {
+            let n = c.len();
+            let p = |k: usize| (c.x[k % n], c.y[k % n]);
+            let side =
+                |a: (f64, f64), b: (f64, f64), q: (f64, f64)| (b.0 - a.0) * (q.1 - a.1) - (b.1 - a.1) * (q.0 - a.0);
+            (0..n).flat_map(|i| (i + 2..n).map(move |j| (i, j))).find(|&(i, j)| {
+                let (a, b, q, r) = (p(i), p(i + 1), p(j), p(j + 1));
+                !(i == 0 && j == n - 1) && side(a, b, q) * side(a, b, r) < 0.0 && side(q, r, a) * side(q, r, b) < 0.0
+            })
+        };
+        for (n, step, wobble) in [(40, 1, 0.0), (41, 3, 0.1), (50, 7, 0.3), (64, 13, 0.05), (30, 1, 0.9)] {
+            let pts: Vec<(f64, f64)> = (0..n)
+                .map(|k| {
+                    let t = std::f64::consts::TAU * (k * step) as f64 / n as f64;
+                    let r = 1.0 + wobble * (5.0 * t).sin() * ((k % 3) as f64 - 1.0);
+                    (r * t.cos(), r * t.sin())
+                })
+                .collect();
+            let c = Contour::polygon(&pts);
+            let first = self_intersection(&c);
+            assert_eq!(first, first_of_all_pairs(&c), "n {n}, step {step}, wobble {wobble}");
+            assert_eq!(first.is_some(), step > 1, "n {n}, step {step}: stars cross, near-circles do not");
+        }
     }
 
     #[test]
