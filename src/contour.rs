@@ -12,6 +12,14 @@ pub struct Contour {
     pub y: Vec<f64>,
 }
 
+/// Euclidean length √(dx² + dy²), µm: one correctly rounded square root, the same on every
+/// platform (libm's `hypot`, which guards against overflow that µm-scale values cannot reach, is
+/// several times slower and not required to round the same everywhere).
+#[inline(always)]
+pub fn norm(dx: f64, dy: f64) -> f64 {
+    (dx * dx + dy * dy).sqrt()
+}
+
 impl Contour {
     /// A circle of radius `r` centred at (`cx`, `cy`), with points about `spacing` apart. The number of
     /// points is a multiple of 8 (at least 16) and the first octant is reflected into the others, so
@@ -79,7 +87,7 @@ impl Contour {
 
     /// Contour length; in 2D this is the membrane "area" A of eq. 15.
     pub fn length(&self) -> f64 {
-        self.segments().map(|((x0, y0), (x1, y1))| (x1 - x0).hypot(y1 - y0)).sum()
+        self.segments().map(|((x0, y0), (x1, y1))| norm(x1 - x0, y1 - y0)).sum()
     }
 
     /// Centroid of the enclosed region.

@@ -1,7 +1,7 @@
 //! Division (MODEL.md §5): a neck is detected, never scheduled; the contour is cut there into two
 //! closed contours and the lattice content is split between them, conserving amounts to round-off.
 
-use crate::contour::Contour;
+use crate::contour::{norm, Contour};
 use crate::fields::Fields;
 use crate::lattice::{Lattice, Masks};
 use crate::membrane::geometry::{arclengths, resample};
@@ -23,7 +23,7 @@ pub fn find_neck(c: &Contour, threshold: f64) -> Option<Neck> {
     let (s, l) = arclengths(c);
     let n = c.len();
     let mut best: Option<Neck> = None;
-    // Pairs surely farther apart than the threshold skip the (slow) exact hypot.
+    // Pairs surely farther apart than the threshold skip the square root.
     let cutoff2 = threshold * threshold * (1.0 + 1e-9);
     for i in 0..n {
         for j in i + 1..n {
@@ -35,7 +35,7 @@ pub fn find_neck(c: &Contour, threshold: f64) -> Option<Neck> {
             if dx * dx + dy * dy > cutoff2 {
                 continue;
             }
-            let d = dx.hypot(dy);
+            let d = norm(dx, dy);
             if d < threshold && best.is_none_or(|b| d < b.width_um) {
                 best = Some(Neck { i, j, width_um: d });
             }
@@ -112,7 +112,7 @@ pub fn split(
 fn nearest_interior_to(share: &Share, x: f64, y: f64) -> Vec<usize> {
     let d = |k: usize| {
         let (a, b) = share.lattice.centre(k);
-        (a - x).hypot(b - y)
+        norm(a - x, b - y)
     };
     (0..share.lattice.sites())
         .filter(|&k| share.masks.inside[k] > 0.0)
@@ -123,7 +123,7 @@ fn nearest_interior_to(share: &Share, x: f64, y: f64) -> Vec<usize> {
 
 /// Distance from a point to the nearest vertex of a contour.
 fn distance(c: &Contour, x: f64, y: f64) -> f64 {
-    c.x.iter().zip(&c.y).map(|(&a, &b)| (a - x).hypot(b - y)).fold(f64::INFINITY, f64::min)
+    c.x.iter().zip(&c.y).map(|(&a, &b)| norm(a - x, b - y)).fold(f64::INFINITY, f64::min)
 }
 
 #[cfg(test)]

@@ -1,5 +1,6 @@
 //! Quantities measured on a cell: amounts, centroids, polarization, dominance.
 
+use crate::contour::norm;
 use crate::fields::Fields;
 use crate::lattice::{Lattice, Masks};
 use crate::species::Species;
@@ -25,7 +26,7 @@ pub fn centroid(lattice: &Lattice, masks: &Masks, fields: &Fields, s: Species) -
 /// Distance between the g1 and g2 centroids divided by the equivalent radius √(area/π).
 pub fn polarization(lattice: &Lattice, masks: &Masks, fields: &Fields, area: f64) -> f64 {
     let (a, b) = (centroid(lattice, masks, fields, Species::G1), centroid(lattice, masks, fields, Species::G2));
-    (a.0 - b.0).hypot(a.1 - b.1) / (area / std::f64::consts::PI).sqrt()
+    norm(a.0 - b.0, a.1 - b.1) / (area / std::f64::consts::PI).sqrt()
 }
 
 /// The morphogen holding more than 60% of g1 + g2, if any (MODEL.md §5).

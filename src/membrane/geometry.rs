@@ -1,7 +1,7 @@
 //! Differential geometry of a closed contour: arclength, uniform resampling, curvature, normals,
 //! smoothing along the contour, and self-intersection.
 
-use crate::contour::Contour;
+use crate::contour::{norm, Contour};
 
 /// Cumulative arclength at each point (0 at point 0) and the total length.
 pub fn arclengths(c: &Contour) -> (Vec<f64>, f64) {
@@ -11,7 +11,7 @@ pub fn arclengths(c: &Contour) -> (Vec<f64>, f64) {
     for k in 0..n {
         s.push(acc);
         let j = (k + 1) % n;
-        acc += (c.x[j] - c.x[k]).hypot(c.y[j] - c.y[k]);
+        acc += norm(c.x[j] - c.x[k], c.y[j] - c.y[k]);
     }
     (s, acc)
 }
@@ -52,8 +52,8 @@ pub fn curvature(c: &Contour) -> Vec<f64> {
             let (p, q) = ((k + n - 1) % n, (k + 1) % n);
             let (ax, ay) = (c.x[k] - c.x[p], c.y[k] - c.y[p]);
             let (bx, by) = (c.x[q] - c.x[k], c.y[q] - c.y[k]);
-            let sin_turn = (ax * by - ay * bx) / (ax.hypot(ay) * bx.hypot(by)).max(1e-300);
-            let chord = (c.x[q] - c.x[p]).hypot(c.y[q] - c.y[p]).max(1e-300);
+            let sin_turn = (ax * by - ay * bx) / (norm(ax, ay) * norm(bx, by)).max(1e-300);
+            let chord = norm(c.x[q] - c.x[p], c.y[q] - c.y[p]).max(1e-300);
             2.0 * sin_turn / chord
         })
         .collect()
@@ -66,7 +66,7 @@ pub fn normals(c: &Contour) -> Vec<(f64, f64)> {
         .map(|k| {
             let (p, q) = ((k + n - 1) % n, (k + 1) % n);
             let (tx, ty) = (c.x[q] - c.x[p], c.y[q] - c.y[p]);
-            let l = tx.hypot(ty).max(1e-300);
+            let l = norm(tx, ty).max(1e-300);
             (ty / l, -tx / l)
         })
         .collect()

@@ -154,7 +154,8 @@ fn lineages_divide_repeatedly_with_segregated_daughters() {
 #[test]
 fn a_lineage_is_reproducible_from_its_seed() {
     let mut s = default();
-    s.meta.t_end_s = 600.0;
+    // Two cycles: the founder's (≈ 255 s) and its daughter's (≈ 320 ± 30 s).
+    s.meta.t_end_s = 700.0;
     let go = |seed| {
         let tmp = tempfile::tempdir().unwrap();
         let r = run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), seed: Some(seed), ..Default::default() })
@@ -164,7 +165,7 @@ fn a_lineage_is_reproducible_from_its_seed() {
     let (a, b, c) = (go(5), go(5), go(6));
     assert_eq!(a, b);
     assert_ne!(a.1, c.1);
-    assert!(a.0.len() >= 2, "the lineage divided");
+    assert!(a.0.len() >= 2, "the lineage divided twice: {:?}", a.0.iter().map(|d| d.time_s).collect::<Vec<_>>());
 }
 
 /// Follows daughter a of each division for `cycles` cycles, sampling every second: (cycle times,
