@@ -194,6 +194,38 @@ fn contour_message(c: &ContourFrame) -> Value {
     })
 }
 
+/// Which message of an [`McapContent`] to encode.
+#[derive(Debug, Clone, Copy)]
+enum Source {
+    Grid(usize),
+    Membrane(usize),
+    Pressure(usize),
+    Event(usize),
+    Log(usize),
+}
+
+impl Source {
+    fn encode(self, content: &McapContent) -> Value {
+        match self {
+            Source::Grid(k) => grid_message(&content.grids[k]),
+            Source::Membrane(k) => contour_message(&content.contours[k]),
+            Source::Pressure(k) => {
+                let c = &content.contours[k];
+                let (x, y): (Vec<f64>, Vec<f64>) = c.points.iter().copied().unzip();
+                json!({ "timestamp": time(c.time_ns), "x_um": x, "y_um": y, "pressure_pa": c.pressure_pa })
+            }
+            Source::Event(k) => {
+                let e = &content.events[k];
+                json!({ "timestamp": time(e.time_ns), "kind": e.kind, "cell_id": e.cell_id, "detail": e.detail })
+            }
+            Source::Log(k) => {
+                let (t, level, text) = &content.logs[k];
+                json!({ "timestamp": time(*t), "level": *level as u8, "message": text, "name": "protocell", "file": "", "line": 0 })
+            }
+        }
+    }
+}
+
 /// Writes `content` to `path` atomically, messages ordered by time, then topic, then cell.
 pub fn write_mcap(path: &Path, content: &McapContent) -> Result<(), Error> {
     let fail = |e: mcap::McapError| Error::Write { path: path.to_owned(), source: std::io::Error::other(e) };
@@ -211,40 +243,33 @@ pub fn write_mcap(path: &Path, content: &McapContent) -> Result<(), Error> {
         let events = out.add_channel(event, "/events", "json", &none).map_err(fail)?;
         let logs = out.add_channel(log, "/log", "json", &none).map_err(fail)?;
         let mut channels: BTreeMap<String, u16> = BTreeMap::new();
-        let mut messages: Vec<(u64, String, Vec<u8>)> = Vec::new();
-        for g in &content.grids {
-            messages.push((g.time_ns, format!("/cell/{}/fields", g.cell_id), grid_message(g).to_string().into_bytes()));
+        // Sort keys first and encode each message only as it is written, so that the encoded
+        // messages (several times the size of the frames) never all sit in memory at once.
+        let mut order: Vec<(u64, String, Source)> = Vec::new();
+        for (k, g) in content.grids.iter().enumerate() {
+            order.push((g.time_ns, format!("/cell/{}/fields", g.cell_id), Source::Grid(k)));
         }
-        for c in &content.contours {
-            let membrane = contour_message(c).to_string().into_bytes();
-            messages.push((c.time_ns, format!("/cell/{}/membrane", c.cell_id), membrane));
-            let (x, y): (Vec<f64>, Vec<f64>) = c.points.iter().copied().unzip();
-            let p = json!({ "timestamp": time(c.time_ns), "x_um": x, "y_um": y, "pressure_pa": c.pressure_pa });
-            messages.push((c.time_ns, format!("/cell/{}/pressure", c.cell_id), p.to_string().into_bytes()));
+        for (k, c) in content.contours.iter().enumerate() {
+            order.push((c.time_ns, format!("/cell/{}/membrane", c.cell_id), Source::Membrane(k)));
+            order.push((c.time_ns, format!("/cell/{}/pressure", c.cell_id), Source::Pressure(k)));
         }
-        for e in &content.events {
-            let m = json!({ "timestamp": time(e.time_ns), "kind": e.kind, "cell_id": e.cell_id, "detail": e.detail });
-            messages.push((e.time_ns, "/events".to_owned(), m.to_string().into_bytes()));
-        }
-        for (t, level, text) in &content.logs {
-            let m = json!({ "timestamp": time(*t), "level": *level as u8, "message": text, "name": "protocell", "file": "", "line": 0 });
-            messages.push((*t, "/log".to_owned(), m.to_string().into_bytes()));
-        }
-        messages.sort_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
+        order.extend(
+            content.events.iter().enumerate().map(|(k, e)| (e.time_ns, "/events".to_owned(), Source::Event(k))),
+        );
+        order.extend(content.logs.iter().enumerate().map(|(k, l)| (l.0, "/log".to_owned(), Source::Log(k))));
+        order.sort_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
         let mut sequence = 0u32;
-        for (t, topic, data) in messages {
+        for (t, topic, source) in order {
             let channel = match topic.as_str() {
                 "/events" => events,
                 "/log" => logs,
                 _ => match channels.get(&topic) {
                     Some(&c) => c,
                     None => {
-                        let s = if topic.ends_with("/fields") {
-                            grid
-                        } else if topic.ends_with("/pressure") {
-                            pressure
-                        } else {
-                            scene
+                        let s = match source {
+                            Source::Grid(_) => grid,
+                            Source::Pressure(_) => pressure,
+                            _ => scene,
                         };
                         let c = out.add_channel(s, &topic, "json", &none).map_err(fail)?;
                         channels.insert(topic.clone(), c);
@@ -254,7 +279,7 @@ pub fn write_mcap(path: &Path, content: &McapContent) -> Result<(), Error> {
             };
             sequence += 1;
             let header = mcap::records::MessageHeader { channel_id: channel, sequence, log_time: t, publish_time: t };
-            out.write_to_known_channel(&header, &data).map_err(fail)?;
+            out.write_to_known_channel(&header, source.encode(content).to_string().as_bytes()).map_err(fail)?;
         }
         for (name, kv) in &content.metadata {
             out.write_metadata(&mcap::records::Metadata { name: name.clone(), metadata: kv.clone() }).map_err(fail)?;
