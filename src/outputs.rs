@@ -48,13 +48,13 @@ fn ns(t: f64) -> u64 {
 }
 
 /// Snapshots, life events, log lines and the run's identity, for run.mcap.
-fn mcap_content(lives: &[&(u64, Life)], manifest: &Manifest) -> McapContent {
+fn mcap_content<'a>(lives: &[&'a (u64, Life)], manifest: &Manifest) -> McapContent<'a> {
     let mut c = McapContent::default();
     for (id, life) in lives {
         let r = &life.record;
         for (g, m) in &life.snapshots {
-            c.grids.push(g.clone());
-            c.contours.push(m.clone());
+            c.grids.push(g);
+            c.contours.push(m);
         }
         if !life.samples.is_empty() {
             let detail = serde_json::json!({ "generation": r.generation, "parent_id": r.parent_id, "area_um2": r.birth.area_um2, "dominant": r.birth.dominant() });

@@ -55,11 +55,11 @@ pub enum Level {
     Warning = 3,
 }
 
-/// Everything that goes into one MCAP file.
+/// Everything that goes into one MCAP file (the frames borrowed from their owners).
 #[derive(Debug, Default)]
-pub struct McapContent {
-    pub grids: Vec<GridFrame>,
-    pub contours: Vec<ContourFrame>,
+pub struct McapContent<'a> {
+    pub grids: Vec<&'a GridFrame>,
+    pub contours: Vec<&'a ContourFrame>,
     pub events: Vec<EventRecord>,
     pub logs: Vec<(u64, Level, String)>,
     /// Metadata records: name and key-value pairs.
@@ -205,7 +205,7 @@ enum Source {
 }
 
 impl Source {
-    fn encode(self, content: &McapContent) -> Value {
+    fn encode(self, content: &McapContent<'_>) -> Value {
         match self {
             Source::Grid(k) => grid_message(&content.grids[k]),
             Source::Membrane(k) => contour_message(&content.contours[k]),
@@ -227,7 +227,7 @@ impl Source {
 }
 
 /// Writes `content` to `path` atomically, messages ordered by time, then topic, then cell.
-pub fn write_mcap(path: &Path, content: &McapContent) -> Result<(), Error> {
+pub fn write_mcap(path: &Path, content: &McapContent<'_>) -> Result<(), Error> {
     let fail = |e: mcap::McapError| Error::Write { path: path.to_owned(), source: std::io::Error::other(e) };
     write_atomic(path, |w| {
         let mut out = mcap::Writer::new(w).map_err(fail)?;
