@@ -53,7 +53,8 @@ enum Command {
         #[arg(long)]
         force: bool,
         /// Wall seconds between rewrites of the output files while the run goes on (0: after every
-        /// finished cell). Every finished cell is in the journal at once, whatever this is.
+        /// finished cell), stretched to 10 times the last rewrite's duration in large runs. Every
+        /// finished cell is in the journal at once, whatever this is.
         #[arg(long, value_name = "SECONDS", default_value_t = 30.0)]
         checkpoint: f64,
         /// Finish the interrupted or killed run in DIR (its scenario, seed and options come from DIR).

@@ -18,6 +18,9 @@ use crate::outputs::write_outputs;
 use crate::pipeline::CellState;
 use crate::population::Sink;
 
+/// The least ratio of a checkpoint interval to the duration of the rewrite before it.
+const CHECKPOINT_DUTY: f64 = 10.0;
+
 /// One committed unit, as read back.
 #[derive(Debug, Deserialize)]
 pub struct Unit {
@@ -81,13 +84,15 @@ impl Recorder {
 
     /// Rewrites the output files whenever lives were committed and a checkpoint interval has
     /// passed, until [`Recorder::stop_checkpoints`]. Runs on its own thread: the writers (polars)
-    /// must not run inside the scheduler's worker threads.
+    /// must not run inside the scheduler's worker threads. Each rewrite covers every life so far,
+    /// so the interval stretches to [`CHECKPOINT_DUTY`] times the last rewrite's duration when that
+    /// is longer: checkpoints of a large run then take at most a tenth of a core.
     pub fn checkpoints(&self) -> Result<(), Error> {
-        let mut last = Instant::now();
+        let (mut last, mut every) = (Instant::now(), self.every);
         loop {
             let mut pending = self.pending.lock().expect("lock");
-            while !pending.1 && !(pending.0 && last.elapsed() >= self.every) {
-                let wait = self.every.saturating_sub(last.elapsed()).max(Duration::from_millis(1));
+            while !pending.1 && !(pending.0 && last.elapsed() >= every) {
+                let wait = every.saturating_sub(last.elapsed()).max(Duration::from_millis(1));
                 pending = self.wake.wait_timeout(pending, wait).expect("lock").0;
             }
             if pending.1 {
@@ -95,8 +100,10 @@ impl Recorder {
             }
             pending.0 = false;
             drop(pending);
+            let start = Instant::now();
             self.write("running")?;
             last = Instant::now();
+            every = self.every.max(start.elapsed().mul_f64(CHECKPOINT_DUTY));
         }
     }
 
