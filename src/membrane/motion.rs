@@ -104,18 +104,24 @@ fn remove_translation(v: &mut [f64], n: &[(f64, f64)]) {
     }
 }
 
+thread_local! {
+    /// FFT plans by size, made once per thread (a plan is the same however often it is asked for;
+    /// making one costs more than using it on a contour of ~100 points).
+    static PLANNER: std::cell::RefCell<FftPlanner<f64>> = std::cell::RefCell::new(FftPlanner::new());
+}
+
 /// Implicit step of x_t = T x_ss − ν x_ssss on a uniformly sampled closed curve of length `l`.
 fn implicit_smoothing(c: &Contour, l: f64, tension: f64, nu: f64, dt: f64) -> Contour {
     let n = c.len();
     let mut z: Vec<Complex<f64>> = c.x.iter().zip(&c.y).map(|(&x, &y)| Complex::new(x, y)).collect();
-    let mut planner = FftPlanner::new();
-    planner.plan_fft_forward(n).process(&mut z);
+    let (forward, inverse) = PLANNER.with_borrow_mut(|p| (p.plan_fft_forward(n), p.plan_fft_inverse(n)));
+    forward.process(&mut z);
     for (m, zm) in z.iter_mut().enumerate() {
         let freq = if m <= n / 2 { m as f64 } else { m as f64 - n as f64 };
         let k = std::f64::consts::TAU * freq / l;
         *zm /= (1.0 + dt * (tension * k * k + nu * k.powi(4))) * n as f64;
     }
-    planner.plan_fft_inverse(n).process(&mut z);
+    inverse.process(&mut z);
     Contour { x: z.iter().map(|v| v.re).collect(), y: z.iter().map(|v| v.im).collect() }
 }
 
