@@ -7,7 +7,6 @@ use std::path::PathBuf;
 use crate::error::Error;
 use crate::fate::{Fate, Outcome};
 use crate::identity::{founder_of, parent_id};
-use crate::output::image::Canvas;
 use crate::output::mcap::{ContourFrame, GridFrame};
 use crate::pictures::fields_picture;
 use crate::pipeline::Protocell;
@@ -32,8 +31,9 @@ pub struct Life {
     pub record: CellRecord,
     pub samples: Vec<TimeseriesRow>,
     pub division: Option<DivisionRow>,
-    /// Picture of the cell at the end of the run, if it was still alive.
-    pub final_picture: Option<Canvas>,
+    /// Picture of the cell at the end of the run, if it was still alive, as PNG bytes (a few kB;
+    /// the raw canvas is ~0.8 MB, which a population of thousands of cells cannot hold).
+    pub final_picture: Option<Vec<u8>>,
     /// Fields and contour at every snapshot interval, for run.mcap.
     pub snapshots: Vec<(GridFrame, ContourFrame)>,
 }
@@ -113,7 +113,7 @@ impl<'a> Agent for CellTask<'a> {
                     record: record(&cell, birth, end, Fate::Alive.name(), String::new()),
                     samples,
                     division: None,
-                    final_picture: Some(fields_picture(&cell)),
+                    final_picture: Some(fields_picture(&cell).encode_png()),
                     snapshots,
                 };
                 return Ok((life, None));

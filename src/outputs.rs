@@ -36,7 +36,7 @@ pub fn write_outputs(out_dir: &Path, lives: &[&(u64, Life)], manifest: &Manifest
     for (id, picture) in &finals {
         let name =
             if finals.len() == 1 { "final_fields.png".to_owned() } else { format!("final_fields_cell{id:06}.png") };
-        picture.save_png(&out_dir.join(name))?;
+        write_bytes(&out_dir.join(name), picture)?;
     }
     // run.mcap is written last (before manifest.json), with the manifest the run is about to write.
     write_mcap(&out_dir.join("run.mcap"), &mcap_content(lives, manifest))?;

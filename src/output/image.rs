@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use super::atomic::write_atomic;
+use super::atomic::write_bytes;
 use crate::error::Error;
 
 /// An RGB image, row 0 at the top.
@@ -65,17 +65,23 @@ impl Canvas {
         }
     }
 
+    /// The canvas encoded as PNG (8-bit RGB).
+    pub fn encode_png(&self) -> Vec<u8> {
+        let mut bytes = Vec::new();
+        let mut enc = png::Encoder::new(&mut bytes, self.width as u32, self.height as u32);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        // Writing into memory fails only if rgb does not hold width × height pixels, which every
+        // constructor guarantees.
+        let mut writer = enc.write_header().expect("PNG header of a valid canvas");
+        writer.write_image_data(&self.rgb).expect("PNG data of a valid canvas");
+        writer.finish().expect("PNG end of a valid canvas");
+        bytes
+    }
+
     /// Encodes the canvas as PNG at `path`, atomically.
     pub fn save_png(&self, path: &Path) -> Result<(), Error> {
-        write_atomic(path, |w| {
-            let fail = |e: png::EncodingError| Error::Write { path: path.to_owned(), source: std::io::Error::other(e) };
-            let mut enc = png::Encoder::new(w, self.width as u32, self.height as u32);
-            enc.set_color(png::ColorType::Rgb);
-            enc.set_depth(png::BitDepth::Eight);
-            let mut writer = enc.write_header().map_err(fail)?;
-            writer.write_image_data(&self.rgb).map_err(fail)?;
-            writer.finish().map_err(fail)
-        })
+        write_bytes(path, &self.encode_png())
     }
 }
 
