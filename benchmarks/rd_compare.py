@@ -5,6 +5,11 @@ initial fields), performs the same explicit Euler steps (eqs. 8-14: face-weighte
 membrane inflow, Table I reactions on interior sites) and is checked against the Rust result, so that
 the timing compares the same work. Then both are timed on the 64×64 lattice of `protocell bench`.
 
+When py-pde is installed (optional, not in requirements.txt: `pip install py-pde==0.59.0`, which
+brings numba), the same five equations are also run with py-pde's numba-compiled explicit Euler
+stepper on the same grid and dt. Its membrane flux is a Robin condition on the square's edge rather
+than our face weights, so it agrees to the discretization (≈ 2e-3 after 50 steps), not to round-off.
+
     python benchmarks/rd_compare.py [--binary target/release/protocell]
 """
 
@@ -103,10 +108,72 @@ def main() -> None:
     print(f"{'numpy':<28}{theirs:>24.3e}{rust / theirs:>10.1f}")
     try:
         import pde  # noqa: F401
-
-        print("py-pde is installed but its kernel is not wired in yet")
     except ImportError:
         print("py-pde: not installed (pip install py-pde to compare)")
+        return
+    final = pypde_run(small, small["steps"])
+    diff = float(np.max(np.abs(final - small["final"][:, 1:-1, 1:-1])) / np.max(np.abs(small["final"])))
+    print(f"py-pde agreement, 16×16, 50 steps: max relative difference {diff:.2e} (its Robin boundary differs)")
+    rate = pypde_throughput(big)
+    print(f"{'py-pde ' + pde.__version__ + ' (numba)':<28}{rate:>24.3e}{rust / rate:>10.1f}")
+
+
+SPECIES = ("r1", "r2", "g1", "g2", "g0")
+
+
+def pypde_equation(case: dict):
+    """The same five equations for py-pde on a unit grid: D/dx² laplace + Table I rates, and at the
+    square's edge the membrane flux D ∂c/∂n = h (bath − c) as a mixed (Robin) condition."""
+    import pde
+
+    k = case["kinetics"]
+    rates = {
+        "r1": f"{k['s1']} - {k['k1']} * r1 * g1",
+        "r2": f"{k['s2']} - {k['k2']} * r2 * g2",
+        "g1": f"{k['k1']} * r1 * g1 - {k['k3']} * g1 * g2 - {k['rho1']} * g1",
+        "g2": f"{k['k2']} * r2 * g2 - {k['k3']} * g1 * g2 - {k['rho2']} * g2",
+        "g0": f"2 * {k['k3']} * g1 * g2 - {k['rho3']} * g0",
+    }
+    rhs, bc_ops = {}, {}
+    for z, name in enumerate(SPECIES):
+        d, h, bath = (float(case[key][z]) for key in ("diffusion", "permeation", "bath"))
+        rhs[name] = f"{d} * laplace({name}) + {rates[name]}"
+        robin = {"type": "mixed", "value": h / d, "const": h / d * bath}
+        bc_ops[f"{name}:laplace"] = robin if h > 0 else {"derivative": 0}
+    return pde.PDE(rhs, bc_ops=bc_ops)
+
+
+def pypde_stepper(case: dict):
+    """py-pde's explicit Euler stepper for the case (compiled by numba once) and its initial state."""
+    import pde
+
+    shape = [case["nx"] - 2, case["ny"] - 2]
+    grid = pde.CartesianGrid([[0, shape[0]], [0, shape[1]]], shape)
+    fields = [pde.ScalarField(grid, case["initial"][z, 1:-1, 1:-1].T, label=SPECIES[z]) for z in range(5)]
+    state = pde.FieldCollection(fields)
+    solver = pde.EulerSolver(pypde_equation(case), adaptive=False)
+    return solver.make_stepper(state, dt=case["dt"]), state
+
+
+def pypde_run(case: dict, steps: int) -> np.ndarray:
+    """The interior fields after `steps` explicit Euler steps of the case's dt."""
+    stepper, state = pypde_stepper(case)
+    # Half a step's margin so that the stepper does exactly `steps` steps.
+    stepper(state, 0.0, (steps - 0.5) * case["dt"])
+    return np.stack([f.data.T for f in state])
+
+
+def pypde_throughput(case: dict, seconds: float = 2.0) -> float:
+    """Site updates per second, compilation excluded."""
+    stepper, state = pypde_stepper(case)
+    dt, sites = case["dt"], (case["nx"] - 2) * (case["ny"] - 2)
+    stepper(state, 0.0, 10.5 * dt)
+    steps, t, start = 0, 0.0, time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        t_next = t + 200 * dt
+        stepper(state, t, t_next - 0.5 * dt)
+        t, steps = t_next, steps + 200
+    return sites * steps / (time.perf_counter() - start)
 
 
 if __name__ == "__main__":
