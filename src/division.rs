@@ -18,15 +18,23 @@ pub struct Neck {
     pub width_um: f64,
 }
 
-/// The narrowest neck of `c`, if one is narrower than `threshold`.
+/// The narrowest neck of `c`, if one is narrower than `threshold` (among equally narrow ones, the
+/// first by i, then j). A sweep over the points sorted by x measures only pairs less than the
+/// threshold apart in x.
 pub fn find_neck(c: &Contour, threshold: f64) -> Option<Neck> {
     let (s, l) = arclengths(c);
     let n = c.len();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| c.x[a].total_cmp(&c.x[b]));
     let mut best: Option<Neck> = None;
     // Pairs surely farther apart than the threshold skip the square root.
     let cutoff2 = threshold * threshold * (1.0 + 1e-9);
-    for i in 0..n {
-        for j in i + 1..n {
+    for (rank, &a) in order.iter().enumerate() {
+        for &b in &order[rank + 1..] {
+            if c.x[b] - c.x[a] > threshold {
+                break;
+            }
+            let (i, j) = (a.min(b), a.max(b));
             let along = (s[j] - s[i]).min(l - (s[j] - s[i]));
             if along <= 0.25 * l {
                 continue;
@@ -36,7 +44,8 @@ pub fn find_neck(c: &Contour, threshold: f64) -> Option<Neck> {
                 continue;
             }
             let d = norm(dx, dy);
-            if d < threshold && best.is_none_or(|b| d < b.width_um) {
+            let narrower = best.is_none_or(|b| d < b.width_um || (d == b.width_um && (i, j) < (b.i, b.j)));
+            if d < threshold && narrower {
                 best = Some(Neck { i, j, width_um: d });
             }
         }
@@ -149,6 +158,39 @@ mod tests {
         assert!(neck.width_um < 1.0);
         let (xi, xj) = (dumbbell(0.02).x[neck.i], dumbbell(0.02).x[neck.j]);
         assert!(xi.abs() < 0.3 && xj.abs() < 0.3, "the neck is at the waist");
+    }
+
+    /// The sweep finds the neck that testing every pair in order finds.
+    #[test]
+    fn sweep_finds_the_neck_of_all_pairs() {
+        let all_pairs = |c: &Contour, threshold: f64| {
+            let (s, l) = arclengths(c);
+            let mut best: Option<Neck> = None;
+            for i in 0..c.len() {
+                for j in i + 1..c.len() {
+                    let along = (s[j] - s[i]).min(l - (s[j] - s[i]));
+                    let d = norm(c.x[i] - c.x[j], c.y[i] - c.y[j]);
+                    if along > 0.25 * l && d < threshold && best.is_none_or(|b| d < b.width_um) {
+                        best = Some(Neck { i, j, width_um: d });
+                    }
+                }
+            }
+            best
+        };
+        for (w, angle) in [(0.02, 0.0), (0.1, 0.7), (0.3, 1.6), (0.9, 0.2)] {
+            let d = dumbbell(w);
+            let (sin, cos) = f64::sin_cos(angle);
+            let pts: Vec<(f64, f64)> =
+                d.x.iter().zip(&d.y).map(|(&x, &y)| (cos * x - sin * y, sin * x + cos * y)).collect();
+            let c = Contour::polygon(&pts);
+            for threshold in [0.5, 1.0, 2.0] {
+                assert_eq!(
+                    find_neck(&c, threshold),
+                    all_pairs(&c, threshold),
+                    "w {w}, angle {angle}, threshold {threshold}"
+                );
+            }
+        }
     }
 
     #[test]
