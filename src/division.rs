@@ -4,7 +4,7 @@
 use crate::contour::{norm, Contour};
 use crate::fields::Fields;
 use crate::lattice::{Lattice, Masks};
-use crate::membrane::geometry::{arclengths, resample};
+use crate::membrane::geometry::{arclengths, overlapping_pairs, resample};
 use crate::remap::nearest_interior;
 use crate::species::PerSpecies;
 
@@ -19,37 +19,26 @@ pub struct Neck {
 }
 
 /// The narrowest neck of `c`, if one is narrower than `threshold` (among equally narrow ones, the
-/// first by i, then j). A sweep over the points sorted by x measures only pairs less than the
-/// threshold apart in x.
+/// first by i, then j). Only pairs less than the threshold apart in x are measured
+/// ([`overlapping_pairs`]).
 pub fn find_neck(c: &Contour, threshold: f64) -> Option<Neck> {
     let (s, l) = arclengths(c);
-    let n = c.len();
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&a, &b| c.x[a].total_cmp(&c.x[b]));
-    let mut best: Option<Neck> = None;
-    // Pairs surely farther apart than the threshold skip the square root.
+    // Pairs surely farther apart than the threshold are skipped (in x) or skip the square root.
+    let reach: Vec<f64> = c.x.iter().map(|x| x + threshold * (1.0 + 1e-9)).collect();
     let cutoff2 = threshold * threshold * (1.0 + 1e-9);
-    for (rank, &a) in order.iter().enumerate() {
-        for &b in &order[rank + 1..] {
-            if c.x[b] - c.x[a] > threshold {
-                break;
-            }
-            let (i, j) = (a.min(b), a.max(b));
-            let along = (s[j] - s[i]).min(l - (s[j] - s[i]));
-            if along <= 0.25 * l {
-                continue;
-            }
-            let (dx, dy) = (c.x[i] - c.x[j], c.y[i] - c.y[j]);
-            if dx * dx + dy * dy > cutoff2 {
-                continue;
-            }
-            let d = norm(dx, dy);
-            let narrower = best.is_none_or(|b| d < b.width_um || (d == b.width_um && (i, j) < (b.i, b.j)));
-            if d < threshold && narrower {
-                best = Some(Neck { i, j, width_um: d });
-            }
+    let mut best: Option<Neck> = None;
+    overlapping_pairs(&c.x, &reach, |i, j| {
+        let along = (s[j] - s[i]).min(l - (s[j] - s[i]));
+        let (dx, dy) = (c.x[i] - c.x[j], c.y[i] - c.y[j]);
+        if along <= 0.25 * l || dx * dx + dy * dy > cutoff2 {
+            return;
         }
-    }
+        let d = norm(dx, dy);
+        let narrower = best.is_none_or(|b| d < b.width_um || (d == b.width_um && (i, j) < (b.i, b.j)));
+        if d < threshold && narrower {
+            best = Some(Neck { i, j, width_um: d });
+        }
+    });
     best
 }
 

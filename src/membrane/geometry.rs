@@ -94,7 +94,7 @@ pub fn smooth(values: &[f64], ds: f64, sigma: f64) -> Vec<f64> {
 }
 
 /// The first pair of non-adjacent segments (i, j), i < j (first by i, then by j), that cross, if
-/// any. A sweep over the segments sorted by their least x tests only pairs whose x ranges overlap.
+/// any. Only pairs whose x ranges overlap are tested ([`overlapping_pairs`]).
 pub fn self_intersection(c: &Contour) -> Option<(usize, usize)> {
     let n = c.len();
     let seg = |k: usize| ((c.x[k], c.y[k]), (c.x[(k + 1) % n], c.y[(k + 1) % n]));
@@ -113,23 +113,31 @@ pub fn self_intersection(c: &Contour) -> Option<(usize, usize)> {
         let (d3, d4) = (cross(p, q, a), cross(p, q, b));
         d1 * d2 < 0.0 && d3 * d4 < 0.0
     };
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&i, &j| boxes[i][0].total_cmp(&boxes[j][0]));
+    let (lo, hi): (Vec<f64>, Vec<f64>) = boxes.iter().map(|b| (b[0], b[1])).unzip();
     let mut first: Option<(usize, usize)> = None;
+    overlapping_pairs(&lo, &hi, |i, j| {
+        let adjacent = j < i + 2 || (i == 0 && j == n - 1);
+        let apart_in_y = boxes[j][3] < boxes[i][2] || boxes[j][2] > boxes[i][3];
+        if !adjacent && !apart_in_y && first.is_none_or(|f| (i, j) < f) && crosses(i, j) {
+            first = Some((i, j));
+        }
+    });
+    first
+}
+
+/// Calls `visit(i, j)`, i < j, for every pair of the intervals [lo, hi] that overlap (ends
+/// included): a sweep over the intervals sorted by `lo`, so that pairs far apart cost nothing.
+pub fn overlapping_pairs(lo: &[f64], hi: &[f64], mut visit: impl FnMut(usize, usize)) {
+    let mut order: Vec<usize> = (0..lo.len()).collect();
+    order.sort_by(|&i, &j| lo[i].total_cmp(&lo[j]));
     for (rank, &a) in order.iter().enumerate() {
         for &b in &order[rank + 1..] {
-            if boxes[b][0] > boxes[a][1] {
+            if lo[b] > hi[a] {
                 break;
             }
-            let (i, j) = (a.min(b), a.max(b));
-            let adjacent = j < i + 2 || (i == 0 && j == n - 1);
-            let apart_in_y = boxes[j][3] < boxes[i][2] || boxes[j][2] > boxes[i][3];
-            if !adjacent && !apart_in_y && first.is_none_or(|f| (i, j) < f) && crosses(i, j) {
-                first = Some((i, j));
-            }
+            visit(a.min(b), a.max(b));
         }
     }
-    first
 }
 
 #[cfg(test)]
