@@ -109,7 +109,7 @@ fn reaction_chunk(kin: &Kinetics, c: [&[f64]; 5], ins: &[f64], out: &mut [[f64; 
     }
 }
 
-/// The Euler update of one species along one row.
+/// The Euler update of one species along one chunk.
 struct Update {
     d: f64,
     h: f64,

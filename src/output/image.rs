@@ -6,7 +6,7 @@ use super::atomic::write_bytes;
 use crate::error::Error;
 
 /// An RGB image, row 0 at the top.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Canvas {
     pub width: usize,
     pub height: usize,
