@@ -91,9 +91,17 @@ impl Masks {
         let nx = lattice.nx;
         let inside = scanline_inside(lattice, contour);
         let segments = contour.segment_table();
-        let joint = |i: usize, j: usize| f64::from(u8::from(j < n && inside[i] > 0.0 && inside[j] > 0.0));
-        let east = (0..n).map(|i| if i % nx + 1 < nx { joint(i, i + 1) } else { 0.0 }).collect();
-        let north = (0..n).map(|i| joint(i, i + nx)).collect();
+        let joint = |i: usize, j: usize| f64::from(u8::from(inside[i] > 0.0 && inside[j] > 0.0));
+        let mut east = vec![0.0; n];
+        for (j, row) in east.chunks_exact_mut(nx).enumerate() {
+            for (i, e) in row[..nx - 1].iter_mut().enumerate() {
+                *e = joint(j * nx + i, j * nx + i + 1);
+            }
+        }
+        let mut north = vec![0.0; n];
+        for (i, v) in north[..n - nx].iter_mut().enumerate() {
+            *v = joint(i, i + nx);
+        }
         let membrane = (0..n)
             .map(|i| {
                 if inside[i] == 0.0 {
