@@ -10,6 +10,7 @@ use crate::diffusion::face_sum;
 use crate::fields::Fields;
 use crate::lattice::{Lattice, Masks};
 use crate::reactions::Kinetics;
+use crate::simd::multiversion;
 
 /// Everything the kernel needs besides the fields and masks; built once per cell.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -23,51 +24,29 @@ pub struct Coefficients {
     pub kinetics: Kinetics,
 }
 
-/// Advances `cur` by `dt` into `next`. Both must have the lattice's size; the outer ring of `next`
-/// must already equal that of `cur` (it is never written).
-///
-/// The sites from the second row's first to the second-to-last row's last are swept as one flat
-/// range (the ring sites inside it have all weights zero and keep their values exactly), in chunks
-/// of [`CHUNK`] sites. Each chunk is done in two vectorizable passes: the reaction rates of all
-/// five species into a chunk buffer, then per species the face sums, membrane inflow and Euler
-/// update. (One pass over all five species per site was measured 3× slower: too many streams to
-/// vectorize.) The update is written with fused multiply-adds (`mul_add`, one rounding each). On
-/// x86-64 CPUs with AVX-512 or AVX2 and FMA the same code is compiled for wider vectors and chosen
-/// at run time; elsewhere `mul_add` is still a fused operation (in software on x86-64 CPUs without
-/// FMA, which are slow but rare), so results are bitwise identical on every CPU.
-pub fn step(lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, cur: &Fields, next: &mut Fields) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        let fma = std::arch::is_x86_feature_detected!("fma");
-        if fma && std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU supports AVX-512F and FMA, checked just above.
-            return unsafe { step_avx512(lattice, masks, k, dt, cur, next) };
-        }
-        if fma && std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2 and FMA, checked just above.
-            return unsafe { step_avx2(lattice, masks, k, dt, cur, next) };
-        }
+multiversion! {
+    /// Advances `cur` by `dt` into `next`. Both must have the lattice's size; the outer ring of `next`
+    /// must already equal that of `cur` (it is never written).
+    ///
+    /// The sites from the second row's first to the second-to-last row's last are swept as one flat
+    /// range (the ring sites inside it have all weights zero and keep their values exactly), in chunks
+    /// of [`CHUNK`] sites. Each chunk is done in two vectorizable passes: the reaction rates of all
+    /// five species into a chunk buffer, then per species the face sums, membrane inflow and Euler
+    /// update. (One pass over all five species per site was measured 3× slower: too many streams to
+    /// vectorize.) The update is written with fused multiply-adds (`mul_add`, one rounding each). On
+    /// x86-64 CPUs with AVX-512 or AVX2 and FMA the same code is compiled for wider vectors and chosen
+    /// at run time; elsewhere `mul_add` is still a fused operation (in software on x86-64 CPUs without
+    /// FMA, which are slow but rare), so results are bitwise identical on every CPU.
+    pub fn step / step_portable(lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, cur: &Fields, next: &mut Fields) {
+        sweep(lattice, masks, k, dt, cur, next)
     }
-    step_portable(lattice, masks, k, dt, cur, next)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,fma")]
-unsafe fn step_avx512(lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, cur: &Fields, next: &mut Fields) {
-    step_portable(lattice, masks, k, dt, cur, next)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn step_avx2(lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, cur: &Fields, next: &mut Fields) {
-    step_portable(lattice, masks, k, dt, cur, next)
 }
 
 /// Sites per chunk: the five rate buffers (10 KiB) stay in L1 alongside the rows being read.
 const CHUNK: usize = 256;
 
 #[inline(always)]
-fn step_portable(lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, cur: &Fields, next: &mut Fields) {
+fn sweep(lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, cur: &Fields, next: &mut Fields) {
     let nx = lattice.nx;
     if lattice.ny < 3 {
         return;

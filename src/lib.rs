@@ -41,6 +41,7 @@ pub mod remap;
 pub mod render;
 pub mod run;
 pub mod scenario;
+mod simd;
 pub mod species;
 pub mod stats;
 pub mod sweep;
