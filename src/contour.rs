@@ -150,12 +150,18 @@ impl SegmentTable {
     /// The outward unit normal of the segment nearest to a point (the first one, in contour order,
     /// of those at the least distance; zero-length segments never count).
     ///
-    /// Every segment's squared distance is computed without branches, a block at a time, so the
-    /// loop vectorizes; that is faster than pruning by bounding boxes on contours of ~100 points.
+    /// Every segment's squared distance is computed without branches, a block at a time, and the
+    /// least is kept per vector lane, so both loops vectorize (when inlined into a caller compiled
+    /// for wide vectors, as [`crate::lattice::Masks::classify`] is); that is faster than pruning by
+    /// bounding boxes on contours of ~100 points.
+    #[inline(always)]
     pub fn nearest_normal(&self, px: f64, py: f64) -> (f64, f64) {
         const BLOCK: usize = 64;
-        let (mut best, mut at) = (f64::INFINITY, usize::MAX);
-        let mut d2 = [0.0; BLOCK];
+        const LANES: usize = 8;
+        // Each lane keeps the first least distance among the segments it sees, without branches;
+        // the least of the lanes' bests, and of equal ones the first, is the first least overall.
+        let (mut best, mut first) = ([f64::INFINITY; LANES], [usize::MAX; LANES]);
+        let mut d2 = [f64::INFINITY; BLOCK];
         for start in (0..self.x0.len()).step_by(BLOCK) {
             let m = BLOCK.min(self.x0.len() - start);
             let r = start..start + m;
@@ -167,16 +173,74 @@ impl SegmentTable {
                 let (dx, dy) = (x0[i] + s * tx[i] - px, y0[i] + s * ty[i] - py);
                 d2[i] = dx * dx + dy * dy;
             }
-            for (i, &d) in d2[..m].iter().enumerate() {
-                if d < best {
-                    (best, at) = (d, start + i);
+            d2[m..].fill(f64::INFINITY);
+            for (c, lanes) in d2.chunks_exact(LANES).enumerate() {
+                for (l, &d) in lanes.iter().enumerate() {
+                    let better = d < best[l];
+                    best[l] = if better { d } else { best[l] };
+                    first[l] = if better { start + c * LANES + l } else { first[l] };
                 }
             }
         }
+        let lane =
+            (1..LANES).fold(
+                0,
+                |p, l| {
+                    if best[l] < best[p] || (best[l] == best[p] && first[l] < first[p]) {
+                        l
+                    } else {
+                        p
+                    }
+                },
+            );
+        let at = first[lane];
         if at == usize::MAX {
             return (0.0, 0.0);
         }
         let l = self.l2[at].sqrt();
         (self.ty[at] / l, -self.tx[at] / l)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The first segment, in contour order, at the least distance: the search written plainly.
+    fn first_nearest(c: &Contour, px: f64, py: f64) -> (f64, f64) {
+        let (mut best, mut normal) = (f64::INFINITY, (0.0, 0.0));
+        for ((x0, y0), (x1, y1)) in c.segments() {
+            let (tx, ty) = (x1 - x0, y1 - y0);
+            let l2 = tx * tx + ty * ty;
+            let s = (((px - x0) * tx + (py - y0) * ty) / l2).clamp(0.0, 1.0);
+            let (dx, dy) = (x0 + s * tx - px, y0 + s * ty - py);
+            if dx * dx + dy * dy < best {
+                (best, normal) = (dx * dx + dy * dy, (ty / l2.sqrt(), -tx / l2.sqrt()));
+            }
+        }
+        normal
+    }
+
+    #[test]
+    fn nearest_normal_is_the_first_of_the_nearest_segments() {
+        // A star of 150 points (more than one block of 64), a repeated point (a zero-length
+        // segment) and query points at vertices, where two segments are equally near.
+        let mut points: Vec<(f64, f64)> = (0..150)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / 150.0;
+                let r = 3.0 + 0.8 * (7.0 * a).sin();
+                (r * a.cos(), r * a.sin())
+            })
+            .collect();
+        points.insert(40, points[40]);
+        let star = Contour::polygon(&points);
+        let table = star.segment_table();
+        let queries = (0..400).map(|k| {
+            let a = 0.37 * k as f64;
+            (4.5 * (k as f64 / 400.0) * a.cos(), 4.5 * (k as f64 / 400.0) * a.sin())
+        });
+        for (px, py) in queries.chain(points.iter().copied()) {
+            assert_eq!(table.nearest_normal(px, py), first_nearest(&star, px, py), "at ({px}, {py})");
+        }
     }
 }

@@ -7,6 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::contour::Contour;
+use crate::simd::multiversion;
 
 /// Geometry of a lattice: `nx` × `ny` sites of spacing `dx`, site (i, j) centred at
 /// (x0 + (i + ½) dx, y0 + (j + ½) dx). Sites are stored row by row (index j·nx + i).
@@ -87,46 +88,60 @@ pub struct Masks {
 impl Masks {
     /// Classifies every site of `lattice` against `contour`.
     pub fn classify(lattice: &Lattice, contour: &Contour) -> Masks {
-        let n = lattice.sites();
-        let nx = lattice.nx;
-        let inside = scanline_inside(lattice, contour);
-        let segments = contour.segment_table();
-        let joint = |i: usize, j: usize| f64::from(u8::from(inside[i] > 0.0 && inside[j] > 0.0));
-        let mut east = vec![0.0; n];
-        for (j, row) in east.chunks_exact_mut(nx).enumerate() {
-            for (i, e) in row[..nx - 1].iter_mut().enumerate() {
-                *e = joint(j * nx + i, j * nx + i + 1);
-            }
-        }
-        let mut north = vec![0.0; n];
-        for (i, v) in north[..n - nx].iter_mut().enumerate() {
-            *v = joint(i, i + nx);
-        }
-        let membrane = (0..n)
-            .map(|i| {
-                if inside[i] == 0.0 {
-                    return 0.0;
-                }
-                let (x, y) = lattice.centre(i);
-                let h = 0.5 * lattice.dx;
-                [(i + 1, h, 0.0), (i - 1, -h, 0.0), (i + nx, 0.0, h), (i - nx, 0.0, -h)]
-                    .into_iter()
-                    .filter(|&(j, _, _)| inside[j] == 0.0)
-                    .map(|(_, ox, oy)| {
-                        let (mx, my) = segments.nearest_normal(x + ox, y + oy);
-                        1.0 / (mx.abs() + my.abs())
-                    })
-                    .sum()
-            })
-            .collect();
-        let interior = inside.iter().filter(|&&v| v > 0.0).count();
-        Masks { inside, east, north, membrane, interior }
+        classify(lattice, contour)
     }
 
     /// The contour length that the membrane faces carry, µm (≈ the true length).
     pub fn membrane_length(&self, dx: f64) -> f64 {
         self.membrane.iter().sum::<f64>() * dx
     }
+}
+
+multiversion! {
+    /// [`Masks::classify`], compiled for the widest vectors the CPU has (the nearest-segment
+    /// search is most of it).
+    fn classify / classify_portable(lattice: &Lattice, contour: &Contour) -> Masks {
+        classify_sites(lattice, contour)
+    }
+}
+
+#[inline(always)]
+fn classify_sites(lattice: &Lattice, contour: &Contour) -> Masks {
+    let n = lattice.sites();
+    let nx = lattice.nx;
+    let inside = scanline_inside(lattice, contour);
+    let segments = contour.segment_table();
+    let joint = |i: usize, j: usize| f64::from(u8::from(inside[i] > 0.0 && inside[j] > 0.0));
+    let mut east = vec![0.0; n];
+    for (j, row) in east.chunks_exact_mut(nx).enumerate() {
+        for (i, e) in row[..nx - 1].iter_mut().enumerate() {
+            *e = joint(j * nx + i, j * nx + i + 1);
+        }
+    }
+    let mut north = vec![0.0; n];
+    for (i, v) in north[..n - nx].iter_mut().enumerate() {
+        *v = joint(i, i + nx);
+    }
+    // Plain loops rather than iterator chains, so that the search is compiled into this function
+    // (and for its vector width).
+    let mut membrane = vec![0.0; n];
+    let h = 0.5 * lattice.dx;
+    for (i, m) in membrane.iter_mut().enumerate() {
+        if inside[i] == 0.0 {
+            continue;
+        }
+        let (x, y) = lattice.centre(i);
+        let mut sum = -0.0;
+        for (j, ox, oy) in [(i + 1, h, 0.0), (i - 1, -h, 0.0), (i + nx, 0.0, h), (i - nx, 0.0, -h)] {
+            if inside[j] == 0.0 {
+                let (mx, my) = segments.nearest_normal(x + ox, y + oy);
+                sum += 1.0 / (mx.abs() + my.abs());
+            }
+        }
+        *m = sum;
+    }
+    let interior = inside.iter().filter(|&&v| v > 0.0).count();
+    Masks { inside, east, north, membrane, interior }
 }
 
 /// Interior mask by scanlines: for each row, the crossings of the contour with the row's centre line,
