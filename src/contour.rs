@@ -72,7 +72,7 @@ impl Contour {
     }
 
     /// Segments (start, end) in order.
-    fn segments(&self) -> impl Iterator<Item = ((f64, f64), (f64, f64))> + '_ {
+    pub(crate) fn segments(&self) -> impl Iterator<Item = ((f64, f64), (f64, f64))> + '_ {
         (0..self.len()).map(|k| {
             let j = self.next(k);
             ((self.x[k], self.y[k]), (self.x[j], self.y[j]))

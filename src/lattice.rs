@@ -130,10 +130,10 @@ fn classify_sites(lattice: &Lattice, contour: &Contour) -> Masks {
         if inside[i] == 0.0 {
             continue;
         }
-        let (x, y) = lattice.centre(i);
         let mut sum = -0.0;
         for (j, ox, oy) in [(i + 1, h, 0.0), (i - 1, -h, 0.0), (i + nx, 0.0, h), (i - nx, 0.0, -h)] {
             if inside[j] == 0.0 {
+                let (x, y) = lattice.centre(i);
                 let (mx, my) = segments.nearest_normal(x + ox, y + oy);
                 sum += 1.0 / (mx.abs() + my.abs());
             }
@@ -150,31 +150,75 @@ fn classify_sites(lattice: &Lattice, contour: &Contour) -> Masks {
 fn scanline_inside(lattice: &Lattice, contour: &Contour) -> Vec<f64> {
     let (nx, ny) = (lattice.nx, lattice.ny);
     let mut inside = vec![0.0; nx * ny];
-    let m = contour.len();
+    if ny < 3 {
+        return inside;
+    }
+    // Each segment's crossings with the centre lines of rows 1..ny-1, as (row, x); a segment spans
+    // few rows, so only those near its y range are tested.
+    let row_y = |j: usize| lattice.y0 + (j as f64 + 0.5) * lattice.dx;
+    let row_near = |y: f64| (y - lattice.y0) / lattice.dx - 0.5;
     let mut crossings = Vec::new();
-    for j in 1..ny.saturating_sub(1) {
-        let y = lattice.y0 + (j as f64 + 0.5) * lattice.dx;
-        crossings.clear();
-        for k in 0..m {
-            let (x0, y0) = (contour.x[k], contour.y[k]);
-            let (x1, y1) = (contour.x[(k + 1) % m], contour.y[(k + 1) % m]);
+    for ((x0, y0), (x1, y1)) in contour.segments() {
+        let first = row_near(y0.min(y1)).floor().max(1.0) as usize;
+        let last = (row_near(y0.max(y1)).ceil().max(0.0) as usize).min(ny - 2);
+        for j in first..=last {
+            let y = row_y(j);
             if (y0 > y) != (y1 > y) {
-                crossings.push(x0 + (y - y0) * (x1 - x0) / (y1 - y0));
+                crossings.push((j, x0 + (y - y0) * (x1 - x0) / (y1 - y0)));
             }
         }
-        crossings.sort_by(f64::total_cmp);
-        for pair in crossings.chunks_exact(2) {
-            let first = ((pair[0] - lattice.x0) / lattice.dx - 0.5).floor().max(1.0) as usize;
+    }
+    crossings.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    for row in crossings.chunk_by(|a, b| a.0 == b.0) {
+        let j = row[0].0;
+        for pair in row.chunks_exact(2) {
+            let (enter, leave) = (pair[0].1, pair[1].1);
+            let first = ((enter - lattice.x0) / lattice.dx - 0.5).floor().max(1.0) as usize;
             for i in first..nx - 1 {
                 let x = lattice.x0 + (i as f64 + 0.5) * lattice.dx;
-                if x >= pair[1] {
+                if x >= leave {
                     break;
                 }
-                if x > pair[0] {
+                if x > enter {
                     inside[j * nx + i] = 1.0;
                 }
             }
         }
     }
     inside
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The scanline classification is the even-odd rule at every site centre off the outer ring,
+    /// on a star (many crossings per row), a disc and a rectangle with vertices on row centre lines.
+    #[test]
+    fn scanlines_agree_with_the_point_in_contour_test() {
+        let star: Vec<(f64, f64)> = (0..120)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / 120.0;
+                let r = 3.0 + 1.2 * (5.0 * a).sin();
+                (r * a.cos() + 0.1, r * a.sin() - 0.2)
+            })
+            .collect();
+        let shapes = [
+            Contour::polygon(&star),
+            Contour::circle(0.3, -0.1, 2.6, 0.25),
+            Contour::polygon(&[(-2.0, -1.75), (2.0, -1.75), (2.0, 1.25), (-2.0, 1.25)]),
+        ];
+        for contour in &shapes {
+            let lattice = Lattice::around(contour, 0.5, 1.0);
+            let inside = scanline_inside(&lattice, contour);
+            let (nx, ny) = (lattice.nx, lattice.ny);
+            for idx in 0..lattice.sites() {
+                let (i, j) = (idx % nx, idx / nx);
+                let (x, y) = lattice.centre(idx);
+                let expected = i > 0 && j > 0 && i + 1 < nx && j + 1 < ny && contour.contains(x, y);
+                assert_eq!(inside[idx] > 0.0, expected, "site ({i}, {j}) at ({x}, {y})");
+            }
+            assert!(inside.iter().any(|&v| v > 0.0));
+        }
+    }
 }
