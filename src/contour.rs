@@ -63,11 +63,21 @@ impl Contour {
         self.x.is_empty()
     }
 
-    fn next(&self, k: usize) -> usize {
+    /// The index after `k`, cyclically.
+    pub(crate) fn next(&self, k: usize) -> usize {
         if k + 1 == self.len() {
             0
         } else {
             k + 1
+        }
+    }
+
+    /// The index before `k`, cyclically.
+    pub(crate) fn prev(&self, k: usize) -> usize {
+        if k == 0 {
+            self.len() - 1
+        } else {
+            k - 1
         }
     }
 

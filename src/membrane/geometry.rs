@@ -10,7 +10,7 @@ pub fn arclengths(c: &Contour) -> (Vec<f64>, f64) {
     let mut acc = 0.0;
     for k in 0..n {
         s.push(acc);
-        let j = (k + 1) % n;
+        let j = c.next(k);
         acc += norm(c.x[j] - c.x[k], c.y[j] - c.y[k]);
     }
     (s, acc)
@@ -49,7 +49,7 @@ pub fn curvature(c: &Contour) -> Vec<f64> {
     let n = c.len();
     (0..n)
         .map(|k| {
-            let (p, q) = ((k + n - 1) % n, (k + 1) % n);
+            let (p, q) = (c.prev(k), c.next(k));
             let (ax, ay) = (c.x[k] - c.x[p], c.y[k] - c.y[p]);
             let (bx, by) = (c.x[q] - c.x[k], c.y[q] - c.y[k]);
             let sin_turn = (ax * by - ay * bx) / (norm(ax, ay) * norm(bx, by)).max(1e-300);
@@ -64,7 +64,7 @@ pub fn normals(c: &Contour) -> Vec<(f64, f64)> {
     let n = c.len();
     (0..n)
         .map(|k| {
-            let (p, q) = ((k + n - 1) % n, (k + 1) % n);
+            let (p, q) = (c.prev(k), c.next(k));
             let (tx, ty) = (c.x[q] - c.x[p], c.y[q] - c.y[p]);
             let l = norm(tx, ty).max(1e-300);
             (ty / l, -tx / l)
@@ -85,8 +85,10 @@ pub fn smooth(values: &[f64], ds: f64, sigma: f64) -> Vec<f64> {
     (0..n)
         .map(|k| {
             let mut acc = weights[0] * values[k];
+            // reach ≤ n/2, so one wrap each way suffices.
+            let wrap = |i: usize| if i >= n { i - n } else { i };
             for (d, w) in weights.iter().enumerate().skip(1) {
-                acc += w * (values[(k + d) % n] + values[(k + n - d % n) % n]);
+                acc += w * (values[wrap(k + d)] + values[wrap(k + n - d)]);
             }
             acc / norm
         })
@@ -97,7 +99,7 @@ pub fn smooth(values: &[f64], ds: f64, sigma: f64) -> Vec<f64> {
 /// any. Only pairs whose x ranges overlap are tested ([`overlapping_pairs`]).
 pub fn self_intersection(c: &Contour) -> Option<(usize, usize)> {
     let n = c.len();
-    let seg = |k: usize| ((c.x[k], c.y[k]), (c.x[(k + 1) % n], c.y[(k + 1) % n]));
+    let seg = |k: usize| ((c.x[k], c.y[k]), (c.x[c.next(k)], c.y[c.next(k)]));
     let boxes: Vec<[f64; 4]> = (0..n)
         .map(|k| {
             let (a, b) = seg(k);
