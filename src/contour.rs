@@ -132,7 +132,9 @@ impl Contour {
 
     /// Its segments laid out for repeated nearest-segment queries.
     pub fn segment_table(&self) -> SegmentTable {
-        let mut t = SegmentTable::default();
+        let n = self.len();
+        let column = || Vec::with_capacity(n);
+        let mut t = SegmentTable { x0: column(), y0: column(), tx: column(), ty: column(), l2: column() };
         for ((x0, y0), (x1, y1)) in self.segments() {
             let (tx, ty) = (x1 - x0, y1 - y0);
             t.x0.push(x0);

@@ -168,7 +168,7 @@ fn scanline_inside(lattice: &Lattice, contour: &Contour) -> Vec<f64> {
             }
         }
     }
-    crossings.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    crossings.sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
     for row in crossings.chunk_by(|a, b| a.0 == b.0) {
         let j = row[0].0;
         for pair in row.chunks_exact(2) {

@@ -128,10 +128,11 @@ pub fn self_intersection(c: &Contour) -> Option<(usize, usize)> {
 }
 
 /// Calls `visit(i, j)`, i < j, for every pair of the intervals [lo, hi] that overlap (ends
-/// included): a sweep over the intervals sorted by `lo`, so that pairs far apart cost nothing.
+/// included), in no particular order: a sweep over the intervals sorted by `lo`, so that pairs far
+/// apart cost nothing.
 pub fn overlapping_pairs(lo: &[f64], hi: &[f64], mut visit: impl FnMut(usize, usize)) {
     let mut order: Vec<usize> = (0..lo.len()).collect();
-    order.sort_by(|&i, &j| lo[i].total_cmp(&lo[j]));
+    order.sort_unstable_by(|&i, &j| lo[i].total_cmp(&lo[j]));
     for (rank, &a) in order.iter().enumerate() {
         for &b in &order[rank + 1..] {
             if lo[b] > hi[a] {
