@@ -24,40 +24,61 @@ pub struct Coefficients {
     pub kinetics: Kinetics,
 }
 
+/// Advances `cur` by `dt` into `next`. Both must have the lattice's size; the outer ring of `next`
+/// must already equal that of `cur` (it is never written).
+///
+/// The sites from the second row's first to the second-to-last row's last are swept as one flat
+/// range (the ring sites inside it have all weights zero and keep their values exactly), in chunks
+/// of [`CHUNK`] sites. Each chunk is done in two vectorizable passes: the reaction rates of all
+/// five species into a chunk buffer, then per species the face sums, membrane inflow and Euler
+/// update. (One pass over all five species per site was measured 3× slower: too many streams to
+/// vectorize.) The update is written with fused multiply-adds (`mul_add`, one rounding each). On
+/// x86-64 CPUs with AVX-512 or AVX2 and FMA the same code is compiled for wider vectors and chosen
+/// at run time; elsewhere `mul_add` is still a fused operation (in software on x86-64 CPUs without
+/// FMA, which are slow but rare), so results are bitwise identical on every CPU.
+pub fn step(lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, cur: &Fields, next: &mut Fields) {
+    RATES.with_borrow_mut(|rates| step_with(lattice, masks, k, dt, cur, next, rates))
+}
+
 multiversion! {
-    /// Advances `cur` by `dt` into `next`. Both must have the lattice's size; the outer ring of `next`
-    /// must already equal that of `cur` (it is never written).
-    ///
-    /// The sites from the second row's first to the second-to-last row's last are swept as one flat
-    /// range (the ring sites inside it have all weights zero and keep their values exactly), in chunks
-    /// of [`CHUNK`] sites. Each chunk is done in two vectorizable passes: the reaction rates of all
-    /// five species into a chunk buffer, then per species the face sums, membrane inflow and Euler
-    /// update. (One pass over all five species per site was measured 3× slower: too many streams to
-    /// vectorize.) The update is written with fused multiply-adds (`mul_add`, one rounding each). On
-    /// x86-64 CPUs with AVX-512 or AVX2 and FMA the same code is compiled for wider vectors and chosen
-    /// at run time; elsewhere `mul_add` is still a fused operation (in software on x86-64 CPUs without
-    /// FMA, which are slow but rare), so results are bitwise identical on every CPU.
-    pub fn step / step_portable(lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, cur: &Fields, next: &mut Fields) {
-        sweep(lattice, masks, k, dt, cur, next)
+    /// [`step`] with a given chunk buffer.
+    fn step_with / step_portable(lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, cur: &Fields, next: &mut Fields, rates: &mut Rates) {
+        sweep(lattice, masks, k, dt, cur, next, rates)
     }
+}
+
+/// The reaction rates of one chunk, per species.
+type Rates = [[f64; CHUNK]; 5];
+
+thread_local! {
+    /// Kept per thread rather than zeroed on the stack at every step (about 8% of the kernel's time
+    /// on the ~200-site lattices of real cells).
+    static RATES: std::cell::RefCell<Box<Rates>> = std::cell::RefCell::new(Box::new([[0.0; CHUNK]; 5]));
 }
 
 /// Sites per chunk: the five rate buffers (10 KiB) stay in L1 alongside the rows being read.
 const CHUNK: usize = 256;
 
 #[inline(always)]
-fn sweep(lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, cur: &Fields, next: &mut Fields) {
+fn sweep(
+    lattice: &Lattice,
+    masks: &Masks,
+    k: &Coefficients,
+    dt: f64,
+    cur: &Fields,
+    next: &mut Fields,
+    rates: &mut Rates,
+) {
     let nx = lattice.nx;
     if lattice.ny < 3 {
         return;
     }
     let (first, end) = (nx, (lattice.ny - 1) * nx);
-    let mut rates = [[0.0; CHUNK]; 5];
     let mut b = first;
     while b < end {
         let m = CHUNK.min(end - b);
         let span = |v, off| window(v, b, off, m);
-        reaction_chunk(&k.kinetics, cur.c.each_ref().map(|v| span(v, 0)), span(&masks.inside, 0), &mut rates);
+        reaction_chunk(&k.kinetics, cur.c.each_ref().map(|v| span(v, 0)), span(&masks.inside, 0), rates);
         let mem = span(&masks.membrane, 0);
         let faces =
             [span(&masks.east, 0), span(&masks.east, -1), span(&masks.north, 0), span(&masks.north, -(nx as isize))];
@@ -73,7 +94,7 @@ fn sweep(lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, cur: &Fiel
 
 /// Reaction rates of one chunk, masked to the interior, into `out`.
 #[inline(always)]
-fn reaction_chunk(kin: &Kinetics, c: [&[f64]; 5], ins: &[f64], out: &mut [[f64; CHUNK]; 5]) {
+fn reaction_chunk(kin: &Kinetics, c: [&[f64]; 5], ins: &[f64], out: &mut Rates) {
     let m = ins.len();
     let [c0, c1, c2, c3, c4] = c.map(|v| &v[..m]);
     let [o0, o1, o2, o3, o4] = out.each_mut().map(|v| &mut v[..m]);
@@ -144,7 +165,7 @@ mod tests {
         let cur = Fields { c };
         let (mut a, mut b) = (cur.clone(), cur.clone());
         step(&lattice, &masks, &k, 0.01, &cur, &mut a);
-        step_portable(&lattice, &masks, &k, 0.01, &cur, &mut b);
+        step_portable(&lattice, &masks, &k, 0.01, &cur, &mut b, &mut [[0.0; CHUNK]; 5]);
         assert_ne!(a, cur);
         for z in 0..5 {
             assert!(a.c[z].iter().zip(&b.c[z]).all(|(x, y)| x.to_bits() == y.to_bits()), "species {z} differs");
