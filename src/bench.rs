@@ -21,6 +21,9 @@ pub struct BenchReport {
     /// Lattice site updates per second of the full step of the default scenario's founder (moving
     /// membrane, remap, division checks), over its first cycle.
     pub step_site_updates_per_s: f64,
+    /// The kernel alone on the same lattices (copies of the founder's along its first cycle): the
+    /// full step's overhead is the ratio of the two.
+    pub rd_cell_site_updates_per_s: f64,
     /// Wall time of the founder's first cell cycle in the default scenario, s.
     pub cycle_wall_s: f64,
     /// Simulated length of that cycle, s.
@@ -92,24 +95,52 @@ pub fn rd_throughput(n: usize, min_seconds: f64) -> f64 {
     rates[2]
 }
 
-/// The default founder's first cycle: (wall s, model s, lattice site updates per s).
-pub fn cycle_throughput() -> (f64, f64, f64) {
+/// The default founder's first cycle, timed.
+#[derive(Debug, Clone, Copy)]
+pub struct CycleBench {
+    /// Wall time of the full steps, s.
+    pub wall_s: f64,
+    /// Simulated time, s.
+    pub model_s: f64,
+    /// Lattice site updates per second of the full steps.
+    pub step_site_updates_per_s: f64,
+    /// The same updates by the kernel alone, on copies of the cell's lattice, masks and fields
+    /// taken along the way (the kernel's share of the full step is the ratio of the two).
+    pub rd_site_updates_per_s: f64,
+}
+
+/// The default founder's first cycle, run in blocks of 12 chemistry steps (one membrane step);
+/// before each block the kernel alone repeats the block's 12 steps on a copy, timed apart.
+pub fn cycle_throughput() -> CycleBench {
     let scenario = Scenario::embedded_default();
     let physics = Physics::from_scenario(&scenario);
     let mut cell = Protocell::founder(&physics, scenario.meta.seed, 0);
-    let (mut updates, mut model) = (0.0, 0.0);
-    let start = Instant::now();
+    let (mut updates, mut model, mut wall, mut rd_wall) = (0.0, 0.0, 0.0, 0.0);
     while model < scenario.meta.t_end_s {
         let l = *cell.lattice();
+        let (masks, mut cur) = (cell.masks().clone(), cell.fields().clone());
+        let mut next = cur.clone();
+        let start = Instant::now();
+        for _ in 0..12 {
+            kernel::step(&l, &masks, &physics.coefficients, physics.dt, &cur, &mut next);
+            std::mem::swap(&mut cur, &mut next);
+        }
+        rd_wall += start.elapsed().as_secs_f64();
+        let start = Instant::now();
         let stop = cell.advance(12);
+        wall += start.elapsed().as_secs_f64();
         updates += ((l.nx - 2) * (l.ny - 2) * 12) as f64;
         model = cell.state().time_s;
         if matches!(stop, Some(Outcome::Divided(_)) | Some(Outcome::Ended(..))) {
             break;
         }
     }
-    let wall = start.elapsed().as_secs_f64();
-    (wall, model, updates / wall)
+    CycleBench {
+        wall_s: wall,
+        model_s: model,
+        step_site_updates_per_s: updates / wall,
+        rd_site_updates_per_s: updates / rd_wall,
+    }
 }
 
 /// Divisions per wall minute of a tree of the default cell (4 founders, 3 generations, 1200 s) on
@@ -128,13 +159,14 @@ pub fn population_throughput(threads: usize) -> Result<f64, crate::Error> {
 }
 
 pub fn run_all() -> Result<BenchReport, crate::Error> {
-    let (cycle_wall_s, cycle_model_s, step_site_updates_per_s) = cycle_throughput();
+    let cycle = cycle_throughput();
     Ok(BenchReport {
         rd_site_updates_per_s: rd_throughput(64, 2.0),
         rd_128_site_updates_per_s: rd_throughput(128, 2.0),
-        step_site_updates_per_s,
-        cycle_wall_s,
-        cycle_model_s,
+        step_site_updates_per_s: cycle.step_site_updates_per_s,
+        rd_cell_site_updates_per_s: cycle.rd_site_updates_per_s,
+        cycle_wall_s: cycle.wall_s,
+        cycle_model_s: cycle.model_s,
         population_cycles_per_min_1_thread: population_throughput(1)?,
         population_cycles_per_min_2_threads: population_throughput(2)?,
     })

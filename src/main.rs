@@ -303,6 +303,11 @@ fn execute(command: Command) -> anyhow::Result<()> {
                     r.step_site_updates_per_s
                 );
                 println!(
+                    "rd_cell_site_updates_per_s {:.3e}  (the kernel alone on the same lattices: the step is {:.2} of it)",
+                    r.rd_cell_site_updates_per_s,
+                    r.step_site_updates_per_s / r.rd_cell_site_updates_per_s
+                );
+                println!(
                     "cycle_wall_s               {:.3}  (default founder's first cycle, {:.1} s of model time)",
                     r.cycle_wall_s, r.cycle_model_s
                 );
