@@ -194,17 +194,12 @@ impl SegmentTable {
                 }
             }
         }
-        let lane =
-            (1..LANES).fold(
-                0,
-                |p, l| {
-                    if best[l] < best[p] || (best[l] == best[p] && first[l] < first[p]) {
-                        l
-                    } else {
-                        p
-                    }
-                },
-            );
+        let mut lane = 0;
+        for l in 1..LANES {
+            if best[l] < best[lane] || (best[l] == best[lane] && first[l] < first[lane]) {
+                lane = l;
+            }
+        }
         let at = first[lane];
         if at == usize::MAX {
             return (0.0, 0.0);

@@ -146,7 +146,7 @@ fn classify_sites(lattice: &Lattice, contour: &Contour) -> Masks {
 
 /// Interior mask by scanlines: for each row, the crossings of the contour with the row's centre line,
 /// and the even-odd rule from them (the result of `Contour::contains` at every site centre, in
-/// O(rows × points + sites)). The outer ring is always exterior.
+/// O(points + crossings log crossings + sites)). The outer ring is always exterior.
 fn scanline_inside(lattice: &Lattice, contour: &Contour) -> Vec<f64> {
     let (nx, ny) = (lattice.nx, lattice.ny);
     let mut inside = vec![0.0; nx * ny];
