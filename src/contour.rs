@@ -149,7 +149,7 @@ impl Contour {
 
 /// The segments of a contour as columns (start point, direction, squared length), for
 /// [`SegmentTable::nearest_normal`].
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct SegmentTable {
     x0: Vec<f64>,
     y0: Vec<f64>,
