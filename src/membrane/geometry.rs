@@ -59,13 +59,19 @@ pub fn curvature(c: &Contour) -> Vec<f64> {
         .collect()
 }
 
-/// Outward unit normal at each point: the bisector of the adjacent segments' normals.
+/// Outward unit normal at each point: the tangent of the parabola through the point and its
+/// neighbours, parametrised by chord length, turned clockwise. With equal neighbouring segments it
+/// is the normal of the chord between the neighbours; with unequal ones it is still exact on a
+/// circle (the chord normal is off by a quarter of the spacings' difference over the radius).
 pub fn normals(c: &Contour) -> Vec<(f64, f64)> {
     let n = c.len();
     (0..n)
         .map(|k| {
             let (p, q) = (c.prev(k), c.next(k));
-            let (tx, ty) = (c.x[q] - c.x[p], c.y[q] - c.y[p]);
+            let (ax, ay) = (c.x[k] - c.x[p], c.y[k] - c.y[p]);
+            let (bx, by) = (c.x[q] - c.x[k], c.y[q] - c.y[k]);
+            let (sa, sb) = (norm(ax, ay).max(1e-300), norm(bx, by).max(1e-300));
+            let (tx, ty) = (sb / sa * ax + sa / sb * bx, sb / sa * ay + sa / sb * by);
             let l = norm(tx, ty).max(1e-300);
             (ty / l, -tx / l)
         })

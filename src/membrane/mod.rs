@@ -4,6 +4,8 @@
 pub mod geometry;
 pub mod growth;
 pub mod motion;
+pub mod redistribution;
+pub mod spline;
 
 pub use growth::Growth;
 pub use motion::{Mechanics, Moved};

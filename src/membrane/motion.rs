@@ -8,11 +8,18 @@
 //! that makes the enclosed area follow its law, and T the tension that holds the length to eq. 15
 //! (negative, a bounded stretch, when the length lags).
 //! The tension and a small numerical bending term (k⁴) are integrated implicitly in Fourier space.
+//!
+//! The points are kept equally spaced by moves along the curve ([`super::redistribution`]), not by
+//! resampling: every operation of a step has an effect per unit of model time that vanishes as the
+//! step shrinks, so the motion converges in the membrane step. The number of points changes (by
+//! periodic spline, [`super::spline`]) only when the mean spacing leaves a band around its target.
 
 use rustfft::num_complex::Complex;
 use rustfft::FftPlanner;
 
-use super::geometry::{arclengths, curvature, normals, resample, smooth};
+use super::geometry::{arclengths, curvature, normals, smooth};
+use super::redistribution::equalise;
+use super::spline::spline_resample;
 use crate::contour::Contour;
 use crate::scenario::AreaLaw;
 
@@ -126,8 +133,8 @@ fn implicit_smoothing(c: &Contour, l: f64, tension: f64, nu: f64, dt: f64) -> Co
 }
 
 /// Shifts every point along its normal by the same distance so that the enclosed area is `target`:
-/// the area multiplier λ1 applied exactly, after the implicit step and the resampling (which cut
-/// corners) have taken their share.
+/// the area multiplier λ1 applied exactly, after the implicit step has taken its share (what is
+/// left: second order in the step, and the implicit step's departure from the exact polygon).
 fn match_area(mut c: Contour, target: f64) -> Contour {
     for _ in 0..3 {
         let shift = (target - c.area()) / c.length();
@@ -139,8 +146,54 @@ fn match_area(mut c: Contour, target: f64) -> Contour {
     c
 }
 
-/// One membrane step of `dt`: `contour` is uniformly sampled, `p_osm` the osmotic pressure at its
-/// points (Pa), `area_target` and `area_rate` the balanced law's A* and dA*/dt, `length_target` L*.
+/// Largest ratio between the mean spacing of the points and its target (either way) before the
+/// contour is resampled to the target spacing.
+pub const SPACING_TOLERANCE: f64 = 1.2;
+
+/// The contour with its number of points changed so that the mean spacing is `spacing`, by periodic
+/// spline, when the mean spacing has left [spacing / [`SPACING_TOLERANCE`], spacing ×
+/// [`SPACING_TOLERANCE`]]; otherwise unchanged.
+pub fn respace(c: Contour, spacing: f64) -> Contour {
+    let l = c.length();
+    let n = ((l / spacing).round() as usize).max(16);
+    let mean = l / c.len() as f64;
+    let outside = mean > SPACING_TOLERANCE * spacing || mean * SPACING_TOLERANCE < spacing;
+    if outside && n != c.len() {
+        spline_resample(&c, n)
+    } else {
+        c
+    }
+}
+
+/// The contour solver's step of `dt`: each point moves along its normal with velocity `v` (µm s⁻¹,
+/// outward positive), then the tension `tension` (µm² s⁻¹) and the bending `nu` (µm⁴ s⁻¹) act
+/// implicitly, the points are moved along the curve to equal spacing ([`equalise`]), and the point
+/// count follows the length ([`respace`]).
+pub fn evolve(c: &Contour, v: &[f64], tension: f64, nu: f64, dt: f64, spacing: f64) -> Contour {
+    let normal = normals(c);
+    let moved = Contour {
+        x: (0..c.len()).map(|k| c.x[k] + dt * v[k] * normal[k].0).collect(),
+        y: (0..c.len()).map(|k| c.y[k] + dt * v[k] * normal[k].1).collect(),
+    };
+    let l = moved.length();
+    respace(equalise(&implicit_smoothing(&moved, l, tension, nu, dt)), spacing)
+}
+
+/// The weight of each point's normal velocity in the rate of change of the polygon's area,
+/// dA/dt = Σ v_k w_k exactly to first order: half the chord from its predecessor to its successor,
+/// projected on its normal, µm.
+fn area_weights(c: &Contour, normal: &[(f64, f64)]) -> Vec<f64> {
+    (0..c.len())
+        .map(|k| {
+            let (p, q) = (c.prev(k), c.next(k));
+            0.5 * ((c.y[q] - c.y[p]) * normal[k].0 - (c.x[q] - c.x[p]) * normal[k].1)
+        })
+        .collect()
+}
+
+/// One membrane step of `dt`: `contour` has nearly equally spaced points, `p_osm` the osmotic
+/// pressure at its points (Pa), `area_target` and `area_rate` the balanced law's A* and dA*/dt,
+/// `length_target` L*.
 pub fn advance(
     contour: &Contour,
     p_osm: &[f64],
@@ -151,8 +204,7 @@ pub fn advance(
     m: &Mechanics,
 ) -> Moved {
     let n = contour.len();
-    let (_, l) = arclengths(contour);
-    let ds = l / n as f64;
+    let l = contour.length();
     let normal = normals(contour);
     let pressure = total_pressure(contour, p_osm, m);
     let mean = pressure.iter().sum::<f64>() / n as f64;
@@ -166,15 +218,13 @@ pub fn advance(
         AreaLaw::Balanced => area_rate + (area_target - area) / m.area_feedback_s,
         AreaLaw::Water => m.hydraulic_conductivity * mean * l,
     };
-    let flux: f64 = v.iter().sum::<f64>() * ds;
-    let lambda1 = (wanted - flux + std::f64::consts::TAU * tension) / l;
+    let weights = area_weights(contour, &normal);
+    let flux: f64 = v.iter().zip(&weights).map(|(vk, wk)| vk * wk).sum();
+    let lambda1 = (wanted - flux + std::f64::consts::TAU * tension) / weights.iter().sum::<f64>();
+    v.iter_mut().for_each(|vk| *vk += lambda1);
 
-    let moved = Contour {
-        x: (0..n).map(|k| contour.x[k] + dt * (v[k] + lambda1) * normal[k].0).collect(),
-        y: (0..n).map(|k| contour.y[k] + dt * (v[k] + lambda1) * normal[k].1).collect(),
-    };
-    let smoothed = resample(&implicit_smoothing(&moved, l, tension, m.numerical_bending, dt), m.marker_spacing);
-    Moved { contour: match_area(smoothed, area + dt * wanted), pressure, tension }
+    let evolved = evolve(contour, &v, tension, m.numerical_bending, dt, m.marker_spacing);
+    Moved { contour: match_area(evolved, area + dt * wanted), pressure, tension }
 }
 
 #[cfg(test)]
@@ -240,13 +290,7 @@ mod tests {
             let r: Vec<f64> = c.x.iter().zip(&c.y).map(|(x, y)| x.hypot(*y)).collect();
             r.iter().cloned().fold(0.0, f64::max) - r.iter().cloned().fold(f64::INFINITY, f64::min)
         };
-        // Only the chords of the resampling make the radii differ.
-        let chords = spread(&resample(&c, m.marker_spacing));
-        assert!(
-            spread(&moved.contour) <= chords + 1e-6,
-            "still a circle: spread {} vs {chords}",
-            spread(&moved.contour)
-        );
+        assert!(spread(&moved.contour) < 1e-12, "still a circle: spread {}", spread(&moved.contour));
     }
 
     #[test]

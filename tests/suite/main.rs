@@ -2,6 +2,7 @@
 
 mod common;
 mod conservation;
+mod contour_solver;
 mod crash_resume;
 mod cycle;
 mod diffusion;
@@ -10,6 +11,7 @@ mod faults;
 mod langevin;
 mod linear_regime;
 mod mcap_output;
+mod membrane_convergence;
 mod patterns;
 mod population;
 mod relaxation;

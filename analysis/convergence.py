@@ -1,0 +1,257 @@
+"""Convergence of the membrane numerics (README, *Convergence*).
+
+Each setting is the default cell with one numerical key changed, run as a tree of founders (every
+daughter followed) with `protocell run`. Per setting: ended cycles, reliability (divided / ended)
+with its Wilson 95% interval, cycle time and birth area (mean ± sd, and a 95% interval of the mean
+from a bootstrap over whole founder trees), the fraction of divisions whose daughters are dominated
+by different morphogens, and the wall time. Per axis, the goal is checked: the two finest settings
+agree within their 95% intervals on reliability and within 3% on mean cycle time and birth area,
+and the default sits within the interval of the finest.
+
+    python analysis/convergence.py [--binary target/release/protocell] [--out runs/convergence]
+        [--axes membrane_step,marker_spacing,dx,dt] [--founders 4] [--generations 4]
+"""
+
+import argparse
+import math
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+import polars as pl
+
+DEFAULT = "default"
+
+# axis → [(label, numerical value for ordering (larger = coarser), scenario overrides)], finest last.
+AXES = {
+    "membrane_step": [
+        ("0.2 s (24 steps)", 0.2, {"membrane": {"steps_per_membrane_step": 24}}),
+        (DEFAULT, 0.1, {}),
+        ("0.05 s (6 steps)", 0.05, {"membrane": {"steps_per_membrane_step": 6}}),
+        ("0.025 s (3 steps)", 0.025, {"membrane": {"steps_per_membrane_step": 3}}),
+        ("0.0083 s (every step)", 0.0083, {"membrane": {"steps_per_membrane_step": 1}}),
+    ],
+    "marker_spacing": [
+        ("0.5 µm", 0.5, {"membrane": {"marker_spacing_um": 0.5}}),
+        (DEFAULT, 0.25, {}),
+        ("0.125 µm", 0.125, {"membrane": {"marker_spacing_um": 0.125}}),
+    ],
+    "dx": [
+        (DEFAULT, 0.5, {}),
+        (
+            "dx 0.25 µm, dt 0.002 s",
+            0.25,
+            {"lattice": {"dx_um": 0.25, "dt_s": 0.002}, "membrane": {"steps_per_membrane_step": 50}},
+        ),
+    ],
+    "dt": [
+        (DEFAULT, 0.0083, {}),
+        ("dt 0.004 s", 0.004, {"lattice": {"dt_s": 0.004}, "membrane": {"steps_per_membrane_step": 25}}),
+    ],
+}
+
+
+def base(seed, founders, generations, t_end):
+    return {
+        "scenario": {"name": '"convergence"', "seed": seed, "t_end_s": t_end},
+        "membrane": {"rigid": "false", "initial_radius_um": 1.75, "doubling_time_s": 300.0},
+        "population": {"mode": '"tree"', "founders": founders, "max_generations": generations},
+        "output": {"sample_interval_s": 10.0, "snapshot_interval_s": 1e9},
+    }
+
+
+def toml_text(tables):
+    lines = []
+    for table, keys in tables.items():
+        lines.append(f"[{table}]")
+        lines += [f"{k} = {v}" for k, v in keys.items()]
+    return "\n".join(lines) + "\n"
+
+
+def merged(a, b):
+    out = {t: dict(k) for t, k in a.items()}
+    for t, keys in b.items():
+        out.setdefault(t, {}).update(keys)
+    return out
+
+
+def wilson(k, n, z=1.959964):
+    """Wilson score interval of a proportion k / n."""
+    if n == 0:
+        return (0.0, 1.0)
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def tree_bootstrap(values_by_tree, draws=2000, seed=0):
+    """95% interval of the mean of all values, resampling whole founder trees."""
+    trees = [np.asarray(v) for v in values_by_tree if len(v)]
+    if not trees:
+        return (math.nan, math.nan)
+    rng = np.random.default_rng(seed)
+    means = []
+    for _ in range(draws):
+        pick = rng.integers(0, len(trees), len(trees))
+        allv = np.concatenate([trees[i] for i in pick])
+        means.append(allv.mean())
+    return tuple(np.percentile(means, [2.5, 97.5]))
+
+
+def summarise(run_dir):
+    """The convergence measures of one run directory."""
+    cells = pl.read_parquet(run_dir / "cells.parquet")
+    divisions = pl.read_parquet(run_dir / "divisions.parquet")
+    simulated = cells.filter(~pl.col("fate").is_in(["unfollowed", "sampled_out"]))
+    ended = simulated.filter(pl.col("fate") != "alive")
+    divided = ended.filter(pl.col("fate") == "divided")
+    born = simulated.filter(pl.col("generation") >= 1)
+    fates = dict(ended.group_by("fate").len().iter_rows())
+    by_tree = lambda df, c: [g[c].to_list() for _, g in df.group_by("founder_id")]
+    segregated = divisions.filter(
+        (pl.col("dominant_a") != pl.col("dominant_b"))
+        & (pl.col("dominant_a") != "none")
+        & (pl.col("dominant_b") != "none")
+    )
+    k, n = divided.height, ended.height
+    return {
+        "ended": n,
+        "divided": k,
+        "reliability": k / n if n else math.nan,
+        "reliability_ci": wilson(k, n),
+        "fates": fates,
+        "cycle_mean": divided["cycle_time_s"].mean(),
+        "cycle_sd": divided["cycle_time_s"].std(),
+        "cycle_ci": tree_bootstrap(by_tree(divided, "cycle_time_s")),
+        "birth_area_mean": born["area_birth_um2"].mean(),
+        "birth_area_sd": born["area_birth_um2"].std(),
+        "birth_area_ci": tree_bootstrap(by_tree(born, "area_birth_um2")),
+        "segregated": segregated.height / divisions.height if divisions.height else math.nan,
+    }
+
+
+def run_setting(binary, out, slug, tables, threads):
+    d = out / slug
+    d.mkdir(parents=True, exist_ok=True)
+    scenario = d / "scenario.toml"
+    scenario.write_text(toml_text(tables))
+    start = time.monotonic()
+    subprocess.run(
+        [binary, "run", str(scenario), "--out", str(d / "run"), "--force", "--threads", str(threads), "--quiet"],
+        check=True,
+    )
+    wall = time.monotonic() - start
+    return {**summarise(d / "run"), "wall_s": wall}
+
+
+def overlap(a, b):
+    return a[0] <= b[1] and b[0] <= a[1]
+
+
+def goal(rows):
+    """Checks the convergence goal on one axis (rows ordered coarse → fine)."""
+    fine, second = rows[-1], rows[-2]
+    default = next(r for r in rows if r["label"] == DEFAULT)
+    rel = lambda a, b, key: abs(a[key] / b[key] - 1)
+    checks = {
+        "finest two: reliability intervals overlap": overlap(fine["reliability_ci"], second["reliability_ci"]),
+        "finest two: cycle time within 3%": rel(second, fine, "cycle_mean") < 0.03,
+        "finest two: birth area within 3%": rel(second, fine, "birth_area_mean") < 0.03,
+        "default inside the finest's reliability interval": fine["reliability_ci"][0]
+        <= default["reliability"]
+        <= fine["reliability_ci"][1],
+    }
+    return checks
+
+
+def markdown(results):
+    head = (
+        "| axis | setting | ended | reliability (95% CI) | cycle time, s: mean ± sd [95% CI] "
+        "| birth area, µm²: mean ± sd [95% CI] | segregated | failures | wall, s |\n"
+        "|---|---|---|---|---|---|---|---|---|\n"
+    )
+    out = head
+    for axis, rows in results.items():
+        for r in rows:
+            fails = ", ".join(f"{v} {k}" for k, v in sorted(r["fates"].items()) if k != "divided") or "–"
+            lo, hi = r["reliability_ci"]
+            out += (
+                f"| {axis} | {r['label']} | {r['ended']} | {r['reliability']:.3f} ({lo:.2f}-{hi:.2f}) "
+                f"| {r['cycle_mean']:.1f} ± {r['cycle_sd']:.1f} [{r['cycle_ci'][0]:.1f}, {r['cycle_ci'][1]:.1f}] "
+                f"| {r['birth_area_mean']:.2f} ± {r['birth_area_sd']:.2f} "
+                f"[{r['birth_area_ci'][0]:.2f}, {r['birth_area_ci'][1]:.2f}] "
+                f"| {r['segregated']:.3f} | {fails} | {r['wall_s']:.0f} |\n"
+            )
+    out += "\n"
+    for axis, rows in results.items():
+        checks = goal(rows)
+        met = all(checks.values())
+        out += f"- **{axis}**: goal {'met' if met else 'NOT met'} ("
+        out += "; ".join(f"{k}: {'yes' if v else 'no'}" for k, v in checks.items()) + ")\n"
+    return out
+
+
+def plot(results, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(3, len(results), figsize=(3.2 * len(results), 7.5), squeeze=False)
+    for col, (axis, rows) in enumerate(results.items()):
+        xs = [r["value"] for r in rows]
+        series = [
+            ("reliability", "reliability", "reliability_ci"),
+            ("cycle time, s", "cycle_mean", "cycle_ci"),
+            ("birth area, µm²", "birth_area_mean", "birth_area_ci"),
+        ]
+        for row, (name, key, ci) in enumerate(series):
+            ax = axes[row][col]
+            y = [r[key] for r in rows]
+            err = [[r[key] - r[ci][0] for r in rows], [r[ci][1] - r[key] for r in rows]]
+            ax.errorbar(xs, y, yerr=err, fmt="o-", capsize=3)
+            ax.set_xscale("log")
+            ax.set_xlabel(axis)
+            if col == 0:
+                ax.set_ylabel(name)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--binary", default="target/release/protocell")
+    ap.add_argument("--out", default="runs/convergence", type=Path)
+    ap.add_argument("--axes", default=",".join(AXES))
+    ap.add_argument("--seed", type=int, default=7)
+    ap.add_argument("--founders", type=int, default=4)
+    ap.add_argument("--generations", type=int, default=4)
+    ap.add_argument("--t-end", type=float, default=1800.0)
+    ap.add_argument("--dx-founders", type=int, default=2, help="founders at dx = 0.25 µm (16x the cost)")
+    ap.add_argument("--threads", type=int, default=2)
+    args = ap.parse_args()
+
+    cache = {}
+    results = {}
+    for axis in args.axes.split(","):
+        rows = []
+        for label, value, over in AXES[axis]:
+            founders = args.dx_founders if axis == "dx" and label != DEFAULT else args.founders
+            tables = merged(base(args.seed, founders, args.generations, args.t_end), over)
+            key = toml_text(tables)
+            if key not in cache:
+                slug = "default" if label == DEFAULT else f"{axis}-{value}"
+                print(f"{axis}: {label} ...", flush=True)
+                cache[key] = run_setting(args.binary, args.out, slug, tables, args.threads)
+            rows.append({**cache[key], "label": label, "value": value})
+        results[axis] = rows
+    text = markdown(results)
+    print(text)
+    (args.out / "convergence.md").write_text(text)
+    plot(results, args.out / "convergence.png")
+
+
+if __name__ == "__main__":
+    main()
