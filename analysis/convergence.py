@@ -6,13 +6,15 @@ with its Wilson 95% interval, cycle time and birth area (mean ± sd, and a 95% i
 from a bootstrap over whole founder trees), the fraction of divisions whose daughters are dominated
 by different morphogens, and the wall time. Per axis, the goal is checked: the two finest settings
 agree within their 95% intervals on reliability and within 3% on mean cycle time and birth area,
-and the default sits within the interval of the finest.
+and the default sits within the interval of the finest. A setting whose scenario has already run
+into OUT is not run again (delete OUT/<setting> to rerun it).
 
     python analysis/convergence.py [--binary target/release/protocell] [--out runs/convergence]
-        [--axes membrane_step,marker_spacing,dx,dt] [--founders 4] [--generations 4]
+        [--axes membrane_step,marker_spacing,dx,dt] [--founders 8] [--generations 3]
 """
 
 import argparse
+import json
 import math
 import subprocess
 import time
@@ -49,6 +51,14 @@ AXES = {
         (DEFAULT, 0.0083, {}),
         ("dt 0.004 s", 0.004, {"lattice": {"dt_s": 0.004}, "membrane": {"steps_per_membrane_step": 25}}),
     ],
+}
+
+
+UNITS = {
+    "membrane_step": "membrane step, s",
+    "marker_spacing": "marker spacing, µm",
+    "dx": "dx, µm (dt ∝ dx²)",
+    "dt": "dt, s (membrane step 0.1 s)",
 }
 
 
@@ -133,16 +143,22 @@ def summarise(run_dir):
 
 
 def run_setting(binary, out, slug, tables, threads):
+    """Runs one setting into OUT/SLUG/run, or reuses its result when the same scenario has run."""
     d = out / slug
     d.mkdir(parents=True, exist_ok=True)
-    scenario = d / "scenario.toml"
-    scenario.write_text(toml_text(tables))
+    scenario, result = d / "scenario.toml", d / "result.json"
+    text = toml_text(tables)
+    if result.exists() and scenario.exists() and scenario.read_text() == text:
+        wall = json.loads(result.read_text())["wall_s"]
+        return {**summarise(d / "run"), "wall_s": wall}
+    scenario.write_text(text)
     start = time.monotonic()
     subprocess.run(
         [binary, "run", str(scenario), "--out", str(d / "run"), "--force", "--threads", str(threads), "--quiet"],
         check=True,
     )
     wall = time.monotonic() - start
+    result.write_text(json.dumps({"wall_s": wall}))
     return {**summarise(d / "run"), "wall_s": wall}
 
 
@@ -159,9 +175,9 @@ def goal(rows):
         "finest two: reliability intervals overlap": overlap(fine["reliability_ci"], second["reliability_ci"]),
         "finest two: cycle time within 3%": rel(second, fine, "cycle_mean") < 0.03,
         "finest two: birth area within 3%": rel(second, fine, "birth_area_mean") < 0.03,
-        "default inside the finest's reliability interval": fine["reliability_ci"][0]
+        "default inside the finest's reliability interval": fine["reliability_ci"][0] - 1e-12
         <= default["reliability"]
-        <= fine["reliability_ci"][1],
+        <= fine["reliability_ci"][1] + 1e-12,
     }
     return checks
 
@@ -210,10 +226,12 @@ def plot(results, path):
         for row, (name, key, ci) in enumerate(series):
             ax = axes[row][col]
             y = [r[key] for r in rows]
-            err = [[r[key] - r[ci][0] for r in rows], [r[ci][1] - r[key] for r in rows]]
+            err = [[max(0.0, r[key] - r[ci][0]) for r in rows], [max(0.0, r[ci][1] - r[key]) for r in rows]]
             ax.errorbar(xs, y, yerr=err, fmt="o-", capsize=3)
             ax.set_xscale("log")
-            ax.set_xlabel(axis)
+            ax.minorticks_off()
+            ax.set_xticks(xs, [f"{x:g}" for x in xs])
+            ax.set_xlabel(UNITS[axis])
             if col == 0:
                 ax.set_ylabel(name)
     fig.tight_layout()
@@ -226,10 +244,10 @@ def main():
     ap.add_argument("--out", default="runs/convergence", type=Path)
     ap.add_argument("--axes", default=",".join(AXES))
     ap.add_argument("--seed", type=int, default=7)
-    ap.add_argument("--founders", type=int, default=4)
-    ap.add_argument("--generations", type=int, default=4)
+    ap.add_argument("--founders", type=int, default=8)
+    ap.add_argument("--generations", type=int, default=3)
     ap.add_argument("--t-end", type=float, default=1800.0)
-    ap.add_argument("--dx-founders", type=int, default=2, help="founders at dx = 0.25 µm (16x the cost)")
+    ap.add_argument("--dx-founders", type=int, default=4, help="founders at dx = 0.25 µm (16x the cost)")
     ap.add_argument("--threads", type=int, default=2)
     args = ap.parse_args()
 
