@@ -62,30 +62,37 @@ fn run(mut c: Contour, v: impl Fn(f64, f64) -> f64, tension: f64, t: f64, dt: f6
 /// Curve-shortening flow x_t = T x_ss: dA/dt = −2πT exactly for any simple closed curve (the
 /// integral of curvature is 2π), and an ellipse rounds up (Gage-Hamilton) at about the rate of
 /// the linearised flow. The area error of the implicit step is first order in Δt (it halves when
-/// Δt halves), and its extrapolation to Δt → 0 is the exact area to the polygon's O(h²).
+/// Δt halves), and its extrapolation to Δt → 0 misses the exact area by an error that falls
+/// with the spacing (measured: 5.4e-4 at h = 0.2 µm, 2.0e-4 at 0.1 µm, order ≈ 1.4).
 #[test]
 fn curve_shortening_loses_area_at_two_pi_t_and_rounds_an_ellipse() {
-    let (tension, t, h) = (0.5, 2.0, 0.1);
-    let start = spline_resample(&ellipse(3.0, 1.5, 400), 145);
-    let exact = start.area() - std::f64::consts::TAU * tension * t;
-    let err = |dt: f64| (run(start.clone(), |_, _| 0.0, tension, t, dt, h).area() - exact) / exact;
-    let (e1, e2, e3) = (err(0.04), err(0.02), err(0.01));
-    let extrapolated = 2.0 * e3 - e2;
+    let (tension, t) = (0.5, 2.0);
+    // Relative area error at time t with spacing h and step dt, against −2πT t from the start.
+    let err = |h: f64, dt: f64| {
+        let start = spline_resample(&ellipse(3.0, 1.5, 400), (14.5 / h).round() as usize);
+        let exact = start.area() - std::f64::consts::TAU * tension * t;
+        (run(start, |_, _| 0.0, tension, t, dt, h).area() - exact) / exact
+    };
+    let (e1, e2, e3) = (err(0.1, 0.04), err(0.1, 0.02), err(0.1, 0.01));
+    let extrapolated = |h: f64| 2.0 * err(h, 0.01) - err(h, 0.02);
+    let (x_coarse, x_fine) = (extrapolated(0.2), extrapolated(0.1));
     println!(
-        "curve shortening: relative area error {e1:.2e}, {e2:.2e}, {e3:.2e} at Δt 0.04, 0.02, 0.01 s; \
-         extrapolated to Δt → 0: {extrapolated:.1e}"
+        "curve shortening: relative area error {e1:.2e}, {e2:.2e}, {e3:.2e} at Δt 0.04, 0.02, 0.01 s (h = 0.1 µm); \
+         extrapolated to Δt → 0: {x_coarse:.1e} (h = 0.2 µm), {x_fine:.1e} (h = 0.1 µm)"
     );
     assert!(e3.abs() < 5e-3, "area {e3:.2e} from −2πT t");
-    assert!(extrapolated.abs() < 5e-4, "the Δt → 0 limit misses −2πT t by {extrapolated:.1e}");
+    assert!(x_fine.abs() < 5e-4, "the Δt → 0 limit misses −2πT t by {x_fine:.1e}");
+    assert!(x_coarse.abs() / x_fine.abs() > 2.0, "the limit converges in h: {x_coarse:.1e} → {x_fine:.1e}");
     for (coarse, fine) in [(e1, e2), (e2, e3)] {
         let order = (coarse / fine).log2();
         assert!((0.8..1.3).contains(&order), "order {order:.2} in Δt ({coarse:.2e} → {fine:.2e})");
     }
+    let start = spline_resample(&ellipse(3.0, 1.5, 400), 145);
     let mut c = start.clone();
     let mut last = aspect(&c);
     assert!(last > 1.9);
     for _ in 0..6 {
-        c = run(c, |_, _| 0.0, tension, 0.5, 0.01, h);
+        c = run(c, |_, _| 0.0, tension, 0.5, 0.01, 0.1);
         let now = aspect(&c);
         assert!(now < last, "the aspect ratio falls monotonically: {last:.4} → {now:.4}");
         last = now;
