@@ -100,6 +100,11 @@ impl Contour {
         self.segments().map(|((x0, y0), (x1, y1))| norm(x1 - x0, y1 - y0)).sum()
     }
 
+    /// Length of each segment, from point k to k + 1, µm.
+    pub fn segment_lengths(&self) -> Vec<f64> {
+        self.segments().map(|((x0, y0), (x1, y1))| norm(x1 - x0, y1 - y0)).collect()
+    }
+
     /// Centroid of the enclosed region.
     pub fn centroid(&self) -> (f64, f64) {
         let (mut sx, mut sy) = (0.0, 0.0);

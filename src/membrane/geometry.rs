@@ -171,6 +171,23 @@ mod tests {
         assert!(self_intersection(&c).is_none());
     }
 
+    /// On a circle the normals are radial whatever the spacing (the chord normal is not).
+    #[test]
+    fn normals_are_radial_on_an_unequally_spaced_circle() {
+        let pts: Vec<(f64, f64)> = (0..40)
+            .map(|k| {
+                let u = std::f64::consts::TAU * k as f64 / 40.0;
+                let a = u + 0.3 * u.sin();
+                (2.0 * a.cos(), 2.0 * a.sin())
+            })
+            .collect();
+        let c = Contour::polygon(&pts);
+        for (k, (nx, ny)) in normals(&c).into_iter().enumerate() {
+            let (rx, ry) = (c.x[k] / 2.0, c.y[k] / 2.0);
+            assert!((nx - rx).abs() < 1e-12 && (ny - ry).abs() < 1e-12, "point {k}: ({nx}, {ny}) vs ({rx}, {ry})");
+        }
+    }
+
     #[test]
     fn figure_eight_crosses_itself() {
         let pts: Vec<(f64, f64)> = (0..64)

@@ -263,6 +263,31 @@ mod tests {
         assert!(mechanical_pressure(&curvature(&at_r0), 0.25, &bend_only)[0].abs() < 1e-12, "no bending stress at r0");
     }
 
+    /// Σ v_k w_k is the polygon's rate of change of area when each point moves along its normal
+    /// with velocity v_k: against a finite difference on an unequally spaced, non-convex polygon.
+    #[test]
+    fn area_weights_give_the_first_order_area_change() {
+        let pts: Vec<(f64, f64)> = (0..60)
+            .map(|k| {
+                let u = std::f64::consts::TAU * k as f64 / 60.0;
+                let r = 2.0 + 0.5 * (3.0 * u).cos();
+                let a = u + 0.2 * u.sin();
+                (r * a.cos(), r * a.sin())
+            })
+            .collect();
+        let c = Contour::polygon(&pts);
+        let normal = normals(&c);
+        let v: Vec<f64> = (0..c.len()).map(|k| 0.3 + (0.7 * k as f64).sin()).collect();
+        let rate: f64 = v.iter().zip(area_weights(&c, &normal)).map(|(vk, wk)| vk * wk).sum();
+        let eps = 1e-6;
+        let moved = Contour {
+            x: (0..c.len()).map(|k| c.x[k] + eps * v[k] * normal[k].0).collect(),
+            y: (0..c.len()).map(|k| c.y[k] + eps * v[k] * normal[k].1).collect(),
+        };
+        let fd = (moved.area() - c.area()) / eps;
+        assert!((fd - rate).abs() < 1e-5 * rate.abs(), "finite difference {fd} vs Σ v w {rate}");
+    }
+
     #[test]
     fn a_pressure_dipole_is_a_translation_and_is_removed() {
         let c = Contour::circle(0.3, 0.1, 2.0, 0.25);

@@ -1,8 +1,8 @@
 //! Tangential redistribution of the characteristic points (after Hou, Lowengrub and Shelley 1994;
 //! Mikula and Ševčovič 2001): after each membrane step the points are moved along the curve, each
 //! on its osculating circle, to equal spacing in arclength. Tangential moves do not change the
-//! curve, so, unlike resampling by interpolation (whose chords cut every corner by O(h² κ) at
-//! every step, a contour diffusion of order h²/Δt), the redistribution's effect on the shape is
+//! curve, so, unlike resampling by linear interpolation after every step (whose chords cut
+//! corners; measured, it removed division as the membrane step shrank), the redistribution's effect on the shape is
 //! proportional to how far the points move, which is what one step unsettles: it vanishes as the
 //! membrane step shrinks.
 //!
@@ -10,7 +10,7 @@
 //! segment the mean length L/N to first order: a_{k+1} − a_k = L/N − s_k, with a of zero mean (no
 //! net drift of the labels).
 
-use crate::contour::{norm, Contour};
+use crate::contour::Contour;
 use crate::membrane::geometry::{curvature, normals};
 
 /// Unit tangent at each point, along the counter-clockwise direction: the outward normal
@@ -22,7 +22,7 @@ fn tangents(normals: &[(f64, f64)]) -> Vec<(f64, f64)> {
 /// The shifts along the curve (µm, counter-clockwise positive) that equalise the spacing.
 pub fn equalising_shifts(c: &Contour) -> Vec<f64> {
     let n = c.len();
-    let seg: Vec<f64> = (0..n).map(|k| norm(c.x[c.next(k)] - c.x[k], c.y[c.next(k)] - c.y[k])).collect();
+    let seg = c.segment_lengths();
     let mean_spacing = seg.iter().sum::<f64>() / n as f64;
     let mut a = Vec::with_capacity(n);
     let mut acc = 0.0;
@@ -35,8 +35,8 @@ pub fn equalising_shifts(c: &Contour) -> Vec<f64> {
 }
 
 /// Largest shift of one pass, in mean spacings: longer moves (a badly spaced contour, not one
-/// that a membrane step has unsettled) are made in several passes, each on the curvature and
-/// normals of the last.
+/// that a membrane step has unsettled) are made in several passes (at most 64), each on the
+/// curvature and normals of the last.
 const MAX_PASS_SHIFT: f64 = 0.25;
 
 /// The contour with its points moved along the curve to equal spacing.
@@ -85,7 +85,6 @@ fn arc(kappa: f64, a: f64) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::membrane::geometry::arclengths;
 
     #[test]
     fn a_uniform_circle_needs_no_redistribution() {
@@ -106,9 +105,7 @@ mod tests {
             .collect();
         let mut c = Contour::polygon(&pts);
         let spread = |c: &Contour| {
-            let (s, l) = arclengths(c);
-            let seg: Vec<f64> =
-                (0..c.len()).map(|k| if k + 1 < c.len() { s[k + 1] - s[k] } else { l - s[k] }).collect();
+            let seg = c.segment_lengths();
             seg.iter().cloned().fold(0.0, f64::max) / seg.iter().cloned().fold(f64::INFINITY, f64::min)
         };
         let before = spread(&c);

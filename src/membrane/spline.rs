@@ -3,7 +3,7 @@
 //! O(h² κ) and so act as a contour diffusion when repeated, the spline's error is O(h⁴), and it is
 //! applied only when the point count changes, not at every membrane step.
 
-use crate::contour::{norm, Contour};
+use crate::contour::Contour;
 
 /// Solves the cyclic tridiagonal system `sub[i] x[i−1] + diag[i] x[i] + sup[i] x[i+1] = rhs[i]`
 /// (indices mod n, n ≥ 3) by the Sherman-Morrison correction of the Thomas algorithm. The matrices
@@ -57,7 +57,7 @@ fn second_derivatives(v: &[f64], h: &[f64]) -> Vec<f64> {
 /// cubic spline through its points, starting at point 0.
 pub fn spline_resample(c: &Contour, n: usize) -> Contour {
     let m = c.len();
-    let h: Vec<f64> = (0..m).map(|k| norm(c.x[c.next(k)] - c.x[k], c.y[c.next(k)] - c.y[k]).max(1e-12)).collect();
+    let h: Vec<f64> = c.segment_lengths().into_iter().map(|s| s.max(1e-12)).collect();
     let total: f64 = h.iter().sum();
     let (mx, my) = (second_derivatives(&c.x, &h), second_derivatives(&c.y, &h));
     let (mut x, mut y) = (Vec::with_capacity(n), Vec::with_capacity(n));

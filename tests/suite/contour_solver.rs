@@ -44,8 +44,7 @@ fn aspect(c: &Contour) -> f64 {
 
 /// Largest over smallest segment length.
 fn spacing_ratio(c: &Contour) -> f64 {
-    let s: Vec<f64> =
-        (0..c.len()).map(|k| norm(c.x[(k + 1) % c.len()] - c.x[k], c.y[(k + 1) % c.len()] - c.y[k])).collect();
+    let s = c.segment_lengths();
     s.iter().cloned().fold(0.0, f64::max) / s.iter().cloned().fold(f64::INFINITY, f64::min)
 }
 
