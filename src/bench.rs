@@ -71,12 +71,13 @@ pub fn reference_case(n: usize, steps: u64) -> serde_json::Value {
 pub fn rd_throughput(n: usize, min_seconds: f64) -> f64 {
     let (physics, cell) = square_cell(n);
     let (lattice, masks, k, dt) = (cell.lattice(), cell.masks(), &physics.coefficients, physics.dt);
+    let ex = cell.exchange();
     let (mut cur, mut next) = (cell.fields().clone(), cell.fields().clone());
     // Computed sites: every site off the outer ring.
     let sites = ((lattice.nx - 2) * (lattice.ny - 2)) as f64;
     let mut run = |steps: u64| {
         for _ in 0..steps {
-            kernel::step(lattice, masks, k, dt, &cur, &mut next);
+            kernel::step(lattice, masks, ex, k, dt, &cur, &mut next);
             std::mem::swap(&mut cur, &mut next);
         }
     };
@@ -118,11 +119,11 @@ pub fn cycle_throughput() -> CycleBench {
     let (mut updates, mut model, mut wall, mut rd_wall) = (0.0, 0.0, 0.0, 0.0);
     while model < scenario.meta.t_end_s {
         let l = *cell.lattice();
-        let (masks, mut cur) = (cell.masks().clone(), cell.fields().clone());
+        let (masks, ex, mut cur) = (cell.masks().clone(), cell.exchange().clone(), cell.fields().clone());
         let mut next = cur.clone();
         let start = Instant::now();
         for _ in 0..12 {
-            kernel::step(&l, &masks, &physics.coefficients, physics.dt, &cur, &mut next);
+            kernel::step(&l, &masks, &ex, &physics.coefficients, physics.dt, &cur, &mut next);
             std::mem::swap(&mut cur, &mut next);
         }
         rd_wall += start.elapsed().as_secs_f64();

@@ -5,7 +5,7 @@
 use crate::fields::Fields;
 use crate::kernel::Coefficients;
 use crate::lattice::{Lattice, Masks};
-use crate::transport;
+use crate::transport::Exchange;
 
 /// A running sum with Neumaier compensation: adding many small step totals to a large total must not
 /// bias the budget by the accumulator's rounding.
@@ -51,7 +51,15 @@ impl Budget {
     }
 
     /// Adds the amounts the kernel will move in one step of `dt` from `fields`, with the same terms.
-    pub fn record_step(&mut self, lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, fields: &Fields) {
+    pub fn record_step(
+        &mut self,
+        lattice: &Lattice,
+        masks: &Masks,
+        ex: &Exchange,
+        k: &Coefficients,
+        dt: f64,
+        fields: &Fields,
+    ) {
         let mut step = [[0.0; 5]; 4];
         for i in (0..lattice.sites()).filter(|&i| masks.inside[i] > 0.0) {
             let c: [f64; 5] = std::array::from_fn(|z| fields.c[z][i]);
@@ -60,7 +68,7 @@ impl Budget {
                 step[0][z] += t.supply[z];
                 step[1][z] += t.conversion[z];
                 step[2][z] += t.degradation[z];
-                step[3][z] += transport::inflow(k.permeation[z], masks.membrane[i], k.bath[z], c[z]);
+                step[3][z] += ex.exchange[z][i] * (k.bath[z] - c[z]) + ex.carried[z][i] * k.bath[z];
             }
         }
         let w = dt * lattice.dx * lattice.dx;

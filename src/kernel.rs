@@ -1,8 +1,9 @@
 //! The fused reaction-diffusion-transport kernel: one explicit Euler step of eqs. 8-14 over a lattice.
 //!
 //! For every site, in one pass over structure-of-arrays storage:
-//! c' = c + dt [ D/dx² Σ_faces w (c_nb − c) + (h/dx) w_m (c_bath − c) + inside · rates(c) ].
-//! Exterior sites have all weights zero, so they keep their (bath) values without a branch. The
+//! c' = c + dt [ D/dx² Σ_faces w (c_nb − c) + E (c_bath − c) + C c_bath + inside · rates(c) ],
+//! with E and C the membrane site's exchange and convective coefficients (eqs. 13 and 18,
+//! [`crate::transport::Exchange`]). Exterior sites have all weights zero, so they keep their (bath) values without a branch. The
 //! lattice is swept as flat chunks of equal-length slices, so that the inner loops have no bounds
 //! checks and vectorize.
 
@@ -11,6 +12,7 @@ use crate::fields::Fields;
 use crate::lattice::{Lattice, Masks};
 use crate::reactions::Kinetics;
 use crate::simd::multiversion;
+use crate::transport::Exchange;
 
 /// Everything the kernel needs besides the fields and masks; built once per cell.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -36,14 +38,22 @@ pub struct Coefficients {
 /// x86-64 CPUs with AVX-512 or AVX2 and FMA the same code is compiled for wider vectors and chosen
 /// at run time; elsewhere `mul_add` is still a fused operation (in software on x86-64 CPUs without
 /// FMA, which are slow but rare), so results are bitwise identical on every CPU.
-pub fn step(lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, cur: &Fields, next: &mut Fields) {
-    RATES.with_borrow_mut(|rates| step_with(lattice, masks, k, dt, cur, next, rates))
+pub fn step(
+    lattice: &Lattice,
+    masks: &Masks,
+    ex: &Exchange,
+    k: &Coefficients,
+    dt: f64,
+    cur: &Fields,
+    next: &mut Fields,
+) {
+    RATES.with_borrow_mut(|rates| step_with(lattice, masks, ex, k, dt, cur, next, rates))
 }
 
 multiversion! {
     /// [`step`] with a given chunk buffer.
-    fn step_with / step_portable(lattice: &Lattice, masks: &Masks, k: &Coefficients, dt: f64, cur: &Fields, next: &mut Fields, rates: &mut Rates) {
-        sweep(lattice, masks, k, dt, cur, next, rates)
+    fn step_with / step_portable(lattice: &Lattice, masks: &Masks, ex: &Exchange, k: &Coefficients, dt: f64, cur: &Fields, next: &mut Fields, rates: &mut Rates) {
+        sweep(lattice, masks, ex, k, dt, cur, next, rates)
     }
 }
 
@@ -63,6 +73,7 @@ const CHUNK: usize = 256;
 fn sweep(
     lattice: &Lattice,
     masks: &Masks,
+    ex: &Exchange,
     k: &Coefficients,
     dt: f64,
     cur: &Fields,
@@ -79,14 +90,14 @@ fn sweep(
         let m = CHUNK.min(end - b);
         let span = |v, off| window(v, b, off, m);
         reaction_chunk(&k.kinetics, cur.c.each_ref().map(|v| span(v, 0)), span(&masks.inside, 0), rates);
-        let mem = span(&masks.membrane, 0);
         let faces =
             [span(&masks.east, 0), span(&masks.east, -1), span(&masks.north, 0), span(&masks.north, -(nx as isize))];
         for z in 0..5 {
             let v = &cur.c[z];
             let nb = [span(v, 1), span(v, -1), span(v, nx as isize), span(v, -(nx as isize))];
-            let rule = Update { d: k.diffusion[z], h: k.permeation[z], bath: k.bath[z], dt };
-            rule.apply(span(v, 0), nb, faces, mem, &rates[z][..m], &mut next.c[z][b..b + m]);
+            let rule = Update { d: k.diffusion[z], bath: k.bath[z], dt };
+            let membrane = [span(&ex.exchange[z], 0), span(&ex.carried[z], 0)];
+            rule.apply(span(v, 0), nb, faces, membrane, &rates[z][..m], &mut next.c[z][b..b + m]);
         }
         b += m;
     }
@@ -112,23 +123,31 @@ fn reaction_chunk(kin: &Kinetics, c: [&[f64]; 5], ins: &[f64], out: &mut Rates) 
 /// The Euler update of one species along one chunk.
 struct Update {
     d: f64,
-    h: f64,
     bath: f64,
     dt: f64,
 }
 
 impl Update {
     #[inline(always)]
-    fn apply(&self, c: &[f64], nb: [&[f64]; 4], faces: [&[f64]; 4], mem: &[f64], rate: &[f64], out: &mut [f64]) {
+    fn apply(
+        &self,
+        c: &[f64],
+        nb: [&[f64]; 4],
+        faces: [&[f64]; 4],
+        membrane: [&[f64]; 2],
+        rate: &[f64],
+        out: &mut [f64],
+    ) {
         let m = out.len();
-        let (c, mem, rate) = (&c[..m], &mem[..m], &rate[..m]);
+        let (c, rate) = (&c[..m], &rate[..m]);
+        let [ex, carried] = membrane.map(|v| &v[..m]);
         let [e, w, n, s] = nb.map(|v| &v[..m]);
         let [fe, fw, fn_, fs] = faces.map(|v| &v[..m]);
         for i in 0..m {
             let x = c[i];
             let lap = face_sum(x, [e[i], w[i], n[i], s[i]], [fe[i], fw[i], fn_[i], fs[i]]);
-            // D lap + inflow (transport::inflow) + rate, fused.
-            let src = self.d.mul_add(lap, (self.h * mem[i]).mul_add(self.bath - x, rate[i]));
+            // D lap + membrane inflow (eq. 18) + rate, fused.
+            let src = self.d.mul_add(lap, ex[i].mul_add(self.bath - x, carried[i].mul_add(self.bath, rate[i])));
             out[i] = self.dt.mul_add(src, x);
         }
     }
@@ -164,8 +183,10 @@ mod tests {
         });
         let cur = Fields { c };
         let (mut a, mut b) = (cur.clone(), cur.clone());
-        step(&lattice, &masks, &k, 0.01, &cur, &mut a);
-        step_portable(&lattice, &masks, &k, 0.01, &cur, &mut b, &mut [[0.0; CHUNK]; 5]);
+        let jw: Vec<f64> = (0..disc.len()).map(|p| 0.05 * (p as f64).sin()).collect();
+        let ex = Exchange::with_water(&lattice, &masks, &k.permeation, &[0.0, 0.2, 1.0, 1.0, 0.0], (&disc, &jw), 0.1);
+        step(&lattice, &masks, &ex, &k, 0.01, &cur, &mut a);
+        step_portable(&lattice, &masks, &ex, &k, 0.01, &cur, &mut b, &mut [[0.0; CHUNK]; 5]);
         assert_ne!(a, cur);
         for z in 0..5 {
             assert!(a.c[z].iter().zip(&b.c[z]).all(|(x, y)| x.to_bits() == y.to_bits()), "species {z} differs");

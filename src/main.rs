@@ -332,6 +332,13 @@ fn print_check(s: &Scenario) {
         limit / s.lattice.dt_s,
         100.0 * s.lattice.dt_s / limit
     );
+    println!("\nTable I of the paper, converted (MODEL.md §1), against this scenario:");
+    for r in protocell::scenario::table_one::TABLE_ONE {
+        let verdict = if r.agrees(s) { "Table I".to_owned() } else { format!("departs: {:.4}× Table I", r.ratio(s)) };
+        let paper = format!("{:e} {}", r.paper, r.paper_unit);
+        let ours = format!("{:e} {}", r.converted(), r.unit);
+        println!("  {:<5} {:<24} = {:<26} {:<40} = {:<12e} {verdict}", r.symbol, paper, ours, r.key, (r.value)(s));
+    }
 }
 
 fn print_dispersion(d: &protocell::dispersion::Dispersion) {

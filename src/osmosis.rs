@@ -1,8 +1,9 @@
 //! Osmotic pressure at the membrane (paper, eq. 17 and eqs. 20-21; MODEL.md §4).
 //!
-//! P_osm = RT Σ_j σ_j (c_j,in − c_j,out) at each characteristic point, with c_in the mean of the
+//! P_osm = RT Σ_j w_j (c_j,in − c_j,out) at each characteristic point, with c_in the mean of the
 //! interior sites in the 3×3 block around the point and c_out the bath, plus an optional impermeant
-//! bath osmolyte (σ = 1).
+//! bath osmolyte (σ = 1). The weights w_j are the reflection coefficients σ_j (eq. 17) or all 1
+//! (eq. 21), by the scenario's `membrane.osmotic_sum`.
 
 use crate::contour::Contour;
 use crate::fields::Fields;
@@ -17,9 +18,9 @@ pub fn rt_pa_per_molar(t_k: f64) -> f64 {
     GAS_CONSTANT * t_k * 1000.0
 }
 
-/// Σ_j σ_j c_j,out plus an impermeant bath osmolyte: the osmolarity the interior works against, M.
-pub fn outside_osmolarity(reflection: &PerSpecies<f64>, bath: &PerSpecies<f64>, osmolyte: f64) -> f64 {
-    reflection.to_array().iter().zip(bath.to_array()).map(|(s, b)| s * b).sum::<f64>() + osmolyte
+/// Σ_j w_j c_j,out plus an impermeant bath osmolyte: the osmolarity the interior works against, M.
+pub fn outside_osmolarity(weights: &PerSpecies<f64>, bath: &PerSpecies<f64>, osmolyte: f64) -> f64 {
+    weights.to_array().iter().zip(bath.to_array()).map(|(s, b)| s * b).sum::<f64>() + osmolyte
 }
 
 /// Osmotic pressure at every point of the contour against the `outside` osmolarity (M), Pa.
@@ -28,11 +29,11 @@ pub fn osmotic_pressure(
     masks: &Masks,
     fields: &Fields,
     contour: &Contour,
-    reflection: &PerSpecies<f64>,
+    weights: &PerSpecies<f64>,
     outside: f64,
     rt: f64,
 ) -> Vec<f64> {
-    let sigma = reflection.to_array();
+    let sigma = weights.to_array();
     let excess = |i: usize| -> f64 { sigma.iter().zip(&fields.c).map(|(s, c)| s * c[i]).sum() };
     (0..contour.len())
         .map(|k| {

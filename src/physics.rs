@@ -5,7 +5,7 @@ use crate::kernel::Coefficients;
 use crate::membrane::Mechanics;
 use crate::osmosis::{outside_osmolarity, rt_pa_per_molar};
 use crate::reactions::Kinetics;
-use crate::scenario::{DaughterLength, Scenario};
+use crate::scenario::{DaughterLength, OsmoticSum, Scenario, SoluteFlux};
 use crate::species::PerSpecies;
 use crate::transport;
 
@@ -44,7 +44,12 @@ pub struct Physics {
     /// Largest lattice a cell may have, sites.
     pub max_sites: usize,
     pub coefficients: Coefficients,
+    /// σ of each species in eqs. 18-19.
     pub reflection: PerSpecies<f64>,
+    /// How solutes cross the membrane.
+    pub solute_flux: SoluteFlux,
+    /// Weight of each species in the osmotic pressure: σ (eq. 17) or 1 (eq. 21).
+    pub osmotic_weights: PerSpecies<f64>,
     pub bath: PerSpecies<f64>,
     /// Σ σ c_out plus the impermeant bath osmolyte, M.
     pub outside_osmolarity: f64,
@@ -67,6 +72,10 @@ impl Physics {
     pub fn from_scenario(s: &Scenario) -> Physics {
         let dx = s.lattice.dx_um;
         let m = &s.membrane;
+        let osmotic_weights = match m.osmotic_sum {
+            OsmoticSum::Reflected => m.reflection,
+            OsmoticSum::All => PerSpecies::new(1.0, 1.0, 1.0, 1.0, 1.0),
+        };
         let moving = (!m.rigid).then(|| Moving {
             mechanics: Mechanics {
                 beta: m.b_um_pa / m.b_time_step_s,
@@ -104,7 +113,9 @@ impl Physics {
                 kinetics: Kinetics::from(&s.chemistry),
             },
             reflection: m.reflection,
-            outside_osmolarity: outside_osmolarity(&m.reflection, &s.bath, m.bath_osmolyte_m),
+            solute_flux: m.solute_flux,
+            osmotic_weights,
+            outside_osmolarity: outside_osmolarity(&osmotic_weights, &s.bath, m.bath_osmolyte_m),
             bath: s.bath,
             initial: s.initial,
             rt: rt_pa_per_molar(m.temperature_k),

@@ -3,7 +3,8 @@
 //! Parameters ([`Physics`], read-only), state ([`CellState`], serializable) and scratch buffers are
 //! kept apart. Every step runs, in order:
 //! 1. `budget` (only when auditing): the amounts each process will move this step;
-//! 2. `chemistry`: reactions, diffusion and membrane transport in one fused kernel ([`kernel`]);
+//! 2. `chemistry`: reactions, diffusion and membrane transport (eqs. 13, 18-19) in one fused kernel
+//!    ([`kernel`]);
 //! 3. `noise` (when enabled): chemical Langevin kicks from the cell's stream;
 //! 4. `clock`.
 //!
@@ -11,7 +12,7 @@
 //! 5. `health`: a non-finite or negative value quarantines the cell;
 //! 6. `membrane`: the contour moves under its pressure and growth laws ([`crate::membrane`]);
 //! 7. `remap`: the lattice is re-fitted if needed and sites re-classified, conserving amounts
-//!    ([`crate::remap`]);
+//!    ([`crate::remap`]); the membrane sites take the water flux of the move ([`crate::transport`]);
 //! 8. `fate`: rupture, division at a neck ([`crate::division`]), stall, extinction.
 
 use serde::{Deserialize, Serialize};
@@ -30,8 +31,9 @@ use crate::observables::polarization;
 use crate::osmosis::osmotic_pressure;
 pub use crate::physics::{Moving, Physics};
 use crate::remap::{reclassify, refit, transfer};
-use crate::scenario::DaughterLength;
+use crate::scenario::{DaughterLength, SoluteFlux};
 use crate::species::{PerSpecies, Species};
+use crate::transport::Exchange;
 
 /// The state of one protocell: everything needed to continue it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -82,6 +84,8 @@ pub struct Protocell {
     physics: Physics,
     seed: u64,
     masks: Masks,
+    /// Membrane coefficients of the sites, from the masks and the last move's water flux.
+    exchange: Exchange,
     scratch: Fields,
     rng: CellRng,
     budget: Option<Budget>,
@@ -125,6 +129,7 @@ impl Protocell {
             state,
             physics: physics.clone(),
             seed,
+            exchange: Exchange::still(&masks, &physics.coefficients.permeation),
             masks,
             rng,
             budget: None,
@@ -143,6 +148,9 @@ impl Protocell {
     }
     pub fn masks(&self) -> &Masks {
         &self.masks
+    }
+    pub fn exchange(&self) -> &Exchange {
+        &self.exchange
     }
     pub fn fields(&self) -> &Fields {
         &self.state.fields
@@ -190,9 +198,10 @@ impl Protocell {
         let dt = self.physics.dt;
         let s = &mut self.state;
         if let Some(b) = self.budget.as_mut() {
-            b.record_step(&s.lattice, &self.masks, &self.physics.coefficients, dt, &s.fields);
+            b.record_step(&s.lattice, &self.masks, &self.exchange, &self.physics.coefficients, dt, &s.fields);
         }
-        kernel::step(&s.lattice, &self.masks, &self.physics.coefficients, dt, &s.fields, &mut self.scratch);
+        let k = &self.physics.coefficients;
+        kernel::step(&s.lattice, &self.masks, &self.exchange, k, dt, &s.fields, &mut self.scratch);
         std::mem::swap(&mut s.fields, &mut self.scratch);
         if self.physics.langevin > 0.0 {
             let k = &self.physics.coefficients.kinetics;
@@ -250,13 +259,15 @@ impl Protocell {
             dt,
             &mv.mechanics,
         );
-        let contour = moved.contour;
-        if let Some(fate) = rupture(&contour) {
+        if let Some(fate) = rupture(&moved.contour) {
             return Some(Outcome::Ended(Fate::Ruptured, fate));
         }
-        if let Some(end) = self.remap(contour) {
-            return Some(end);
-        }
+        let area_rate = (moved.contour.area() - self.state.contour.area()) / dt;
+        let before = match self.remap(moved.contour) {
+            Ok(before) => before,
+            Err(end) => return Some(end),
+        };
+        self.exchange = self.membrane_exchange(&before, &moved.water_flux, area_rate);
         let age = t - self.state.birth_time_s;
         if age >= mv.min_age_s {
             if let Some(neck) = find_neck(&self.state.contour, mv.neck_threshold_um) {
@@ -274,7 +285,7 @@ impl Protocell {
     fn osmotic(&self) -> Vec<f64> {
         let s = &self.state;
         let p = &self.physics;
-        osmotic_pressure(&s.lattice, &self.masks, &s.fields, &s.contour, &p.reflection, p.outside_osmolarity, p.rt)
+        osmotic_pressure(&s.lattice, &self.masks, &s.fields, &s.contour, &p.osmotic_weights, p.outside_osmolarity, p.rt)
     }
 
     /// Total pressure at each contour point, Pa: osmotic alone for a rigid membrane; osmotic plus
@@ -287,16 +298,30 @@ impl Protocell {
         }
     }
 
-    /// Moves the cell's lattice content onto the new contour; the cell stalls if that needs a
-    /// lattice beyond the size limit.
-    fn remap(&mut self, contour: Contour) -> Option<Outcome> {
+    /// The membrane sites' coefficients after a move of `contour` with `water_flux` at its points
+    /// that changed the area at `area_rate`.
+    fn membrane_exchange(&self, contour: &Contour, water_flux: &[f64], area_rate: f64) -> Exchange {
+        let (p, s) = (&self.physics, &self.state);
+        let h = &p.coefficients.permeation;
+        match p.solute_flux {
+            SoluteFlux::Patlak => {
+                let sigma = p.reflection.to_array();
+                Exchange::with_water(&s.lattice, &self.masks, h, &sigma, (contour, water_flux), area_rate)
+            }
+            SoluteFlux::Diffusive => Exchange::still(&self.masks, h),
+        }
+    }
+
+    /// Moves the cell's lattice content onto the new contour and returns the old one; the cell
+    /// stalls if that needs a lattice beyond the size limit.
+    fn remap(&mut self, contour: Contour) -> Result<Contour, Outcome> {
         let s = &mut self.state;
         let bath = self.physics.bath;
         if let Some(bigger) = refit(&s.lattice, &contour, self.physics.margin) {
             if bigger.sites() > self.physics.max_sites {
                 let why =
                     format!("outgrew lattice.max_sites: {} sites needed at t = {:.1} s", bigger.sites(), s.time_s);
-                return Some(Outcome::Ended(Fate::Stalled, why));
+                return Err(Outcome::Ended(Fate::Stalled, why));
             }
             s.fields = transfer(&s.lattice, &s.fields, &bigger, &bath);
             s.lattice = bigger;
@@ -308,8 +333,7 @@ impl Protocell {
         let r = reclassify(&s.lattice, &self.masks, &new, &mut s.fields, &bath);
         self.counters.stranded_sites += r.stranded as u64;
         self.masks = new;
-        s.contour = contour;
-        None
+        Ok(std::mem::replace(&mut s.contour, contour))
     }
 
     fn divide(&mut self, neck: &Neck, mv: &Moving) -> Division {

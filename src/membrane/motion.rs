@@ -61,6 +61,9 @@ pub struct Moved {
     pub pressure: Vec<f64>,
     /// Tension applied, µm² s⁻¹.
     pub tension: f64,
+    /// Outward normal velocity at the points of the contour before the move (pressure-driven part,
+    /// area multiplier and tension), µm/s: the water flux entering there (eq. 16).
+    pub water_flux: Vec<f64>,
 }
 
 /// Mechanical pressure (tension and bending) at each point of a uniformly sampled contour, Pa.
@@ -224,7 +227,8 @@ pub fn advance(
     v.iter_mut().for_each(|vk| *vk += lambda1);
 
     let evolved = evolve(contour, &v, tension, m.numerical_bending, dt, m.marker_spacing);
-    Moved { contour: match_area(evolved, area + dt * wanted), pressure, tension }
+    let water_flux = v.iter().zip(curvature(contour)).map(|(vk, kk)| vk - tension * kk).collect();
+    Moved { contour: match_area(evolved, area + dt * wanted), pressure, tension, water_flux }
 }
 
 #[cfg(test)]

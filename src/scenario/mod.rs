@@ -6,6 +6,7 @@
 
 pub mod param;
 pub mod sections;
+pub mod table_one;
 
 use serde::Deserialize;
 

@@ -53,7 +53,7 @@ section! {
         r1_supply: f64 = 0.2; "M s⁻¹", NonNegative,
         /// Uniform internal supply of R2 (R20 in eq. 11).
         r2_supply: f64 = 0.2; "M s⁻¹", NonNegative,
-        /// Diffusion coefficients (Table I: 6e-8 and 1e-9 cm²/s).
+        /// Diffusion coefficients (Table I: 6e-8 cm²/s for R1, R2 and g0, 1e-9 cm²/s for g1, g2).
         d_um2_s: PerSpecies<f64> = PerSpecies::new(6.0, 6.0, 0.1, 0.1, 6.0); "µm² s⁻¹", NonNegative,
     }
 }
@@ -65,17 +65,22 @@ section! {
         rigid: bool = false; "-", Any,
         /// Radius of the initial circle (a newborn daughter's size, MODEL.md §2).
         initial_radius_um: f64 = 1.75; "µm", Positive,
-        /// Permeabilities h (Table I: 5e-6, 2e-9 and 1e-4 cm/s).
+        /// Permeabilities h (Table I: 5e-6 cm/s for R1, R2, 2e-9 for g1, g2, 1e-4 for g0).
         permeability_um_s: PerSpecies<f64> = PerSpecies::new(0.05, 0.05, 2e-5, 2e-5, 1.0); "µm s⁻¹", NonNegative,
-        /// Reflection coefficients σ of eq. 17 (not in Table I; MODEL.md §4).
+        /// Reflection coefficients σ of eqs. 17-19 (not in Table I; MODEL.md §4).
         reflection: PerSpecies<f64> = PerSpecies::new(0.0, 0.0, 1.0, 1.0, 0.0); "-", Within(0.0, 1.0),
+        /// Solute flux through the membrane: patlak (eqs. 18-19, with the water flux) or diffusive
+        /// (eq. 13, h·Δc alone).
+        solute_flux: SoluteFlux = SoluteFlux::Patlak; "-", Any,
+        /// Species counted in the osmotic pressure: reflected (Σ σ_j Δc_j, eq. 17) or all (Σ Δc_j, eq. 21).
+        osmotic_sum: OsmoticSum = OsmoticSum::Reflected; "-", Any,
         /// Doubling time Td of the membrane length (eq. 15).
         doubling_time_s: f64 = 300.0; "s", Positive,
-        /// Hydraulic conductivity Lp of eq. 17.
+        /// Hydraulic conductivity Lp of eq. 17 (Table I: 4.1e-13 cm Pa⁻¹ s⁻¹).
         hydraulic_conductivity_um_pa_s: f64 = 4.1e-9; "µm Pa⁻¹ s⁻¹", NonNegative,
-        /// Displacement per unit pressure and time step, b of eq. 23.
-        b_um_pa: f64 = 1.58e-9; "µm Pa⁻¹", NonNegative,
-        /// The time step b refers to; the velocity factor is β = b / this (1.9e-7 µm Pa⁻¹ s⁻¹).
+        /// Displacement per unit pressure and time step, b of eq. 23 (Table I: 1.57e-13 cm/Pa).
+        b_um_pa: f64 = 1.57e-9; "µm Pa⁻¹", NonNegative,
+        /// The time step b refers to; the velocity factor is β = b / this (1.89e-7 µm Pa⁻¹ s⁻¹).
         b_time_step_s: f64 = 0.0083; "s", Positive,
         /// Standard deviation of the smoothing of the pressure along the contour.
         pressure_smoothing_um: f64 = 0.4; "µm", NonNegative,
@@ -96,10 +101,10 @@ section! {
         area_feedback_s: f64 = 5.0; "s", Positive,
         /// Chemistry steps per membrane step.
         steps_per_membrane_step: u32 = 12; "-", Within(1.0, 1e4),
-        /// Surface tension γ0 of eq. 22.
-        surface_tension_pa_um: f64 = 10.0; "Pa µm", NonNegative,
-        /// Bending modulus κ of eq. 22.
-        bending_pa_um3: f64 = 0.1; "Pa µm³", NonNegative,
+        /// Surface tension γ0 of eq. 22 (Table I: 1.98 Pa cm).
+        surface_tension_pa_um: f64 = 1.98e4; "Pa µm", NonNegative,
+        /// Bending modulus κ of eq. 22 (Table I: 1.34e-19 Pa cm³).
+        bending_pa_um3: f64 = 1.34e-7; "Pa µm³", NonNegative,
         /// Spontaneous curvature radius r0 of eq. 22 (a mechanical parameter, not the cell size).
         spontaneous_radius_um: f64 = 6.0; "µm", Positive,
         /// Temperature; RT converts concentration differences to osmotic pressure (eq. 17).
@@ -163,6 +168,27 @@ choice! {
         /// Water flux of eq. 17: dA/dt = ∮ Lp P ds, with P the total pressure (osmotic minus
         /// mechanical) at the membrane.
         Water,
+    }
+}
+
+choice! {
+    /// The solute flux through the membrane (MODEL.md §3).
+    SoluteFlux {
+        /// Eqs. 18-19: h·Pe/(e^Pe − 1)·Δc plus the convective Jw(1 − σ)c, with the water flux of
+        /// the moving membrane.
+        Patlak,
+        /// Eq. 13: h·Δc, as if no water crossed.
+        Diffusive,
+    }
+}
+
+choice! {
+    /// The species that make the osmotic pressure at the membrane (MODEL.md §4).
+    OsmoticSum {
+        /// Σ_j σ_j (c_in − c_out): each species as far as the membrane reflects it (eq. 17).
+        Reflected,
+        /// Σ_j (c_in − c_out) over all five species (eq. 21 as written).
+        All,
     }
 }
 

@@ -1,7 +1,7 @@
 //! Mass balance: with an impermeable membrane, amounts change exactly by supply, conversion and
 //! degradation; with a permeable one, also by the accounted membrane flux.
 
-use crate::common::{fig3, founder, scenario};
+use crate::common::{fig3, founder, run_for, scenario};
 
 fn check_budget(mut cell: protocell::Protocell, steps: u64) {
     cell.enable_budget();
@@ -41,4 +41,38 @@ fn impermeable_disc_balances_supply_reaction_and_degradation() {
 fn permeable_disc_balances_membrane_flux_too() {
     let s = scenario("[membrane]\nrigid = true\ninitial_radius_um = 3.0\n[bath]\nr1 = 0.3\ng0 = 0.1\n");
     check_budget(founder(&s, 7), 20_000);
+}
+
+/// A growing, deforming cell with eqs. 18-19 on: the water flux of each membrane step carries R and
+/// g0 in from a stocked bath and out at the neck, and the amounts still close to round-off, membrane
+/// steps (and their remapping) included.
+#[test]
+fn moving_membrane_balances_the_convective_flux_too() {
+    let s = scenario("[scenario]\nseed = 3\n[bath]\nr1 = 0.2\nr2 = 0.1\ng0 = 0.05\n");
+    let mut cell = founder(&s, 3);
+    run_for(&mut cell, 150.0);
+    let carried = cell.exchange().carried[0].iter().filter(|&&c| c != 0.0).count();
+    assert!(carried > 10, "the water flux reaches only {carried} membrane sites");
+    check_budget(cell, 6000);
+}
+
+/// The water flux handed to the membrane sites carries the area's rate of change (eq. 16):
+/// Σ_i dx² C_i over the sites of a species with σ = 0 is dA/dt of the membrane step.
+#[test]
+fn the_sites_water_flux_integrates_to_the_area_rate() {
+    let s = scenario("[scenario]\nseed = 3\n");
+    let mut cell = founder(&s, 3);
+    run_for(&mut cell, 150.0);
+    let dx = cell.lattice().dx;
+    let mut worst: f64 = 0.0;
+    for _ in 0..20 {
+        let a0 = cell.state().contour.area();
+        cell.advance(12);
+        let rate = (cell.state().contour.area() - a0) / (12.0 * cell.physics().dt);
+        let flux: f64 = cell.exchange().carried[0].iter().sum::<f64>() * dx * dx;
+        let local: f64 = cell.exchange().carried[0].iter().map(|c| c.abs()).sum::<f64>() * dx * dx;
+        println!("dA/dt {rate:.4} µm²/s, Σ Jw ds {flux:.4}, Σ |Jw| ds {local:.4}");
+        worst = worst.max((flux - rate).abs() / local);
+    }
+    assert!(worst < 1e-9, "the sites' water flux misses dA/dt by {worst:.3e} of Σ|Jw| ds");
 }
