@@ -80,6 +80,7 @@ impl Physics {
             mechanics: Mechanics {
                 beta: m.b_um_pa / m.b_time_step_s,
                 smoothing_um: m.pressure_smoothing_um,
+                remove_translation: m.remove_translation,
                 tension_gain: m.tension_gain_um2_s,
                 max_stretch: m.max_stretch_um2_s,
                 numerical_bending: m.numerical_bending_um4_s,

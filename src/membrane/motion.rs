@@ -30,6 +30,8 @@ pub struct Mechanics {
     pub beta: f64,
     /// Standard deviation of the pressure smoothing along the contour, µm.
     pub smoothing_um: f64,
+    /// Whether the rigid translation is removed from the pressure-driven velocity.
+    pub remove_translation: bool,
     /// Gain of the length-holding tension, µm² s⁻¹ per unit relative excess length.
     pub tension_gain: f64,
     /// Largest negative tension (stretch) applied when the length lags its target, µm² s⁻¹; 0 makes
@@ -212,7 +214,9 @@ pub fn advance(
     let pressure = total_pressure(contour, p_osm, m);
     let mean = pressure.iter().sum::<f64>() / n as f64;
     let mut v: Vec<f64> = pressure.iter().map(|p| m.beta * (p - mean)).collect();
-    remove_translation(&mut v, &normal);
+    if m.remove_translation {
+        remove_translation(&mut v, &normal);
+    }
 
     let excess = (l - length_target) / length_target;
     let tension = (m.tension_gain * excess).max(-m.max_stretch);
@@ -239,6 +243,7 @@ mod tests {
         Mechanics {
             beta: 1.9e-7,
             smoothing_um: 0.4,
+            remove_translation: true,
             tension_gain: 10.0,
             max_stretch: 0.0,
             numerical_bending: 0.0,

@@ -84,6 +84,8 @@ section! {
         b_time_step_s: f64 = 0.0083; "s", Positive,
         /// Standard deviation of the smoothing of the pressure along the contour.
         pressure_smoothing_um: f64 = 0.4; "µm", NonNegative,
+        /// Remove the rigid translation from the pressure-driven velocity (else the cell drifts).
+        remove_translation: bool = true; "-", Any,
         /// Gain of the tension that holds the length to eq. 15 when it runs ahead.
         tension_gain_um2_s: f64 = 100.0; "µm² s⁻¹", NonNegative,
         /// Largest stretch (negative tension) applied when the length lags eq. 15; 0: one-sided.
