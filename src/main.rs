@@ -333,11 +333,14 @@ fn print_check(s: &Scenario) {
         100.0 * s.lattice.dt_s / limit
     );
     println!("\nTable I of the paper, converted (MODEL.md §1), against this scenario:");
-    for r in protocell::scenario::table_one::TABLE_ONE {
-        let verdict = if r.agrees(s) { "Table I".to_owned() } else { format!("departs: {:.4}× Table I", r.ratio(s)) };
-        let paper = format!("{:e} {}", r.paper, r.paper_unit);
-        let ours = format!("{:e} {}", r.converted(), r.unit);
-        println!("  {:<5} {:<24} = {:<26} {:<40} = {:<12e} {verdict}", r.symbol, paper, ours, r.key, (r.value)(s));
+    use protocell::scenario::table_one::{significant, TABLE_ONE};
+    for r in TABLE_ONE {
+        let verdict =
+            if r.agrees(s) { "Table I".to_owned() } else { format!("departs: {}× Table I", significant(r.ratio(s))) };
+        let paper = format!("{} {}", significant(r.paper), r.paper_unit);
+        let ours = format!("{} {}", significant(r.converted()), r.unit);
+        let value = significant((r.value)(s));
+        println!("  {:<5} {paper:<20} = {ours:<22} {:<40} = {value:<10} {verdict}", r.symbol, r.key);
     }
 }
 

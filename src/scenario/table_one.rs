@@ -39,6 +39,23 @@ impl TableOneRow {
     }
 }
 
+/// `x` to four significant digits, trailing zeros dropped: plain between 1e-3 and 1e5, else as
+/// mantissa and exponent (1.98e4, 1.34e-7).
+pub fn significant(x: f64) -> String {
+    let trim = |t: String| if t.contains('.') { t.trim_end_matches('0').trim_end_matches('.').to_owned() } else { t };
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let e = x.abs().log10().floor() as i32;
+    if (-3..5).contains(&e) {
+        trim(format!("{:.*}", (3 - e).max(0) as usize, x))
+    } else {
+        let text = format!("{x:.3e}");
+        let (m, exp) = text.split_once('e').unwrap_or((&text, "0"));
+        format!("{}e{exp}", trim(m.to_owned()))
+    }
+}
+
 /// cm²/s → µm²/s.
 const CM2: f64 = 1e8;
 /// cm → µm (also cm/s → µm/s and cm Pa⁻¹ s⁻¹ → µm Pa⁻¹ s⁻¹).
@@ -123,6 +140,17 @@ mod tests {
             .map(|r| format!("{} = {} {} against Table I's {} {}", r.key, (r.value)(&s), r.unit, r.converted(), r.unit))
             .collect();
         assert!(departures.is_empty(), "{departures:?}");
+    }
+
+    #[test]
+    fn values_print_to_four_significant_digits() {
+        let cases =
+            [(1.98e4, "19800"), (1.98e5, "1.98e5"), (1.34e-7, "1.34e-7"), (5.999999999999999, "6"), (0.05, "0.05")];
+        for (x, text) in cases {
+            assert_eq!(significant(x), text);
+        }
+        assert_eq!(significant(1.5700000000000002e-9), "1.57e-9");
+        assert_eq!(significant(-4.1e-13), "-4.1e-13");
     }
 
     #[test]

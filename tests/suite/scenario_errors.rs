@@ -67,3 +67,29 @@ fn shipped_scenarios_are_valid() {
         assert!(out.status.success(), "{}: {}", p.display(), String::from_utf8_lossy(&out.stderr));
     }
 }
+
+/// `check` shows Table I, with units, against the scenario: the default holds γ0, κ and b, and a
+/// scenario that changes one is told by how much it departs.
+#[test]
+fn check_prints_table_one_and_the_departures() {
+    let default = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/default.toml");
+    let out = Command::new(BIN).args(["check", default.to_str().unwrap()]).output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    for (symbol, paper, ours) in [
+        ("γ0", "1.98 Pa cm", "19800 Pa µm"),
+        ("κ", "1.34e-19 Pa cm³", "1.34e-7 Pa µm³"),
+        ("b", "1.57e-13 cm Pa⁻¹", "1.57e-9 µm Pa⁻¹"),
+    ] {
+        let line = text.lines().find(|l| l.trim_start().starts_with(&format!("{symbol} "))).unwrap_or_else(|| {
+            panic!("no Table I row for {symbol} in:\n{text}");
+        });
+        assert!(line.contains(paper) && line.contains(ours) && line.ends_with("Table I"), "{line}");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let changed = dir.path().join("soft.toml");
+    std::fs::write(&changed, "[membrane]\nsurface_tension_pa_um = 10.0\n").unwrap();
+    let out = Command::new(BIN).args(["check", changed.to_str().unwrap()]).output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = text.lines().find(|l| l.trim_start().starts_with("γ0 ")).unwrap();
+    assert!(line.contains("departs: 5.051e-4× Table I"), "{line}");
+}
