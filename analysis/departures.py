@@ -16,6 +16,11 @@ from pathlib import Path
 
 from convergence import base, merged, run_setting
 
+NO_SUPPLY = {"r1_supply": 0.0, "r2_supply": 0.0}
+# Without supply the default [initial] (the chemistry's homogeneous steady state) would be g = 0:
+# start from Table I's instead.
+TABLE_ONE_STEADY_STATE = {"r1": 0.19482, "r2": 0.19482, "g1": 0.54031, "g2": 0.54031, "g0": 0.0}
+
 # (topic, the paper, ours (the default), reason, the alternative's label, its keys)
 ROWS = [
     (
@@ -25,6 +30,14 @@ ROWS = [
         "against a pure-water bath eq. 17 doubles the area in ≈ 30 s (MODEL §4)",
         "water law, bath osmolyte 1.3 M",
         {"membrane": {"area_law": '"water"', "bath_osmolyte_m": 1.3}},
+    ),
+    (
+        "area law, slower water",
+        "as above",
+        "as above",
+        "the one region of the water-law map that cycles (scenarios/sweep_water_law.toml)",
+        "water law, Lp = 4.1e-10 µm Pa⁻¹ s⁻¹ (Table I / 10), pure-water bath",
+        {"membrane": {"area_law": '"water"', "hydraulic_conductivity_um_pa_s": 4.1e-10}},
     ),
     (
         "β = b/Δt",
@@ -56,7 +69,15 @@ ROWS = [
         "uniform internal supply R10 = R20 = 0.2 M/s (MODEL §2)",
         "a 6 µm disc supplied only from a 0.2 M bath stays homogeneous (MODEL §2)",
         "through the membrane: supply 0, bath R1 = R2 = 0.2 M",
-        {"chemistry": {"r1_supply": 0.0, "r2_supply": 0.0}, "bath": {"r1": 0.2, "r2": 0.2}},
+        {"chemistry": NO_SUPPLY, "bath": {"r1": 0.2, "r2": 0.2}, "initial": TABLE_ONE_STEADY_STATE},
+    ),
+    (
+        "R supply, stocked bath",
+        "as above",
+        "as above",
+        "the bath that supplies, through h_R, about what R10 does: h (L/A) c_bath ≈ 0.2 M/s",
+        "through the membrane: supply 0, bath R1 = R2 = 4 M",
+        {"chemistry": NO_SUPPLY, "bath": {"r1": 4.0, "r2": 4.0}, "initial": TABLE_ONE_STEADY_STATE},
     ),
     (
         "solute flux",

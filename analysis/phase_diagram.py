@@ -65,10 +65,13 @@ def main() -> None:
     facets = [(None, table)]
     if args.facet:
         facets = [(v, table.filter(pl.col(args.facet) == v)) for v in sorted(table[args.facet].unique().to_list())]
-    fig, axs = plt.subplots(1, len(facets), figsize=(5.5 * len(facets), 4.2), squeeze=False)
-    for ax, (value, part) in zip(axs[0], facets):
+    fig, axs = plt.subplots(1, len(facets), figsize=(5.5 * len(facets), 4.4), squeeze=False)
+    for k, (ax, (value, part)) in enumerate(zip(axs[0], facets)):
         im = panel(ax, part, x, y)
-        ax.set_title("reliability, mean cycle" + (f": {args.facet} = {value}" if args.facet else ""))
+        if k:
+            ax.set_ylabel("")
+        ax.set_title(f"{args.facet} = {value}" if args.facet else "Reliability over the sweep")
+    fig.suptitle("cell: reliability (divided / ended cycles), mean cycle; –: no cycle ended")
     fig.colorbar(im, ax=list(axs[0]), label="reliability (divided / ended cycles)")
     out = args.out or args.sweep_dir / "phase_diagram.png"
     fig.savefig(out, dpi=120, bbox_inches="tight")
