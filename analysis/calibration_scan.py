@@ -93,7 +93,7 @@ def main() -> None:
         toml.write_text(scenario(f"row{k:02}", changes))
         out = args.out / f"row{k:02}"
         subprocess.run(
-            [args.binary, "run", str(toml), "--out", str(out), "--no-frames", "--quiet"], check=True
+            [args.binary, "run", str(toml), "--out", str(out), "--force", "--no-frames", "--quiet"], check=True
         )
         rows.append({"setting": label, **summary(out)})
         print(rows[-1], flush=True)
