@@ -13,8 +13,9 @@ use std::time::{Duration, Instant};
 use crate::error::Error;
 use crate::identity::founder_id;
 use crate::life::{CellTask, Life, Settings};
+use crate::output::lock::LOCK_FILE;
 use crate::output::manifest::Recorded;
-use crate::output::Manifest;
+use crate::output::{DirLock, Manifest};
 use crate::pipeline::{CellState, Physics, Protocell};
 use crate::population::{schedule, Policy, Progress};
 use crate::recorder::{journal_dir, load_units, Recorder};
@@ -83,12 +84,15 @@ fn path_error(path: &Path, reason: impl Into<String>) -> Error {
     Error::Path { path: path.to_owned(), reason: reason.into() }
 }
 
-/// Makes `dir` ready for a new run: created if missing; refused if it holds anything, unless `force`,
-/// which removes the files of an earlier run (and nothing else).
+/// Makes `dir` ready for a new run: refused if it holds anything but its lock, unless `force`, which
+/// removes the files of an earlier run (and nothing else).
 fn prepare_out_dir(dir: &Path, force: bool) -> Result<(), Error> {
     if let Ok(entries) = std::fs::read_dir(dir) {
-        let names: Vec<String> =
-            entries.filter_map(|e| e.ok()).map(|e| e.file_name().to_string_lossy().into()).collect();
+        let names: Vec<String> = entries
+            .filter_map(|e| e.ok())
+            .map(|e| e.file_name().to_string_lossy().into())
+            .filter(|n| n != LOCK_FILE)
+            .collect();
         if !names.is_empty() && !force {
             return Err(path_error(
                 dir,
@@ -117,9 +121,11 @@ fn prepare_out_dir(dir: &Path, force: bool) -> Result<(), Error> {
     Ok(())
 }
 
-/// Runs a scenario and writes its output directory.
+/// Runs a scenario and writes its output directory, holding it locked ([`DirLock`]: one writer per
+/// directory).
 pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, Error> {
     let out_dir = opts.out_dir.clone().unwrap_or_else(|| Path::new("runs").join(&scenario.meta.name));
+    let _lock = DirLock::acquire(&out_dir)?;
     prepare_out_dir(&out_dir, opts.force)?;
     let seed = opts.seed.unwrap_or(scenario.meta.seed);
     let src = &scenario.source;
@@ -134,6 +140,7 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, Error> 
 /// uninterrupted run.
 pub fn resume(dir: &Path, opts: &RunOptions) -> Result<RunSummary, Error> {
     let old = Recorded::read(dir)?;
+    let _lock = DirLock::acquire(dir)?;
     let (file, scenario_text, seed) = (old.scenario_file, old.scenario_text, old.seed);
     let scenario = Scenario::from_toml(&scenario_text, &file).map_err(Error::from)?;
     if !journal_dir(dir).is_dir() {

@@ -5,10 +5,12 @@
 pub mod atomic;
 pub mod image;
 pub mod journal;
+pub mod lock;
 pub mod manifest;
 pub mod mcap;
 pub mod space;
 pub mod table;
 
 pub use atomic::write_atomic;
+pub use lock::DirLock;
 pub use manifest::Manifest;

@@ -176,3 +176,28 @@ fn an_earlier_run_is_kept_unless_forced_and_an_unusable_directory_exits_2() {
         Command::new(BIN).args(["run", "--resume", tmp.path().join("none").to_str().unwrap()]).output().unwrap();
     assert_eq!(nothing.status.code(), Some(2));
 }
+
+/// One writer per directory: while a run writes, a second `run` (even with --force) and a `--resume`
+/// into the same directory exit 2 naming it and the first run's pid; once the first is killed, the
+/// OS has released its lock and a new run may replace it.
+#[test]
+fn a_second_writer_is_refused_and_a_killed_writer_leaves_no_stale_lock() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = scenario_file(dir.path());
+    let out = dir.path().join("out");
+    let mut first = start(&scenario, &out);
+    wait_for_units(&mut first, &out, 1);
+    assert!(first.try_wait().unwrap().is_none(), "the first run ended before the test could race it");
+    let holder = format!("pid {}", first.id());
+    let (s, o) = (scenario.to_str().unwrap(), out.to_str().unwrap());
+    for args in [vec!["run", s, "--out", o, "--force", "--quiet"], vec!["run", "--resume", o, "--quiet"]] {
+        let second = Command::new(BIN).args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&second.stderr);
+        assert_eq!(second.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(o) && err.contains(&holder), "{args:?}: {err}");
+    }
+    first.kill().unwrap();
+    first.wait().unwrap();
+    let again = Command::new(BIN).args(["run", s, "--out", o, "--force", "--quiet"]).output().unwrap();
+    assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
+}
