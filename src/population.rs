@@ -43,8 +43,9 @@ pub enum Policy {
     /// The preferred daughter only.
     Lineage { max_generation: u32 },
     /// Every daughter up to `max_generation`, thinned so that each generation holds about `max_cells`
-    /// cells: a daughter of generation g is kept when a hash of (seed, id) falls below
-    /// max_cells / (founders · 2^g).
+    /// cells: a daughter of generation g is kept with p(g) / p(g − 1), p(g) = max_cells /
+    /// (founders · 2^g) capped at 1, by a hash of (seed, id), the two sisters' draws coupled (see
+    /// [`Policy::follow`]).
     Capped { max_generation: u32, max_cells: u64, founders: u64, seed: u64 },
 }
 
@@ -58,9 +59,19 @@ impl Policy {
             }
             Policy::Capped { max_generation, max_cells, founders, seed } => {
                 within(max_generation)?;
-                let expected = founders as f64 * 2f64.powi(generation as i32);
-                let p = (max_cells as f64 / expected).min(1.0);
-                if unit_hash(seed, id) < p {
+                // p(g): the share of generation g's 2^g · founders cells that max_cells allows. Only
+                // daughters of kept parents are asked, so each is kept with ρ = p(g) / p(g − 1), in
+                // [1/2, 1] for g ≥ 1. The sisters' draws are coupled: the preferred one is always
+                // kept, the other with 2ρ − 1. Past the cap (ρ = 1/2) every division then passes on
+                // exactly one followed daughter, and the count holds instead of drifting as a
+                // critical branching process would.
+                let share = |g: u32| (max_cells as f64 / (founders as f64 * 2f64.powi(g as i32))).min(1.0);
+                let keep = match generation {
+                    0 => share(0),
+                    _ if side == preferred => 1.0,
+                    g => 2.0 * share(g) / share(g - 1) - 1.0,
+                };
+                if unit_hash(seed, id) < keep {
                     Ok(())
                 } else {
                     Err(Retired::SampledOut)

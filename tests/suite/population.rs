@@ -130,3 +130,33 @@ fn capped_mode_thins_reproducibly_and_lineage_mode_follows_one_daughter() {
     );
     assert!(simulated.len() >= 2, "the lineage divided");
 }
+
+/// Capped mode holds its cap: one founder, max_cells = 6, followed to generation 7. Generations 0-2
+/// are whole (1, 2, 4), generation 3 crosses the cap (each of 4 divisions keeps one or two daughters:
+/// 4 to 8 cells), and from then on every division of a followed cell passes on exactly one followed
+/// daughter, so each later generation holds as many cells as its parents' generation divided.
+#[test]
+fn capped_mode_holds_its_cap_generation_after_generation() {
+    let s = scenario(
+        "[scenario]\nname = \"cap\"\nt_end_s = 2500.0\n[membrane]\nrigid = false\n\
+         [population]\nmode = \"capped\"\nfounders = 1\nmax_generations = 7\nmax_cells = 6\n[output]\nsample_interval_s = 50.0\n",
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    go(&s, tmp.path(), 2, 3);
+    let cells = read(tmp.path(), "cells.parquet");
+    let generation = cells.column("generation").unwrap().u32().unwrap().clone();
+    let fate = cells.column("fate").unwrap().str().unwrap().clone();
+    let count = |g: u32, pick: &dyn Fn(&str) -> bool| {
+        generation.iter().zip(fate.iter()).filter(|(x, f)| *x == Some(g) && f.is_some_and(pick)).count()
+    };
+    let followed = |g| count(g, &|f| f != "sampled_out" && f != "unfollowed");
+    let divided = |g| count(g, &|f| f == "divided");
+    let counts: Vec<usize> = (0..=7).map(followed).collect();
+    println!("followed per generation {counts:?}; divided {:?}", (0..=7).map(divided).collect::<Vec<_>>());
+    assert_eq!(&counts[..3], &[1, 2, 4]);
+    assert!((4..=8).contains(&counts[3]), "generation 3 crosses the cap of 6: {counts:?}");
+    for g in 4..=7 {
+        assert_eq!(counts[g as usize], divided(g - 1), "generation {g}: one followed daughter per division");
+    }
+    assert!(counts[7] >= 3, "the cap held to generation 7: {counts:?}");
+}
