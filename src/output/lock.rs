@@ -1,20 +1,24 @@
 //! One writer per output directory: an exclusive OS lock on `DIR/.lock`, held for as long as the
 //! writer lives and released by the operating system when it exits or is killed, so that a crash
-//! never leaves a stale lock. The file holds the holder's pid, for the message a second writer gets.
+//! never leaves a stale lock (a killed writer's file stays, unlocked, and is taken over). The file
+//! holds the holder's pid, for the message a second writer gets. A writer that ends normally removes
+//! the file while it still holds the lock; a writer that locked a file removed meanwhile (it opened
+//! it just before) sees that the path no longer names its file and tries again.
 
 use std::fs::{File, OpenOptions, TryLockError};
 use std::io::{Read, Seek, SeekFrom, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::error::Error;
 
 /// The lock file's name inside an output directory.
 pub const LOCK_FILE: &str = ".lock";
 
-/// An output directory locked by this process; unlocked when dropped.
+/// An output directory locked by this process; unlocked (and its lock file removed) when dropped.
 #[derive(Debug)]
 pub struct DirLock {
-    _file: File,
+    file: File,
+    path: PathBuf,
 }
 
 impl DirLock {
@@ -23,30 +27,63 @@ impl DirLock {
         let fail = |reason: String| Error::Path { path: dir.to_owned(), reason };
         std::fs::create_dir_all(dir).map_err(|e| fail(format!("cannot create the directory: {e}")))?;
         let path = dir.join(LOCK_FILE);
-        let mut file = OpenOptions::new()
-            .read(true)
-            .write(true)
-            .create(true)
-            .truncate(false)
-            .open(&path)
-            .map_err(|e| fail(format!("cannot open its lock file: {e}")))?;
-        match file.try_lock() {
-            Ok(()) => {}
-            Err(TryLockError::WouldBlock) => {
-                let mut holder = String::new();
-                let _ = file.read_to_string(&mut holder);
-                let holder = holder.trim();
-                let who = if holder.is_empty() { "another process".to_owned() } else { format!("pid {holder}") };
-                return Err(fail(format!("another protocell ({who}) is writing this directory")));
+        loop {
+            let file = lock_file(&path).map_err(fail)?;
+            if still_named(&file, &path) {
+                return Ok(DirLock { file, path });
             }
-            Err(TryLockError::Error(e)) => return Err(fail(format!("cannot lock it: {e}"))),
         }
-        let pid = std::process::id().to_string();
-        let written =
-            file.set_len(0).and_then(|_| file.seek(SeekFrom::Start(0))).and_then(|_| file.write_all(pid.as_bytes()));
-        written.map_err(|e| fail(format!("cannot write its lock file: {e}")))?;
-        Ok(DirLock { _file: file })
     }
+}
+
+impl Drop for DirLock {
+    fn drop(&mut self) {
+        // Removed while still locked, so that no writer can lock it after it is gone.
+        let _ = std::fs::remove_file(&self.path);
+        let _ = self.file.unlock();
+    }
+}
+
+/// Whether `path` still names the file `file` is open on.
+#[cfg(unix)]
+fn still_named(file: &File, path: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (file.metadata(), std::fs::metadata(path)) {
+        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+        _ => false,
+    }
+}
+
+#[cfg(not(unix))]
+fn still_named(_: &File, path: &Path) -> bool {
+    path.exists()
+}
+
+/// Opens (or creates) the lock file at `path`, locks it and writes this process's pid into it.
+fn lock_file(path: &Path) -> Result<File, String> {
+    let mut file = OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(path)
+        .map_err(|e| format!("cannot open its lock file: {e}"))?;
+    match file.try_lock() {
+        Ok(()) => {}
+        Err(TryLockError::WouldBlock) => {
+            let mut holder = String::new();
+            let _ = file.read_to_string(&mut holder);
+            let holder = holder.trim();
+            let who = if holder.is_empty() { "another process".to_owned() } else { format!("pid {holder}") };
+            return Err(format!("another protocell ({who}) is writing this directory"));
+        }
+        Err(TryLockError::Error(e)) => return Err(format!("cannot lock it: {e}")),
+    }
+    let pid = std::process::id().to_string();
+    let written =
+        file.set_len(0).and_then(|_| file.seek(SeekFrom::Start(0))).and_then(|_| file.write_all(pid.as_bytes()));
+    written.map_err(|e| format!("cannot write its lock file: {e}"))?;
+    Ok(file)
 }
 
 #[cfg(test)]
@@ -60,6 +97,7 @@ mod tests {
         let second = DirLock::acquire(dir.path()).unwrap_err().to_string();
         assert!(second.contains(&format!("pid {}", std::process::id())), "{second}");
         drop(first);
+        assert!(!dir.path().join(LOCK_FILE).exists(), "a writer that ends removes its lock file");
         DirLock::acquire(dir.path()).unwrap();
     }
 }
