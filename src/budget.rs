@@ -68,7 +68,7 @@ impl Budget {
                 step[0][z] += t.supply[z];
                 step[1][z] += t.conversion[z];
                 step[2][z] += t.degradation[z];
-                step[3][z] += ex.exchange[z][i] * (k.bath[z] - c[z]) + ex.carried[z][i] * k.bath[z];
+                step[3][z] += ex.inflow(z, i, k.bath[z], c[z]);
             }
         }
         let w = dt * lattice.dx * lattice.dx;

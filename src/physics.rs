@@ -128,3 +128,32 @@ impl Physics {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fields::Fields;
+    use crate::lattice::{Lattice, Masks};
+    use crate::osmosis::osmotic_pressure;
+
+    /// `osmotic_sum = "all"` is eq. 21: every species counts against the bath, whatever its σ;
+    /// "reflected" (eq. 17) counts each by its σ.
+    #[test]
+    fn the_osmotic_sum_weighs_every_species_or_only_the_reflected_ones() {
+        let bath = "[bath]\nr1 = 0.1\ng0 = 0.2\n[membrane]\nbath_osmolyte_m = 0.3\n";
+        let inner = PerSpecies::new(0.2, 0.3, 0.5, 0.4, 0.6);
+        let c = crate::contour::Contour::circle(0.0, 0.0, 2.0, 0.25);
+        let lat = Lattice::around(&c, 0.5, 1.0);
+        let masks = Masks::classify(&lat, &c);
+        for (sum, expected) in [("all", 0.2 + 0.3 + 0.5 + 0.4 + 0.6 - 0.1 - 0.2 - 0.3), ("reflected", 0.5 + 0.4 - 0.3)]
+        {
+            let s = Scenario::from_toml(&format!("{bath}osmotic_sum = \"{sum}\"\n"), "t.toml").unwrap();
+            let p = Physics::from_scenario(&s);
+            let fields = Fields::filled(&masks, &inner, &s.bath);
+            let pressure = osmotic_pressure(&lat, &masks, &fields, &c, &p.osmotic_weights, p.outside_osmolarity, p.rt);
+            for v in pressure {
+                assert!((v / (p.rt * expected) - 1.0).abs() < 1e-12, "{sum}: {v} Pa against {}", p.rt * expected);
+            }
+        }
+    }
+}

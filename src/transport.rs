@@ -65,6 +65,12 @@ pub struct Exchange {
 }
 
 impl Exchange {
+    /// The inflow into site `i` of species `z` at concentration `c` against the bath, M/s: the
+    /// kernel's membrane term, unfused.
+    pub fn inflow(&self, z: usize, i: usize, bath: f64, c: f64) -> f64 {
+        self.exchange[z][i] * (bath - c) + self.carried[z][i] * bath
+    }
+
     /// No water flow: eq. 13, (h/dx)·w at every site.
     pub fn still(masks: &Masks, h_over_dx: &[f64; 5]) -> Exchange {
         Exchange {

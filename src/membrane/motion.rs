@@ -327,6 +327,30 @@ mod tests {
         assert!(spread(&moved.contour) < 1e-12, "still a circle: spread {}", spread(&moved.contour));
     }
 
+    /// The water flux reported at the points carries the step's area change (eq. 16): Σ Jw_k w_k
+    /// over the area weights is dA/dt, for an elongated cell under a pressure dipole with the length
+    /// running ahead of its target (so the tension is on).
+    #[test]
+    fn the_water_flux_integrates_to_the_area_change() {
+        let pts: Vec<(f64, f64)> = (0..80)
+            .map(|k| {
+                let u = std::f64::consts::TAU * k as f64 / 80.0;
+                (2.4 * u.cos(), 1.5 * u.sin())
+            })
+            .collect();
+        let c = Contour::polygon(&pts);
+        let (a, l) = (c.area(), c.length());
+        let p: Vec<f64> = c.x.iter().map(|x| 2.4e6 + 4e5 * (x * x / 2.0 - 1.0)).collect();
+        let moved = advance(&c, &p, a, 0.03, 0.97 * l, 0.1, &mech());
+        assert!(moved.tension > 0.0);
+        let w = area_weights(&c, &normals(&c));
+        let carried: f64 = moved.water_flux.iter().zip(&w).map(|(j, wk)| j * wk).sum();
+        let local: f64 = moved.water_flux.iter().zip(&w).map(|(j, wk)| (j * wk).abs()).sum();
+        let rate = (moved.contour.area() - a) / 0.1;
+        println!("Σ Jw w = {carried:.5}, dA/dt = {rate:.5}, Σ|Jw w| = {local:.5}, tension {:.3}", moved.tension);
+        assert!((carried - rate).abs() < 0.02 * local, "Σ Jw w = {carried} against dA/dt = {rate} (Σ|Jw w| {local})");
+    }
+
     #[test]
     fn under_the_water_law_the_area_grows_by_lp_times_the_pressure_integral() {
         let c = Contour::circle(0.0, 0.0, 1.75, 0.25);
