@@ -43,6 +43,7 @@ pub mod run;
 pub mod scenario;
 mod simd;
 pub mod species;
+pub mod splitmix;
 pub mod stats;
 pub mod sweep;
 pub mod sweep_stats;

@@ -92,9 +92,21 @@ enum Command {
         /// Machine-readable output.
         #[arg(long)]
         json: bool,
-        /// Also write the per-generation table to this Parquet file.
+        /// Also write the tidy tables (stats_measures, stats_generations, stats_survival,
+        /// stats_extinction .parquet) into this directory; for a sweep, where reliability.parquet and
+        /// survival.parquet go (default: the sweep directory).
         #[arg(long)]
         parquet: Option<PathBuf>,
+        /// Leave cells of lower generations out of the run-wide figures (founders start from the
+        /// scenario's initial state, not from a division).
+        #[arg(long, default_value_t = 1)]
+        from_generation: u32,
+        /// Bootstrap resamples of the founder trees.
+        #[arg(long, default_value_t = 1000)]
+        resamples: usize,
+        /// Seed of the bootstrap.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
     },
     /// Pictures of one cell over time, from DIR/run.mcap.
     Render {
@@ -217,32 +229,40 @@ fn execute(command: Command) -> anyhow::Result<()> {
                 sw.name, sw.points(), sw.replicates, r.total, r.mine, r.ran, r.resumed, r.skipped, out.display()
             );
         }
-        Command::Stats { dir, json, parquet } if protocell::sweep_stats::is_sweep(&dir) => {
-            let mut df = protocell::sweep_stats::reliability(&dir)?;
-            let path = parquet.unwrap_or_else(|| dir.join("reliability.parquet"));
-            protocell::output::table::write_parquet(&path, &mut df, &[])?;
-            let mut survival = protocell::sweep_stats::survival(&dir)?;
-            protocell::output::table::write_parquet(&dir.join("survival.parquet"), &mut survival, &[])?;
-            if json {
-                return Err(Error::Path {
-                    path: "--json".into(),
-                    reason: "for a sweep, read reliability.parquet".into(),
+        Command::Stats { dir, json, parquet, from_generation, resamples, seed } => {
+            let options = protocell::stats::Options { from_generation, resamples, seed };
+            if protocell::sweep_stats::is_sweep(&dir) {
+                let out = parquet.unwrap_or_else(|| dir.clone());
+                let mut tables = protocell::sweep_stats::tables(&dir, options)?;
+                for (name, df) in &mut tables {
+                    protocell::output::table::write_parquet(&out.join(name), df, &[])?;
                 }
-                .into());
-            }
-            println!("{df}\nwritten to {}; lineage survival per generation in survival.parquet", path.display());
-        }
-        Command::Stats { dir, json, parquet } => {
-            let st = protocell::stats::compute(&dir)?;
-            if let Some(path) = parquet {
-                let mut df =
-                    st.generation_frame().map_err(|e| Error::Parquet { path: path.clone(), message: e.to_string() })?;
-                protocell::output::table::write_parquet(&path, &mut df, &[])?;
-            }
-            if json {
-                println!("{}", serde_json::to_string_pretty(&st)?);
+                if json {
+                    return Err(Error::Path {
+                        path: "--json".into(),
+                        reason: "for a sweep, read the Parquet tables it writes".into(),
+                    }
+                    .into());
+                }
+                println!(
+                    "{}\nwritten to {}: reliability.parquet, survival.parquet, measures.parquet (every figure per point)",
+                    tables[0].1,
+                    out.display()
+                );
             } else {
-                print_stats(&st);
+                let st = protocell::stats::compute(&dir, options)?;
+                if let Some(out) = parquet {
+                    std::fs::create_dir_all(&out).map_err(|e| Error::Path { path: out.clone(), reason: e.to_string() })?;
+                    let frames = st.frames().map_err(|e| Error::Parquet { path: out.clone(), message: e.to_string() })?;
+                    for (name, mut df) in frames {
+                        protocell::output::table::write_parquet(&out.join(name), &mut df, &[])?;
+                    }
+                }
+                if json {
+                    println!("{}", serde_json::to_string_pretty(&st)?);
+                } else {
+                    print!("{}", st.text());
+                }
             }
         }
         Command::Render { dir, cell, out, species } => {
@@ -439,49 +459,3 @@ fn show_progress(p: &Progress, done: &AtomicBool, t_end: f64) {
     }
 }
 
-fn print_stats(s: &protocell::stats::Stats) {
-    let opt = |v: Option<f64>, digits: usize| v.map_or("-".to_owned(), |x| format!("{x:.digits$}"));
-    println!("{} founders, {} divisions", s.founders, s.divisions);
-    println!(
-        "{:>3} {:>6} {:>8} {:>7} {:>8} {:>7} {:>7} {:>11} {:>5} {:>10} {:>9} {:>7} {:>8}",
-        "gen",
-        "cells",
-        "div frac",
-        "divided",
-        "ruptured",
-        "stalled",
-        "extinct",
-        "quarantined",
-        "alive",
-        "cycle (s)",
-        "± sd",
-        "balance",
-        "survival"
-    );
-    for g in &s.generations {
-        let f = &g.fates;
-        println!(
-            "{:>3} {:>6} {:>8.3} {:>7} {:>8} {:>7} {:>7} {:>11} {:>5} {:>10} {:>9} {:>7} {:>8.3}",
-            g.generation,
-            g.cells,
-            g.divided_fraction,
-            f[0],
-            f[1],
-            f[2],
-            f[3],
-            f[4],
-            f[5],
-            opt(g.cycle_mean_s, 1),
-            opt(g.cycle_std_s, 1),
-            opt(g.size_balance, 3),
-            g.lineage_survival
-        );
-    }
-    println!("divisions with daughters dominated by different morphogens: {}", opt(s.segregated_fraction, 3));
-    println!("daughters whose dominant morphogen differs from the parent's: {}", opt(s.alternation_fraction, 3));
-    println!(
-        "mother-daughter cycle-time correlation: {} ({} pairs)",
-        opt(s.mother_daughter_cycle_correlation, 3),
-        s.mother_daughter_pairs
-    );
-}

@@ -8,6 +8,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Mutex;
 
 use crate::error::Error;
+use crate::splitmix::unit_hash;
 
 /// Daughters left by an agent, and the one a lineage follows.
 pub struct Offspring<A> {
@@ -79,15 +80,6 @@ impl Policy {
             }
         }
     }
-}
-
-/// A uniform number in [0, 1) from (seed, id), by SplitMix64 finalisation.
-fn unit_hash(seed: u64, id: u64) -> f64 {
-    let mut z = seed ^ id.wrapping_mul(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^= z >> 31;
-    (z >> 11) as f64 / (1u64 << 53) as f64
 }
 
 /// Live counts, for progress display, and the request to stop.

@@ -14,6 +14,7 @@ use crate::output::atomic::write_bytes;
 use crate::output::manifest::Recorded;
 use crate::run::{resume, run, RunOptions};
 use crate::scenario::{Scenario, DEFAULT_FILE, DEFAULT_TOML};
+use crate::splitmix::mix;
 
 /// One axis: a scenario key (`table.key`) and its values, in the order given. Axes are taken in the
 /// order of their keys (sorted).
@@ -78,14 +79,6 @@ fn set(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), Str
     }
     t.insert(last.to_owned(), value);
     Ok(())
-}
-
-/// SplitMix64 finalisation.
-fn mix(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
 }
 
 impl Sweep {

@@ -2,47 +2,112 @@
 //! with polars. Reliability is the fraction of ended cycles (cells that divided, ruptured, stalled,
 //! went extinct or were quarantined) that ended in a division.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
 
 use crate::error::Error;
 use crate::output::manifest::Recorded;
-use crate::stats::{polars_error, read};
+use crate::stats::{from_tables, polars_error, read, Options};
 
 /// Whether `dir` holds a sweep (its `sweep.json`).
 pub fn is_sweep(dir: &Path) -> bool {
     dir.join("sweep.json").is_file()
 }
 
-/// The cells of every complete task, with one column per axis (numbers as f64) and `replicate`.
-pub fn merged_cells(dir: &Path) -> Result<DataFrame, Error> {
+/// A complete task of the sweep: its point (axis key → value), replicate and directory.
+struct Task {
+    point: Vec<(String, String)>,
+    replicate: u32,
+    dir: PathBuf,
+}
+
+/// The complete tasks of the sweep in `dir`, in sweep order.
+fn tasks(dir: &Path) -> Result<Vec<Task>, Error> {
     let path = dir.join("sweep.json");
     let text = std::fs::read_to_string(&path).map_err(|e| Error::Path { path: path.clone(), reason: e.to_string() })?;
     let v: serde_json::Value =
         serde_json::from_str(&text).map_err(|e| Error::Path { path: path.clone(), reason: e.to_string() })?;
     let tasks = v["tasks"].as_array().ok_or_else(|| Error::Path { path: path.clone(), reason: "no tasks".into() })?;
-    let mut frames = Vec::new();
-    for t in tasks {
-        let task_dir = dir.join(t["dir"].as_str().unwrap_or_default());
-        if !task_dir.join("cells.parquet").is_file() || !complete(&task_dir) {
-            continue;
-        }
-        let mut lf = read(&task_dir, "cells.parquet")?.lazy();
-        for (k, value) in t["point"].as_object().into_iter().flatten() {
-            let s = value.as_str().unwrap_or_default();
-            lf = lf.with_column(match s.parse::<f64>() {
-                Ok(x) => lit(x).alias(k.as_str()),
-                Err(_) => lit(s).alias(k.as_str()),
-            });
-        }
-        let r = t["replicate"].as_u64().unwrap_or(0) as u32;
-        frames.push(lf.with_column(lit(r).alias("replicate")));
-    }
-    if frames.is_empty() {
+    let out: Vec<Task> = tasks
+        .iter()
+        .map(|t| Task {
+            point: t["point"]
+                .as_object()
+                .into_iter()
+                .flatten()
+                .map(|(k, value)| (k.clone(), value.as_str().unwrap_or_default().to_owned()))
+                .collect(),
+            replicate: t["replicate"].as_u64().unwrap_or(0) as u32,
+            dir: dir.join(t["dir"].as_str().unwrap_or_default()),
+        })
+        .filter(|t| t.dir.join("cells.parquet").is_file() && complete(&t.dir))
+        .collect();
+    if out.is_empty() {
         return Err(Error::Path { path: dir.to_owned(), reason: "no complete task yet".into() });
     }
+    Ok(out)
+}
+
+/// Literal columns naming a point (numbers as f64) and `replicate`.
+fn point_columns(lf: LazyFrame, point: &[(String, String)], replicate: Option<u32>) -> LazyFrame {
+    let mut lf = lf;
+    for (k, s) in point {
+        lf = lf.with_column(match s.parse::<f64>() {
+            Ok(x) => lit(x).alias(k.as_str()),
+            Err(_) => lit(s.as_str()).alias(k.as_str()),
+        });
+    }
+    match replicate {
+        Some(r) => lf.with_column(lit(r).alias("replicate")),
+        None => lf,
+    }
+}
+
+/// Table `name` of the given tasks, concatenated, with `replicate` and (optionally) the axis columns.
+fn merged(tasks: &[&Task], name: &str, with_point: bool) -> Result<DataFrame, Error> {
+    let frames = tasks
+        .iter()
+        .map(|t| {
+            let point: &[(String, String)] = if with_point { &t.point } else { &[] };
+            Ok(point_columns(read(&t.dir, name)?.lazy(), point, Some(t.replicate)))
+        })
+        .collect::<Result<Vec<_>, Error>>()?;
     concat(frames, UnionArgs::default()).and_then(|lf| lf.collect()).map_err(polars_error)
+}
+
+/// The cells of every complete task, with one column per axis (numbers as f64) and `replicate`.
+pub fn merged_cells(dir: &Path) -> Result<DataFrame, Error> {
+    merged(&tasks(dir)?.iter().collect::<Vec<_>>(), "cells.parquet", true)
+}
+
+/// Every figure of [`crate::stats`] per point (replicates' founder trees pooled), as a tidy table:
+/// the axis columns, then key, estimate, lo, hi, n, method.
+pub fn measures(dir: &Path, options: Options) -> Result<DataFrame, Error> {
+    let tasks = tasks(dir)?;
+    let mut points: Vec<&Vec<(String, String)>> = Vec::new();
+    for t in &tasks {
+        if !points.contains(&&t.point) {
+            points.push(&t.point);
+        }
+    }
+    let mut frames = Vec::new();
+    for point in points {
+        let of: Vec<&Task> = tasks.iter().filter(|t| &t.point == point).collect();
+        let st = from_tables(&merged(&of, "cells.parquet", false)?, &merged(&of, "divisions.parquet", false)?, options)?;
+        let (_, measures) = st.frames().map_err(polars_error)?.swap_remove(0);
+        frames.push(point_columns(measures.lazy(), point, None));
+    }
+    concat(frames, UnionArgs::default()).and_then(|lf| lf.collect()).map_err(polars_error)
+}
+
+/// The sweep's tables for `protocell stats`: reliability, survival and measures per point.
+pub fn tables(dir: &Path, options: Options) -> Result<Vec<(&'static str, DataFrame)>, Error> {
+    Ok(vec![
+        ("reliability.parquet", reliability(dir)?),
+        ("survival.parquet", survival(dir)?),
+        ("measures.parquet", measures(dir, options)?),
+    ])
 }
 
 fn complete(dir: &Path) -> bool {
