@@ -1,7 +1,9 @@
-"""Figures of a protocell run (PNG, matplotlib): cycle-time histogram, reliability by generation, the
+"""Figures of a protocell run (PNG, matplotlib): the cycle-time histogram against the Euler-Lotka
+population doubling time, reliability by generation with Wilson intervals, Kaplan-Meier time to
+failure with Greenwood bands, the kin-correlation matrix, S_d against S_b with the fitted slope, the
 lineage tree on a time axis coloured by dominant morphogen, membrane length against the growth law
 (like Fig. 7d/e), and the pressure along the founder's contour at its last snapshot before dividing
-(like Fig. 6, from run.mcap).
+(like Fig. 6, from run.mcap). Statistics from `lineage_stats.report` (200 bootstrap resamples).
 
 Usage: python analysis/figures.py RUN_DIR [OUT_DIR]   (OUT_DIR defaults to RUN_DIR/figures)
 """
@@ -25,24 +27,91 @@ import lineage_stats  # noqa: E402
 COLOURS = {"g1": "#d7301f", "g2": "#2b5cd7", "none": "#888888"}
 
 
-def cycle_histogram(cells: pl.DataFrame, ax) -> None:
+def cycle_histogram(data, ax) -> None:
+    cells, m = data
     cycles = cells.filter(pl.col("fate") == "divided")["cycle_time_s"]
-    ax.hist(cycles.to_list(), bins=20, color="#555555")
+    ax.hist(cycles.to_list(), bins=20, color="#555555", label="cycle time τ")
+    for key, style, label in [("growth.euler_lotka_per_s", "--", "ln 2 / Λ, Euler-Lotka"), ("growth.observed_per_s", ":", "ln 2 / Λ, observed N(t)")]:
+        lam = m[key]["estimate"]
+        if lam:
+            ax.axvline(np.log(2) / lam, color="#d7301f", linestyle=style, label=label)
     ax.set_xlabel("cycle time (s)")
     ax.set_ylabel("divisions")
     ax.set_title(f"Cycle time ({len(cycles)} divisions, mean {cycles.mean():.0f} s)")
+    ax.legend(loc="upper right", fontsize=8)
 
 
-def reliability(table: pl.DataFrame, ax) -> None:
-    ax.plot(table["generation"], table["divided_fraction"], "o-", label="fraction that divided")
-    ax.plot(table["generation"], table["lineage_survival"], "s--", label="lineage survival")
-    if "size_balance" in table.columns:
-        ax.plot(table["generation"], table["size_balance"], "^:", label="daughter size balance")
+def _errorbars(values: list[dict]):
+    est = np.array([v["estimate"] if v["estimate"] is not None else np.nan for v in values])
+    lo = np.array([v["lo"] if v["lo"] is not None else np.nan for v in values])
+    hi = np.array([v["hi"] if v["hi"] is not None else np.nan for v in values])
+    return est, np.vstack([est - lo, hi - est])
+
+
+def reliability(report: dict, ax) -> None:
+    g = report["generations"]
+    gen = [r["generation"] for r in g]
+    est, err = _errorbars([r["reliability"] for r in g])
+    ax.errorbar(gen, est, yerr=err, fmt="o-", capsize=3, label="reliability (divided / ended), Wilson 95%")
+    ax.plot(gen, [r["lineage_survival"] for r in g], "s--", label="lineage survival")
+    ax.plot(gen, [r["size_balance"] if r["size_balance"] is not None else np.nan for r in g], "^:", label="daughter size balance")
     ax.set_ylim(0, 1.05)
     ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
     ax.set_xlabel("generation")
     ax.set_title("Reliability by generation")
-    ax.legend(loc="lower left")
+    ax.legend(loc="lower left", fontsize=8)
+
+
+def survival(report: dict, ax) -> None:
+    for c in report["survival"]:
+        ages = [0.0] + [s["age_s"] for s in c["steps"]]
+        surv = [1.0] + [s["survival"] for s in c["steps"]]
+        lo = [1.0] + [s["lo"] for s in c["steps"]]
+        hi = [1.0] + [s["hi"] for s in c["steps"]]
+        line = ax.step(ages, surv, where="post", label=f"{c['failure']} ({c['failures']} of {c['cells']})")[0]
+        ax.fill_between(ages, lo, hi, step="post", alpha=0.2, color=line.get_color())
+    ax.set_ylim(0, 1.05)
+    ax.set_xlabel("age (s since birth)")
+    ax.set_ylabel("survival (division censors)")
+    ax.set_title("Time to failure (Kaplan-Meier, Greenwood 95%)")
+    ax.legend(loc="lower left", fontsize=8)
+
+
+def kin_matrix(report: dict, ax) -> None:
+    kin = report["measures"]
+    rows, cols = ["mother_daughter", "sisters", "cousins"], ["cycle_time_s", "birth_area_um2"]
+    grid = np.array([[kin[f"kin.{r}.{c}"]["estimate"] or np.nan for c in cols] for r in rows], dtype=float)
+    im = ax.imshow(grid, vmin=-1, vmax=1, cmap="RdBu_r")
+    for i, r in enumerate(rows):
+        for j, c in enumerate(cols):
+            v = kin[f"kin.{r}.{c}"]
+            lo, hi = v["lo"], v["hi"]
+            band = f"\n[{lo:.2f}, {hi:.2f}]" if lo is not None else ""
+            ax.text(j, i, f"{grid[i, j]:.2f}{band}\n{v['n']} pairs", ha="center", va="center", fontsize=8)
+    ax.set_xticks(range(2), ["τ", "S_b"])
+    ax.set_yticks(range(3), ["mother-daughter", "sisters", "cousins"])
+    ax.set_title("Kin correlations (Pearson, bootstrap 95%)")
+    plt.colorbar(im, ax=ax)
+
+
+def size_control(data, ax) -> None:
+    cells, report = data
+    m = report["measures"]
+    frm = report["options"]["from_generation"]
+    cyc = cells.filter((pl.col("fate") == "divided") & (pl.col("generation") >= frm))
+    sb, sd = cyc["area_birth_um2"].to_numpy(), cyc["area_end_um2"].to_numpy()
+    ax.plot(sb, sd, ".", alpha=0.5, color="#555555")
+    b = m["size_control.division_on_birth_slope"]
+    if b["estimate"] is not None:
+        x = np.linspace(sb.min(), sb.max(), 2)
+        band = f" [{b['lo']:.2f}, {b['hi']:.2f}]" if b["lo"] is not None else ""
+        ax.plot(x, sd.mean() + b["estimate"] * (x - sb.mean()), "-", color="#d7301f", label=f"slope {b['estimate']:.2f}{band}")
+        for ref, style, name in [(0.0, ":", "sizer"), (1.0, "--", "adder"), (2.0, "-.", "timer")]:
+            ax.plot(x, sd.mean() + ref * (x - sb.mean()), style, color="#888888", label=f"{name} (slope {ref:.0f})")
+    ax.set_xlabel("birth area S_b (µm²)")
+    ax.set_ylabel("division area S_d (µm²)")
+    ax.set_title(f"Size control (α = {m['size_control.alpha']['estimate'] or float('nan'):.2f})")
+    ax.legend(loc="upper left", fontsize=8)
 
 
 def lineage_tree(cells: pl.DataFrame, ax) -> None:
@@ -117,13 +186,15 @@ def main(argv: list[str]) -> int:
     run = Path(argv[0])
     out = Path(argv[1]) if len(argv) > 1 else run / "figures"
     out.mkdir(parents=True, exist_ok=True)
-    cells_lf, divisions_lf = lineage_stats.scan(run, "cells.parquet"), lineage_stats.scan(run, "divisions.parquet")
-    cells = cells_lf.collect()
-    table = lineage_stats.per_generation(cells_lf, divisions_lf)
+    cells = lineage_stats.scan(run, "cells.parquet").collect()
+    report = lineage_stats.report(cells, lineage_stats.scan(run, "divisions.parquet").collect(), resamples=200)
     ts = pl.read_parquet(run / "timeseries.parquet")
     for name, draw, data in [
-        ("cycle_times.png", cycle_histogram, cells),
-        ("reliability.png", reliability, table),
+        ("cycle_times.png", cycle_histogram, (cells, report["measures"])),
+        ("reliability.png", reliability, report),
+        ("survival.png", survival, report),
+        ("kin_correlations.png", kin_matrix, report),
+        ("size_control.png", size_control, (cells, report)),
         ("lineage_tree.png", lineage_tree, cells),
         ("length_vs_law.png", length_vs_law, ts),
     ]:

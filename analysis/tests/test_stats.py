@@ -29,31 +29,49 @@ def run_dir(tmp_path_factory):
     return d / "out"
 
 
-def test_python_stats_equal_rust_stats(run_dir):
-    rust = json.loads(subprocess.run([str(BIN), "stats", str(run_dir), "--json"], check=True, capture_output=True, text=True).stdout)
-    cells = lineage_stats.scan(run_dir, "cells.parquet")
-    divisions = lineage_stats.scan(run_dir, "divisions.parquet")
-    table = lineage_stats.per_generation(cells, divisions)
-    totals = lineage_stats.summary(cells, divisions)
-    assert totals["founders"] == rust["founders"] == 2
-    assert totals["divisions"] == rust["divisions"]
-    for key in ("segregated_fraction", "alternation_fraction", "mother_daughter_cycle_correlation"):
-        if rust[key] is None:
-            assert totals[key] is None
+def flatten(tree: dict, prefix: str = "") -> dict:
+    """Nested measures back to dotted keys (an interval is a dict with `estimate`)."""
+    out = {}
+    for k, v in tree.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict) and "estimate" not in v:
+            out.update(flatten(v, key + "."))
         else:
-            assert totals[key] == pytest.approx(rust[key], rel=1e-9), key
-    assert table.height == len(rust["generations"])
-    for row, g in zip(table.to_dicts(), rust["generations"]):
-        assert row["generation"] == g["generation"]
-        assert row["cells"] == g["cells"]
-        assert row["divided_fraction"] == pytest.approx(g["divided_fraction"])
-        assert [row[f] for f in lineage_stats.FATES] == g["fates"]
-        for key in ("cycle_mean_s", "cycle_std_s", "size_balance"):
-            if g[key] is None:
-                assert row[key] is None
-            else:
-                assert row[key] == pytest.approx(g[key], rel=1e-9), key
-        assert row["lineage_survival"] == pytest.approx(g["lineage_survival"])
+            out[key] = v
+    return out
+
+
+def assert_same(py, rust, where="report"):
+    if isinstance(rust, dict):
+        assert set(py) == set(rust), f"{where}: keys {sorted(set(py) ^ set(rust))}"
+        for k in rust:
+            assert_same(py[k], rust[k], f"{where}.{k}")
+    elif isinstance(rust, list):
+        assert len(py) == len(rust), where
+        for k, (a, b) in enumerate(zip(py, rust)):
+            assert_same(a, b, f"{where}[{k}]")
+    elif isinstance(rust, float):
+        assert py == pytest.approx(rust, rel=1e-9, abs=1e-12), where
+    else:
+        assert py == rust, where
+
+
+@pytest.mark.parametrize("from_generation", [0, 1])
+def test_python_stats_equal_rust_stats(run_dir, from_generation):
+    args = ["--json", "--from-generation", str(from_generation), "--resamples", "200", "--seed", "3"]
+    rust = json.loads(subprocess.run([str(BIN), "stats", str(run_dir), *args], check=True, capture_output=True, text=True).stdout)
+    cells = lineage_stats.scan(run_dir, "cells.parquet").collect()
+    divisions = lineage_stats.scan(run_dir, "divisions.parquet").collect()
+    py = lineage_stats.report(cells, divisions, from_generation, resamples=200, seed=3)
+    assert py["founders"] == rust["founders"] == 2
+    bootstrapped = [k for k, v in py["measures"].items() if v["method"] == "tree_bootstrap" and v["lo"] is not None]
+    assert len(bootstrapped) > 20, "the run gives bootstrap intervals to compare"
+    assert_same({**py, "measures": py["measures"]}, {**rust, "measures": flatten(rust["measures"])})
+
+
+def test_splitmix_matches_the_reference_sequence():
+    g = lineage_stats.SplitMix64(1234567)
+    assert [g.next(), g.next()] == [6457827717110365317, 3203168211198807973]
 
 
 def test_a_directory_of_runs_is_read_as_one(run_dir, tmp_path):
