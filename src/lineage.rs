@@ -1,5 +1,6 @@
 //! The lineage tree: one node per cell, one edge per parent-daughter link (petgraph), exported as
-//! Newick with NHX attributes (one tree per founder) and as GraphViz.
+//! Newick with NHX attributes (one tree per founder), as GraphViz, and as the ALife phylogeny data
+//! standard's CSV (Lalejini et al. 2019: `id`, `ancestor_list`, `origin_time`, plus our traits).
 
 use std::collections::HashMap;
 use std::fmt::Write;
@@ -75,6 +76,33 @@ impl Lineage {
             r.birth.dominant(),
             r.end.dominant()
         );
+    }
+
+    /// ALife standard phylogeny CSV, one row per cell in id order; `ancestor_list` is `[parent]`, or
+    /// `[none]` for a founder; times in s, areas in µm², `cycle_time_s` empty unless the cell divided.
+    pub fn alife_csv(&self) -> String {
+        let mut out = String::from(
+            "id,ancestor_list,origin_time,destruction_time,generation,fate,dominant_at_birth,area_birth_um2,area_end_um2,cycle_time_s\n",
+        );
+        let mut nodes: Vec<&CellRecord> = self.graph.node_weights().collect();
+        nodes.sort_by_key(|r| r.cell_id);
+        for r in nodes {
+            let ancestor = r.parent_id.map_or("none".to_owned(), |p| p.to_string());
+            let cycle = if r.fate == "divided" { (r.end.time_s - r.birth.time_s).to_string() } else { String::new() };
+            let _ = writeln!(
+                out,
+                "{},[{ancestor}],{},{},{},{},{},{},{},{cycle}",
+                r.cell_id,
+                r.birth.time_s,
+                r.end.time_s,
+                r.generation,
+                r.fate,
+                r.birth.dominant(),
+                r.birth.area_um2,
+                r.end.area_um2
+            );
+        }
+        out
     }
 
     /// GraphViz, nodes coloured by the dominant morphogen at birth.

@@ -32,6 +32,7 @@ pub fn write_outputs(out_dir: &Path, lives: &[&(u64, Life)], manifest: &Manifest
     let tree = Lineage::build(&records);
     write_bytes(&out_dir.join("lineage.nwk"), tree.newick().as_bytes())?;
     write_bytes(&out_dir.join("lineage.dot"), tree.dot().as_bytes())?;
+    write_bytes(&out_dir.join("lineage_alife.csv"), tree.alife_csv().as_bytes())?;
     let finals: Vec<_> = lives.iter().filter_map(|(id, l)| l.final_picture.as_ref().map(|p| (*id, p))).collect();
     for (id, picture) in &finals {
         let name =

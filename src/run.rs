@@ -70,13 +70,14 @@ fn policy(s: &Scenario, seed: u64) -> Policy {
 }
 
 /// The files and directories a run writes, for `--force` to remove.
-const OWN_FILES: [&str; 7] = [
+const OWN_FILES: [&str; 8] = [
     "cells.parquet",
     "divisions.parquet",
     "timeseries.parquet",
     "run.mcap",
     "lineage.nwk",
     "lineage.dot",
+    "lineage_alife.csv",
     "manifest.json",
 ];
 

@@ -3,6 +3,7 @@
 import json
 import subprocess
 
+import polars as pl
 import pytest
 
 import lineage_stats
@@ -92,3 +93,21 @@ def test_figures_are_written_and_not_empty(run_dir, tmp_path):
     for name in ("cycle_times.png", "reliability.png", "lineage_tree.png", "length_vs_law.png", "pressure_profile.png"):
         data = (tmp_path / name).read_bytes()
         assert data[:4] == b"\x89PNG" and len(data) > 5000, name
+
+
+def test_the_alife_phylogeny_csv_matches_the_cells_table(run_dir):
+    import csv
+
+    rows = list(csv.DictReader(open(run_dir / "lineage_alife.csv", newline="")))
+    cells = pl.read_parquet(run_dir / "cells.parquet").sort("cell_id")
+    assert [int(r["id"]) for r in rows] == cells["cell_id"].to_list()
+    for r, c in zip(rows, cells.iter_rows(named=True)):
+        assert r["ancestor_list"] == ("[none]" if c["parent_id"] is None else f"[{c['parent_id']}]")
+        assert float(r["origin_time"]) == c["birth_time_s"] and float(r["destruction_time"]) == c["end_time_s"]
+        assert r["fate"] == c["fate"]
+        if c["cycle_time_s"] is None:
+            assert r["cycle_time_s"] == ""
+        else:
+            assert float(r["cycle_time_s"]) == pytest.approx(c["cycle_time_s"], rel=1e-12)
+    table = pl.read_csv(run_dir / "lineage_alife.csv")
+    assert table.height == cells.height and table["origin_time"].dtype == pl.Float64

@@ -127,19 +127,17 @@ impl Stats {
         }
 
         let _ = writeln!(s, "\nTime to failure (Kaplan-Meier, Greenwood 95% band; division, quarantine and the run's end censor)");
+        let median = self.m("traits.cycle_time_s.median").estimate;
         for c in &self.survival {
-            let last = c.steps.last();
-            let _ = writeln!(
-                s,
-                "  {:<9} {} failures of {} cells; S = {} [{}, {}] at age {} s",
-                c.failure,
-                c.failures,
-                c.cells,
-                num(last.map(|l| l.survival).or(Some(1.0))),
-                num(last.map(|l| l.lo).or(Some(1.0))),
-                num(last.map(|l| l.hi).or(Some(1.0))),
-                num(last.map(|l| l.age_s))
-            );
+            let at = |age: f64| {
+                let step = c.steps.iter().take_while(|st| st.age_s <= age).last();
+                step.map_or("1".to_owned(), |st| format!("{} [{}, {}]", significant(st.survival), significant(st.lo), significant(st.hi)))
+            };
+            let ages = median.map_or(String::new(), |m| {
+                format!("; S(median τ = {}) = {}, S(2 median τ) = {}", significant(m), at(m), at(2.0 * m))
+            });
+            let last = c.steps.last().map_or(String::new(), |st| format!("; last failure at age {} s", significant(st.age_s)));
+            let _ = writeln!(s, "  {:<9} {} failures of {} cells{ages}{last}", c.failure, c.failures, c.cells);
         }
         s
     }

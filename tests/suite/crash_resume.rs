@@ -81,7 +81,7 @@ fn same_results(a: &Path, b: &Path) {
     for name in ["cells.parquet", "divisions.parquet", "timeseries.parquet"] {
         assert!(table(a, name).equals_missing(&table(b, name)), "{name} differs");
     }
-    for name in ["lineage.nwk", "lineage.dot"] {
+    for name in ["lineage.nwk", "lineage.dot", "lineage_alife.csv"] {
         assert_eq!(std::fs::read(a.join(name)).unwrap(), std::fs::read(b.join(name)).unwrap(), "{name} differs");
     }
     assert!(messages(a) == messages(b), "run.mcap messages differ");

@@ -48,7 +48,7 @@ fn results_are_identical_for_one_and_two_threads_and_differ_with_the_seed() {
         assert!(read(&one, f).equals_missing(&read(&two, f)), "{f} differs between 1 and 2 threads");
     }
     assert_eq!(messages(&one), messages(&two), "MCAP messages differ between 1 and 2 threads");
-    for f in ["lineage.nwk", "lineage.dot"] {
+    for f in ["lineage.nwk", "lineage.dot", "lineage_alife.csv"] {
         assert_eq!(std::fs::read(one.join(f)).unwrap(), std::fs::read(two.join(f)).unwrap(), "{f}");
     }
     assert!(!read(&one, "cells.parquet").equals_missing(&read(&other, "cells.parquet")), "another seed, another tree");
