@@ -1,5 +1,6 @@
-"""The phase diagram of a sweep: reliability (the fraction of ended cycles that divided) as a heat
-map over two axes, from the `reliability.parquet` that `protocell stats SWEEP_DIR` writes.
+"""The phase diagram of a sweep: reliability (the fraction of ended cycles that divided, with its
+Wilson 95% interval) as a heat map over two axes, from the `measures.parquet` that
+`protocell stats SWEEP_DIR` writes (cycles of generation >= 1, as `protocell stats`).
 
     python analysis/phase_diagram.py runs/sweep_td_k3 [--x doubling_time_s] [--y k3] [--facet AXIS]
 """
@@ -15,36 +16,52 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import polars as pl  # noqa: E402
 
+import lineage_stats  # noqa: E402
 
-def grid(table: pl.DataFrame, x: str, y: str, value: str) -> tuple[list, list, np.ndarray]:
-    """Values of `value` on the (y, x) grid, averaged over any other axis; NaN where no cycle ended."""
-    merged = table.group_by([x, y]).agg(
-        (pl.col("divided").sum() / pl.col("ended").sum()).alias("reliability"),
-        pl.col("cycle_mean_s").mean(),
+
+def points(measures: pl.DataFrame, axes: list[str]) -> pl.DataFrame:
+    """One row per point: ended cycles, divided cycles, divided cycles' summed cycle time."""
+    def take(key, name):
+        return measures.filter(pl.col("key") == key).select(*axes, pl.col("estimate").alias(name), pl.col("n").alias(f"{name}_n"))
+
+    t = take("fates.divided", "reliability").join(take("traits.cycle_time_s.mean", "cycle"), on=axes, how="left")
+    return t.with_columns(
+        pl.col("reliability_n").alias("ended"),
+        (pl.col("reliability").fill_null(0.0) * pl.col("reliability_n")).round().alias("divided"),
+        (pl.col("cycle").fill_null(0.0) * pl.col("cycle_n")).alias("cycle_sum"),
     )
+
+
+def grid(table: pl.DataFrame, x: str, y: str):
+    """Per (y, x) cell, pooled over any other axis: (divided, ended, mean cycle)."""
+    merged = table.group_by([x, y]).agg(pl.col("divided").sum(), pl.col("ended").sum(), pl.col("cycle_sum").sum(), pl.col("cycle_n").sum())
     xs, ys = sorted(merged[x].unique().to_list()), sorted(merged[y].unique().to_list())
-    z = np.full((len(ys), len(xs)), np.nan)
-    for row in merged.iter_rows(named=True):
-        if row[value] is not None:
-            z[ys.index(row[y]), xs.index(row[x])] = row[value]
-    return xs, ys, z
+    cells = {}
+    for r in merged.iter_rows(named=True):
+        cycle = r["cycle_sum"] / r["cycle_n"] if r["cycle_n"] else None
+        cells[(ys.index(r[y]), xs.index(r[x]))] = (int(r["divided"]), int(r["ended"]), cycle)
+    return xs, ys, cells
 
 
 def panel(ax, table: pl.DataFrame, x: str, y: str):
-    """One heat map of reliability on `ax`, each cell labelled with its reliability and mean cycle."""
-    xs, ys, z = grid(table, x, y, "reliability")
-    _, _, cycles = grid(table, x, y, "cycle_mean_s")
+    """One heat map of reliability on `ax`, each cell labelled with reliability [Wilson 95%], ended
+    cycles and mean cycle time."""
+    xs, ys, cells = grid(table, x, y)
+    z = np.full((len(ys), len(xs)), np.nan)
+    for (i, j), (k, n, _) in cells.items():
+        if n:
+            z[i, j] = k / n
     im = ax.imshow(z, origin="lower", cmap="viridis", vmin=0.0, vmax=1.0, aspect="auto")
     ax.set_xticks(range(len(xs)), [f"{v:g}" for v in xs])
     ax.set_yticks(range(len(ys)), [f"{v:g}" for v in ys])
     ax.set_xlabel(x)
     ax.set_ylabel(y)
-    for i in range(len(ys)):
-        for j in range(len(xs)):
-            text = "–" if np.isnan(z[i, j]) else f"{z[i, j]:.2f}"
-            if not np.isnan(cycles[i, j]):
-                text += f"\n{cycles[i, j]:.0f} s"
-            ax.text(j, i, text, ha="center", va="center", color="white" if z[i, j] < 0.6 else "black", fontsize=8)
+    for (i, j), (k, n, cycle) in cells.items():
+        w = lineage_stats.wilson(k, n)
+        text = "–" if not n else f"{w['estimate']:.3f}\n[{w['lo']:.3f}, {w['hi']:.3f}]\nn = {n}"
+        if cycle is not None:
+            text += f"\n{cycle:.0f} s"
+        ax.text(j, i, text, ha="center", va="center", color="white" if not n or k / n < 0.6 else "black", fontsize=7)
     return im
 
 
@@ -61,7 +78,7 @@ def main() -> None:
         raise SystemExit("a phase diagram needs two axes")
     x = args.x or axes[-1]
     y = args.y or next(a for a in axes if a != x)
-    table = pl.read_parquet(args.sweep_dir / "reliability.parquet")
+    table = points(pl.read_parquet(args.sweep_dir / "measures.parquet"), axes)
     facets = [(None, table)]
     if args.facet:
         facets = [(v, table.filter(pl.col(args.facet) == v)) for v in sorted(table[args.facet].unique().to_list())]
@@ -71,7 +88,7 @@ def main() -> None:
         if k:
             ax.set_ylabel("")
         ax.set_title(f"{args.facet} = {value}" if args.facet else "Reliability over the sweep")
-    fig.suptitle("cell: reliability (divided / ended cycles), mean cycle; –: no cycle ended")
+    fig.suptitle("cell: reliability (divided / ended cycles) [Wilson 95%], ended cycles, mean cycle; –: no cycle ended")
     fig.colorbar(im, ax=list(axs[0]), label="reliability (divided / ended cycles)")
     out = args.out or args.sweep_dir / "phase_diagram.png"
     fig.savefig(out, dpi=120, bbox_inches="tight")

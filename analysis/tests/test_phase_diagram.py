@@ -5,6 +5,7 @@ import sys
 
 import polars as pl
 
+import lineage_stats
 import phase_diagram
 from conftest import BIN, ROOT
 SWEEP = """
@@ -25,12 +26,15 @@ def test_the_heat_map_shows_the_merged_reliability(tmp_path):
     out = tmp_path / "out"
     subprocess.run([str(BIN), "sweep", str(tmp_path / "tiny.toml"), "--out", str(out)], check=True, capture_output=True)
     subprocess.run([str(BIN), "stats", str(out)], check=True, capture_output=True)
-    table = pl.read_parquet(out / "reliability.parquet")
-    xs, ys, z = phase_diagram.grid(table, "doubling_time_s", "k3", "reliability")
+    table = phase_diagram.points(pl.read_parquet(out / "measures.parquet"), ["k3", "doubling_time_s"])
+    xs, ys, cells = phase_diagram.grid(table, "doubling_time_s", "k3")
     assert xs == [250.0, 400.0] and ys == [0.4, 0.6]
-    for row in table.iter_rows(named=True):
-        expected = row["divided"] / row["ended"] if row["ended"] else None
-        got = z[ys.index(row["k3"]), xs.index(row["doubling_time_s"])]
-        assert (expected is None and got != got) or abs(got - expected) < 1e-12
+    merged = pl.scan_parquet(str(out / "**" / "cells.parquet"), hive_partitioning=True).collect()
+    for (i, j), (divided, ended, _) in cells.items():
+        own = merged.filter(
+            (pl.col("k3") == ys[i]) & (pl.col("doubling_time_s") == xs[j]) & (pl.col("generation") >= 1)
+            & pl.col("fate").is_in(lineage_stats.ENDED)
+        )
+        assert (divided, ended) == ((own["fate"] == "divided").sum(), own.height)
     subprocess.run([sys.executable, str(ROOT / "analysis" / "phase_diagram.py"), str(out)], check=True)
     assert (out / "phase_diagram.png").stat().st_size > 1000
