@@ -2,8 +2,9 @@
 
 Usage: python analysis/lineage_stats.py RUN_DIR_OR_SWEEP_DIR [--from-generation G] [--resamples B] [--seed S]
 
-Reads `cells.parquet` and `divisions.parquet` (a directory of runs, for example a hive-partitioned
-sweep, is read as one table; its `replicate` column separates runs) and prints the report as JSON.
+Reads `cells.parquet` and `divisions.parquet` (a directory of runs is read as one table, its
+`replicate` column separating runs) and prints the report as JSON; for a sweep directory (with its
+`sweep.json`), a list of reports, one per point.
 Definitions, keys and the bootstrap (SplitMix64 draws of whole founder trees, percentile intervals)
 are those of `src/stats/` in the Rust crate, so the two agree to rounding; the analysis tests check it.
 """
@@ -444,8 +445,16 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--seed", type=int, default=1)
     a = ap.parse_args(argv)
     cells, divisions = scan(a.root, "cells.parquet").collect(), scan(a.root, "divisions.parquet").collect()
-    r = report(cells, divisions, a.from_generation, a.resamples, a.seed)
-    print(json.dumps({**r, "measures": nest(r["measures"])}, indent=2, ensure_ascii=False))
+    sweep = a.root / "sweep.json"
+    axes = [x["column"] for x in json.loads(sweep.read_text())["sweep"]["axes"]] if sweep.exists() else []
+    out = []
+    for point, part in cells.group_by(axes, maintain_order=True) if axes else [((), cells)]:
+        own = divisions
+        for k, v in zip(axes, point):
+            own = own.filter(pl.col(k) == v)
+        r = report(part, own, a.from_generation, a.resamples, a.seed)
+        out.append({"point": dict(zip(axes, point)), **r, "measures": nest(r["measures"])})
+    print(json.dumps(out if axes else out[0], indent=2, ensure_ascii=False, default=str))
     return 0
 
 
