@@ -131,7 +131,7 @@ def build(cells: pl.DataFrame, divisions: pl.DataFrame) -> list[list[Cell]]:
         f = r["area_fraction_a"]
         trees[t][c].smaller_fraction = None if f is None else min(f, 1 - f)
         a, b = r["dominant_a"], r["dominant_b"]
-        trees[t][c].segregated = (a != b) if a in ("g1", "g2") and b in ("g1", "g2") else None
+        trees[t][c].segregated = a in ("g1", "g2") and b in ("g1", "g2") and a != b
     return trees
 
 
@@ -273,8 +273,8 @@ def counts(trees, frm: int) -> dict:
         if c.generation >= max(frm, 1) and c.simulated and c.parent is not None and c.dominant and t[c.parent].dominant
     ]
     out["morphogen.alternated"] = (sum(alt), len(alt))
-    for m in ("g1", "g2"):
-        of = [c for c in ended if c.dominant == m]
+    for m in ("g1", "g2", "none"):
+        of = [c for c in ended if c.dominant == (None if m == "none" else m)]
         out[f"morphogen.reliability.{m}"] = (sum(c.status == "divided" for c in of), len(of))
     return out
 
@@ -313,10 +313,11 @@ def values(trees, frm: int) -> dict:
     ended = sum(c.generation >= frm and c.ended for t in trees for c in t)
     out["growth.euler_lotka_per_s"] = (euler_lotka(tau, ended) if ended else None, ended)
     out["growth.observed_per_s"] = (observed_growth(trees), sum(len(t) for t in trees))
+    for m in ("g1", "g2", "none"):
+        t = [c.tau for c in cycles if c.dominant == (None if m == "none" else m)]
+        out[f"morphogen.cycle_time_s.{m}"] = (_mean(t), len(t))
     t1 = [c.tau for c in cycles if c.dominant == "g1"]
     t2 = [c.tau for c in cycles if c.dominant == "g2"]
-    out["morphogen.cycle_time_s.g1"] = (_mean(t1), len(t1))
-    out["morphogen.cycle_time_s.g2"] = (_mean(t2), len(t2))
     out["morphogen.cycle_time_s.g1_minus_g2"] = (
         None if not t1 or not t2 else _mean(t1) - _mean(t2),
         len(t1) + len(t2),

@@ -44,6 +44,10 @@ fn is_cycle(c: &Cell, from: u32) -> bool {
     c.generation >= from && c.status.divided()
 }
 
+/// The dominant morphogen at birth, by key (`none`: neither holds 60% of g1 + g2).
+const BIRTH_DOMINANCE: [(&str, Option<Morphogen>); 3] =
+    [("g1", Some(Morphogen::G1)), ("g2", Some(Morphogen::G2)), ("none", None)];
+
 /// The traits of a cycle, by key.
 const TRAITS: [(&str, fn(&Cell) -> Option<f64>); 6] = [
     ("cycle_time_s", Cell::cycle_s),
@@ -74,8 +78,8 @@ pub fn counts(trees: &[&Tree], from: u32) -> Vec<Count> {
         .filter_map(|(t, c)| Some(c.dominant? != t.cells[c.parent?].dominant?))
         .collect();
     push("morphogen.alternated", alternated.iter().filter(|&&a| a).count(), alternated.len());
-    for (name, m) in [("g1", Morphogen::G1), ("g2", Morphogen::G2)] {
-        let of: Vec<Fate> = ended.iter().filter(|(_, c)| c.dominant == Some(m)).map(|(f, _)| *f).collect();
+    for (name, m) in BIRTH_DOMINANCE {
+        let of: Vec<Fate> = ended.iter().filter(|(_, c)| c.dominant == m).map(|(f, _)| *f).collect();
         push(&format!("morphogen.reliability.{name}"), of.iter().filter(|&&f| f == Fate::Divided).count(), of.len());
     }
     out
@@ -222,10 +226,14 @@ pub fn values(trees: &[&Tree], from: u32) -> Vec<Value> {
     push("growth.euler_lotka_per_s".into(), (ended > 0).then(|| euler_lotka(&tau, ended)).flatten(), ended);
     push("growth.observed_per_s".into(), observed_growth(trees), cells(trees).count());
 
-    let by = |m: Morphogen| -> Vec<&Cell> { cycles.iter().copied().filter(|c| c.dominant == Some(m)).collect() };
-    let (t1, t2) = (trait_of(Cell::cycle_s, &by(Morphogen::G1)), trait_of(Cell::cycle_s, &by(Morphogen::G2)));
-    push("morphogen.cycle_time_s.g1".into(), mean(&t1), t1.len());
-    push("morphogen.cycle_time_s.g2".into(), mean(&t2), t2.len());
+    let by = |m: Option<Morphogen>| -> Vec<f64> {
+        trait_of(Cell::cycle_s, &cycles.iter().copied().filter(|c| c.dominant == m).collect::<Vec<_>>())
+    };
+    for (name, m) in BIRTH_DOMINANCE {
+        let t = by(m);
+        push(format!("morphogen.cycle_time_s.{name}"), mean(&t), t.len());
+    }
+    let (t1, t2) = (by(Some(Morphogen::G1)), by(Some(Morphogen::G2)));
     push("morphogen.cycle_time_s.g1_minus_g2".into(), mean(&t1).zip(mean(&t2)).map(|(a, b)| a - b), t1.len() + t2.len());
     let reliability = |m: Morphogen| -> (Option<f64>, usize) {
         let of: Vec<bool> = cells(trees)

@@ -114,10 +114,10 @@ impl Stats {
         let _ = writeln!(s, "  observed, ln N(t)         {}", ci(self.m("growth.observed_per_s")));
         let _ = writeln!(s, "  Euler-Lotka prediction    {}", ci(self.m("growth.euler_lotka_per_s")));
 
-        let _ = writeln!(s, "\nMorphogen inheritance");
+        let _ = writeln!(s, "\nMorphogen inheritance (dominant at birth: g1 or g2 above 60% of g1 + g2, else none)");
         let _ = writeln!(s, "  segregated divisions      {}", ci(self.m("morphogen.segregated")));
         let _ = writeln!(s, "  alternated from mother    {}", ci(self.m("morphogen.alternated")));
-        for m in ["g1", "g2", "g1_minus_g2"] {
+        for m in ["g1", "g2", "none", "g1_minus_g2"] {
             let _ = writeln!(
                 s,
                 "  {m:<11} reliability {:<26} τ (s) {}",

@@ -65,8 +65,8 @@ pub struct Cell {
     pub dominant: Option<Morphogen>,
     /// For a divided cell: the smaller daughter's share of the area at the cut.
     pub smaller_fraction: Option<f64>,
-    /// For a divided cell: whether its daughters are dominated by different morphogens (None if
-    /// either has none).
+    /// For a divided cell: whether its daughters are each dominated by a morphogen, and by different
+    /// ones.
     pub segregated: Option<bool>,
 }
 
@@ -184,10 +184,8 @@ pub fn build(cells: &DataFrame, divisions: &DataFrame) -> Result<Vec<Tree>, Erro
             index.get(&(d_replicate[r], p)).ok_or_else(|| bad(format!("division of unknown cell {p}")))?;
         let cell = &mut trees[t].cells[c];
         cell.smaller_fraction = fraction[r].map(|f| f.min(1.0 - f));
-        cell.segregated = match (morphogen(dom_a[r].as_deref()), morphogen(dom_b[r].as_deref())) {
-            (Some(a), Some(b)) => Some(a != b),
-            _ => None,
-        };
+        let (a, b) = (morphogen(dom_a[r].as_deref()), morphogen(dom_b[r].as_deref()));
+        cell.segregated = Some(a.is_some() && b.is_some() && a != b);
     }
     Ok(trees)
 }

@@ -40,7 +40,7 @@ fn stats_match_an_independent_count() {
         .filter(|d| d.dominant_a != d.dominant_b && d.dominant_a != "none" && d.dominant_b != "none")
         .count();
     let seg = &st.measures["morphogen.segregated"];
-    assert_eq!(seg.n, summary.divisions.iter().filter(|d| d.dominant_a != "none" && d.dominant_b != "none").count());
+    assert_eq!(seg.n, summary.divisions.len());
     assert!((seg.estimate.unwrap() * seg.n as f64 - segregated as f64).abs() < 1e-9);
     let json = serde_json::to_value(&st).unwrap();
     assert!(json["measures"]["traits"]["cycle_time_s"]["mean"]["estimate"].is_number(), "{json:#}");
