@@ -252,8 +252,10 @@ fn execute(command: Command) -> anyhow::Result<()> {
             } else {
                 let st = protocell::stats::compute(&dir, options)?;
                 if let Some(out) = parquet {
-                    std::fs::create_dir_all(&out).map_err(|e| Error::Path { path: out.clone(), reason: e.to_string() })?;
-                    let frames = st.frames().map_err(|e| Error::Parquet { path: out.clone(), message: e.to_string() })?;
+                    std::fs::create_dir_all(&out)
+                        .map_err(|e| Error::Path { path: out.clone(), reason: e.to_string() })?;
+                    let frames =
+                        st.frames().map_err(|e| Error::Parquet { path: out.clone(), message: e.to_string() })?;
                     for (name, mut df) in frames {
                         protocell::output::table::write_parquet(&out.join(name), &mut df, &[])?;
                     }
@@ -458,4 +460,3 @@ fn show_progress(p: &Progress, done: &AtomicBool, t_end: f64) {
         }
     }
 }
-

@@ -94,7 +94,8 @@ pub fn measures(dir: &Path, options: Options) -> Result<DataFrame, Error> {
     let mut frames = Vec::new();
     for point in points {
         let of: Vec<&Task> = tasks.iter().filter(|t| &t.point == point).collect();
-        let st = from_tables(&merged(&of, "cells.parquet", false)?, &merged(&of, "divisions.parquet", false)?, options)?;
+        let st =
+            from_tables(&merged(&of, "cells.parquet", false)?, &merged(&of, "divisions.parquet", false)?, options)?;
         let (_, measures) = st.frames().map_err(polars_error)?.swap_remove(0);
         frames.push(point_columns(measures.lazy(), point, None));
     }

@@ -71,7 +71,8 @@ pub fn counts(trees: &[&Tree], from: u32) -> Vec<Count> {
     for k in 0..3 {
         push(&format!("branching.p{k}"), offspring.iter().filter(|&&o| o == k).count(), offspring.len());
     }
-    let segregated: Vec<bool> = cells(trees).filter(|(_, c)| is_cycle(c, from)).filter_map(|(_, c)| c.segregated).collect();
+    let segregated: Vec<bool> =
+        cells(trees).filter(|(_, c)| is_cycle(c, from)).filter_map(|(_, c)| c.segregated).collect();
     push("morphogen.segregated", segregated.iter().filter(|&&s| s).count(), segregated.len());
     let alternated: Vec<bool> = cells(trees)
         .filter(|(_, c)| c.generation >= from.max(1) && matches!(c.status, Status::Simulated(_)))
@@ -137,9 +138,14 @@ pub fn observed_growth(trees: &[&Tree]) -> Option<f64> {
     if cells(trees).any(|(_, c)| c.status == Status::SampledOut) {
         return None;
     }
-    let first = |f: &dyn Fn(&Cell) -> bool| cells(trees).filter(|(_, c)| f(c)).map(|(_, c)| c.birth_s).fold(f64::INFINITY, f64::min);
+    let first = |f: &dyn Fn(&Cell) -> bool| {
+        cells(trees).filter(|(_, c)| f(c)).map(|(_, c)| c.birth_s).fold(f64::INFINITY, f64::min)
+    };
     let t_a = first(&|c| c.parent.is_some());
-    let run_end = cells(trees).filter(|(_, c)| c.status.ended().is_some() || c.status == Status::Simulated(Fate::Alive)).map(|(_, c)| c.end_s).fold(f64::NEG_INFINITY, f64::max);
+    let run_end = cells(trees)
+        .filter(|(_, c)| c.status.ended().is_some() || c.status == Status::Simulated(Fate::Alive))
+        .map(|(_, c)| c.end_s)
+        .fold(f64::NEG_INFINITY, f64::max);
     let t_b = first(&|c| c.status == Status::Unfollowed).min(run_end);
     let tau = mean(&cells(trees).filter_map(|(_, c)| c.cycle_s()).collect::<Vec<_>>())?;
     if !(t_b - t_a >= tau) {
@@ -234,7 +240,11 @@ pub fn values(trees: &[&Tree], from: u32) -> Vec<Value> {
         push(format!("morphogen.cycle_time_s.{name}"), mean(&t), t.len());
     }
     let (t1, t2) = (by(Some(Morphogen::G1)), by(Some(Morphogen::G2)));
-    push("morphogen.cycle_time_s.g1_minus_g2".into(), mean(&t1).zip(mean(&t2)).map(|(a, b)| a - b), t1.len() + t2.len());
+    push(
+        "morphogen.cycle_time_s.g1_minus_g2".into(),
+        mean(&t1).zip(mean(&t2)).map(|(a, b)| a - b),
+        t1.len() + t2.len(),
+    );
     let reliability = |m: Morphogen| -> (Option<f64>, usize) {
         let of: Vec<bool> = cells(trees)
             .filter(|(_, c)| c.generation >= from && c.dominant == Some(m) && c.status.ended().is_some())

@@ -121,7 +121,8 @@ pub struct Stats {
     pub survival: Vec<Curve>,
 }
 
-pub const INTERVALS: &str = "95%: Wilson for proportions; otherwise percentile bootstrap resampling whole founder trees";
+pub const INTERVALS: &str =
+    "95%: Wilson for proportions; otherwise percentile bootstrap resampling whole founder trees";
 
 fn nested<S: Serializer>(m: &BTreeMap<String, Interval>, s: S) -> Result<S::Ok, S::Error> {
     let mut root = serde_json::Map::new();
@@ -264,7 +265,13 @@ impl Stats {
         cols.extend(interval_columns("", m.iter().map(|(_, i)| *i).collect()));
         cols.push(Column::new(
             "method".into(),
-            m.iter().map(|(_, i)| serde_json::to_value(i.method).map(|v| v.as_str().unwrap_or_default().to_owned()).unwrap_or_default()).collect::<Vec<_>>(),
+            m.iter()
+                .map(|(_, i)| {
+                    serde_json::to_value(i.method)
+                        .map(|v| v.as_str().unwrap_or_default().to_owned())
+                        .unwrap_or_default()
+                })
+                .collect::<Vec<_>>(),
         ));
         let measures = DataFrame::new(m.len(), cols)?;
 

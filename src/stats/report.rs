@@ -34,22 +34,45 @@ impl Stats {
             self.founders, self.divisions, o.from_generation, self.intervals, o.resamples, o.seed
         );
         if self.founders < 2 {
-            let _ = writeln!(s, "One founder tree: its cells are not independent, so only proportions carry intervals.");
+            let _ =
+                writeln!(s, "One founder tree: its cells are not independent, so only proportions carry intervals.");
         }
         let _ = writeln!(s, "\nPer generation");
         let _ = writeln!(
             s,
             "{:>3} {:>6} {:>7} {:>8} {:>7} {:>7} {:>11} {:>5}  {:<26} {:>9} {:>8} {:>7} {:>8}",
-            "gen", "cells", "divided", "ruptured", "stalled", "extinct", "quarantined", "alive", "reliability [95%]",
-            "cycle (s)", "± sd", "balance", "survival"
+            "gen",
+            "cells",
+            "divided",
+            "ruptured",
+            "stalled",
+            "extinct",
+            "quarantined",
+            "alive",
+            "reliability [95%]",
+            "cycle (s)",
+            "± sd",
+            "balance",
+            "survival"
         );
         for g in &self.generations {
             let f = &g.fates;
             let _ = writeln!(
                 s,
                 "{:>3} {:>6} {:>7} {:>8} {:>7} {:>7} {:>11} {:>5}  {:<26} {:>9} {:>8} {:>7} {:>8.3}",
-                g.generation, g.cells, f.divided, f.ruptured, f.stalled, f.extinct, f.quarantined, f.alive,
-                ci(&g.reliability), num(g.cycle_mean_s), num(g.cycle_std_s), num(g.size_balance), g.lineage_survival
+                g.generation,
+                g.cells,
+                f.divided,
+                f.ruptured,
+                f.stalled,
+                f.extinct,
+                f.quarantined,
+                f.alive,
+                ci(&g.reliability),
+                num(g.cycle_mean_s),
+                num(g.cycle_std_s),
+                num(g.size_balance),
+                g.lineage_survival
             );
         }
 
@@ -76,7 +99,10 @@ impl Stats {
             }
         }
 
-        let _ = writeln!(s, "\nSize control (adder: S_d slope 1, Δ slope 0, α ½; sizer: S_d slope 0, α 1; timer: S_d slope 2, α 0)");
+        let _ = writeln!(
+            s,
+            "\nSize control (adder: S_d slope 1, Δ slope 0, α ½; sizer: S_d slope 0, α 1; timer: S_d slope 2, α 0)"
+        );
         for (key, label) in [
             ("division_on_birth_slope", "slope of S_d on S_b"),
             ("added_on_birth_slope", "slope of Δ on S_b"),
@@ -94,7 +120,11 @@ impl Stats {
         }
         let _ = writeln!(s, "  {}", self.kin_pattern);
 
-        let _ = writeln!(s, "\nBranching process (offspring: daughters that divided, of {} cycles)", self.m("branching.p0").n);
+        let _ = writeln!(
+            s,
+            "\nBranching process (offspring: daughters that divided, of {} cycles)",
+            self.m("branching.p0").n
+        );
         for k in 0..3 {
             let _ = writeln!(s, "  p{k}  {}", ci(self.m(&format!("branching.p{k}"))));
         }
@@ -126,17 +156,23 @@ impl Stats {
             );
         }
 
-        let _ = writeln!(s, "\nTime to failure (Kaplan-Meier, Greenwood 95% band; division, quarantine and the run's end censor)");
+        let _ = writeln!(
+            s,
+            "\nTime to failure (Kaplan-Meier, Greenwood 95% band; division, quarantine and the run's end censor)"
+        );
         let median = self.m("traits.cycle_time_s.median").estimate;
         for c in &self.survival {
             let at = |age: f64| {
                 let step = c.steps.iter().take_while(|st| st.age_s <= age).last();
-                step.map_or("1".to_owned(), |st| format!("{} [{}, {}]", significant(st.survival), significant(st.lo), significant(st.hi)))
+                step.map_or("1".to_owned(), |st| {
+                    format!("{} [{}, {}]", significant(st.survival), significant(st.lo), significant(st.hi))
+                })
             };
             let ages = median.map_or(String::new(), |m| {
                 format!("; S(median τ = {}) = {}, S(2 median τ) = {}", significant(m), at(m), at(2.0 * m))
             });
-            let last = c.steps.last().map_or(String::new(), |st| format!("; last failure at age {} s", significant(st.age_s)));
+            let last =
+                c.steps.last().map_or(String::new(), |st| format!("; last failure at age {} s", significant(st.age_s)));
             let _ = writeln!(s, "  {:<9} {} failures of {} cells{ages}{last}", c.failure, c.failures, c.cells);
         }
         s

@@ -180,8 +180,7 @@ pub fn build(cells: &DataFrame, divisions: &DataFrame) -> Result<Vec<Tree>, Erro
     let (dom_a, dom_b) = (strings(divisions, "dominant_a")?, strings(divisions, "dominant_b")?);
     for r in 0..m {
         let p = d_parent[r].ok_or_else(|| bad("a division without parent_id".into()))?;
-        let &(t, c) =
-            index.get(&(d_replicate[r], p)).ok_or_else(|| bad(format!("division of unknown cell {p}")))?;
+        let &(t, c) = index.get(&(d_replicate[r], p)).ok_or_else(|| bad(format!("division of unknown cell {p}")))?;
         let cell = &mut trees[t].cells[c];
         cell.smaller_fraction = fraction[r].map(|f| f.min(1.0 - f));
         let (a, b) = (morphogen(dom_a[r].as_deref()), morphogen(dom_b[r].as_deref()));
