@@ -2,9 +2,10 @@
 //!
 //! Messages are JSON with JSON Schema schemas. Topics: `/cell/<id>/fields`, `/cell/<id>/membrane`,
 //! `/cell/<id>/pressure` (the pressure values along the contour), `/events`, `/log`. `foxglove.Grid`,
-//! `foxglove.SceneUpdate` and `foxglove.Log` follow Foxglove's published schemas field by field (names, types, enum values; the
-//! Grid's `data` is base64 of little-endian FLOAT32 cells, row-major); `/events` has a schema of its
-//! own. Log time is simulated time in nanoseconds. The writer knows nothing of physics.
+//! `foxglove.SceneUpdate` and `foxglove.Log` carry Foxglove's published schemas verbatim, and every
+//! message fills every field they require (the Grid's `data` is base64 of little-endian FLOAT32 cells,
+//! row-major; a membrane entity has one line strip and empty lists of the other primitives);
+//! `/events` and `/cell/<id>/pressure` have schemas of their own. Log time is simulated time in nanoseconds. The writer knows nothing of physics.
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -70,72 +71,22 @@ fn time(ns: u64) -> Value {
     json!({ "sec": ns / 1_000_000_000, "nsec": ns % 1_000_000_000 })
 }
 
-fn vector(keys: &[&str]) -> Value {
-    let props: serde_json::Map<String, Value> =
-        keys.iter().map(|k| (k.to_string(), json!({ "type": "number" }))).collect();
-    json!({ "type": "object", "properties": props })
-}
-
 fn time_schema() -> Value {
-    json!({ "type": "object", "properties": { "sec": { "type": "integer", "minimum": 0 }, "nsec": { "type": "integer", "minimum": 0, "maximum": 999_999_999 } } })
-}
-
-fn pose_schema() -> Value {
-    json!({ "type": "object", "properties": { "position": vector(&["x", "y", "z"]), "orientation": vector(&["x", "y", "z", "w"]) } })
+    json!({ "type": "object", "properties": { "sec": { "type": "integer", "minimum": 0 }, "nsec": { "type": "integer", "minimum": 0, "maximum": 999_999_999 } }, "required": ["sec", "nsec"] })
 }
 
 fn identity_pose(x: f64, y: f64) -> Value {
     json!({ "position": { "x": x, "y": y, "z": 0.0 }, "orientation": { "x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0 } })
 }
 
-/// JSON Schema of foxglove.Grid.
-pub fn grid_schema() -> Value {
-    json!({
-        "title": "foxglove.Grid", "type": "object",
-        "properties": {
-            "timestamp": time_schema(), "frame_id": { "type": "string" }, "pose": pose_schema(),
-            "column_count": { "type": "integer", "minimum": 0 }, "cell_size": vector(&["x", "y"]),
-            "row_stride": { "type": "integer", "minimum": 0 }, "cell_stride": { "type": "integer", "minimum": 0 },
-            "fields": { "type": "array", "items": { "type": "object", "properties": {
-                "name": { "type": "string" }, "offset": { "type": "integer", "minimum": 0 },
-                "type": { "oneOf": (0..=8).map(|k| json!({ "const": k })).collect::<Vec<_>>() } } } },
-            "data": { "type": "string", "contentEncoding": "base64" }
-        }
-    })
-}
-
-/// JSON Schema of foxglove.SceneUpdate, with the primitives this program uses (lines).
-pub fn scene_update_schema() -> Value {
-    let colour = vector(&["r", "g", "b", "a"]);
-    let line = json!({ "type": "object", "properties": {
-        "type": { "oneOf": [{ "const": 0 }, { "const": 1 }, { "const": 2 }] }, "pose": pose_schema(),
-        "thickness": { "type": "number" }, "scale_invariant": { "type": "boolean" },
-        "points": { "type": "array", "items": vector(&["x", "y", "z"]) }, "color": colour.clone(),
-        "colors": { "type": "array", "items": colour }, "indices": { "type": "array", "items": { "type": "integer", "minimum": 0 } } } });
-    json!({
-        "title": "foxglove.SceneUpdate", "type": "object",
-        "properties": {
-            "deletions": { "type": "array", "items": { "type": "object", "properties": {
-                "timestamp": time_schema(), "type": { "oneOf": [{ "const": 0 }, { "const": 1 }] }, "id": { "type": "string" } } } },
-            "entities": { "type": "array", "items": { "type": "object", "properties": {
-                "timestamp": time_schema(), "frame_id": { "type": "string" }, "id": { "type": "string" },
-                "lifetime": time_schema(), "frame_locked": { "type": "boolean" },
-                "metadata": { "type": "array", "items": { "type": "object", "properties": { "key": { "type": "string" }, "value": { "type": "string" } } } },
-                "lines": { "type": "array", "items": line } } } }
-        }
-    })
-}
-
-/// JSON Schema of foxglove.Log.
-pub fn log_schema() -> Value {
-    json!({
-        "title": "foxglove.Log", "type": "object",
-        "properties": {
-            "timestamp": time_schema(), "level": { "oneOf": (0..=5).map(|k| json!({ "const": k })).collect::<Vec<_>>() },
-            "message": { "type": "string" }, "name": { "type": "string" }, "file": { "type": "string" }, "line": { "type": "integer", "minimum": 0 }
-        }
-    })
-}
+/// Foxglove's published JSON schemas (`@foxglove/schemas` 2.1.0 on npm, generated by foxglove-sdk),
+/// embedded verbatim; `analysis/foxglove_schemas.py --extract src/output/foxglove` writes them and
+/// the analysis tests check them against the package.
+pub const FOXGLOVE_SCHEMAS: [(&str, &str); 3] = [
+    ("foxglove.Grid", include_str!("foxglove/Grid.json")),
+    ("foxglove.SceneUpdate", include_str!("foxglove/SceneUpdate.json")),
+    ("foxglove.Log", include_str!("foxglove/Log.json")),
+];
 
 /// JSON Schema of the `/cell/<id>/pressure` messages: the total pressure at each contour point.
 pub fn pressure_schema() -> Value {
@@ -146,7 +97,8 @@ pub fn pressure_schema() -> Value {
             "x_um": { "type": "array", "items": { "type": "number" } },
             "y_um": { "type": "array", "items": { "type": "number" } },
             "pressure_pa": { "type": "array", "items": { "type": "number" } }
-        }
+        },
+        "required": ["timestamp", "x_um", "y_um", "pressure_pa"]
     })
 }
 
@@ -188,6 +140,7 @@ fn contour_message(c: &ContourFrame) -> Value {
         "entities": [{
             "timestamp": time(c.time_ns), "frame_id": format!("cell{}", c.cell_id), "id": "membrane",
             "lifetime": time(0), "frame_locked": false, "metadata": [],
+            "arrows": [], "cubes": [], "spheres": [], "cylinders": [], "triangles": [], "texts": [], "models": [],
             "lines": [{ "type": 1, "pose": identity_pose(0.0, 0.0), "thickness": 0.05, "scale_invariant": false,
                         "points": points, "color": { "r": 1.0, "g": 1.0, "b": 1.0, "a": 1.0 }, "colors": colors, "indices": [] }]
         }]
@@ -231,14 +184,17 @@ pub fn write_mcap(path: &Path, content: &McapContent<'_>) -> Result<(), Error> {
     let fail = |e: mcap::McapError| Error::Write { path: path.to_owned(), source: std::io::Error::other(e) };
     write_atomic(path, |w| {
         let mut out = mcap::Writer::new(w).map_err(fail)?;
-        let schema = |out: &mut mcap::Writer<_>, name: &str, v: Value| {
-            out.add_schema(name, "jsonschema", v.to_string().as_bytes())
+        let mut ids = [0u16; 3];
+        for (id, (name, text)) in ids.iter_mut().zip(FOXGLOVE_SCHEMAS) {
+            *id = out.add_schema(name, "jsonschema", text.as_bytes()).map_err(fail)?;
+        }
+        let [grid, scene, log] = ids;
+        let own = |out: &mut mcap::Writer<_>, v: Value| {
+            let name = v["title"].as_str().unwrap_or_default().to_owned();
+            out.add_schema(&name, "jsonschema", v.to_string().as_bytes())
         };
-        let grid = schema(&mut out, "foxglove.Grid", grid_schema()).map_err(fail)?;
-        let scene = schema(&mut out, "foxglove.SceneUpdate", scene_update_schema()).map_err(fail)?;
-        let log = schema(&mut out, "foxglove.Log", log_schema()).map_err(fail)?;
-        let event = schema(&mut out, "protocell.Event", event_schema()).map_err(fail)?;
-        let pressure = schema(&mut out, "protocell.ContourPressure", pressure_schema()).map_err(fail)?;
+        let event = own(&mut out, event_schema()).map_err(fail)?;
+        let pressure = own(&mut out, pressure_schema()).map_err(fail)?;
         let none = BTreeMap::new();
         let events = out.add_channel(event, "/events", "json", &none).map_err(fail)?;
         let logs = out.add_channel(log, "/log", "json", &none).map_err(fail)?;
