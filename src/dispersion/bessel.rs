@@ -20,12 +20,14 @@ pub fn bessel_j_prime(n: i32, x: f64) -> f64 {
     0.5 * (bessel_j(n - 1, x) - bessel_j(n + 1, x))
 }
 
-/// The first `count` positive zeros j'_{n,m} of J_n', in increasing order.
+/// The first `count` positive zeros j'_{n,m} of J_n', in increasing order. The scan starts at
+/// √(n(n+2)), a lower bound of j'_{n,1} (Watson §15.3): below it J_n' ~ xⁿ⁻¹ falls under round-off,
+/// and its sign, read from noise, would give spurious zeros near 0.
 pub fn derivative_zeros(n: i32, count: usize) -> Vec<f64> {
     let f = |x| bessel_j_prime(n, x);
     let mut zeros = Vec::with_capacity(count);
     let step = 0.05;
-    let mut a = 1e-3;
+    let mut a = f64::from(n * (n + 2)).sqrt().max(1e-3);
     while zeros.len() < count && a < 200.0 {
         let b = a + step;
         if f(a) * f(b) < 0.0 {
@@ -45,7 +47,17 @@ mod tests {
         // Abramowitz & Stegun, Table 9.1 and 9.5.
         assert!((bessel_j(0, 1.0) - 0.765_197_686_557_966_6).abs() < 1e-14);
         assert!((bessel_j(1, 2.5) - 0.497_094_102_464_274_4).abs() < 1e-14);
-        let tabulated = [(0, 3.831_705_970), (1, 1.841_183_781), (2, 3.054_236_928), (3, 4.201_188_941)];
+        let tabulated = [
+            (0, 3.831_705_970),
+            (1, 1.841_183_781),
+            (2, 3.054_236_928),
+            (3, 4.201_188_941),
+            (4, 5.317_553_126),
+            (5, 6.415_616_376),
+            (6, 7.501_266_145),
+            (7, 8.577_836_489),
+            (8, 9.647_421_652),
+        ];
         for (n, z) in tabulated {
             assert!((derivative_zeros(n, 1)[0] - z).abs() < 1e-8, "j'_{n},1");
         }
