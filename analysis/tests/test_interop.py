@@ -150,3 +150,43 @@ def test_the_alife_standard_reader_rebuilds_the_tree(default_run):
         assert node.origin_time == pytest.approx(cell["birth_time_s"], abs=1e-3)
         if parent is not None:  # the standard's edge: from the parent's origin to the child's
             assert node.edge.length == pytest.approx(by_id[cell["parent_id"]]["life"], abs=1e-3)
+
+
+def schema(name):
+    return json.loads((ROOT / "docs" / "schemas" / f"{name}.schema.json").read_text())
+
+
+def stats_json(out):
+    cmd = [str(BIN), "stats", str(out), "--json", "--resamples", "200"]
+    return json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
+
+
+@pytest.mark.parametrize("fixture", ["default_run", "noisy_run"])
+def test_stats_json_follows_its_shipped_schema(fixture, request):
+    report = stats_json(request.getfixturevalue(fixture))
+    jsonschema.Draft202012Validator(schema("stats")).validate(report)
+
+
+def test_the_stats_schema_rejects_positional_fates(default_run):
+    report = stats_json(default_run)
+    report["generations"][0]["fates"] = list(report["generations"][0]["fates"].values())
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate(report, schema("stats"), cls=jsonschema.Draft202012Validator)
+
+
+NO_TURING = """
+[chemistry]
+d_um2_s = { r1 = 6, r2 = 6, g1 = 6, g2 = 6, g0 = 6 }
+"""
+
+
+@pytest.mark.parametrize("scenario", ["default", "fig3_rigid_disc", "noisy_tree", "no_turing"])
+def test_dispersion_json_follows_its_shipped_schema(scenario, tmp_path):
+    path = ROOT / "scenarios" / f"{scenario}.toml"
+    if scenario == "no_turing":  # equal diffusion: no band, `band_um` is null
+        path = tmp_path / "no_turing.toml"
+        path.write_text(NO_TURING)
+    cmd = [str(BIN), "dispersion", str(path), "--json"]
+    report = json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
+    jsonschema.Draft202012Validator(schema("dispersion")).validate(report)
+    assert (report["band_um"] is None) == (scenario == "no_turing")
