@@ -39,6 +39,7 @@ pub mod recorder;
 pub mod records;
 pub mod remap;
 pub mod render;
+pub mod reproduce;
 pub mod run;
 pub mod scenario;
 mod simd;

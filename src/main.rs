@@ -121,6 +121,20 @@ enum Command {
         #[arg(long)]
         species: Option<String>,
     },
+    /// Re-run DIR's scenario and seed and compare every output's content with DIR's (exit 1 if
+    /// any differs).
+    Reproduce {
+        dir: PathBuf,
+        /// Compare with the digests recorded in DIR/manifest.json instead of DIR's files.
+        #[arg(long)]
+        hashes_only: bool,
+        /// Worker threads of the re-run [default: all cores].
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Keep the re-run in this directory instead of a temporary one.
+        #[arg(long)]
+        keep: Option<PathBuf>,
+    },
     /// Throughput measurements.
     Bench {
         #[arg(long)]
@@ -303,6 +317,15 @@ fn execute(command: Command) -> anyhow::Result<()> {
                 print_dispersion(&d);
             }
         }
+        Command::Reproduce { dir, hashes_only, threads, keep } => {
+            let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            let opts = protocell::reproduce::Options { hashes_only, threads, keep };
+            let report = protocell::reproduce::reproduce(&dir, &opts)?;
+            print_reproduction(&dir, &report);
+            if !report.identical() {
+                return Err(anyhow::anyhow!("{}: the re-run differs", dir.display()));
+            }
+        }
         Command::Bench { reference: Some(path), reference_size, reference_steps, .. } => {
             let case = bench::reference_case(reference_size.max(2), reference_steps);
             protocell::output::atomic::write_bytes(&path, case.to_string().as_bytes())?;
@@ -459,4 +482,22 @@ fn show_progress(p: &Progress, done: &AtomicBool, t_end: f64) {
             }
         }
     }
+}
+
+fn print_reproduction(dir: &std::path::Path, report: &protocell::reproduce::Report) {
+    use protocell::reproduce::Verdict;
+    let version = env!("CARGO_PKG_VERSION");
+    if report.recorded_version != version {
+        println!("note: {} was written by version {}, re-run with {version}", dir.display(), report.recorded_version);
+    }
+    for (name, verdict) in &report.files {
+        match verdict {
+            Verdict::Identical => println!("{name}: identical"),
+            Verdict::Differs(how) => println!("{name}: DIFFERS: {how} (recorded against re-run)"),
+            Verdict::OnlyRecorded => println!("{name}: MISSING from the re-run"),
+            Verdict::OnlyRerun => println!("{name}: MISSING from {}", dir.display()),
+        }
+    }
+    let same = report.files.iter().filter(|(_, v)| *v == Verdict::Identical).count();
+    println!("{same} of {} files identical", report.files.len());
 }

@@ -34,15 +34,56 @@ pub fn write_outputs(out_dir: &Path, lives: &[&(u64, Life)], manifest: &Manifest
     write_bytes(&out_dir.join("lineage.dot"), tree.dot().as_bytes())?;
     write_bytes(&out_dir.join("lineage_alife.csv"), tree.alife_csv().as_bytes())?;
     let finals: Vec<_> = lives.iter().filter_map(|(id, l)| l.final_picture.as_ref().map(|p| (*id, p))).collect();
+    let mut pictures = Vec::with_capacity(finals.len());
     for (id, picture) in &finals {
         let name =
             if finals.len() == 1 { "final_fields.png".to_owned() } else { format!("final_fields_cell{id:06}.png") };
-        write_bytes(&out_dir.join(name), picture)?;
+        write_bytes(&out_dir.join(&name), picture)?;
+        pictures.push(name);
+    }
+    // An earlier checkpoint's picture that this write does not replace (one cell then, several now).
+    for stale in output_files(out_dir)?.into_iter().filter(|n| n.starts_with("final_fields") && !pictures.contains(n)) {
+        let path = out_dir.join(&stale);
+        std::fs::remove_file(&path).map_err(|e| Error::Path { path, reason: format!("cannot remove: {e}") })?;
     }
     // run.mcap is written last (before manifest.json), with the manifest the run is about to write.
     write_mcap(&out_dir.join("run.mcap"), &mcap_content(lives, manifest))?;
     Ok(())
 }
+
+/// The output files in `dir` (tables, MCAP, lineage files, final pictures and frames), by path
+/// relative to it, sorted: what a complete run's manifest holds digests of. Not the manifest itself,
+/// the journal or the lock.
+pub fn output_files(dir: &Path) -> Result<Vec<String>, Error> {
+    let list = |d: &Path| -> Result<Vec<String>, Error> {
+        let entries = std::fs::read_dir(d).map_err(|e| Error::Path { path: d.to_owned(), reason: e.to_string() })?;
+        Ok(entries.filter_map(|e| e.ok()).map(|e| e.file_name().to_string_lossy().into_owned()).collect())
+    };
+    let mut files: Vec<String> = list(dir)?.into_iter().filter(|n| is_output(n)).collect();
+    if dir.join("frames").is_dir() {
+        files.extend(
+            list(&dir.join("frames"))?.into_iter().filter(|n| n.ends_with(".png")).map(|n| format!("frames/{n}")),
+        );
+    }
+    files.sort();
+    Ok(files)
+}
+
+/// Whether `name` is a file [`write_outputs`] writes (completed, not a temporary).
+pub fn is_output(name: &str) -> bool {
+    OUTPUT_FILES.contains(&name) || (name.starts_with("final_fields") && name.ends_with(".png"))
+}
+
+/// The files every write of the outputs produces.
+pub const OUTPUT_FILES: [&str; 7] = [
+    "cells.parquet",
+    "divisions.parquet",
+    "timeseries.parquet",
+    "run.mcap",
+    "lineage.nwk",
+    "lineage.dot",
+    "lineage_alife.csv",
+];
 
 fn ns(t: f64) -> u64 {
     (t * 1e9).round() as u64
@@ -101,6 +142,7 @@ fn mcap_content<'a>(lives: &[&'a (u64, Life)], manifest: &Manifest) -> McapConte
         ("text", &manifest.scenario_text),
     ];
     c.metadata.push(("scenario".to_owned(), scenario.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect()));
+    c.metadata.push(("provenance".to_owned(), manifest.key_fields().into_iter().collect()));
     let json = serde_json::to_string(manifest).expect("a manifest serializes");
     c.metadata.push(("manifest".to_owned(), [("json".to_owned(), json)].into_iter().collect()));
     c

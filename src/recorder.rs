@@ -12,9 +12,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
 use crate::life::{CellTask, Life};
+use crate::output::digest::digest;
 use crate::output::journal::Journal;
 use crate::output::{space, Manifest};
-use crate::outputs::write_outputs;
+use crate::outputs::{output_files, write_outputs};
 use crate::pipeline::CellState;
 use crate::population::Sink;
 
@@ -72,6 +73,11 @@ impl Recorder {
         let refs: Vec<&(u64, Life)> = lives.iter().collect();
         space::ensure(&self.out_dir, 2 * output_bytes(&refs))?;
         write_outputs(&self.out_dir, &refs, &manifest)?;
+        if status == "complete" {
+            for name in output_files(&self.out_dir)? {
+                manifest.outputs.insert(name.clone(), digest(&self.out_dir.join(&name))?);
+            }
+        }
         manifest.write(&self.out_dir.join("manifest.json"))
     }
 

@@ -16,6 +16,7 @@ use crate::life::{CellTask, Life, Settings};
 use crate::output::lock::LOCK_FILE;
 use crate::output::manifest::Recorded;
 use crate::output::{DirLock, Manifest};
+use crate::outputs::is_output;
 use crate::pipeline::{CellState, Physics, Protocell};
 use crate::population::{schedule, Policy, Progress};
 use crate::recorder::{journal_dir, load_units, Recorder};
@@ -69,18 +70,6 @@ fn policy(s: &Scenario, seed: u64) -> Policy {
     }
 }
 
-/// The files and directories a run writes, for `--force` to remove.
-const OWN_FILES: [&str; 8] = [
-    "cells.parquet",
-    "divisions.parquet",
-    "timeseries.parquet",
-    "run.mcap",
-    "lineage.nwk",
-    "lineage.dot",
-    "lineage_alife.csv",
-    "manifest.json",
-];
-
 fn path_error(path: &Path, reason: impl Into<String>) -> Error {
     Error::Path { path: path.to_owned(), reason: reason.into() }
 }
@@ -102,9 +91,7 @@ fn prepare_out_dir(dir: &Path, force: bool) -> Result<(), Error> {
         }
         for name in names {
             let p = dir.join(&name);
-            let own = OWN_FILES.contains(&name.as_str())
-                || (name.starts_with("final_fields") && name.ends_with(".png"))
-                || name.contains(".partial-");
+            let own = is_output(&name) || name == "manifest.json" || name.contains(".partial-");
             let removed = if name == "frames" || name == "journal" {
                 std::fs::remove_dir_all(&p)
             } else if own {

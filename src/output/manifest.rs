@@ -1,5 +1,6 @@
 //! `manifest.json`: what ran, on what input, and how it ended.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::SystemTime;
 
@@ -14,6 +15,9 @@ use crate::error::Error;
 pub struct Manifest {
     pub program: &'static str,
     pub version: &'static str,
+    /// The commit the binary was built from (`git describe --always --dirty`), when it was built in a
+    /// git checkout.
+    pub git_commit: Option<&'static str>,
     pub command: String,
     pub scenario_name: String,
     pub scenario_file: String,
@@ -29,6 +33,9 @@ pub struct Manifest {
     pub finished: Option<String>,
     /// running, complete, interrupted or failed.
     pub status: String,
+    /// When complete: the content digest of every output file ([`super::digest`]), by path relative
+    /// to the run directory, for `protocell reproduce --hashes-only`.
+    pub outputs: BTreeMap<String, String>,
 }
 
 impl Manifest {
@@ -36,6 +43,7 @@ impl Manifest {
         Manifest {
             program: env!("CARGO_PKG_NAME"),
             version: env!("CARGO_PKG_VERSION"),
+            git_commit: option_env!("PROTOCELL_GIT_COMMIT"),
             command,
             scenario_name: name.to_owned(),
             scenario_file: file.to_owned(),
@@ -48,6 +56,7 @@ impl Manifest {
             started: now(),
             finished: None,
             status: "running".to_owned(),
+            outputs: BTreeMap::new(),
         }
     }
 
@@ -57,16 +66,18 @@ impl Manifest {
         self.status = status.to_owned();
     }
 
-    /// The fields copied into Parquet key-value metadata.
+    /// The provenance fields copied into Parquet key-value metadata and the MCAP `provenance`
+    /// metadata record (`protocell.git_commit` only when known).
     pub fn key_fields(&self) -> Vec<(String, String)> {
         [
-            ("protocell.version", self.version.to_owned()),
-            ("protocell.scenario_name", self.scenario_name.clone()),
-            ("protocell.scenario_sha256", self.scenario_sha256.clone()),
-            ("protocell.seed", self.seed.to_string()),
+            ("protocell.version", Some(self.version.to_owned())),
+            ("protocell.git_commit", self.git_commit.map(str::to_owned)),
+            ("protocell.scenario_name", Some(self.scenario_name.clone())),
+            ("protocell.scenario_sha256", Some(self.scenario_sha256.clone())),
+            ("protocell.seed", Some(self.seed.to_string())),
         ]
         .into_iter()
-        .map(|(k, v)| (k.to_owned(), v))
+        .filter_map(|(k, v)| Some((k.to_owned(), v?)))
         .collect()
     }
 
@@ -85,6 +96,10 @@ pub struct Recorded {
     #[serde(default)]
     pub frames: bool,
     pub status: String,
+    #[serde(default)]
+    pub version: String,
+    #[serde(default)]
+    pub outputs: BTreeMap<String, String>,
 }
 
 impl Recorded {
@@ -101,6 +116,6 @@ fn now() -> String {
     humantime::format_rfc3339_seconds(SystemTime::now()).to_string()
 }
 
-fn hex(bytes: &[u8]) -> String {
+pub(crate) fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
 }

@@ -3,6 +3,7 @@
 //! fails to parse.
 
 pub mod atomic;
+pub mod digest;
 pub mod image;
 pub mod journal;
 pub mod lock;

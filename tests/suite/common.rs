@@ -46,3 +46,14 @@ pub fn messages(dir: &std::path::Path) -> Vec<(String, u64, Vec<u8>)> {
         })
         .collect()
 }
+
+/// Asserts that DIR `a` and `b` hold the same output files with the same content (tables, MCAP
+/// messages, lineage files, pictures), as `protocell reproduce` compares them.
+pub fn same_outputs(a: &std::path::Path, b: &std::path::Path, what: &str) {
+    use protocell::output::digest::difference;
+    let files = protocell::outputs::output_files(a).unwrap();
+    assert_eq!(files, protocell::outputs::output_files(b).unwrap(), "{what}: the same files");
+    for f in files {
+        assert_eq!(difference(&a.join(&f), &b.join(&f)).unwrap(), None, "{what}: {f} differs");
+    }
+}

@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use polars::prelude::{DataFrame, ParquetReader, SerReader};
 
-use crate::common::messages;
+use crate::common::{messages, same_outputs};
 
 const BIN: &str = env!("CARGO_BIN_EXE_protocell");
 
@@ -78,13 +78,7 @@ fn resume(dir: &Path) {
 }
 
 fn same_results(a: &Path, b: &Path) {
-    for name in ["cells.parquet", "divisions.parquet", "timeseries.parquet"] {
-        assert!(table(a, name).equals_missing(&table(b, name)), "{name} differs");
-    }
-    for name in ["lineage.nwk", "lineage.dot", "lineage_alife.csv"] {
-        assert_eq!(std::fs::read(a.join(name)).unwrap(), std::fs::read(b.join(name)).unwrap(), "{name} differs");
-    }
-    assert!(messages(a) == messages(b), "run.mcap messages differ");
+    same_outputs(a, b, "resumed against whole");
 }
 
 fn reference(tmp: &Path, scenario: &Path) -> PathBuf {

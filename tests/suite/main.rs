@@ -15,6 +15,7 @@ mod membrane_convergence;
 mod patterns;
 mod population;
 mod relaxation;
+mod reproduce;
 mod reproducibility;
 mod run_outputs;
 mod scenario_errors;

@@ -67,7 +67,7 @@ fn mcap_round_trip() {
             _ => None,
         })
         .collect();
-    assert_eq!(metadata, ["scenario", "manifest"]);
+    assert_eq!(metadata, ["scenario", "provenance", "manifest"]);
 
     // `render` reads the same file back into pictures.
     let gif = tmp.path().join("cell0.gif");

@@ -6,7 +6,7 @@ use polars::prelude::*;
 use protocell::run::{run, RunOptions};
 use protocell::Scenario;
 
-use crate::common::{messages, scenario};
+use crate::common::{same_outputs, scenario};
 
 fn small_tree(mode: &str, founders: u32) -> Scenario {
     scenario(&format!(
@@ -44,13 +44,7 @@ fn results_are_identical_for_one_and_two_threads_and_differ_with_the_seed() {
     go(&s, &one, 1, 1);
     go(&s, &two, 2, 1);
     go(&s, &other, 2, 2);
-    for f in ["cells.parquet", "divisions.parquet", "timeseries.parquet"] {
-        assert!(read(&one, f).equals_missing(&read(&two, f)), "{f} differs between 1 and 2 threads");
-    }
-    assert_eq!(messages(&one), messages(&two), "MCAP messages differ between 1 and 2 threads");
-    for f in ["lineage.nwk", "lineage.dot", "lineage_alife.csv"] {
-        assert_eq!(std::fs::read(one.join(f)).unwrap(), std::fs::read(two.join(f)).unwrap(), "{f}");
-    }
+    same_outputs(&one, &two, "1 and 2 threads");
     assert!(!read(&one, "cells.parquet").equals_missing(&read(&other, "cells.parquet")), "another seed, another tree");
 }
 
