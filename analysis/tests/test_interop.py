@@ -190,3 +190,22 @@ def test_dispersion_json_follows_its_shipped_schema(scenario, tmp_path):
     report = json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
     jsonschema.Draft202012Validator(schema("dispersion")).validate(report)
     assert (report["band_um"] is None) == (scenario == "no_turing")
+
+
+def test_parquet_and_mcap_carry_the_same_provenance_as_the_manifest(default_run):
+    manifest = json.loads((default_run / "manifest.json").read_text())
+    expected = {
+        "protocell.version": manifest["version"],
+        "protocell.scenario_name": manifest["scenario_name"],
+        "protocell.scenario_sha256": manifest["scenario_sha256"],
+        "protocell.seed": str(manifest["seed"]),
+    }
+    if manifest["git_commit"] is not None:  # built in a git checkout, as CI is
+        expected["protocell.git_commit"] = manifest["git_commit"]
+    for table in ["cells", "divisions", "timeseries"]:
+        metadata = pl.read_parquet_metadata(default_run / f"{table}.parquet")
+        assert {k: v for k, v in metadata.items() if k.startswith("protocell.")} == expected, table
+    with open(default_run / "run.mcap", "rb") as f:
+        records = {m.name: dict(m.metadata) for m in make_reader(f).iter_metadata()}
+    assert records["provenance"] == expected
+    assert json.loads(records["manifest"]["json"])["scenario_sha256"] == manifest["scenario_sha256"]
