@@ -13,6 +13,7 @@ use protocell::dispersion::analyse;
 use protocell::population::Progress;
 use protocell::run::{run, RunOptions};
 use protocell::scenario::PopulationMode;
+use protocell::share::Share;
 use protocell::{bench, Error, Scenario, Species};
 
 #[derive(Parser)]
@@ -60,7 +61,17 @@ enum Command {
         /// Finish the interrupted or killed run in DIR (its scenario, seed and options come from DIR).
         #[arg(long, value_name = "DIR", conflicts_with_all = ["scenario", "out", "seed", "force", "frames", "no_frames"])]
         resume: Option<PathBuf>,
+        /// Run only the founders k with k mod N = I, into OUT/task-I-of-N (`merge OUT` joins the
+        /// shares) [default: from the Slurm array variables when they are set].
+        #[arg(long, conflicts_with = "resume")]
+        task: Option<usize>,
+        /// Number of processes sharing the founders [default: $SLURM_ARRAY_TASK_COUNT].
+        #[arg(long, conflicts_with = "resume")]
+        tasks: Option<usize>,
     },
+    /// Join the complete shares DIR/task-I-of-N of a run split with `run --task I --tasks N` into
+    /// DIR's output files (the same as the unsplit run's).
+    Merge { dir: PathBuf },
     /// Run a parameter sweep (or this process's share of it: task I of N).
     Sweep {
         sweep: PathBuf,
@@ -176,13 +187,33 @@ fn resumed_scenario(dir: &std::path::Path) -> anyhow::Result<Scenario> {
     Ok(Scenario::from_toml(&r.scenario_text, &r.scenario_file).map_err(Error::from)?)
 }
 
+/// `--task` and `--tasks`, or else the Slurm array's task index (from its minimum) and count.
+fn slurm_share(task: Option<usize>, tasks: Option<usize>) -> (Option<usize>, Option<usize>) {
+    let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<usize>().ok());
+    let task = task.or_else(|| Some(env("SLURM_ARRAY_TASK_ID")? - env("SLURM_ARRAY_TASK_MIN").unwrap_or(0)));
+    (task, tasks.or_else(|| env("SLURM_ARRAY_TASK_COUNT")))
+}
+
 fn load(path: &std::path::Path) -> anyhow::Result<Scenario> {
     Ok(Scenario::from_file(path).map_err(Error::from)?)
 }
 
 fn execute(command: Command) -> anyhow::Result<()> {
     match command {
-        Command::Run { scenario, out, seed, threads, quiet, frames, no_frames, force, checkpoint, resume } => {
+        Command::Run {
+            scenario,
+            out,
+            seed,
+            threads,
+            quiet,
+            frames,
+            no_frames,
+            force,
+            checkpoint,
+            resume,
+            task,
+            tasks,
+        } => {
             let scenario = match (&scenario, &resume) {
                 (Some(p), _) => load(p)?,
                 (None, Some(dir)) => resumed_scenario(dir)?,
@@ -192,7 +223,22 @@ fn execute(command: Command) -> anyhow::Result<()> {
             let command = std::env::args().collect::<Vec<_>>().join(" ");
             let frames = frames || (!no_frames && scenario.population.mode == PopulationMode::Lineage);
             let progress = Arc::new(Progress::default());
+            let share = match slurm_share(task, tasks) {
+                (None, None) => None,
+                (task, tasks) => Some(Share { task: task.unwrap_or(0), tasks: tasks.unwrap_or(1) }),
+            };
+            if let Some(s) = share.filter(|s| s.task >= s.tasks) {
+                let reason = format!("--task {} must be below --tasks {}", s.task, s.tasks);
+                return Err(Error::Path { path: "--task".into(), reason }.into());
+            }
+            let out = match share {
+                Some(s) => {
+                    Some(out.unwrap_or_else(|| PathBuf::from("runs").join(&scenario.meta.name)).join(s.dir_name()))
+                }
+                None => out,
+            };
             let opts = RunOptions {
+                share,
                 out_dir: out,
                 seed,
                 threads,
@@ -232,9 +278,8 @@ fn execute(command: Command) -> anyhow::Result<()> {
         }
         Command::Sweep { sweep, out, task, tasks, threads } => {
             let sw = protocell::sweep::Sweep::from_file(&sweep).map_err(Error::from)?;
-            let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<usize>().ok());
-            let task = task.or_else(|| Some(env("SLURM_ARRAY_TASK_ID")? - env("SLURM_ARRAY_TASK_MIN").unwrap_or(0)));
-            let tasks = tasks.or_else(|| env("SLURM_ARRAY_TASK_COUNT")).unwrap_or(1);
+            let (task, tasks) = slurm_share(task, tasks);
+            let tasks = tasks.unwrap_or(1);
             let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&sw.name));
             let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
             let r = protocell::sweep::run_share(&sw, &out, task.unwrap_or(0), tasks, threads)?;
@@ -316,6 +361,11 @@ fn execute(command: Command) -> anyhow::Result<()> {
             } else {
                 print_dispersion(&d);
             }
+        }
+        Command::Merge { dir } => {
+            let command = std::env::args().collect::<Vec<_>>().join(" ");
+            let m = protocell::merge::merge(&dir, command)?;
+            println!("{}: {} shares merged, {} cells", dir.display(), m.tasks, m.cells);
         }
         Command::Reproduce { dir, hashes_only, threads, keep } => {
             let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));

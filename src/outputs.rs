@@ -1,6 +1,7 @@
 //! The output directory's files, built from the lives recorded so far (MODEL-free: records,
 //! samples and snapshots only). Written at every checkpoint and at the end; each file atomically.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use polars::prelude::{DataFrame, PolarsResult};
@@ -9,6 +10,7 @@ use crate::error::Error;
 use crate::life::Life;
 use crate::lineage::Lineage;
 use crate::output::atomic::write_bytes;
+use crate::output::digest::digest;
 use crate::output::mcap::{write_mcap, EventRecord, Level, McapContent};
 use crate::output::table::write_parquet;
 use crate::output::Manifest;
@@ -67,6 +69,11 @@ pub fn output_files(dir: &Path) -> Result<Vec<String>, Error> {
     }
     files.sort();
     Ok(files)
+}
+
+/// The content digest ([`crate::output::digest`]) of every output file in `dir`, by relative path.
+pub fn digests(dir: &Path) -> Result<BTreeMap<String, String>, Error> {
+    output_files(dir)?.into_iter().map(|name| Ok((name.clone(), digest(&dir.join(&name))?))).collect()
 }
 
 /// Whether `name` is a file [`write_outputs`] writes (completed, not a temporary).

@@ -12,10 +12,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
 use crate::life::{CellTask, Life};
-use crate::output::digest::digest;
 use crate::output::journal::Journal;
 use crate::output::{space, Manifest};
-use crate::outputs::{output_files, write_outputs};
+use crate::outputs::{digests, write_outputs};
 use crate::pipeline::CellState;
 use crate::population::Sink;
 
@@ -74,9 +73,7 @@ impl Recorder {
         space::ensure(&self.out_dir, 2 * output_bytes(&refs))?;
         write_outputs(&self.out_dir, &refs, &manifest)?;
         if status == "complete" {
-            for name in output_files(&self.out_dir)? {
-                manifest.outputs.insert(name.clone(), digest(&self.out_dir.join(&name))?);
-            }
+            manifest.outputs = digests(&self.out_dir)?;
         }
         manifest.write(&self.out_dir.join("manifest.json"))
     }

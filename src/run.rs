@@ -22,6 +22,7 @@ use crate::population::{schedule, Policy, Progress};
 use crate::recorder::{journal_dir, load_units, Recorder};
 use crate::records::{CellRecord, DivisionRow};
 use crate::scenario::{PopulationMode, Scenario};
+use crate::share::Share;
 
 /// Wall time between two rewrites of the output files during a run, by default.
 pub const CHECKPOINT_EVERY: Duration = Duration::from_secs(30);
@@ -45,6 +46,8 @@ pub struct RunOptions {
     pub checkpoint: Option<Duration>,
     /// Counters the run updates as it goes, for a progress display, and its stop request.
     pub progress: Option<std::sync::Arc<Progress>>,
+    /// Run only this share of the founders ([`Share`]); `out_dir` is then the share's directory.
+    pub share: Option<Share>,
 }
 
 /// What a finished run reports.
@@ -120,6 +123,7 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, Error> 
     let threads = opts.threads.max(1);
     let mut manifest = Manifest::new(opts.command.clone(), &scenario.meta.name, &src.file, &src.text, seed, threads);
     manifest.frames = opts.frames;
+    manifest.share = opts.share;
     execute(scenario, &out_dir, manifest, Vec::new(), Vec::new(), opts)
 }
 
@@ -146,7 +150,8 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<RunSummary, Error> {
     let mut manifest = Manifest::new(opts.command.clone(), &scenario.meta.name, &file, &scenario_text, seed, threads);
     manifest.frames = old.frames;
     manifest.resumed_from = Some(done.len());
-    let opts = RunOptions { seed: Some(seed), frames: manifest.frames, ..opts.clone() };
+    manifest.share = old.share;
+    let opts = RunOptions { seed: Some(seed), frames: manifest.frames, share: old.share, ..opts.clone() };
     execute(&scenario, dir, manifest, lives, waiting, &opts)
 }
 
@@ -175,7 +180,8 @@ fn execute(
         frames_dir,
     };
     let done: BTreeSet<u64> = lives.iter().map(|(id, _)| *id).collect();
-    let founders = (0..scenario.population.founders).map(founder_id).filter(|id| !done.contains(id));
+    let mine = |k: &u32| opts.share.is_none_or(|s| s.takes(*k));
+    let founders = (0..scenario.population.founders).filter(mine).map(founder_id).filter(|id| !done.contains(id));
     let mut agents: Vec<CellTask> =
         founders.map(|id| CellTask { cell: Protocell::founder(&physics, seed, id), settings: &settings }).collect();
     agents.extend(

@@ -9,6 +9,7 @@ use sha2::{Digest, Sha256};
 
 use super::atomic::write_bytes;
 use crate::error::Error;
+use crate::share::Share;
 
 /// The run's identity; its key fields also go into every Parquet file.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -29,6 +30,10 @@ pub struct Manifest {
     pub frames: bool,
     /// When resumed: how many cells the journal already held.
     pub resumed_from: Option<usize>,
+    /// When this process ran one share of the founders (`run --task I --tasks N`).
+    pub share: Option<Share>,
+    /// When written by `merge`: how many shares it joined.
+    pub merged_from: Option<usize>,
     pub started: String,
     pub finished: Option<String>,
     /// running, complete, interrupted or failed.
@@ -53,6 +58,8 @@ impl Manifest {
             threads,
             frames: false,
             resumed_from: None,
+            share: None,
+            merged_from: None,
             started: now(),
             finished: None,
             status: "running".to_owned(),
@@ -96,6 +103,8 @@ pub struct Recorded {
     #[serde(default)]
     pub frames: bool,
     pub status: String,
+    #[serde(default)]
+    pub share: Option<Share>,
     #[serde(default)]
     pub version: String,
     #[serde(default)]

@@ -20,6 +20,7 @@ mod reproducibility;
 mod run_outputs;
 mod scenario_errors;
 mod scenario_fuzz;
+mod split;
 mod stats;
 mod sweep;
 mod symmetry;
