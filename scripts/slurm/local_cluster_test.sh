@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # A real Slurm test on one machine: installs Debian's slurm-wlm and munge (if missing), starts munged,
-# slurmctld and slurmd on localhost, submits a 4-task array of a tiny sweep with sweep.sbatch, waits,
-# and checks that the merged results equal those of the same sweep run as one task.
+# slurmctld and slurmd on localhost, submits a 4-task array of a tiny sweep with sweep.sbatch and a
+# 3-task array of a split population with run.sbatch, waits, and checks that the merged results equal
+# those of the same sweep and population run as one task. The daemons it started are stopped when it
+# exits, also when it fails.
 #
 #   sudo scripts/slurm/local_cluster_test.sh [target/release/protocell]
 set -euo pipefail
@@ -42,9 +44,18 @@ CONF
 [ -f /etc/munge/munge.key ] || (dd if=/dev/urandom bs=1 count=1024 of=/etc/munge/munge.key 2>/dev/null)
 chown munge:munge /etc/munge/munge.key /run/munge 2>/dev/null || true
 chmod 400 /etc/munge/munge.key
-pgrep munged >/dev/null || su -s /bin/sh munge -c munged 2>/dev/null || munged --force
-pgrep slurmctld >/dev/null || slurmctld
-pgrep slurmd >/dev/null || slurmd
+STARTED=()
+start() {  # start daemon $1 (command "${@:2}") unless it runs already, and remember it
+    pgrep -x "$1" >/dev/null && return
+    "${@:2}" && STARTED+=("$1")
+}
+stop_started() {
+    for d in "${STARTED[@]}"; do pkill -x "$d" || true; done
+}
+trap stop_started EXIT
+start munged sh -c 'su -s /bin/sh munge -c munged 2>/dev/null || munged --force'
+start slurmctld slurmctld
+start slurmd slurmd
 for _ in $(seq 60); do sinfo -h -o %T 2>/dev/null | grep -qE "idle|mixed" && break; sleep 1; done
 sinfo
 
@@ -77,4 +88,26 @@ same = all((w / "slurm" / t).read_bytes() == (w / "one" / t).read_bytes() for t 
 print(f"{len(tasks)} task outputs; identical cells.parquet: {same}; identical reliability.parquet: {a == b}")
 sys.exit(0 if same and a == b and len(tasks) == 8 else 1)
 PY
+cat > "$WORK/pop.toml" <<TOML
+[scenario]
+name = "pop"
+seed = 3
+t_end_s = 400.0
+[membrane]
+rigid = false
+[population]
+mode = "tree"
+founders = 3
+max_generations = 2
+TOML
+JOB=$(cd "$WORK" && PROTOCELL="$BIN" sbatch --parsable --array=0-2 --cpus-per-task=1 --time=00:10:00 \
+    "$OLDPWD/scripts/slurm/run.sbatch" "$WORK/pop.toml" "$WORK/pop_slurm")
+echo "submitted array job $JOB"
+for _ in $(seq 600); do [ -z "$(squeue -h -j "$JOB" 2>/dev/null)" ] && break; sleep 1; done
+"$BIN" merge "$WORK/pop_slurm"
+"$BIN" run "$WORK/pop.toml" --out "$WORK/pop_one" --threads 1 --quiet
+"$BIN" reproduce "$WORK/pop_slurm" --hashes-only --threads 1
+for t in cells divisions timeseries; do
+    cmp "$WORK/pop_slurm/$t.parquet" "$WORK/pop_one/$t.parquet"
+done
 echo "slurm test passed ($WORK)"
