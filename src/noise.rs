@@ -49,7 +49,7 @@ pub fn perturb(fields: &mut Fields, masks: &Masks, amplitude: f64, rng: &mut Cel
 }
 
 /// One step of chemical Langevin noise (MODEL.md §6): at every interior site each reaction channel j
-/// (supply of R1 and R2, the two autocatalyses, annihilation, three degradations) adds
+/// ([`Kinetics::channels`]) adds
 /// √(r_j dt · w) N(0, 1) times its stoichiometry, with w = 1/Ω in M and r_j evaluated on `fields`.
 /// A site whose concentration would turn negative is clipped to zero. Returns the amounts added per
 /// species (M·µm²), clipping included. Draws are in site order, eight per site.
@@ -65,20 +65,8 @@ pub fn langevin_step(
     let mut added = [0.0; 5];
     let a = lattice.dx * lattice.dx;
     for i in (0..lattice.sites()).filter(|&i| masks.inside[i] > 0.0) {
-        let [r1, r2, g1, g2, g0] = std::array::from_fn(|z| fields.c[z][i]);
-        // (rate M/s, stoichiometry on [R1, R2, g1, g2, g0])
-        let channels: [(f64, [f64; 5]); 8] = [
-            (k.s1, [1.0, 0.0, 0.0, 0.0, 0.0]),
-            (k.s2, [0.0, 1.0, 0.0, 0.0, 0.0]),
-            (k.k1 * r1 * g1, [-1.0, 0.0, 1.0, 0.0, 0.0]),
-            (k.k2 * r2 * g2, [0.0, -1.0, 0.0, 1.0, 0.0]),
-            (k.k3 * g1 * g2, [0.0, 0.0, -1.0, -1.0, 2.0]),
-            (k.rho1 * g1, [0.0, 0.0, -1.0, 0.0, 0.0]),
-            (k.rho2 * g2, [0.0, 0.0, 0.0, -1.0, 0.0]),
-            (k.rho3 * g0, [0.0, 0.0, 0.0, 0.0, -1.0]),
-        ];
         let mut dc = [0.0; 5];
-        for (rate, nu) in channels {
+        for (rate, nu) in k.channels(std::array::from_fn(|z| fields.c[z][i])) {
             let kick = (rate.max(0.0) * dt * w).sqrt() * rng.gaussian();
             for z in 0..5 {
                 dc[z] += nu[z] * kick;

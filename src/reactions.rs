@@ -69,6 +69,23 @@ impl Kinetics {
         }
     }
 
+    /// The eight reaction channels at `c`: (propensity, M/s; stoichiometry on [R1, R2, g1, g2, g0]):
+    /// supply of R1 and R2, the two autocatalyses, annihilation, three degradations. Σ_j ν_j r_j is
+    /// [`Kinetics::rates`] (tested); the chemical Langevin noise kicks each channel separately.
+    pub fn channels(&self, c: [f64; 5]) -> [(f64, [f64; 5]); 8] {
+        let [r1, r2, g1, g2, g0] = c;
+        [
+            (self.s1, [1.0, 0.0, 0.0, 0.0, 0.0]),
+            (self.s2, [0.0, 1.0, 0.0, 0.0, 0.0]),
+            (self.k1 * r1 * g1, [-1.0, 0.0, 1.0, 0.0, 0.0]),
+            (self.k2 * r2 * g2, [0.0, -1.0, 0.0, 1.0, 0.0]),
+            (self.k3 * g1 * g2, [0.0, 0.0, -1.0, -1.0, 2.0]),
+            (self.rho1 * g1, [0.0, 0.0, -1.0, 0.0, 0.0]),
+            (self.rho2 * g2, [0.0, 0.0, 0.0, -1.0, 0.0]),
+            (self.rho3 * g0, [0.0, 0.0, 0.0, 0.0, -1.0]),
+        ]
+    }
+
     /// Jacobian ∂(rate_i)/∂(c_j) at `c`.
     pub fn jacobian(&self, c: [f64; 5]) -> [[f64; 5]; 5] {
         let [r1, r2, g1, g2, _] = c;
@@ -116,6 +133,22 @@ mod tests {
             for i in 0..5 {
                 let fd = (ru[i] - rd[i]) / (2.0 * h);
                 assert!((fd - jac[i][j]).abs() < 1e-8, "J[{i}][{j}] = {} vs {fd}", jac[i][j]);
+            }
+        }
+    }
+
+    #[test]
+    fn the_channels_drift_is_the_deterministic_rates() {
+        let k = table_one();
+        for c in [[0.2, 0.15, 0.6, 0.4, 2.0], [0.0, 1.0, 0.3, 0.0, 0.5], [0.19, 0.19, 0.54, 0.54, 2.92]] {
+            let mut drift = [0.0; 5];
+            for (rate, nu) in k.channels(c) {
+                for z in 0..5 {
+                    drift[z] += nu[z] * rate;
+                }
+            }
+            for (z, r) in k.rates(c).iter().enumerate() {
+                assert!((drift[z] - r).abs() <= 1e-15 * r.abs().max(1.0), "species {z} at {c:?}: {} vs {r}", drift[z]);
             }
         }
     }
