@@ -54,6 +54,9 @@ pub enum Error {
     /// The Parquet encoder failed.
     #[error("{path}: cannot encode Parquet: {message}")]
     Parquet { path: PathBuf, message: String },
+    /// The scenario's chemistry has no positive homogeneous steady state (`dispersion`). Exit code 2.
+    #[error("{file}: the chemistry has no homogeneous steady state with both morphogens positive")]
+    NoSteadyState { file: String },
     /// Not enough free disk space for the next write. Exit code 1; the journal is intact.
     #[error("{path}: not enough disk space: {needed_mb} MB needed, {available_mb} MB free; free some, then `protocell run --resume`")]
     DiskSpace { path: PathBuf, needed_mb: u64, available_mb: u64 },
@@ -68,6 +71,6 @@ pub enum Error {
 impl Error {
     /// Whether the error is the user's input (exit code 2) rather than an internal failure (1).
     pub fn is_input(&self) -> bool {
-        matches!(self, Error::Input(_) | Error::Path { .. })
+        matches!(self, Error::Input(_) | Error::Path { .. } | Error::NoSteadyState { .. })
     }
 }

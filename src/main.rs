@@ -353,9 +353,8 @@ fn execute(command: Command) -> anyhow::Result<()> {
         Command::Check { scenario } => print_check(&load(&scenario)?),
         Command::Dispersion { scenario, json } => {
             let s = load(&scenario)?;
-            let d = analyse(&s.chemistry, s.membrane.initial_radius_um).ok_or_else(|| {
-                anyhow::anyhow!("{}: the chemistry has no homogeneous steady state with both morphogens", s.source.file)
-            })?;
+            let d = analyse(&s.chemistry, s.membrane.initial_radius_um)
+                .ok_or_else(|| Error::NoSteadyState { file: s.source.file.clone() })?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&d)?);
             } else {

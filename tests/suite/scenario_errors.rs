@@ -93,3 +93,14 @@ fn check_prints_table_one_and_the_departures() {
     let line = text.lines().find(|l| l.trim_start().starts_with("γ0 ")).unwrap();
     assert!(line.contains("departs: 5.051e-4× Table I"), "{line}");
 }
+
+#[test]
+fn dispersion_without_a_steady_state_is_bad_input() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("no_annihilation.toml");
+    std::fs::write(&path, "[chemistry]\nk3 = 0.0\n").unwrap();
+    let out = Command::new(BIN).args(["dispersion", path.to_str().unwrap()]).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("no_annihilation.toml") && err.contains("no homogeneous steady state"), "{err}");
+}
