@@ -49,8 +49,11 @@ start() {  # start daemon $1 (command "${@:2}") unless it runs already, and reme
     pgrep -x "$1" >/dev/null && return
     "${@:2}" && STARTED+=("$1")
 }
-stop_started() {
-    for d in "${STARTED[@]}"; do pkill -x "$d" || true; done
+stop_started() {  # and wait (up to 10 s each) until they have exited
+    for d in "${STARTED[@]}"; do
+        pkill -x "$d" || true
+        for _ in $(seq 20); do pgrep -x "$d" >/dev/null || break; sleep 0.5; done
+    done
 }
 trap stop_started EXIT
 start munged sh -c 'su -s /bin/sh munge -c munged 2>/dev/null || munged --force'
