@@ -29,10 +29,6 @@ impl Fields {
         &self.c[s.index()]
     }
 
-    pub fn species_mut(&mut self, s: Species) -> &mut [f64] {
-        &mut self.c[s.index()]
-    }
-
     /// Amount of each species inside the membrane, Σ c dx² over interior sites (M·µm²).
     pub fn totals(&self, lattice: &Lattice, masks: &Masks) -> PerSpecies<f64> {
         let a = lattice.dx * lattice.dx;
