@@ -123,7 +123,6 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, Error> 
     let threads = opts.threads.max(1);
     let mut manifest = Manifest::new(opts.command.clone(), &scenario.meta.name, &src.file, &src.text, seed, threads);
     manifest.frames = opts.frames;
-    manifest.share = opts.share;
     execute(scenario, &out_dir, manifest, Vec::new(), Vec::new(), opts)
 }
 
@@ -150,7 +149,6 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<RunSummary, Error> {
     let mut manifest = Manifest::new(opts.command.clone(), &scenario.meta.name, &file, &scenario_text, seed, threads);
     manifest.frames = old.frames;
     manifest.resumed_from = Some(done.len());
-    manifest.share = old.share;
     let opts = RunOptions { seed: Some(seed), frames: manifest.frames, share: old.share, ..opts.clone() };
     execute(&scenario, dir, manifest, lives, waiting, &opts)
 }
@@ -159,7 +157,7 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<RunSummary, Error> {
 fn execute(
     scenario: &Scenario,
     out_dir: &Path,
-    manifest: Manifest,
+    mut manifest: Manifest,
     lives: Vec<(u64, Life)>,
     waiting: Vec<CellState>,
     opts: &RunOptions,
@@ -168,6 +166,7 @@ fn execute(
     if let Some(d) = &frames_dir {
         std::fs::create_dir_all(d).map_err(|e| path_error(d, format!("cannot create the directory: {e}")))?;
     }
+    manifest.share = opts.share;
     let mut physics = Physics::from_scenario(scenario);
     physics.seed = manifest.seed;
     let seed = physics.seed;

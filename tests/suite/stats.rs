@@ -169,28 +169,11 @@ fn the_bootstrap_resamples_whole_trees_reproducibly() {
     let one = from_tables(&only_a, &divisions.head(Some(6)), opts).unwrap();
     assert!(one.measures[key].estimate.is_some() && one.measures[key].lo.is_none());
     // Tree A twice (two replicates): every resample is A twice, so the interval has no width.
-    let twice = concat(
-        [
-            only_a.clone().lazy().with_column(lit(0u32).alias("replicate")),
-            only_a.lazy().with_column(lit(1u32).alias("replicate")),
-        ],
-        UnionArgs::default(),
-    )
-    .unwrap()
-    .collect()
-    .unwrap();
-    let d = divisions.head(Some(6));
-    let d2 = concat(
-        [
-            d.clone().lazy().with_column(lit(0u32).alias("replicate")),
-            d.lazy().with_column(lit(1u32).alias("replicate")),
-        ],
-        UnionArgs::default(),
-    )
-    .unwrap()
-    .collect()
-    .unwrap();
-    let same = from_tables(&twice, &d2, opts).unwrap();
+    let two_replicates = |df: &DataFrame| {
+        let copies = [0u32, 1].map(|r| df.clone().lazy().with_column(lit(r).alias("replicate")));
+        concat(copies, UnionArgs::default()).unwrap().collect().unwrap()
+    };
+    let same = from_tables(&two_replicates(&only_a), &two_replicates(&divisions.head(Some(6))), opts).unwrap();
     let i = &same.measures[key];
     assert_eq!((i.lo, i.hi), (i.estimate, i.estimate), "{i:?}");
 }
