@@ -64,7 +64,7 @@ def summary(out: Path) -> dict:
     )
     divided = cells.filter(pl.col("fate") == "divided")
     cycles = divided.filter(pl.col("generation") > 0)["cycle_time_s"]
-    areas = cells.sort("cell_id")["area_birth_um2"]
+    areas = cells.sort(["birth_time_s", "cell_id"])["area_birth_um2"]
     shown = areas if len(areas) <= 8 else pl.concat([areas.head(5), areas.tail(2)])
     birth = " ".join(f"{a:.1f}" for a in shown)
     if len(areas) > 8:

@@ -147,7 +147,8 @@ def lineage_tree(cells: pl.DataFrame, ax) -> None:
 
 def length_vs_law(ts: pl.DataFrame, ax, max_cells: int = 6) -> None:
     """Membrane length and the eq. 15 target of the first cells of the first lineage."""
-    ids = ts["cell_id"].unique().sort().head(max_cells).to_list()
+    born = ts.group_by("cell_id").agg(pl.col("time_s").min()).sort(["time_s", "cell_id"])
+    ids = born["cell_id"].head(max_cells).to_list()
     for k, cid in enumerate(ids):
         c = ts.filter(pl.col("cell_id") == cid).sort("time_s")
         ax.plot(c["time_s"], c["length_um"], color=f"C{k}", lw=1.5, label=f"cell {cid}")

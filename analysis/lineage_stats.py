@@ -106,14 +106,14 @@ class Cell:
 
 
 def build(cells: pl.DataFrame, divisions: pl.DataFrame) -> list[list[Cell]]:
-    """Founder trees, in order of (replicate, founder id), cells in id order."""
+    """Founder trees, in order of (replicate, founder id), cells in order of (generation, id)."""
     rep = "replicate" if "replicate" in cells.columns else None
     cells = cells.with_columns(pl.col(rep).cast(pl.Int64) if rep else pl.lit(0).alias("_rep"))
     rep = rep or "_rep"
     trees: list[list[Cell]] = []
     index: dict[tuple, tuple[int, int]] = {}
     key = None
-    for r in cells.sort([rep, "founder_id", "cell_id"]).iter_rows(named=True):
+    for r in cells.sort([rep, "founder_id", "generation", "cell_id"]).iter_rows(named=True):
         if key != (r[rep], r["founder_id"]):
             key = (r[rep], r["founder_id"])
             trees.append([])

@@ -6,6 +6,7 @@ use serde::Serialize;
 
 use crate::contour::Contour;
 use crate::fate::Outcome;
+use crate::identity::Identity;
 use crate::kernel;
 use crate::pipeline::{Physics, Protocell};
 use crate::run::{run, RunOptions};
@@ -43,7 +44,7 @@ fn square_cell(n: usize) -> (Physics, Protocell) {
     let physics = Physics::from_scenario(&scenario);
     let h = 0.5 * n as f64 * physics.dx;
     let square = Contour::polygon(&[(-h, -h), (h, -h), (h, h), (-h, h)]);
-    let cell = Protocell::with_contour(&physics, 1, 0, square);
+    let cell = Protocell::with_contour(&physics, 1, Identity::founder(0), square);
     (physics, cell)
 }
 

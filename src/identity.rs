@@ -1,48 +1,75 @@
-//! Deterministic cell ids, derived from the lineage alone (never from a shared counter).
+//! Deterministic cell ids, derived from the lineage alone (never from a shared counter), with no
+//! limit on the generation.
 //!
-//! A cell id is `founder << 41 | h`, with h the heap index of the cell in its founder's binary tree:
-//! the founder has h = 0 and the daughters of h are 2h + 1 and 2h + 2. Generations up to 40 fit.
+//! Founder number k has id k. A daughter's id is a 63-bit hash of (parent id, side), so that it
+//! depends only on the path from the founder. No fixed-width id computed from the path alone can be
+//! unique over every possible cell (generation g alone has 2^g of them), so uniqueness is checked
+//! where lives are committed ([`Identity::daughter`] pairs with the recorder's check): the chance of a
+//! collision among n recorded cells is about n² / 2^64, 5e-8 for a million. The parent, founder and
+//! generation travel with the id in [`Identity`], and every output table carries them.
 
-/// Bits of the heap index.
-const HEAP_BITS: u32 = 41;
-const HEAP_MASK: u64 = (1 << HEAP_BITS) - 1;
+use serde::{Deserialize, Serialize};
 
-/// The deepest generation whose ids fit.
-pub const MAX_GENERATION: u32 = HEAP_BITS - 1;
+use crate::splitmix::finalize;
 
-/// Id of founder number `k` (0-based).
-pub fn founder_id(k: u32) -> u64 {
-    u64::from(k) << HEAP_BITS
+/// Ids are kept below 2^63, so that they fit a signed 64-bit integer (pandas, R, Java, SQL).
+const ID_MASK: u64 = (1 << 63) - 1;
+
+/// A cell's place in its founder's tree.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Identity {
+    pub id: u64,
+    /// None for a founder.
+    pub parent: Option<u64>,
+    /// The founder's id (its number k).
+    pub founder: u64,
+    /// 0 for a founder.
+    pub generation: u32,
 }
 
-/// Id of daughter `side` (0 or 1) of `parent`.
-pub fn daughter_id(parent: u64, side: u64) -> u64 {
-    (parent & !HEAP_MASK) | (2 * (parent & HEAP_MASK) + 1 + side)
-}
+impl Identity {
+    /// Founder number `k` (0-based).
+    pub fn founder(k: u32) -> Identity {
+        let id = u64::from(k);
+        Identity { id, parent: None, founder: id, generation: 0 }
+    }
 
-/// Parent of a non-founder.
-pub fn parent_id(id: u64) -> Option<u64> {
-    let h = id & HEAP_MASK;
-    (h > 0).then(|| (id & !HEAP_MASK) | ((h - 1) / 2))
-}
-
-/// The founder a cell descends from.
-pub fn founder_of(id: u64) -> u64 {
-    id & !HEAP_MASK
+    /// Daughter `side` (0 or 1). The hash input 2·id + 1 + side is distinct for every (id, side)
+    /// with id < 2^63, and the SplitMix64 finalizer is a bijection, so sisters never share an id.
+    pub fn daughter(&self, side: u64) -> Identity {
+        let id = finalize(self.id.wrapping_mul(2).wrapping_add(1 + side)) & ID_MASK;
+        Identity { id, parent: Some(self.id), founder: self.founder, generation: self.generation + 1 }
+    }
 }
 
 #[cfg(test)]
 mod tests {
+    use std::collections::HashSet;
+
     use super::*;
 
     #[test]
-    fn ids_round_trip() {
-        let f = founder_id(3);
-        let a = daughter_id(f, 0);
-        let b = daughter_id(a, 1);
-        assert_eq!((parent_id(b), parent_id(a), parent_id(f)), (Some(a), Some(f), None));
-        assert_eq!(founder_of(b), f);
-        assert_ne!(daughter_id(f, 0), daughter_id(f, 1));
-        assert_ne!(daughter_id(founder_id(0), 0), founder_id(1));
+    fn daughters_know_their_parent_founder_and_generation() {
+        let f = Identity::founder(3);
+        let (a, b) = (f.daughter(0), f.daughter(1));
+        let c = a.daughter(1);
+        assert_eq!((f.id, f.parent, c.parent, c.founder, c.generation), (3, None, Some(a.id), 3, 2));
+        assert_ne!(a.id, b.id);
+        assert_eq!(a, f.daughter(0), "ids are a function of the path");
+    }
+
+    #[test]
+    fn ids_stay_distinct_far_past_sixty_four_generations() {
+        let mut seen = HashSet::new();
+        for k in 0..4 {
+            let mut cell = Identity::founder(k);
+            for g in 0..5000 {
+                let (a, b) = (cell.daughter(0), cell.daughter(1));
+                assert!(seen.insert(a.id) && seen.insert(b.id), "founder {k}, generation {g}: id repeated");
+                assert!(a.id <= ID_MASK && b.id <= ID_MASK);
+                cell = if g % 3 == 0 { b } else { a };
+            }
+            assert_eq!(cell.generation, 5000);
+        }
     }
 }

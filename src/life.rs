@@ -6,7 +6,6 @@ use std::path::PathBuf;
 
 use crate::error::Error;
 use crate::fate::{Fate, Outcome};
-use crate::identity::{founder_of, parent_id};
 use crate::output::mcap::{ContourFrame, GridFrame};
 use crate::pictures::fields_picture;
 use crate::pipeline::Protocell;
@@ -74,12 +73,12 @@ pub struct CellTask<'a> {
 }
 
 fn record(cell: &Protocell, birth: Snapshot, end: Snapshot, fate: &'static str, detail: String) -> CellRecord {
-    let id = cell.id();
+    let identity = cell.state().identity;
     CellRecord {
-        cell_id: id,
-        parent_id: parent_id(id),
-        founder_id: founder_of(id),
-        generation: cell.state().generation,
+        cell_id: identity.id,
+        parent_id: identity.parent,
+        founder_id: identity.founder,
+        generation: identity.generation,
         birth,
         end,
         fate: fate.into(),
@@ -96,7 +95,7 @@ impl<'a> Agent for CellTask<'a> {
     }
 
     fn generation(&self) -> u32 {
-        self.cell.state().generation
+        self.cell.state().identity.generation
     }
 
     fn live(self, progress: &Progress) -> Result<(Life, Option<Offspring<Self>>), Error> {

@@ -21,7 +21,7 @@ impl Lineage {
     /// Builds the tree; records whose parent is missing become roots.
     pub fn build(records: &[CellRecord]) -> Lineage {
         let mut sorted: Vec<&CellRecord> = records.iter().collect();
-        sorted.sort_by_key(|r| r.cell_id);
+        sorted.sort_by_key(|r| r.order());
         let mut graph = DiGraph::new();
         let index: HashMap<u64, NodeIndex> = sorted.iter().map(|r| (r.cell_id, graph.add_node((*r).clone()))).collect();
         let mut roots = Vec::new();
@@ -43,27 +43,42 @@ impl Lineage {
     }
 
     /// Newick with NHX attributes, one tree per founder and line; branch length = lifetime, s.
+    /// Written without recursion, so that a lineage of any depth fits the stack.
     pub fn newick(&self) -> String {
+        enum Visit {
+            Enter(NodeIndex),
+            Text(char),
+            Label(NodeIndex),
+        }
         let mut out = String::new();
-        for &r in &self.roots {
-            self.write_node(&mut out, r);
+        for &root in &self.roots {
+            let mut todo = vec![Visit::Enter(root)];
+            while let Some(visit) = todo.pop() {
+                match visit {
+                    Visit::Enter(n) => {
+                        let kids = self.children(n);
+                        todo.push(Visit::Label(n));
+                        if !kids.is_empty() {
+                            todo.push(Visit::Text(')'));
+                            for (k, &c) in kids.iter().enumerate().rev() {
+                                todo.push(Visit::Enter(c));
+                                if k > 0 {
+                                    todo.push(Visit::Text(','));
+                                }
+                            }
+                            todo.push(Visit::Text('('));
+                        }
+                    }
+                    Visit::Text(c) => out.push(c),
+                    Visit::Label(n) => self.write_label(&mut out, n),
+                }
+            }
             out.push_str(";\n");
         }
         out
     }
 
-    fn write_node(&self, out: &mut String, n: NodeIndex) {
-        let kids = self.children(n);
-        if !kids.is_empty() {
-            out.push('(');
-            for (k, &c) in kids.iter().enumerate() {
-                if k > 0 {
-                    out.push(',');
-                }
-                self.write_node(out, c);
-            }
-            out.push(')');
-        }
+    fn write_label(&self, out: &mut String, n: NodeIndex) {
         let r = &self.graph[n];
         let _ = write!(
             out,
@@ -78,14 +93,14 @@ impl Lineage {
         );
     }
 
-    /// ALife standard phylogeny CSV, one row per cell in id order; `ancestor_list` is `[parent]`, or
+    /// ALife standard phylogeny CSV, one row per cell in [`CellRecord::order`] (ancestors first); `ancestor_list` is `[parent]`, or
     /// `[none]` for a founder; times in s, areas in µm², `cycle_time_s` empty unless the cell divided.
     pub fn alife_csv(&self) -> String {
         let mut out = String::from(
             "id,ancestor_list,origin_time,destruction_time,generation,fate,dominant_at_birth,area_birth_um2,area_end_um2,cycle_time_s\n",
         );
         let mut nodes: Vec<&CellRecord> = self.graph.node_weights().collect();
-        nodes.sort_by_key(|r| r.cell_id);
+        nodes.sort_by_key(|r| r.order());
         for r in nodes {
             let ancestor = r.parent_id.map_or("none".to_owned(), |p| p.to_string());
             let cycle = if r.fate == "divided" { (r.end.time_s - r.birth.time_s).to_string() } else { String::new() };
@@ -126,5 +141,70 @@ impl Lineage {
         }
         out.push_str("}\n");
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::identity::Identity;
+    use crate::records::Snapshot;
+
+    /// A lineage of `depth` divisions: at each one a followed daughter and an unfollowed sister.
+    fn lineage(depth: u32) -> Vec<CellRecord> {
+        let at = |t: f64| Snapshot { time_s: t, length_um: 1.0, area_um2: 1.0, g1: 1.0, g2: 0.0 };
+        let record = |c: Identity, fate: &'static str| CellRecord {
+            cell_id: c.id,
+            parent_id: c.parent,
+            founder_id: c.founder,
+            generation: c.generation,
+            birth: at(f64::from(c.generation)),
+            end: at(f64::from(c.generation) + if fate == "divided" { 1.0 } else { 0.0 }),
+            fate: fate.into(),
+            fate_detail: String::new(),
+            counters: Default::default(),
+        };
+        let (mut cell, mut out) = (Identity::founder(0), Vec::new());
+        for _ in 0..depth {
+            out.push(record(cell, "divided"));
+            out.push(record(cell.daughter(1), "unfollowed"));
+            cell = cell.daughter(0);
+        }
+        out.push(record(cell, "alive"));
+        out
+    }
+
+    #[test]
+    fn newick_nests_each_generation_inside_its_parent() {
+        let cells = lineage(2);
+        let [f, _, a, _, _] = [0, 1, 2, 3, 4].map(|k| cells[k].cell_id);
+        let newick = Lineage::build(&cells).newick();
+        let names: Vec<&str> =
+            newick.split(['(', ')', ',']).filter(|s| !s.is_empty()).map(|s| &s[..s.find(':').unwrap()]).collect();
+        assert!(newick.starts_with("((") && newick.ends_with(";\n"), "{newick}");
+        assert_eq!(names.len(), 5);
+        assert_eq!(names.last().copied(), Some(format!("c{f}").as_str()), "the founder closes the tree");
+        assert!(newick.contains(&format!(")c{a}:")), "the generation-1 cell closes its daughters: {newick}");
+    }
+
+    /// Far deeper than a recursive writer's stack allows on a 256 KiB thread.
+    #[test]
+    fn a_ten_thousand_generation_lineage_writes_every_format() {
+        let cells = lineage(10_000);
+        let written = std::thread::Builder::new()
+            .stack_size(256 << 10)
+            .spawn(move || {
+                let tree = Lineage::build(&cells);
+                (tree.newick(), tree.alife_csv().lines().count(), tree.dot().lines().count())
+            })
+            .unwrap()
+            .join()
+            .expect("no stack overflow");
+        let (newick, csv_rows, dot_lines) = written;
+        assert_eq!(newick.matches('(').count(), 10_000);
+        assert_eq!(newick.matches(')').count(), 10_000);
+        assert_eq!(newick.matches("[&&NHX").count(), 20_001);
+        assert_eq!(csv_rows, 1 + 20_001);
+        assert_eq!(dot_lines, 2 + 20_001 + 20_000 + 1);
     }
 }

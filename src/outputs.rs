@@ -19,6 +19,11 @@ use crate::records::{cells, divisions, timeseries, CellRecord, DivisionRow};
 /// Writes every output file for `lives` (sorted by id); run.mcap carries `manifest` as it will read
 /// once this write is done.
 pub fn write_outputs(out_dir: &Path, lives: &[&(u64, Life)], manifest: &Manifest) -> Result<(), Error> {
+    if let Some(w) = lives.windows(2).find(|w| w[0].0 == w[1].0) {
+        // Ids are hashes of the path from the founder (crate::identity): two cells share one with a
+        // chance of about n² / 2^64.
+        return Err(Error::Numerical(format!("two recorded cells share the id {}: run with another seed", w[0].0)));
+    }
     let meta = manifest.key_fields();
     let table = |name: &str, df: PolarsResult<DataFrame>| {
         let path = out_dir.join(name);

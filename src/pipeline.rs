@@ -22,6 +22,7 @@ use crate::contour::Contour;
 use crate::division::{cut, find_neck, split, Neck, Share};
 use crate::fate::{Division, Fate, Outcome};
 use crate::fields::Fields;
+use crate::identity::Identity;
 use crate::kernel;
 use crate::lattice::{Lattice, Masks};
 use crate::membrane::geometry::self_intersection;
@@ -38,9 +39,8 @@ use crate::transport::Exchange;
 /// The state of one protocell: everything needed to continue it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CellState {
-    /// Deterministic lineage id ([`crate::identity`]).
-    pub id: u64,
-    pub generation: u32,
+    /// Id, parent, founder and generation ([`crate::identity`]).
+    pub identity: Identity,
     pub birth_time_s: f64,
     pub time_s: f64,
     /// Chemistry steps since the start of the run (time = steps × dt).
@@ -95,23 +95,22 @@ pub struct Protocell {
 impl Protocell {
     /// A founder: a circle of the initial radius at the origin, at the initial concentrations with
     /// noise from the cell's stream.
-    pub fn founder(physics: &Physics, run_seed: u64, id: u64) -> Protocell {
+    pub fn founder(physics: &Physics, run_seed: u64, k: u32) -> Protocell {
         let contour = Contour::circle(0.0, 0.0, physics.initial_radius, physics.marker_spacing);
-        Protocell::with_contour(physics, run_seed, id, contour)
+        Protocell::with_contour(physics, run_seed, Identity::founder(k), contour)
     }
 
     /// A cell with the given contour, at the initial concentrations with noise.
-    pub fn with_contour(physics: &Physics, run_seed: u64, id: u64, contour: Contour) -> Protocell {
+    pub fn with_contour(physics: &Physics, run_seed: u64, identity: Identity, contour: Contour) -> Protocell {
         let lattice = Lattice::around(&contour, physics.dx, physics.margin);
         let masks = Masks::classify(&lattice, &contour);
         let mut fields = Fields::filled(&masks, &physics.initial, &physics.bath);
-        let mut rng = CellRng::new(run_seed, id);
+        let mut rng = CellRng::new(run_seed, identity.id);
         perturb(&mut fields, &masks, physics.noise_amplitude, &mut rng);
         let td = physics.moving.map_or(f64::INFINITY, |m| m.doubling_time_s);
         let af = physics.moving.map_or(1.0, |m| m.area_growth_factor);
         let growth = Growth::new(0.0, contour.length(), contour.area(), td, af);
-        let state =
-            CellState { id, generation: 0, birth_time_s: 0.0, time_s: 0.0, steps: 0, lattice, contour, fields, growth };
+        let state = CellState { identity, birth_time_s: 0.0, time_s: 0.0, steps: 0, lattice, contour, fields, growth };
         Protocell::from_state(physics, run_seed, state, masks, rng)
     }
 
@@ -119,7 +118,7 @@ impl Protocell {
     /// its contour, and its stream from (seed, id) as at birth.
     pub fn restore(physics: &Physics, seed: u64, state: CellState) -> Protocell {
         let masks = Masks::classify(&state.lattice, &state.contour);
-        let rng = CellRng::new(seed, state.id);
+        let rng = CellRng::new(seed, state.identity.id);
         Protocell::from_state(physics, seed, state, masks, rng)
     }
 
@@ -141,7 +140,7 @@ impl Protocell {
         &self.state
     }
     pub fn id(&self) -> u64 {
-        self.state.id
+        self.state.identity.id
     }
     pub fn lattice(&self) -> &Lattice {
         &self.state.lattice
@@ -360,8 +359,8 @@ impl Protocell {
         let [pa, pb] = parts;
         let daughters = [self.daughter(0, a, pa, neck, mv), self.daughter(1, b, pb, neck, mv)];
         Division {
-            parent_id: s.id,
-            parent_generation: s.generation,
+            parent_id: s.identity.id,
+            parent_generation: s.identity.generation,
             time_s: s.time_s,
             neck_width_um: neck.width_um,
             axis_angle_rad: (cb.1 - ca.1).atan2(cb.0 - ca.0),
@@ -374,15 +373,14 @@ impl Protocell {
     /// Daughter `side` (0 or 1) of this cell, with its lineage id and its own stream.
     fn daughter(&self, side: u64, share: Share, contour: Contour, neck: &Neck, mv: &Moving) -> Protocell {
         let s = &self.state;
-        let id = crate::identity::daughter_id(s.id, side);
+        let identity = s.identity.daughter(side);
         let length = match mv.daughter_length {
             DaughterLength::Inherited => contour.length() - neck.width_um,
             DaughterLength::Contour => contour.length(),
         };
         let growth = Growth::new(s.time_s, length, contour.area(), mv.doubling_time_s, mv.area_growth_factor);
         let state = CellState {
-            id,
-            generation: s.generation + 1,
+            identity,
             birth_time_s: s.time_s,
             time_s: s.time_s,
             steps: s.steps,
@@ -391,7 +389,7 @@ impl Protocell {
             fields: share.fields,
             growth,
         };
-        Protocell::from_state(&self.physics, self.seed, state, share.masks, CellRng::new(self.seed, id))
+        Protocell::from_state(&self.physics, self.seed, state, share.masks, CellRng::new(self.seed, identity.id))
     }
 
     /// Measures the cell now.

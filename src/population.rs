@@ -65,12 +65,14 @@ impl Policy {
                 // [1/2, 1] for g ≥ 1. The sisters' draws are coupled: the preferred one is always
                 // kept, the other with 2ρ − 1. Past the cap (ρ = 1/2) every division then passes on
                 // exactly one followed daughter, and the count holds instead of drifting as a
-                // critical branching process would.
+                // critical branching process would. (ρ is 1/2 exactly once p(g − 1) < 1, written so
+                // that no generation, however deep, divides 0 by 0.)
                 let share = |g: u32| (max_cells as f64 / (founders as f64 * 2f64.powi(g as i32))).min(1.0);
                 let keep = match generation {
                     0 => share(0),
                     _ if side == preferred => 1.0,
-                    g => 2.0 * share(g) / share(g - 1) - 1.0,
+                    g if share(g - 1) < 1.0 => 0.0,
+                    g => 2.0 * share(g) - 1.0,
                 };
                 if unit_hash(seed, id) < keep {
                     Ok(())

@@ -133,6 +133,14 @@ pub struct CellRecord {
     pub counters: Counters,
 }
 
+impl CellRecord {
+    /// The order of every cell listing: by founder, then generation (parents before daughters),
+    /// then id.
+    pub fn order(&self) -> (u64, u32, u64) {
+        (self.founder_id, self.generation, self.cell_id)
+    }
+}
+
 /// Size and morphogen amounts of a cell at one moment.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Snapshot {
@@ -160,10 +168,10 @@ impl Snapshot {
     }
 }
 
-/// cells.parquet: one row per cell that ever existed, sorted by id.
+/// cells.parquet: one row per cell that ever existed, sorted by founder, generation and id.
 pub fn cells(rows: &[CellRecord]) -> PolarsResult<DataFrame> {
     let mut rows: Vec<&CellRecord> = rows.iter().collect();
-    rows.sort_by_key(|r| r.cell_id);
+    rows.sort_by_key(|r| r.order());
     let f = |name: &str, get: fn(&CellRecord) -> f64| column(&rows, name, get);
     let s = |name: &str, get: fn(&CellRecord) -> &'static str| column(&rows, name, get);
     DataFrame::new(

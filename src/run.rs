@@ -11,7 +11,6 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use crate::error::Error;
-use crate::identity::founder_id;
 use crate::life::{CellTask, Life, Settings};
 use crate::output::lock::LOCK_FILE;
 use crate::output::manifest::Recorded;
@@ -144,7 +143,7 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<RunSummary, Error> {
         waiting.extend(unit.followed);
     }
     let done: BTreeSet<u64> = lives.iter().map(|(id, _)| *id).collect();
-    waiting.retain(|s| !done.contains(&s.id));
+    waiting.retain(|s| !done.contains(&s.identity.id));
     let threads = opts.threads.max(1);
     let mut manifest = Manifest::new(opts.command.clone(), &scenario.meta.name, &file, &scenario_text, seed, threads);
     manifest.frames = old.frames;
@@ -180,9 +179,9 @@ fn execute(
     };
     let done: BTreeSet<u64> = lives.iter().map(|(id, _)| *id).collect();
     let mine = |k: &u32| opts.share.is_none_or(|s| s.takes(*k));
-    let founders = (0..scenario.population.founders).filter(mine).map(founder_id).filter(|id| !done.contains(id));
+    let founders = (0..scenario.population.founders).filter(mine).filter(|&k| !done.contains(&u64::from(k)));
     let mut agents: Vec<CellTask> =
-        founders.map(|id| CellTask { cell: Protocell::founder(&physics, seed, id), settings: &settings }).collect();
+        founders.map(|k| CellTask { cell: Protocell::founder(&physics, seed, k), settings: &settings }).collect();
     agents.extend(
         waiting.into_iter().map(|s| CellTask { cell: Protocell::restore(&physics, seed, s), settings: &settings }),
     );

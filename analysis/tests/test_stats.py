@@ -99,7 +99,7 @@ def test_the_alife_phylogeny_csv_matches_the_cells_table(run_dir):
     import csv
 
     rows = list(csv.DictReader(open(run_dir / "lineage_alife.csv", newline="")))
-    cells = pl.read_parquet(run_dir / "cells.parquet").sort("cell_id")
+    cells = pl.read_parquet(run_dir / "cells.parquet").sort(["founder_id", "generation", "cell_id"])
     assert [int(r["id"]) for r in rows] == cells["cell_id"].to_list()
     for r, c in zip(rows, cells.iter_rows(named=True)):
         assert r["ancestor_list"] == ("[none]" if c["parent_id"] is None else f"[{c['parent_id']}]")

@@ -213,7 +213,7 @@ section! {
         /// Number of founder cells.
         founders: u32 = 1; "-", Within(1.0, 1e6),
         /// Generations followed (founders are generation 0).
-        max_generations: u32 = 3; "-", Within(0.0, 40.0),
+        max_generations: u32 = 3; "-", Within(0.0, 1e9),
         /// Largest number of cells alive at once in capped mode.
         max_cells: u32 = 4096; "-", Within(1.0, 1e7),
     }

@@ -116,7 +116,7 @@ fn bad(reason: String) -> Error {
 
 /// Builds the founder trees from `cells` and `divisions` tables (the columns of `cells.parquet` and
 /// `divisions.parquet`; a `replicate` column, when present, separates runs). Trees come in order of
-/// (replicate, founder id), cells within a tree in id order.
+/// (replicate, founder id), cells within a tree in order of (generation, id), parents first.
 pub fn build(cells: &DataFrame, divisions: &DataFrame) -> Result<Vec<Tree>, Error> {
     let n = cells.height();
     let replicate = if cells.column("replicate").is_ok() { ints(cells, "replicate")? } else { vec![Some(0); n] };
@@ -126,7 +126,7 @@ pub fn build(cells: &DataFrame, divisions: &DataFrame) -> Result<Vec<Tree>, Erro
     let (area_birth, area_end) = (floats(cells, "area_birth_um2")?, floats(cells, "area_end_um2")?);
     let (fate, dominant) = (strings(cells, "fate")?, strings(cells, "dominant_at_birth")?);
     let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by_key(|&r| (replicate[r], founders[r], ids[r]));
+    order.sort_by_key(|&r| (replicate[r], founders[r], generation[r], ids[r]));
 
     let mut trees: Vec<Tree> = Vec::new();
     let mut key = None;

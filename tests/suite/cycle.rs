@@ -3,7 +3,6 @@
 
 use protocell::division::find_neck;
 use protocell::fate::{Division, Outcome};
-use protocell::identity::{founder_id, founder_of};
 use protocell::observables::{centroid, dominant};
 use protocell::run::{run, RunOptions};
 use protocell::{Protocell, Scenario, Species};
@@ -60,8 +59,9 @@ fn division_conserves_mass_and_gives_each_daughter_one_morphogen() {
     assert!(da.is_some() && db.is_some() && da != db, "daughters dominated by {da:?} and {db:?}");
     let (aa, ab) = (a.state().contour.area(), b.state().contour.area());
     assert!(aa.max(ab) / aa.min(ab) < 1.5, "daughter areas {aa:.2} and {ab:.2} µm²");
-    assert_eq!((a.id(), b.id()), (1, 2), "daughter ids derive from the parent's");
-    assert_eq!(a.state().generation, 1);
+    let parent = cell.state().identity;
+    assert_eq!((a.state().identity, b.state().identity), (parent.daughter(0), parent.daughter(1)));
+    assert_eq!((a.state().identity.parent, a.state().identity.generation), (Some(0), 1));
     println!("division at {:.1} s: areas {aa:.2}, {ab:.2} µm², dominant {da:?} / {db:?}", d.time_s);
 }
 
@@ -128,8 +128,9 @@ fn lineages_divide_repeatedly_with_segregated_daughters() {
         run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), frames: true, ..Default::default() }).unwrap();
     let mut divs = summary.divisions.clone();
     divs.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+    let founder_of = |id: u64| summary.cells.iter().find(|c| c.cell_id == id).map(|c| c.founder_id);
     let per_founder: Vec<usize> =
-        (0..4).map(|f| divs.iter().filter(|d| founder_of(d.parent_id) == founder_id(f)).count()).collect();
+        (0..4).map(|f| divs.iter().filter(|d| founder_of(d.parent_id) == Some(f)).count()).collect();
     println!("divisions per lineage {per_founder:?} at {:?}", divs.iter().map(|d| d.time_s).collect::<Vec<_>>());
     assert!(per_founder.iter().all(|&n| n >= 1), "every founder divides: {per_founder:?}");
     assert!(divs.len() >= 8, "{} of 12 possible divisions by 1000 s: {per_founder:?}", divs.len());

@@ -1,6 +1,7 @@
 //! Pure diffusion of a Gaussian on an open lattice against the analytic solution.
 
 use protocell::contour::Contour;
+use protocell::identity::Identity;
 use protocell::pipeline::{Physics, Protocell};
 
 use crate::common::{scenario, NO_REACTIONS};
@@ -15,7 +16,12 @@ fn gaussian_error(dx: f64) -> f64 {
     ));
     let physics = Physics::from_scenario(&s);
     let h = 12.0;
-    let mut cell = Protocell::with_contour(&physics, 1, 0, Contour::polygon(&[(-h, -h), (h, -h), (h, h), (-h, h)]));
+    let mut cell = Protocell::with_contour(
+        &physics,
+        1,
+        Identity::founder(0),
+        Contour::polygon(&[(-h, -h), (h, -h), (h, h), (-h, h)]),
+    );
     let exact = |x: f64, y: f64, t: f64| {
         let tau = 1.0 + t; // D (t0 + t) with D = 1
         (-(x * x + y * y) / (4.0 * tau)).exp() / (4.0 * std::f64::consts::PI * tau)

@@ -75,10 +75,12 @@ fn mcap_round_trip() {
     assert_eq!(n, per_topic["/cell/0/fields"]);
     assert_eq!(&std::fs::read(&gif).unwrap()[..6], b"GIF89a");
     let frames = tmp.path().join("frames");
+    let daughter = summary.cells.iter().find(|c| c.generation == 1).unwrap().cell_id;
+    let topic = format!("/cell/{daughter}/fields");
     assert_eq!(
-        protocell::render::render(tmp.path(), 1, &frames, Some(protocell::Species::G0)).unwrap(),
-        per_topic["/cell/1/fields"]
+        protocell::render::render(tmp.path(), daughter, &frames, Some(protocell::Species::G0)).unwrap(),
+        per_topic[&topic]
     );
-    assert_eq!(std::fs::read_dir(&frames).unwrap().count(), per_topic["/cell/1/fields"]);
+    assert_eq!(std::fs::read_dir(&frames).unwrap().count(), per_topic[&topic]);
     assert!(protocell::render::render(tmp.path(), 99, &gif, None).is_err(), "an unknown cell is an error");
 }

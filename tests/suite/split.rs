@@ -53,11 +53,10 @@ fn one_share_and_three_shares_merge_into_the_unsplit_run() {
     assert_eq!(code, 2, "a missing share is refused: {err}");
     assert!(err.contains("misses task-1-of-3"), "{err}");
     run(&scenario, &three, &["--task", "1", "--tasks", "3"]);
-    let k = |i: u64| i << 41;
-    assert_eq!(founders(&three.join("task-1-of-3")), [k(1)], "task 1 of 3 runs founder 1 only");
+    assert_eq!(founders(&three.join("task-1-of-3")), [1], "task 1 of 3 runs founder 1 only");
     assert_eq!(protocell(&["merge", three.to_str().unwrap()]).0, 0);
     same_outputs(&whole, &three, "three shares merged");
-    assert_eq!(founders(&three), [k(0), k(1), k(2)]);
+    assert_eq!(founders(&three), [0, 1, 2]);
 
     let (code, err) = protocell(&["reproduce", three.to_str().unwrap(), "--hashes-only", "--threads", "2"]);
     assert_eq!(code, 0, "the merged run reproduces as one unsplit run: {err}");
