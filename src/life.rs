@@ -72,7 +72,7 @@ pub struct CellTask<'a> {
     pub settings: &'a Settings,
 }
 
-fn record(cell: &Protocell, birth: Snapshot, end: Snapshot, fate: &'static str, detail: String) -> CellRecord {
+fn record(cell: &Protocell, birth: Snapshot, end: Snapshot, fate: Fate, detail: String) -> CellRecord {
     let identity = cell.state().identity;
     CellRecord {
         cell_id: identity.id,
@@ -81,7 +81,7 @@ fn record(cell: &Protocell, birth: Snapshot, end: Snapshot, fate: &'static str, 
         generation: identity.generation,
         birth,
         end,
-        fate: fate.into(),
+        fate,
         fate_detail: detail,
         counters: cell.counters(),
     }
@@ -109,7 +109,7 @@ impl<'a> Agent for CellTask<'a> {
             if now >= st.end_step {
                 let end = Snapshot::of(&samples.last().expect("a sample").sample);
                 let life = Life {
-                    record: record(&cell, birth, end, Fate::Alive.name(), String::new()),
+                    record: record(&cell, birth, end, Fate::Alive, String::new()),
                     samples,
                     division: None,
                     final_picture: Some(fields_picture(&cell).encode_png()),
@@ -143,7 +143,7 @@ impl<'a> Agent for CellTask<'a> {
                     let end = Snapshot { time_s: d.time_s, ..Snapshot::of(&cell.sample()) };
                     let preferred = cell.rng().coin();
                     let life = Life {
-                        record: record(&cell, birth, end, Fate::Divided.name(), String::new()),
+                        record: record(&cell, birth, end, Fate::Divided, String::new()),
                         samples,
                         division: Some(row),
                         final_picture: None,
@@ -157,7 +157,7 @@ impl<'a> Agent for CellTask<'a> {
                     samples.push(TimeseriesRow { cell_id: cell.id(), sample: last.clone() });
                     snapshots.push(snapshot(&cell));
                     let life = Life {
-                        record: record(&cell, birth, Snapshot::of(&last), fate.name(), why),
+                        record: record(&cell, birth, Snapshot::of(&last), fate, why),
                         samples,
                         division: None,
                         final_picture: None,
@@ -173,8 +173,8 @@ impl<'a> Agent for CellTask<'a> {
     fn retire(self, why: Retired) -> Life {
         let birth = Snapshot::of(&self.cell.sample());
         let fate = match why {
-            Retired::Unfollowed => "unfollowed",
-            Retired::SampledOut => "sampled_out",
+            Retired::Unfollowed => Fate::Unfollowed,
+            Retired::SampledOut => Fate::SampledOut,
         };
         Life {
             record: record(&self.cell, birth, birth, fate, String::new()),

@@ -9,6 +9,7 @@ use petgraph::graph::{DiGraph, NodeIndex};
 use petgraph::visit::EdgeRef;
 use petgraph::Direction;
 
+use crate::fate::Fate;
 use crate::records::CellRecord;
 
 /// The tree of every recorded cell.
@@ -103,7 +104,8 @@ impl Lineage {
         nodes.sort_by_key(|r| r.order());
         for r in nodes {
             let ancestor = r.parent_id.map_or("none".to_owned(), |p| p.to_string());
-            let cycle = if r.fate == "divided" { (r.end.time_s - r.birth.time_s).to_string() } else { String::new() };
+            let cycle =
+                if r.fate == Fate::Divided { (r.end.time_s - r.birth.time_s).to_string() } else { String::new() };
             let _ = writeln!(
                 out,
                 "{},[{ancestor}],{},{},{},{},{},{},{},{cycle}",
@@ -153,24 +155,24 @@ mod tests {
     /// A lineage of `depth` divisions: at each one a followed daughter and an unfollowed sister.
     fn lineage(depth: u32) -> Vec<CellRecord> {
         let at = |t: f64| Snapshot { time_s: t, length_um: 1.0, area_um2: 1.0, g1: 1.0, g2: 0.0 };
-        let record = |c: Identity, fate: &'static str| CellRecord {
+        let record = |c: Identity, fate: Fate| CellRecord {
             cell_id: c.id,
             parent_id: c.parent,
             founder_id: c.founder,
             generation: c.generation,
             birth: at(f64::from(c.generation)),
-            end: at(f64::from(c.generation) + if fate == "divided" { 1.0 } else { 0.0 }),
-            fate: fate.into(),
+            end: at(f64::from(c.generation) + if fate == Fate::Divided { 1.0 } else { 0.0 }),
+            fate,
             fate_detail: String::new(),
             counters: Default::default(),
         };
         let (mut cell, mut out) = (Identity::founder(0), Vec::new());
         for _ in 0..depth {
-            out.push(record(cell, "divided"));
-            out.push(record(cell.daughter(1), "unfollowed"));
+            out.push(record(cell, Fate::Divided));
+            out.push(record(cell.daughter(1), Fate::Unfollowed));
             cell = cell.daughter(0);
         }
-        out.push(record(cell, "alive"));
+        out.push(record(cell, Fate::Alive));
         out
     }
 

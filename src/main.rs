@@ -469,7 +469,7 @@ fn print_dispersion(d: &protocell::dispersion::Dispersion) {
 fn print_summary(name: &str, s: &protocell::run::RunSummary) {
     let mut fates: std::collections::BTreeMap<&str, usize> = Default::default();
     for c in &s.cells {
-        *fates.entry(c.fate.as_ref()).or_default() += 1;
+        *fates.entry(c.fate.name()).or_default() += 1;
     }
     let generations = s.cells.iter().map(|c| c.generation).max().unwrap_or(0);
     let fates: Vec<String> = fates.iter().map(|(f, n)| format!("{n} {f}")).collect();

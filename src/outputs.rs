@@ -7,6 +7,7 @@ use std::path::Path;
 use polars::prelude::{DataFrame, PolarsResult};
 
 use crate::error::Error;
+use crate::fate::Fate;
 use crate::life::Life;
 use crate::lineage::Lineage;
 use crate::output::atomic::write_bytes;
@@ -120,12 +121,12 @@ fn mcap_content<'a>(lives: &[&'a (u64, Life)], manifest: &Manifest) -> McapConte
                 "area_fraction_a": d.area_fraction_a, "neck_width_um": d.neck_width_um, "mass_balance_rel_error": d.mass_balance_rel_error });
             c.events.push(EventRecord { time_ns: ns(d.time_s), kind: "division", cell_id: *id, detail });
         }
-        let kind = if r.fate == "quarantined" { "quarantine" } else { "fate" };
+        let kind = if r.fate == Fate::Quarantined { "quarantine" } else { "fate" };
         let detail = serde_json::json!({
             "fate": r.fate, "why": r.fate_detail, "lifetime_s": r.end.time_s - r.birth.time_s,
             "lattice_refits": r.counters.lattice_refits, "stranded_sites": r.counters.stranded_sites });
         c.events.push(EventRecord { time_ns: ns(r.end.time_s), kind, cell_id: *id, detail });
-        if !matches!(r.fate.as_ref(), "divided" | "alive" | "unfollowed" | "sampled_out") {
+        if r.fate.is_ended() && r.fate != Fate::Divided {
             c.logs.push((
                 ns(r.end.time_s),
                 Level::Warning,

@@ -5,7 +5,7 @@ use std::borrow::Cow;
 use polars::prelude::{Column, DataFrame, NamedFrom, PolarsResult, Series};
 use serde::{Deserialize, Serialize};
 
-use crate::fate::Division;
+use crate::fate::{Division, Fate};
 use crate::observables::dominant;
 use crate::pipeline::{Counters, Sample};
 use crate::species::{PerSpecies, Species};
@@ -126,7 +126,7 @@ pub struct CellRecord {
     pub generation: u32,
     pub birth: Snapshot,
     pub end: Snapshot,
-    pub fate: Cow<'static, str>,
+    pub fate: Fate,
     /// Why the life ended (for ruptured, stalled, extinct and quarantined cells), else empty.
     pub fate_detail: String,
     /// Repairs and rare paths taken during the life.
@@ -183,8 +183,8 @@ pub fn cells(rows: &[CellRecord]) -> PolarsResult<DataFrame> {
             column(&rows, "generation", |r| r.generation),
             f("birth_time_s", |r| r.birth.time_s),
             f("end_time_s", |r| r.end.time_s),
-            column(&rows, "cycle_time_s", |r| (r.fate == "divided").then(|| r.end.time_s - r.birth.time_s)),
-            column(&rows, "fate", |r| r.fate.as_ref()),
+            column(&rows, "cycle_time_s", |r| (r.fate == Fate::Divided).then(|| r.end.time_s - r.birth.time_s)),
+            column(&rows, "fate", |r| r.fate.name()),
             column(&rows, "fate_detail", |r| r.fate_detail.as_str()),
             s("dominant_at_birth", |r| r.birth.dominant()),
             s("dominant_at_end", |r| r.end.dominant()),

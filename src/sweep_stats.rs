@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use polars::prelude::*;
 
 use crate::error::Error;
+use crate::fate::Fate;
 use crate::output::manifest::Recorded;
 use crate::stats::{from_tables, polars_error, read, Options};
 
@@ -136,7 +137,7 @@ pub fn survival(dir: &Path) -> Result<DataFrame, Error> {
         cells.clone().filter(col("parent_id").is_null()).group_by(keys.clone()).agg([len().alias("founders")]);
     let lineage = [keys.clone(), vec![col("replicate"), col("founder_id"), col("generation")]].concat();
     cells
-        .filter(col("fate").eq(lit("divided")))
+        .filter(fate_is(Fate::Divided))
         .select(lineage)
         .unique(None, UniqueKeepStrategy::First)
         .group_by([keys.clone(), vec![col("generation")]].concat())
@@ -150,22 +151,32 @@ pub fn survival(dir: &Path) -> Result<DataFrame, Error> {
         .map_err(polars_error)
 }
 
+/// Rows whose `fate` is `f`.
+fn fate_is(f: Fate) -> Expr {
+    col("fate").eq(lit(f.name()))
+}
+
+/// Rows whose `fate` is one of `fates`.
+fn fate_in(fates: impl Iterator<Item = Fate>) -> Expr {
+    fates.map(fate_is).reduce(Expr::or).unwrap_or(lit(false))
+}
+
 /// Reliability per point: replicates, cells simulated, ended cycles, divisions, reliability, cycle
 /// time (mean, sd), the deepest generation that divided (mean over replicates), sorted by the axes.
 pub fn reliability(dir: &Path) -> Result<DataFrame, Error> {
     let cells = merged_cells(dir)?;
     let keys: Vec<Expr> = axes(dir)?.iter().map(|a| col(a.as_str())).collect();
-    let simulated = col("fate").neq(lit("unfollowed")).and(col("fate").neq(lit("sampled_out")));
+    let simulated = fate_in(Fate::SIMULATED.into_iter());
     let per_replicate = cells
         .clone()
         .lazy()
-        .filter(simulated.clone().and(col("fate").eq(lit("divided"))))
+        .filter(fate_is(Fate::Divided))
         .group_by([keys.clone(), vec![col("replicate")]].concat())
         .agg([col("generation").max().cast(DataType::Float64).alias("deepest")])
         .group_by(keys.clone())
         .agg([col("deepest").mean().alias("deepest_divided_generation")]);
-    let ended = simulated.clone().and(col("fate").neq(lit("alive")));
-    let divided = col("fate").eq(lit("divided"));
+    let ended = fate_in(Fate::ALL.into_iter().filter(|f| f.is_ended()));
+    let divided = fate_is(Fate::Divided);
     cells
         .lazy()
         .group_by(keys.clone())

@@ -13,7 +13,7 @@
 //!   ones (a defective cycle-time density; Powell 1956, Lin and Amir 2017).
 
 use super::moments::{mean, median, pearson, sd, slope};
-use super::trees::{Cell, Morphogen, Status, Tree};
+use super::trees::{Cell, Morphogen, Tree};
 use crate::fate::Fate;
 
 /// A statistic's value on one set of trees, and what it is computed over.
@@ -41,7 +41,7 @@ fn cells<'a>(trees: &'a [&'a Tree]) -> impl Iterator<Item = (&'a Tree, &'a Cell)
 
 /// A cell of generation ≥ `from` that divided.
 fn is_cycle(c: &Cell, from: u32) -> bool {
-    c.generation >= from && c.status.divided()
+    c.generation >= from && c.fate == Fate::Divided
 }
 
 /// The dominant morphogen at birth, by key (`none`: neither holds 60% of g1 + g2).
@@ -62,8 +62,10 @@ const TRAITS: [(&str, fn(&Cell) -> Option<f64>); 6] = [
 pub fn counts(trees: &[&Tree], from: u32) -> Vec<Count> {
     let mut out = Vec::new();
     let mut push = |key: &str, k: usize, n: usize| out.push(Count { key: key.to_owned(), k, n });
-    let ended: Vec<(Fate, &Cell)> =
-        cells(trees).filter(|(_, c)| c.generation >= from).filter_map(|(_, c)| Some((c.status.ended()?, c))).collect();
+    let ended: Vec<(Fate, &Cell)> = cells(trees)
+        .filter(|(_, c)| c.generation >= from)
+        .filter_map(|(_, c)| c.fate.is_ended().then_some((c.fate, c)))
+        .collect();
     for f in ENDED {
         push(&format!("fates.{}", f.name()), ended.iter().filter(|(e, _)| *e == f).count(), ended.len());
     }
@@ -75,7 +77,7 @@ pub fn counts(trees: &[&Tree], from: u32) -> Vec<Count> {
         cells(trees).filter(|(_, c)| is_cycle(c, from)).filter_map(|(_, c)| c.segregated).collect();
     push("morphogen.segregated", segregated.iter().filter(|&&s| s).count(), segregated.len());
     let alternated: Vec<bool> = cells(trees)
-        .filter(|(_, c)| c.generation >= from.max(1) && matches!(c.status, Status::Simulated(_)))
+        .filter(|(_, c)| c.generation >= from.max(1) && c.fate.is_simulated())
         .filter_map(|(t, c)| Some(c.dominant? != t.cells[c.parent?].dominant?))
         .collect();
     push("morphogen.alternated", alternated.iter().filter(|&&a| a).count(), alternated.len());
@@ -90,8 +92,8 @@ pub fn counts(trees: &[&Tree], from: u32) -> Vec<Count> {
 fn offspring(trees: &[&Tree], from: u32) -> Vec<usize> {
     cells(trees)
         .filter(|(_, c)| is_cycle(c, from) && c.daughters.len() == 2)
-        .filter(|(t, c)| c.daughters.iter().all(|&d| t.cells[d].status.ended().is_some()))
-        .map(|(t, c)| c.daughters.iter().filter(|&&d| t.cells[d].status.divided()).count())
+        .filter(|(t, c)| c.daughters.iter().all(|&d| t.cells[d].fate.is_ended()))
+        .map(|(t, c)| c.daughters.iter().filter(|&&d| t.cells[d].fate == Fate::Divided).count())
         .collect()
 }
 
@@ -135,7 +137,7 @@ const GROWTH_POINTS: usize = 101;
 /// (or the end of the run). Only for populations in which every daughter is followed (no sampled-out cells),
 /// over at least one mean cycle.
 pub fn observed_growth(trees: &[&Tree]) -> Option<f64> {
-    if cells(trees).any(|(_, c)| c.status == Status::SampledOut) {
+    if cells(trees).any(|(_, c)| c.fate == Fate::SampledOut) {
         return None;
     }
     let first = |f: &dyn Fn(&Cell) -> bool| {
@@ -143,10 +145,10 @@ pub fn observed_growth(trees: &[&Tree]) -> Option<f64> {
     };
     let t_a = first(&|c| c.parent.is_some());
     let run_end = cells(trees)
-        .filter(|(_, c)| c.status.ended().is_some() || c.status == Status::Simulated(Fate::Alive))
+        .filter(|(_, c)| c.fate.is_ended() || c.fate == Fate::Alive)
         .map(|(_, c)| c.end_s)
         .fold(f64::NEG_INFINITY, f64::max);
-    let t_b = first(&|c| c.status == Status::Unfollowed).min(run_end);
+    let t_b = first(&|c| c.fate == Fate::Unfollowed).min(run_end);
     let tau = mean(&cells(trees).filter_map(|(_, c)| c.cycle_s()).collect::<Vec<_>>())?;
     if !(t_b - t_a >= tau) {
         return None;
@@ -228,7 +230,7 @@ pub fn values(trees: &[&Tree], from: u32) -> Vec<Value> {
     let q = (!offspring.is_empty()).then(|| extinction_probability([p(0), p(1), p(2)]));
     push("branching.extinction_probability".into(), q, offspring.len());
 
-    let ended = cells(trees).filter(|(_, c)| c.generation >= from && c.status.ended().is_some()).count();
+    let ended = cells(trees).filter(|(_, c)| c.generation >= from && c.fate.is_ended()).count();
     push("growth.euler_lotka_per_s".into(), (ended > 0).then(|| euler_lotka(&tau, ended)).flatten(), ended);
     push("growth.observed_per_s".into(), observed_growth(trees), cells(trees).count());
 
@@ -247,8 +249,8 @@ pub fn values(trees: &[&Tree], from: u32) -> Vec<Value> {
     );
     let reliability = |m: Morphogen| -> (Option<f64>, usize) {
         let of: Vec<bool> = cells(trees)
-            .filter(|(_, c)| c.generation >= from && c.dominant == Some(m) && c.status.ended().is_some())
-            .map(|(_, c)| c.status.divided())
+            .filter(|(_, c)| c.generation >= from && c.dominant == Some(m) && c.fate.is_ended())
+            .map(|(_, c)| c.fate == Fate::Divided)
             .collect();
         (mean(&of.iter().map(|&d| f64::from(u8::from(d))).collect::<Vec<_>>()), of.len())
     };

@@ -29,7 +29,7 @@ use crate::fate::Fate;
 use interval::{draws, percentile, wilson, Interval};
 use measures::{counts, values, ENDED};
 use survival::{curves, extinction, Curve, Extinction};
-use trees::{Status, Tree};
+use trees::Tree;
 
 /// How the statistics are computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -60,26 +60,22 @@ pub struct FateCounts {
 }
 
 impl FateCounts {
-    fn add(&mut self, f: Fate) {
-        *match f {
-            Fate::Divided => &mut self.divided,
-            Fate::Ruptured => &mut self.ruptured,
-            Fate::Stalled => &mut self.stalled,
-            Fate::Extinct => &mut self.extinct,
-            Fate::Quarantined => &mut self.quarantined,
-            Fate::Alive => &mut self.alive,
-        } += 1;
+    /// The counter of `f`, in the order of [`Fate::SIMULATED`]; None for the recorded-only fates.
+    fn slot(&mut self, f: Fate) -> Option<&mut usize> {
+        let FateCounts { divided, ruptured, stalled, extinct, quarantined, alive } = self;
+        let i = Fate::SIMULATED.iter().position(|&s| s == f)?;
+        Some([divided, ruptured, stalled, extinct, quarantined, alive].into_iter().nth(i).expect("six counters"))
     }
 
-    pub fn get(&self, f: Fate) -> usize {
-        match f {
-            Fate::Divided => self.divided,
-            Fate::Ruptured => self.ruptured,
-            Fate::Stalled => self.stalled,
-            Fate::Extinct => self.extinct,
-            Fate::Quarantined => self.quarantined,
-            Fate::Alive => self.alive,
+    fn add(&mut self, f: Fate) {
+        if let Some(n) = self.slot(f) {
+            *n += 1;
         }
+    }
+
+    /// Cells of fate `f` (0 for the recorded-only fates).
+    pub fn get(&self, f: Fate) -> usize {
+        self.clone().slot(f).map_or(0, |n| *n)
     }
 }
 
@@ -183,11 +179,7 @@ pub fn of_trees(trees: &[Tree], divisions: usize, options: Options) -> Stats {
     }
     let p = |k: usize| measures[&format!("branching.p{k}")].estimate;
     let offspring = p(0).zip(p(1)).zip(p(2)).map(|((a, b), c)| [a, b, c]);
-    let censored = all
-        .iter()
-        .flat_map(|t| &t.cells)
-        .filter(|c| c.generation >= from && c.status == Status::Simulated(Fate::Alive))
-        .count();
+    let censored = all.iter().flat_map(|t| &t.cells).filter(|c| c.generation >= from && c.fate == Fate::Alive).count();
     Stats {
         founders: trees.len(),
         divisions,
@@ -221,22 +213,21 @@ fn per_generation(trees: &[&Tree]) -> Vec<GenerationStats> {
     let all = || trees.iter().flat_map(|t| &t.cells);
     let deepest = all().map(|c| c.generation).max();
     (0..=deepest.unwrap_or(0))
-        .filter(|&g| all().any(|c| c.generation == g && matches!(c.status, Status::Simulated(_))))
+        .filter(|&g| all().any(|c| c.generation == g && c.fate.is_simulated()))
         .map(|g| {
             let mut fates = FateCounts::default();
             let of = || all().filter(move |c| c.generation == g);
-            for c in of() {
-                if let Status::Simulated(f) = c.status {
-                    fates.add(f);
-                }
+            for c in of().filter(|c| c.fate.is_simulated()) {
+                fates.add(c.fate);
             }
             let ended: usize = ENDED.iter().map(|&f| fates.get(f)).sum();
             let tau: Vec<f64> = of().filter_map(|c| c.cycle_s()).collect();
             let balance: Vec<f64> = of().filter_map(|c| c.smaller_fraction).map(|f| f / (1.0 - f)).collect();
-            let surviving = trees.iter().filter(|t| t.cells.iter().any(|c| c.generation == g && c.status.divided()));
+            let surviving =
+                trees.iter().filter(|t| t.cells.iter().any(|c| c.generation == g && c.fate == Fate::Divided));
             GenerationStats {
                 generation: g,
-                cells: of().filter(|c| matches!(c.status, Status::Simulated(_))).count(),
+                cells: of().filter(|c| c.fate.is_simulated()).count(),
                 reliability: wilson(fates.divided, ended),
                 cycle_mean_s: moments::mean(&tau),
                 cycle_std_s: moments::sd(&tau),

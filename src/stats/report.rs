@@ -5,6 +5,7 @@ use std::fmt::Write;
 use super::interval::Interval;
 use super::measures::ENDED;
 use super::Stats;
+use crate::fate::Fate;
 use crate::scenario::table_one::significant;
 
 fn num(x: Option<f64>) -> String {
@@ -38,36 +39,25 @@ impl Stats {
                 writeln!(s, "One founder tree: its cells are not independent, so only proportions carry intervals.");
         }
         let _ = writeln!(s, "\nPer generation");
+        // One column per simulated fate, as wide as its name.
+        let fates = |s: &mut String, cell: &dyn Fn(Fate) -> String| {
+            for f in Fate::SIMULATED {
+                let _ = write!(s, " {:>w$}", cell(f), w = f.name().len());
+            }
+        };
+        let _ = write!(s, "{:>3} {:>6}", "gen", "cells");
+        fates(&mut s, &|f| f.name().to_owned());
         let _ = writeln!(
             s,
-            "{:>3} {:>6} {:>7} {:>8} {:>7} {:>7} {:>11} {:>5}  {:<26} {:>9} {:>8} {:>7} {:>8}",
-            "gen",
-            "cells",
-            "divided",
-            "ruptured",
-            "stalled",
-            "extinct",
-            "quarantined",
-            "alive",
-            "reliability [95%]",
-            "cycle (s)",
-            "± sd",
-            "balance",
-            "survival"
+            "  {:<26} {:>9} {:>8} {:>7} {:>8}",
+            "reliability [95%]", "cycle (s)", "± sd", "balance", "survival"
         );
         for g in &self.generations {
-            let f = &g.fates;
+            let _ = write!(s, "{:>3} {:>6}", g.generation, g.cells);
+            fates(&mut s, &|f| g.fates.get(f).to_string());
             let _ = writeln!(
                 s,
-                "{:>3} {:>6} {:>7} {:>8} {:>7} {:>7} {:>11} {:>5}  {:<26} {:>9} {:>8} {:>7} {:>8.3}",
-                g.generation,
-                g.cells,
-                f.divided,
-                f.ruptured,
-                f.stalled,
-                f.extinct,
-                f.quarantined,
-                f.alive,
+                "  {:<26} {:>9} {:>8} {:>7} {:>8.3}",
                 ci(&g.reliability),
                 num(g.cycle_mean_s),
                 num(g.cycle_std_s),

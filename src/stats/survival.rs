@@ -67,8 +67,8 @@ pub fn curves(trees: &[&Tree], from: u32) -> Vec<Curve> {
     let lives: Vec<(f64, Option<Fate>)> = trees
         .iter()
         .flat_map(|t| &t.cells)
-        .filter(|c| c.generation >= from && matches!(c.status, super::trees::Status::Simulated(_)))
-        .map(|c| (c.end_s - c.birth_s, c.status.ended()))
+        .filter(|c| c.generation >= from && c.fate.is_simulated())
+        .map(|c| (c.end_s - c.birth_s, c.fate.is_ended().then_some(c.fate)))
         .collect();
     let curve = |name: &str, failed: &dyn Fn(Option<Fate>) -> bool| {
         kaplan_meier(name, lives.iter().map(|&(a, f)| (a, failed(f))).collect())
@@ -97,22 +97,21 @@ pub struct Extinction {
 
 pub fn extinction(trees: &[&Tree], offspring: Option<[f64; 3]>) -> Vec<Extinction> {
     let founders: Vec<_> = trees.iter().filter_map(|t| t.cells.first()).collect();
-    let ended: Vec<_> = founders.iter().filter(|c| c.status.ended().is_some()).collect();
-    let r0 =
-        (!ended.is_empty()).then(|| ended.iter().filter(|c| c.status.divided()).count() as f64 / ended.len() as f64);
+    let ended: Vec<_> = founders.iter().filter(|c| c.fate.is_ended()).collect();
+    let r0 = (!ended.is_empty())
+        .then(|| ended.iter().filter(|c| c.fate == Fate::Divided).count() as f64 / ended.len() as f64);
     let deepest = trees.iter().flat_map(|t| &t.cells).map(|c| c.generation).max().unwrap_or(0);
     let mut determined = true;
     let mut pgf_iterate = 0.0;
     (0..=deepest)
         .map(|g| {
-            determined &=
-                trees.iter().flat_map(|t| &t.cells).filter(|c| c.generation == g).all(|c| c.status.ended().is_some());
+            determined &= trees.iter().flat_map(|t| &t.cells).filter(|c| c.generation == g).all(|c| c.fate.is_ended());
             let predicted = r0.filter(|_| offspring.is_some()).map(|r0| 1.0 - r0 * (1.0 - pgf_iterate));
             if let Some(p) = offspring {
                 pgf_iterate = p[0] + p[1] * pgf_iterate + p[2] * pgf_iterate * pgf_iterate;
             }
             let extinct =
-                trees.iter().filter(|t| !t.cells.iter().any(|c| c.generation == g && c.status.divided())).count();
+                trees.iter().filter(|t| !t.cells.iter().any(|c| c.generation == g && c.fate == Fate::Divided)).count();
             Extinction { generation: g, predicted, observed: determined.then(|| wilson(extinct, trees.len())) }
         })
         .collect()

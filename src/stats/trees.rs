@@ -8,42 +8,6 @@ use super::polars_error;
 use crate::error::Error;
 use crate::fate::Fate;
 
-/// What became of a cell: simulated to a fate, or recorded at birth only.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Status {
-    Simulated(Fate),
-    /// Born past `max_generations`.
-    Unfollowed,
-    /// Not kept by capped or lineage sampling.
-    SampledOut,
-}
-
-impl Status {
-    pub fn parse(name: &str) -> Option<Status> {
-        Some(match name {
-            "unfollowed" => Status::Unfollowed,
-            "sampled_out" => Status::SampledOut,
-            _ => Status::Simulated(
-                [Fate::Divided, Fate::Ruptured, Fate::Stalled, Fate::Extinct, Fate::Quarantined, Fate::Alive]
-                    .into_iter()
-                    .find(|f| f.name() == name)?,
-            ),
-        })
-    }
-
-    /// The fate of a simulated cell whose cycle ended (alive and recorded-only cells are censored).
-    pub fn ended(self) -> Option<Fate> {
-        match self {
-            Status::Simulated(Fate::Alive) | Status::Unfollowed | Status::SampledOut => None,
-            Status::Simulated(f) => Some(f),
-        }
-    }
-
-    pub fn divided(self) -> bool {
-        self == Status::Simulated(Fate::Divided)
-    }
-}
-
 /// Dominant morphogen at birth.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Morphogen {
@@ -57,7 +21,7 @@ pub struct Cell {
     pub generation: u32,
     pub parent: Option<usize>,
     pub daughters: Vec<usize>,
-    pub status: Status,
+    pub fate: Fate,
     pub birth_s: f64,
     pub end_s: f64,
     pub area_birth: f64,
@@ -73,7 +37,7 @@ pub struct Cell {
 impl Cell {
     /// τ, for a divided cell.
     pub fn cycle_s(&self) -> Option<f64> {
-        self.status.divided().then_some(self.end_s - self.birth_s)
+        (self.fate == Fate::Divided).then_some(self.end_s - self.birth_s)
     }
 }
 
@@ -139,7 +103,7 @@ pub fn build(cells: &DataFrame, divisions: &DataFrame) -> Result<Vec<Tree>, Erro
         }
         let status = fate[r]
             .as_deref()
-            .and_then(Status::parse)
+            .and_then(Fate::parse)
             .ok_or_else(|| bad(format!("cell {id}: unknown fate {:?}", fate[r])))?;
         let t = trees.len() - 1;
         let parent = match parents[r] {
@@ -161,7 +125,7 @@ pub fn build(cells: &DataFrame, divisions: &DataFrame) -> Result<Vec<Tree>, Erro
             generation: generation[r].unwrap_or(0) as u32,
             parent,
             daughters: Vec::new(),
-            status,
+            fate: status,
             birth_s: birth[r].unwrap_or(f64::NAN),
             end_s: end[r].unwrap_or(f64::NAN),
             area_birth: area_birth[r].unwrap_or(f64::NAN),

@@ -1,5 +1,6 @@
 //! Numerical faults: a cell that blows up is quarantined, recorded and logged; the others go on.
 
+use protocell::fate::Fate;
 use protocell::run::{run, RunOptions};
 use protocell::Scenario;
 
@@ -10,14 +11,14 @@ fn a_cell_that_blows_up_is_quarantined_and_the_others_finish() {
     let tmp = tempfile::tempdir().unwrap();
     let summary =
         run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), threads: 2, ..Default::default() }).unwrap();
-    let (sick, well): (Vec<_>, Vec<_>) = summary.cells.iter().partition(|c| c.fate == "quarantined");
+    let (sick, well): (Vec<_>, Vec<_>) = summary.cells.iter().partition(|c| c.fate == Fate::Quarantined);
     assert!(!sick.is_empty() && !well.is_empty(), "{} quarantined, {} not", sick.len(), well.len());
     for c in &sick {
         assert!(c.fate_detail.contains("step") && c.fate_detail.contains(" M at "), "{}", c.fate_detail);
         assert!(c.end.time_s < s.meta.t_end_s, "stopped early");
     }
     for c in &well {
-        assert_eq!(c.fate, "alive");
+        assert_eq!(c.fate, Fate::Alive);
         assert!(
             (c.end.time_s - s.meta.t_end_s).abs() < s.lattice.dt_s,
             "cell {} ended at {} s",
@@ -51,6 +52,6 @@ fn a_cell_that_outgrows_the_lattice_limit_stalls_with_the_reason() {
     let tmp = tempfile::tempdir().unwrap();
     let summary = run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), ..Default::default() }).unwrap();
     let c = &summary.cells[0];
-    assert_eq!(c.fate, "stalled");
+    assert_eq!(c.fate, Fate::Stalled);
     assert!(c.fate_detail.contains("lattice.max_sites"), "{}", c.fate_detail);
 }

@@ -4,6 +4,7 @@ use std::collections::BTreeMap;
 
 use base64::Engine;
 use mcap::records::Record;
+use protocell::fate::Fate;
 use protocell::run::{run, RunOptions};
 
 use crate::common::scenario;
@@ -53,7 +54,7 @@ fn mcap_round_trip() {
             assert_eq!(schema.name, "foxglove.Log");
         }
     }
-    let simulated = summary.cells.iter().filter(|c| c.fate != "unfollowed").count();
+    let simulated = summary.cells.iter().filter(|c| c.fate != Fate::Unfollowed).count();
     assert_eq!(simulated, 3, "founder and its two daughters");
     assert_eq!(per_topic.keys().filter(|k| k.ends_with("/fields")).count(), simulated);
     assert_eq!(per_topic["/cell/0/fields"], per_topic["/cell/0/membrane"]);

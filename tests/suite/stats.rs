@@ -2,6 +2,7 @@
 //! figures are computed by hand.
 
 use polars::prelude::*;
+use protocell::fate::Fate;
 use protocell::run::{run, RunOptions};
 use protocell::stats::{compute, from_tables, Options};
 
@@ -16,22 +17,21 @@ fn stats_match_an_independent_count() {
     let st = compute(tmp.path(), Options { from_generation: 0, ..Default::default() }).unwrap();
     assert_eq!(st.founders, 2);
     assert_eq!(st.divisions, summary.divisions.len());
-    let simulated: Vec<_> =
-        summary.cells.iter().filter(|c| !matches!(c.fate.as_ref(), "unfollowed" | "sampled_out")).collect();
+    let simulated: Vec<_> = summary.cells.iter().filter(|c| c.fate.is_simulated()).collect();
     for g in &st.generations {
         let cells: Vec<_> = simulated.iter().filter(|c| c.generation == g.generation).collect();
         assert_eq!(g.cells, cells.len(), "generation {}", g.generation);
         let divided: Vec<f64> =
-            cells.iter().filter(|c| c.fate == "divided").map(|c| c.end.time_s - c.birth.time_s).collect();
+            cells.iter().filter(|c| c.fate == Fate::Divided).map(|c| c.end.time_s - c.birth.time_s).collect();
         assert_eq!(g.fates.divided, divided.len());
-        let ended = cells.iter().filter(|c| c.fate != "alive").count();
+        let ended = cells.iter().filter(|c| c.fate != Fate::Alive).count();
         assert_eq!(g.reliability.n, ended);
         if !divided.is_empty() {
             let mean = divided.iter().sum::<f64>() / divided.len() as f64;
             assert!((g.cycle_mean_s.unwrap() - mean).abs() < 1e-9);
         }
         let founders: std::collections::BTreeSet<u64> =
-            cells.iter().filter(|c| c.fate == "divided").map(|c| c.founder_id).collect();
+            cells.iter().filter(|c| c.fate == Fate::Divided).map(|c| c.founder_id).collect();
         assert!((g.lineage_survival - founders.len() as f64 / 2.0).abs() < 1e-12);
     }
     let segregated = summary
