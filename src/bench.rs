@@ -1,5 +1,6 @@
 //! `protocell bench`: throughput measurements (not tests).
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use serde::Serialize;
@@ -37,11 +38,11 @@ pub struct BenchReport {
 
 /// A rigid square of `n`×`n` interior sites with Table I chemistry near its steady state (1% noise),
 /// its membrane open to the default bath: the benchmark lattice.
-fn square_cell(n: usize) -> (Physics, Protocell) {
+fn square_cell(n: usize) -> (Arc<Physics>, Protocell) {
     let mut scenario = Scenario::embedded_default();
     scenario.membrane.rigid = true;
     scenario.lattice.margin_um = scenario.lattice.dx_um;
-    let physics = Physics::from_scenario(&scenario);
+    let physics = Arc::new(Physics::from_scenario(&scenario));
     let h = 0.5 * n as f64 * physics.dx;
     let square = Contour::polygon(&[(-h, -h), (h, -h), (h, h), (-h, h)]);
     let cell = Protocell::with_contour(&physics, 1, Identity::founder(0), square);
@@ -115,7 +116,7 @@ pub struct CycleBench {
 /// before each block the kernel alone repeats the block's 12 steps on a copy, timed apart.
 pub fn cycle_throughput() -> CycleBench {
     let scenario = Scenario::embedded_default();
-    let physics = Physics::from_scenario(&scenario);
+    let physics = Arc::new(Physics::from_scenario(&scenario));
     let mut cell = Protocell::founder(&physics, scenario.meta.seed, 0);
     let (mut updates, mut model, mut wall, mut rd_wall) = (0.0, 0.0, 0.0, 0.0);
     while model < scenario.meta.t_end_s {

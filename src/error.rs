@@ -44,6 +44,9 @@ pub enum Error {
     /// A path given by the user that cannot be used. Exit code 2.
     #[error("{path}: {reason}")]
     Path { path: PathBuf, reason: String },
+    /// A command-line flag with a value that cannot be used. Exit code 2.
+    #[error("{flag}: {reason}")]
+    Usage { flag: String, reason: String },
     /// Writing an output file failed.
     #[error("{path}: cannot write: {source}")]
     Write {
@@ -66,11 +69,19 @@ pub enum Error {
     /// The numerics failed in a way that is not a property of the input.
     #[error("numerical failure: {0}")]
     Numerical(String),
+    /// A failure that is neither the input's nor the numerics': the thread pool, an encoder, a
+    /// table library, two cells with one id. Exit code 1.
+    #[error("{what}: {source}")]
+    Internal {
+        what: String,
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
 }
 
 impl Error {
     /// Whether the error is the user's input (exit code 2) rather than an internal failure (1).
     pub fn is_input(&self) -> bool {
-        matches!(self, Error::Input(_) | Error::Path { .. } | Error::NoSteadyState { .. })
+        matches!(self, Error::Input(_) | Error::Path { .. } | Error::Usage { .. } | Error::NoSteadyState { .. })
     }
 }

@@ -40,7 +40,7 @@ impl Fields {
     /// The first value that is not finite or is negative beyond round-off (−1e-12 M), as (species
     /// index, site, value).
     pub fn first_unphysical(&self) -> Option<(usize, usize, f64)> {
-        let physical = |x: f64| x >= -NEGATIVE_ROUND_OFF_M && x < f64::INFINITY;
+        let physical = |x: f64| (-NEGATIVE_ROUND_OFF_M..f64::INFINITY).contains(&x);
         self.c.iter().enumerate().find_map(|(z, v)| {
             // A branch-free pass (vectorizes) first; the search only when something failed.
             let all = v.iter().fold(true, |ok, &x| ok & physical(x));

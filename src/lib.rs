@@ -10,6 +10,12 @@
 //! ([`contour`]), the per-cell step pipeline ([`pipeline`]), linear stability ([`dispersion`]), typed
 //! configuration ([`scenario`]) and the writers ([`output`]), which know nothing of physics.
 
+#![deny(unsafe_op_in_unsafe_fn)]
+#![warn(clippy::undocumented_unsafe_blocks)]
+// Per-species loops index several per-species arrays with one `z`; an iterator over one of them
+// would hide the others.
+#![allow(clippy::needless_range_loop)]
+
 pub mod bench;
 pub mod budget;
 pub mod contour;

@@ -229,7 +229,7 @@ fn execute(command: Command) -> anyhow::Result<()> {
             };
             if let Some(s) = share.filter(|s| s.task >= s.tasks) {
                 let reason = format!("--task {} must be below --tasks {}", s.task, s.tasks);
-                return Err(Error::Path { path: "--task".into(), reason }.into());
+                return Err(Error::Usage { flag: "--task".into(), reason }.into());
             }
             let out = match share {
                 Some(s) => {
@@ -245,8 +245,8 @@ fn execute(command: Command) -> anyhow::Result<()> {
                 command,
                 frames,
                 force,
-                checkpoint: Some(Duration::try_from_secs_f64(checkpoint).map_err(|_| Error::Path {
-                    path: "--checkpoint".into(),
+                checkpoint: Some(Duration::try_from_secs_f64(checkpoint).map_err(|_| Error::Usage {
+                    flag: "--checkpoint".into(),
                     reason: format!("must be a non-negative number of seconds, not {checkpoint}"),
                 })?),
                 progress: Some(progress.clone()),
@@ -297,8 +297,8 @@ fn execute(command: Command) -> anyhow::Result<()> {
                     protocell::output::table::write_parquet(&out.join(name), df, &[])?;
                 }
                 if json {
-                    return Err(Error::Path {
-                        path: "--json".into(),
+                    return Err(Error::Usage {
+                        flag: "--json".into(),
                         reason: "for a sweep, read the Parquet tables it writes".into(),
                     }
                     .into());
@@ -329,8 +329,8 @@ fn execute(command: Command) -> anyhow::Result<()> {
         Command::Render { dir, cell, out, species } => {
             let species = match species.as_deref() {
                 None => None,
-                Some(name) => Some(Species::ALL.into_iter().find(|s| s.name() == name).ok_or_else(|| Error::Path {
-                    path: name.into(),
+                Some(name) => Some(Species::ALL.into_iter().find(|s| s.name() == name).ok_or_else(|| Error::Usage {
+                    flag: name.into(),
                     reason: "--species must be one of r1, r2, g1, g2, g0".into(),
                 })?),
             };

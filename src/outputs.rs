@@ -23,7 +23,8 @@ pub fn write_outputs(out_dir: &Path, lives: &[&(u64, Life)], manifest: &Manifest
     if let Some(w) = lives.windows(2).find(|w| w[0].0 == w[1].0) {
         // Ids are hashes of the path from the founder (crate::identity): two cells share one with a
         // chance of about n² / 2^64.
-        return Err(Error::Numerical(format!("two recorded cells share the id {}: run with another seed", w[0].0)));
+        let what = format!("two recorded cells share the id {}", w[0].0);
+        return Err(Error::Internal { what, source: "a collision of lineage hashes: run with another seed".into() });
     }
     let meta = manifest.key_fields();
     let table = |name: &str, df: PolarsResult<DataFrame>| {

@@ -33,8 +33,6 @@ pub struct Moving {
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Physics {
-    /// Run seed; each cell's stream derives from it and the cell id.
-    pub seed: u64,
     /// Chemistry time step, s.
     pub dt: f64,
     /// Lattice spacing, µm.
@@ -102,7 +100,6 @@ impl Physics {
             extinct_amount: s.division.extinct_amount_m_um2,
         });
         Physics {
-            seed: s.meta.seed,
             dt: s.lattice.dt_s,
             dx,
             margin: s.lattice.margin_um,

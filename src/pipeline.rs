@@ -15,6 +15,8 @@
 //!    ([`crate::remap`]); the membrane sites take the water flux of the move ([`crate::transport`]);
 //! 8. `fate`: rupture, division at a neck ([`crate::division`]), stall, extinction.
 
+use std::sync::Arc;
+
 use serde::{Deserialize, Serialize};
 
 use crate::budget::Budget;
@@ -65,8 +67,8 @@ pub struct Sample {
     pub pressure_max_pa: f64,
 }
 
-/// Chemistry steps between two health checks (the membrane steps at the default 12 are
-/// multiples, so a moving cell is checked before its contour moves).
+/// Chemistry steps between two health checks of a rigid cell; a moving cell is checked before
+/// each membrane step.
 const HEALTH_CHECK_STEPS: u64 = 12;
 
 /// Repairs and rare paths taken, counted for the event log.
@@ -81,7 +83,9 @@ pub struct Counters {
 #[derive(Debug, Clone)]
 pub struct Protocell {
     state: CellState,
-    physics: Physics,
+    /// Shared by every cell of a run; read-only.
+    physics: Arc<Physics>,
+    /// The run seed; the cell's stream is (seed, id).
     seed: u64,
     masks: Masks,
     /// Membrane coefficients of the sites, from the masks and the last move's water flux.
@@ -95,13 +99,13 @@ pub struct Protocell {
 impl Protocell {
     /// A founder: a circle of the initial radius at the origin, at the initial concentrations with
     /// noise from the cell's stream.
-    pub fn founder(physics: &Physics, run_seed: u64, k: u32) -> Protocell {
+    pub fn founder(physics: &Arc<Physics>, run_seed: u64, k: u32) -> Protocell {
         let contour = Contour::circle(0.0, 0.0, physics.initial_radius, physics.marker_spacing);
         Protocell::with_contour(physics, run_seed, Identity::founder(k), contour)
     }
 
     /// A cell with the given contour, at the initial concentrations with noise.
-    pub fn with_contour(physics: &Physics, run_seed: u64, identity: Identity, contour: Contour) -> Protocell {
+    pub fn with_contour(physics: &Arc<Physics>, run_seed: u64, identity: Identity, contour: Contour) -> Protocell {
         let lattice = Lattice::around(&contour, physics.dx, physics.margin);
         let masks = Masks::classify(&lattice, &contour);
         let mut fields = Fields::filled(&masks, &physics.initial, &physics.bath);
@@ -116,17 +120,17 @@ impl Protocell {
 
     /// A cell restarted from its state at birth (the journal of an interrupted run): masks from
     /// its contour, and its stream from (seed, id) as at birth.
-    pub fn restore(physics: &Physics, seed: u64, state: CellState) -> Protocell {
+    pub fn restore(physics: &Arc<Physics>, seed: u64, state: CellState) -> Protocell {
         let masks = Masks::classify(&state.lattice, &state.contour);
         let rng = CellRng::new(seed, state.identity.id);
         Protocell::from_state(physics, seed, state, masks, rng)
     }
 
-    fn from_state(physics: &Physics, seed: u64, state: CellState, masks: Masks, rng: CellRng) -> Protocell {
+    fn from_state(physics: &Arc<Physics>, seed: u64, state: CellState, masks: Masks, rng: CellRng) -> Protocell {
         Protocell {
             scratch: state.fields.clone(),
             state,
-            physics: physics.clone(),
+            physics: Arc::clone(physics),
             seed,
             exchange: Exchange::still(&masks, &physics.coefficients.permeation),
             masks,
@@ -213,13 +217,15 @@ impl Protocell {
         s.steps += 1;
         s.time_s = s.steps as f64 * dt;
         let steps = s.steps;
-        if steps % HEALTH_CHECK_STEPS == 0 {
+        // Before every membrane step, so that the contour never moves on unphysical fields.
+        let health_every = self.physics.moving.map_or(HEALTH_CHECK_STEPS, |m| m.steps_per_update);
+        if steps.is_multiple_of(health_every) {
             if let Some(sick) = self.health() {
                 return Some(sick);
             }
         }
         let moving = self.physics.moving?;
-        (steps % moving.steps_per_update == 0).then(|| self.membrane_stages(&moving)).flatten()
+        steps.is_multiple_of(moving.steps_per_update).then(|| self.membrane_stages(&moving)).flatten()
     }
 
     /// Advances by `n` steps or until the cell's life ends.
@@ -417,7 +423,7 @@ impl Protocell {
 fn rupture(c: &Contour) -> Option<String> {
     let (a, l) = (c.area(), c.length());
     let ratio = 4.0 * std::f64::consts::PI * a / (l * l);
-    if !(ratio >= 0.05) {
+    if ratio.is_nan() || ratio < 0.05 {
         return Some(format!("length {l:.2} µm outgrew area {a:.2} µm² (4πA/L² = {ratio:.3})"));
     }
     self_intersection(c).map(|(i, j)| format!("contour crosses itself between points {i} and {j}"))

@@ -126,7 +126,7 @@ pub fn schedule<A: Agent>(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
         .build()
-        .map_err(|e| Error::Numerical(format!("cannot start the thread pool: {e}")))?;
+        .map_err(|e| Error::Internal { what: "cannot start the thread pool".into(), source: e.into() })?;
     let ctx = Context { policy: &policy, errors: &errors, progress, sink };
     pool.scope(|s| {
         for a in agents {

@@ -94,7 +94,7 @@ impl Recorder {
         let (mut last, mut every) = (Instant::now(), self.every);
         loop {
             let mut pending = self.pending.lock().expect("lock");
-            while !pending.1 && !(pending.0 && last.elapsed() >= every) {
+            while !pending.1 && (!pending.0 || last.elapsed() < every) {
                 let wait = every.saturating_sub(last.elapsed()).max(Duration::from_millis(1));
                 pending = self.wake.wait_timeout(pending, wait).expect("lock").0;
             }

@@ -183,7 +183,7 @@ pub fn cells(rows: &[CellRecord]) -> PolarsResult<DataFrame> {
             column(&rows, "generation", |r| r.generation),
             f("birth_time_s", |r| r.birth.time_s),
             f("end_time_s", |r| r.end.time_s),
-            column(&rows, "cycle_time_s", |r| (r.fate == Fate::Divided).then(|| r.end.time_s - r.birth.time_s)),
+            column(&rows, "cycle_time_s", |r| (r.fate == Fate::Divided).then_some(r.end.time_s - r.birth.time_s)),
             column(&rows, "fate", |r| r.fate.name()),
             column(&rows, "fate_detail", |r| r.fate_detail.as_str()),
             s("dominant_at_birth", |r| r.birth.dominant()),

@@ -8,6 +8,7 @@
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use crate::error::Error;
@@ -166,9 +167,8 @@ fn execute(
         std::fs::create_dir_all(d).map_err(|e| path_error(d, format!("cannot create the directory: {e}")))?;
     }
     manifest.share = opts.share;
-    let mut physics = Physics::from_scenario(scenario);
-    physics.seed = manifest.seed;
-    let seed = physics.seed;
+    let physics = Arc::new(Physics::from_scenario(scenario));
+    let seed = manifest.seed;
     let start = Instant::now();
     let steps = |t: f64| ((t / physics.dt).round() as u64).max(1);
     let settings = Settings {

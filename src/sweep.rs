@@ -242,8 +242,8 @@ fn status(dir: &Path) -> Option<String> {
 /// Runs task `task` modulo `tasks` of `sweep` into `out`.
 pub fn run_share(sweep: &Sweep, out: &Path, task: usize, tasks: usize, threads: usize) -> Result<SweepSummary, Error> {
     if tasks == 0 || task >= tasks {
-        return Err(Error::Path {
-            path: "--task".into(),
+        return Err(Error::Usage {
+            flag: "--task".into(),
             reason: format!("task {task} of {tasks}: need 0 <= task < tasks"),
         });
     }

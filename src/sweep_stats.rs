@@ -118,8 +118,10 @@ fn complete(dir: &Path) -> bool {
 
 /// The axis columns of a sweep, in order.
 fn axes(dir: &Path) -> Result<Vec<String>, Error> {
-    let text = std::fs::read_to_string(dir.join("sweep.json")).map_err(|e| Error::Numerical(e.to_string()))?;
-    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| Error::Numerical(e.to_string()))?;
+    let path = dir.join("sweep.json");
+    let unreadable = |e: &dyn std::fmt::Display| Error::Path { path: path.clone(), reason: format!("cannot read: {e}") };
+    let text = std::fs::read_to_string(&path).map_err(|e| unreadable(&e))?;
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| unreadable(&e))?;
     Ok(v["sweep"]["axes"]
         .as_array()
         .into_iter()

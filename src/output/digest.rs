@@ -46,8 +46,11 @@ fn read(path: &Path) -> Result<Content, Error> {
     }
 }
 
-/// Every value of `df` as text (null as `None`), column by column, with the column's name and type.
-fn table_text(df: &DataFrame) -> Result<Vec<(String, String, Vec<Option<String>>)>, polars::error::PolarsError> {
+/// A column's name, type and values as text (null as `None`).
+type ColumnText = (String, String, Vec<Option<String>>);
+
+/// Every value of `df` as text, column by column.
+fn table_text(df: &DataFrame) -> Result<Vec<ColumnText>, polars::error::PolarsError> {
     df.columns()
         .iter()
         .map(|c| {

@@ -160,8 +160,8 @@ enum Source {
 impl Source {
     fn encode(self, content: &McapContent<'_>) -> Value {
         match self {
-            Source::Grid(k) => grid_message(&content.grids[k]),
-            Source::Membrane(k) => contour_message(&content.contours[k]),
+            Source::Grid(k) => grid_message(content.grids[k]),
+            Source::Membrane(k) => contour_message(content.contours[k]),
             Source::Pressure(k) => {
                 let c = &content.contours[k];
                 let (x, y): (Vec<f64>, Vec<f64>) = c.points.iter().copied().unzip();
@@ -214,8 +214,7 @@ pub fn write_mcap(path: &Path, content: &McapContent<'_>) -> Result<(), Error> {
         );
         order.extend(content.logs.iter().enumerate().map(|(k, l)| (l.0, "/log".to_owned(), Source::Log(k))));
         order.sort_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
-        let mut sequence = 0u32;
-        for (t, topic, source) in order {
+        for (sequence, (t, topic, source)) in (1u32..).zip(order) {
             let channel = match topic.as_str() {
                 "/events" => events,
                 "/log" => logs,
@@ -233,7 +232,6 @@ pub fn write_mcap(path: &Path, content: &McapContent<'_>) -> Result<(), Error> {
                     }
                 },
             };
-            sequence += 1;
             let header = mcap::records::MessageHeader { channel_id: channel, sequence, log_time: t, publish_time: t };
             out.write_to_known_channel(&header, source.encode(content).to_string().as_bytes()).map_err(fail)?;
         }

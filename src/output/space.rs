@@ -13,6 +13,7 @@ pub const RESERVE: u64 = 64 << 20;
 pub fn available(dir: &Path) -> Option<u64> {
     use std::os::unix::ffi::OsStrExt;
     let path = std::ffi::CString::new(dir.as_os_str().as_bytes()).ok()?;
+    // SAFETY: `statvfs` is a C struct of integers, for which all-zero bytes are a valid value.
     let mut st: libc::statvfs = unsafe { std::mem::zeroed() };
     // SAFETY: `path` is a NUL-terminated string and `st` a valid out-parameter.
     let ok = unsafe { libc::statvfs(path.as_ptr(), &mut st) } == 0;

@@ -49,7 +49,10 @@ const BIRTH_DOMINANCE: [(&str, Option<Morphogen>); 3] =
     [("g1", Some(Morphogen::G1)), ("g2", Some(Morphogen::G2)), ("none", None)];
 
 /// The traits of a cycle, by key.
-const TRAITS: [(&str, fn(&Cell) -> Option<f64>); 6] = [
+/// How a trait is read from a cell.
+type Trait = fn(&Cell) -> Option<f64>;
+
+const TRAITS: [(&str, Trait); 6] = [
     ("cycle_time_s", Cell::cycle_s),
     ("birth_area_um2", |c| Some(c.area_birth)),
     ("division_area_um2", |c| Some(c.area_end)),
@@ -112,7 +115,7 @@ pub fn extinction_probability(p: [f64; 3]) -> f64 {
 /// Λ with 2 Σ e^(−Λτ_i) / ended = 1, by bisection between bounds that bracket the root.
 pub fn euler_lotka(cycles: &[f64], ended: usize) -> Option<f64> {
     let tmin = cycles.iter().copied().fold(f64::INFINITY, f64::min);
-    if cycles.is_empty() || !(tmin > 0.0) {
+    if cycles.is_empty() || tmin.is_nan() || tmin <= 0.0 {
         return None;
     }
     let g = |l: f64| 2.0 * cycles.iter().map(|t| (-l * t).exp()).sum::<f64>() / ended as f64 - 1.0;
@@ -150,7 +153,8 @@ pub fn observed_growth(trees: &[&Tree]) -> Option<f64> {
         .fold(f64::NEG_INFINITY, f64::max);
     let t_b = first(&|c| c.fate == Fate::Unfollowed).min(run_end);
     let tau = mean(&cells(trees).filter_map(|(_, c)| c.cycle_s()).collect::<Vec<_>>())?;
-    if !(t_b - t_a >= tau) {
+    let span = t_b - t_a;
+    if span.is_nan() || span < tau {
         return None;
     }
     let times: Vec<f64> =

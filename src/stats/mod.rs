@@ -147,7 +147,7 @@ pub(crate) fn read(dir: &Path, name: &str) -> Result<DataFrame, Error> {
 }
 
 pub(crate) fn polars_error(e: PolarsError) -> Error {
-    Error::Numerical(format!("statistics: {e}"))
+    Error::Internal { what: "statistics".into(), source: e.into() }
 }
 
 /// The statistics of the run in `dir`.

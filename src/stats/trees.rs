@@ -75,7 +75,7 @@ fn morphogen(name: Option<&str>) -> Option<Morphogen> {
 }
 
 fn bad(reason: String) -> Error {
-    Error::Numerical(format!("statistics: {reason}"))
+    Error::Internal { what: "statistics: inconsistent tables".into(), source: reason.into() }
 }
 
 /// Builds the founder trees from `cells` and `divisions` tables (the columns of `cells.parquet` and

@@ -20,7 +20,7 @@ pub const NO_REACTIONS: &str =
 
 /// The founder cell of a scenario.
 pub fn founder(s: &Scenario, seed: u64) -> Protocell {
-    Protocell::founder(&Physics::from_scenario(s), seed, 0)
+    Protocell::founder(&std::sync::Arc::new(Physics::from_scenario(s)), seed, 0)
 }
 
 /// Interior values of one species.

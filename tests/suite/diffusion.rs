@@ -14,7 +14,7 @@ fn gaussian_error(dx: f64) -> f64 {
         "[lattice]\ndx_um = {dx}\ndt_s = {dt}\n[chemistry]\n{NO_REACTIONS}d_um2_s = {{ r1 = 1.0, r2 = 1.0, g1 = 1.0, g2 = 1.0, g0 = 1.0 }}\n\
          [membrane]\nrigid = true\npermeability_um_s = {{ r1 = 0.0, r2 = 0.0, g1 = 0.0, g2 = 0.0, g0 = 0.0 }}\n[noise]\ninitial_relative = 0.0\n"
     ));
-    let physics = Physics::from_scenario(&s);
+    let physics = std::sync::Arc::new(Physics::from_scenario(&s));
     let h = 12.0;
     let mut cell = Protocell::with_contour(
         &physics,

@@ -55,3 +55,20 @@ fn a_cell_that_outgrows_the_lattice_limit_stalls_with_the_reason() {
     assert_eq!(c.fate, Fate::Stalled);
     assert!(c.fate_detail.contains("lattice.max_sites"), "{}", c.fate_detail);
 }
+
+/// A moving cell is checked before every membrane step, whatever the membrane step: a negative
+/// value planted after step 3 stops the cell at the membrane step of step 5, before the contour
+/// moves on it.
+#[test]
+fn a_moving_cell_is_checked_before_each_membrane_step() {
+    let s = crate::common::scenario("[membrane]\nrigid = false\nsteps_per_membrane_step = 5\n");
+    let mut cell = crate::common::founder(&s, 1);
+    assert!(cell.advance(3).is_none());
+    let contour = cell.state().contour.clone();
+    cell.set_interior(|_, _| [0.1, 0.1, -1.0, 0.1, 0.0]);
+    match cell.advance(2) {
+        Some(protocell::fate::Outcome::Ended(Fate::Quarantined, why)) => assert!(why.contains("step 5"), "{why}"),
+        other => panic!("no quarantine at the membrane step: {other:?}"),
+    }
+    assert_eq!(cell.state().contour, contour, "the contour did not move on the planted value");
+}

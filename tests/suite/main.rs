@@ -1,5 +1,8 @@
 //! The integration suite: one test binary (`cargo test --release`).
 
+// Per-species loops index several arrays with one `z`.
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 mod conservation;
 mod contour_solver;

@@ -42,7 +42,7 @@ const VALUES: [&str; 22] = [
 fn check(text: &str) {
     match Scenario::from_toml(text, FILE) {
         Ok(s) => {
-            let physics = Physics::from_scenario(&s);
+            let physics = std::sync::Arc::new(Physics::from_scenario(&s));
             let _ = Protocell::founder(&physics, 1, 0);
         }
         Err(e) => {
