@@ -329,9 +329,8 @@ fn execute(command: Command) -> anyhow::Result<()> {
         Command::Render { dir, cell, out, species } => {
             let species = match species.as_deref() {
                 None => None,
-                Some(name) => Some(Species::ALL.into_iter().find(|s| s.name() == name).ok_or_else(|| Error::Usage {
-                    flag: name.into(),
-                    reason: "--species must be one of r1, r2, g1, g2, g0".into(),
+                Some(name) => Some(Species::ALL.into_iter().find(|s| s.name() == name).ok_or_else(|| {
+                    Error::Usage { flag: name.into(), reason: "--species must be one of r1, r2, g1, g2, g0".into() }
                 })?),
             };
             let out = out.unwrap_or_else(|| dir.join("render").join(format!("cell{cell}.gif")));

@@ -119,7 +119,8 @@ fn complete(dir: &Path) -> bool {
 /// The axis columns of a sweep, in order.
 fn axes(dir: &Path) -> Result<Vec<String>, Error> {
     let path = dir.join("sweep.json");
-    let unreadable = |e: &dyn std::fmt::Display| Error::Path { path: path.clone(), reason: format!("cannot read: {e}") };
+    let unreadable =
+        |e: &dyn std::fmt::Display| Error::Path { path: path.clone(), reason: format!("cannot read: {e}") };
     let text = std::fs::read_to_string(&path).map_err(|e| unreadable(&e))?;
     let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| unreadable(&e))?;
     Ok(v["sweep"]["axes"]

@@ -29,8 +29,10 @@ impl Journal {
     /// Commits one unit under `key`; once this returns, the unit survives a crash.
     pub fn commit<T: Serialize>(&self, key: u64, unit: &T) -> Result<(), Error> {
         let path = self.dir.join(format!("{key:020}.{EXTENSION}"));
-        let encoded = postcard::to_stdvec(unit)
-            .map_err(|e| Error::Internal { what: format!("{}: cannot encode a unit", path.display()), source: e.into() })?;
+        let encoded = postcard::to_stdvec(unit).map_err(|e| Error::Internal {
+            what: format!("{}: cannot encode a unit", path.display()),
+            source: e.into(),
+        })?;
         let packed = zstd::encode_all(&encoded[..], 3).map_err(|source| Error::Write { path: path.clone(), source })?;
         super::space::ensure(&self.dir, packed.len() as u64)?;
         write_bytes(&path, &packed)

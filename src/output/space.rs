@@ -28,7 +28,12 @@ pub fn available(_: &Path) -> Option<u64> {
 
 /// An error unless `dir` has room for `needed` bytes plus [`RESERVE`].
 pub fn ensure(dir: &Path, needed: u64) -> Result<(), Error> {
-    match available(dir) {
+    judge(dir, needed, available(dir))
+}
+
+/// The decision of [`ensure`] given the free bytes (`None`: unknown, so allowed).
+fn judge(dir: &Path, needed: u64, free: Option<u64>) -> Result<(), Error> {
+    match free {
         Some(free) if free < needed.saturating_add(RESERVE) => Err(Error::DiskSpace {
             path: dir.to_owned(),
             needed_mb: needed.div_ceil(1 << 20) + (RESERVE >> 20),
@@ -43,11 +48,28 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_write_larger_than_the_disk_is_refused_with_the_numbers() {
+    fn a_write_is_refused_exactly_when_it_would_eat_into_the_reserve() {
+        let dir = Path::new("/data");
+        let needed = 5 << 20;
+        assert!(judge(dir, needed, Some(needed + RESERVE)).is_ok());
+        assert!(judge(dir, needed, None).is_ok(), "unknown free space does not stop a run");
+        match judge(dir, needed, Some(needed + RESERVE - 1)) {
+            Err(Error::DiskSpace { needed_mb, available_mb, .. }) => {
+                assert_eq!((needed_mb, available_mb), (5 + (RESERVE >> 20), (needed + RESERVE - 1) >> 20));
+            }
+            other => panic!("not refused: {other:?}"),
+        }
+    }
+
+    /// statvfs read right: the same free bytes as `df` reports (within what other processes write
+    /// in between).
+    #[test]
+    fn available_space_agrees_with_df() {
         let dir = std::env::temp_dir();
-        let free = available(&dir).expect("statvfs works here");
-        assert!(ensure(&dir, 1 << 20).is_ok() || free < RESERVE + (1 << 20));
-        let e = ensure(&dir, free + (1 << 30)).unwrap_err().to_string();
-        assert!(e.contains("disk space") && e.contains("MB"), "{e}");
+        let ours = available(&dir).expect("statvfs works here") as f64;
+        let out = std::process::Command::new("df").args(["-B1", "--output=avail"]).arg(&dir).output().unwrap();
+        let text = String::from_utf8(out.stdout).unwrap();
+        let df: f64 = text.lines().nth(1).unwrap().trim().parse().unwrap();
+        assert!((ours - df).abs() <= 0.01 * df + (64 << 20) as f64, "statvfs {ours} B, df {df} B");
     }
 }
