@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use crate::error::Error;
 use crate::life::Life;
 use crate::output::atomic::write_bytes;
-use crate::output::manifest::Recorded;
+use crate::output::manifest::{Recorded, RunStatus};
 use crate::output::{DirLock, Manifest};
 use crate::outputs::{digests, write_outputs};
 use crate::recorder::load_units;
@@ -56,7 +56,7 @@ pub fn merge(dir: &Path, command: String) -> Result<Merged, Error> {
     let mut lives: Vec<(u64, Life)> = Vec::new();
     for (share, path) in &found {
         let r = Recorded::read(path)?;
-        if r.status != "complete" {
+        if r.status != RunStatus::Complete {
             return Err(refuse(path, format!("is {}, not complete: finish it with `run --resume`", r.status)));
         }
         if r.share != Some(*share) {
@@ -80,7 +80,7 @@ pub fn merge(dir: &Path, command: String) -> Result<Merged, Error> {
     let mut manifest = Manifest::new(command, &scenario.meta.name, &r.scenario_file, &r.scenario_text, r.seed, 1);
     manifest.frames = r.frames;
     manifest.merged_from = Some(found.len());
-    manifest.finish("complete");
+    manifest.finish(RunStatus::Complete);
     let refs: Vec<&(u64, Life)> = lives.iter().collect();
     write_outputs(dir, &refs, &manifest)?;
     manifest.outputs = digests(dir)?;

@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::Error;
 use crate::life::{CellTask, Life};
 use crate::output::journal::Journal;
+use crate::output::manifest::RunStatus;
 use crate::output::{space, Manifest};
 use crate::outputs::{digests, write_outputs};
 use crate::pipeline::CellState;
@@ -62,9 +63,9 @@ impl Recorder {
     }
 
     /// Writes the output files from the lives committed so far, the manifest reading `status`.
-    pub fn write(&self, status: &str) -> Result<(), Error> {
+    pub fn write(&self, status: RunStatus) -> Result<(), Error> {
         let mut manifest = self.manifest.clone();
-        if status != "running" {
+        if status != RunStatus::Running {
             manifest.finish(status);
         }
         let mut lives = self.lives.lock().expect("lock");
@@ -72,7 +73,7 @@ impl Recorder {
         let refs: Vec<&(u64, Life)> = lives.iter().collect();
         space::ensure(&self.out_dir, 2 * output_bytes(&refs))?;
         write_outputs(&self.out_dir, &refs, &manifest)?;
-        if status == "complete" {
+        if status == RunStatus::Complete {
             manifest.outputs = digests(&self.out_dir)?;
         }
         manifest.write(&self.out_dir.join("manifest.json"))
@@ -104,7 +105,7 @@ impl Recorder {
             pending.0 = false;
             drop(pending);
             let start = Instant::now();
-            self.write("running")?;
+            self.write(RunStatus::Running)?;
             last = Instant::now();
             every = self.every.max(start.elapsed().mul_f64(CHECKPOINT_DUTY));
         }

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use crate::error::Error;
 use crate::output::digest::{difference, digest};
-use crate::output::manifest::Recorded;
+use crate::output::manifest::{Recorded, RunStatus};
 use crate::outputs::output_files;
 use crate::run::{run, RunOptions};
 use crate::scenario::Scenario;
@@ -65,7 +65,7 @@ impl Drop for Scratch {
 pub fn reproduce(dir: &Path, opts: &Options) -> Result<Report, Error> {
     let recorded = Recorded::read(dir)?;
     let refuse = |reason: String| Error::Path { path: dir.to_owned(), reason };
-    if recorded.status != "complete" {
+    if recorded.status != RunStatus::Complete {
         return Err(refuse(format!(
             "the run is {}, not complete: finish it with `run --resume` first",
             recorded.status

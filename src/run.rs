@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 use crate::error::Error;
 use crate::life::{CellTask, Life, Settings};
 use crate::output::lock::LOCK_FILE;
-use crate::output::manifest::Recorded;
+use crate::output::manifest::{Recorded, RunStatus};
 use crate::output::{DirLock, Manifest};
 use crate::outputs::is_output;
 use crate::pipeline::{CellState, Physics, Protocell};
@@ -187,7 +187,7 @@ fn execute(
     );
 
     let recorder = Recorder::new(out_dir, manifest, lives, opts.checkpoint.unwrap_or(CHECKPOINT_EVERY))?;
-    recorder.write("running")?;
+    recorder.write(RunStatus::Running)?;
     let progress = opts.progress.clone().unwrap_or_default();
     let threads = opts.threads.max(1);
     let outcome = std::thread::scope(|scope| {
@@ -201,9 +201,9 @@ fn execute(
         written.and(result)
     });
     match outcome {
-        Ok(()) => recorder.write("complete")?,
+        Ok(()) => recorder.write(RunStatus::Complete)?,
         Err(e) => {
-            let status = if matches!(e, Error::Interrupted) { "interrupted" } else { "failed" };
+            let status = if matches!(e, Error::Interrupted) { RunStatus::Interrupted } else { RunStatus::Failed };
             let _ = recorder.write(status);
             return Err(e);
         }

@@ -11,7 +11,7 @@ use serde::Serialize;
 
 use crate::error::{Error, Invalid, ScenarioError};
 use crate::output::atomic::write_bytes;
-use crate::output::manifest::Recorded;
+use crate::output::manifest::{Recorded, RunStatus};
 use crate::run::{resume, run, RunOptions};
 use crate::scenario::{Scenario, DEFAULT_FILE, DEFAULT_TOML};
 use crate::splitmix::mix;
@@ -235,7 +235,7 @@ pub struct SweepSummary {
     pub total: usize,
 }
 
-fn status(dir: &Path) -> Option<String> {
+fn status(dir: &Path) -> Option<RunStatus> {
     Recorded::read(dir).ok().map(|r| r.status)
 }
 
@@ -263,8 +263,8 @@ pub fn run_share(sweep: &Sweep, out: &Path, task: usize, tasks: usize, threads: 
         summary.mine += 1;
         let dir = out.join(&t.dir);
         let opts = RunOptions { out_dir: Some(dir.clone()), seed: Some(t.seed), threads, ..Default::default() };
-        match status(&dir).as_deref() {
-            Some("complete") => summary.skipped += 1,
+        match status(&dir) {
+            Some(RunStatus::Complete) => summary.skipped += 1,
             Some(_) if dir.join("journal").is_dir() => {
                 resume(&dir, &opts)?;
                 summary.resumed += 1;

@@ -36,11 +36,35 @@ pub struct Manifest {
     pub merged_from: Option<usize>,
     pub started: String,
     pub finished: Option<String>,
-    /// running, complete, interrupted or failed.
-    pub status: String,
+    pub status: RunStatus,
     /// When complete: the content digest of every output file ([`super::digest`]), by path relative
     /// to the run directory, for `protocell reproduce --hashes-only`.
     pub outputs: BTreeMap<String, String>,
+}
+
+/// Where a run stands, as its manifest says.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RunStatus {
+    /// Started and not ended, or killed (then `run --resume` finishes it).
+    Running,
+    Complete,
+    /// Stopped by an interrupt; what had finished is written.
+    Interrupted,
+    /// Stopped by an error.
+    Failed,
+}
+
+impl std::fmt::Display for RunStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let name = match self {
+            RunStatus::Running => "running",
+            RunStatus::Complete => "complete",
+            RunStatus::Interrupted => "interrupted",
+            RunStatus::Failed => "failed",
+        };
+        f.write_str(name)
+    }
 }
 
 impl Manifest {
@@ -62,15 +86,15 @@ impl Manifest {
             merged_from: None,
             started: now(),
             finished: None,
-            status: "running".to_owned(),
+            status: RunStatus::Running,
             outputs: BTreeMap::new(),
         }
     }
 
     /// Marks the run ended with `status`.
-    pub fn finish(&mut self, status: &str) {
+    pub fn finish(&mut self, status: RunStatus) {
         self.finished = Some(now());
-        self.status = status.to_owned();
+        self.status = status;
     }
 
     /// The provenance fields copied into Parquet key-value metadata and the MCAP `provenance`
@@ -102,7 +126,7 @@ pub struct Recorded {
     pub seed: u64,
     #[serde(default)]
     pub frames: bool,
-    pub status: String,
+    pub status: RunStatus,
     #[serde(default)]
     pub share: Option<Share>,
     #[serde(default)]
