@@ -187,11 +187,9 @@ fn resumed_scenario(dir: &std::path::Path) -> anyhow::Result<Scenario> {
     Ok(Scenario::from_toml(&r.scenario_text, &r.scenario_file).map_err(Error::from)?)
 }
 
-/// `--task` and `--tasks`, or else the Slurm array's task index (from its minimum) and count.
+/// `--task` and `--tasks`, or else the Slurm array's, from this process's environment.
 fn slurm_share(task: Option<usize>, tasks: Option<usize>) -> (Option<usize>, Option<usize>) {
-    let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<usize>().ok());
-    let task = task.or_else(|| Some(env("SLURM_ARRAY_TASK_ID")? - env("SLURM_ARRAY_TASK_MIN").unwrap_or(0)));
-    (task, tasks.or_else(|| env("SLURM_ARRAY_TASK_COUNT")))
+    protocell::share::requested(task, tasks, |k| std::env::var(k).ok())
 }
 
 fn load(path: &std::path::Path) -> anyhow::Result<Scenario> {

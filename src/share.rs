@@ -31,9 +31,37 @@ impl Share {
     }
 }
 
+/// The task and task count asked for: `--task` and `--tasks` when given, or else the Slurm array's
+/// task index (counted from `SLURM_ARRAY_TASK_MIN`; one below it wraps to a task the caller refuses
+/// as out of range) and `SLURM_ARRAY_TASK_COUNT`, read through `env`.
+pub fn requested(
+    task: Option<usize>,
+    tasks: Option<usize>,
+    env: impl Fn(&str) -> Option<String>,
+) -> (Option<usize>, Option<usize>) {
+    let number = |k: &str| env(k).and_then(|v| v.parse::<usize>().ok());
+    let task =
+        task.or_else(|| Some(number("SLURM_ARRAY_TASK_ID")?.wrapping_sub(number("SLURM_ARRAY_TASK_MIN").unwrap_or(0))));
+    (task, tasks.or_else(|| number("SLURM_ARRAY_TASK_COUNT")))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn flags_win_over_the_slurm_array_which_counts_from_its_minimum() {
+        let slurm = |k: &str| match k {
+            "SLURM_ARRAY_TASK_ID" => Some("7".to_owned()),
+            "SLURM_ARRAY_TASK_MIN" => Some("4".to_owned()),
+            "SLURM_ARRAY_TASK_COUNT" => Some("3".to_owned()),
+            _ => None,
+        };
+        assert_eq!(requested(None, None, slurm), (Some(3), Some(3)));
+        assert_eq!(requested(Some(0), Some(2), slurm), (Some(0), Some(2)));
+        assert_eq!(requested(None, None, |_| None), (None, None));
+        assert_eq!(requested(None, None, |k| (k == "SLURM_ARRAY_TASK_ID").then(|| "2".to_owned())), (Some(2), None));
+    }
 
     #[test]
     fn shares_partition_the_founders_and_name_their_directories() {
