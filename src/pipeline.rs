@@ -218,7 +218,7 @@ impl Protocell {
         s.time_s = s.steps as f64 * dt;
         let steps = s.steps;
         // Before every membrane step, so that the contour never moves on unphysical fields.
-        let health_every = self.physics.moving.map_or(HEALTH_CHECK_STEPS, |m| m.steps_per_update);
+        let health_every = self.physics.moving.as_ref().map_or(HEALTH_CHECK_STEPS, |m| m.steps_per_update);
         if steps.is_multiple_of(health_every) {
             if let Some(sick) = self.health() {
                 return Some(sick);

@@ -75,7 +75,9 @@ impl FateCounts {
 
     /// Cells of fate `f` (0 for the recorded-only fates).
     pub fn get(&self, f: Fate) -> usize {
-        self.clone().slot(f).map_or(0, |n| *n)
+        let FateCounts { divided, ruptured, stalled, extinct, quarantined, alive } = *self;
+        let i = Fate::SIMULATED.iter().position(|&s| s == f);
+        i.map_or(0, |i| [divided, ruptured, stalled, extinct, quarantined, alive][i])
     }
 }
 

@@ -101,7 +101,7 @@ pub fn build(cells: &DataFrame, divisions: &DataFrame) -> Result<Vec<Tree>, Erro
             key = Some((replicate[r], founders[r]));
             trees.push(Tree::default());
         }
-        let status = fate[r]
+        let cell_fate = fate[r]
             .as_deref()
             .and_then(Fate::parse)
             .ok_or_else(|| bad(format!("cell {id}: unknown fate {:?}", fate[r])))?;
@@ -125,7 +125,7 @@ pub fn build(cells: &DataFrame, divisions: &DataFrame) -> Result<Vec<Tree>, Erro
             generation: generation[r].unwrap_or(0) as u32,
             parent,
             daughters: Vec::new(),
-            fate: status,
+            fate: cell_fate,
             birth_s: birth[r].unwrap_or(f64::NAN),
             end_s: end[r].unwrap_or(f64::NAN),
             area_birth: area_birth[r].unwrap_or(f64::NAN),
