@@ -16,6 +16,7 @@
 // would hide the others.
 #![allow(clippy::needless_range_loop)]
 
+pub mod archive;
 pub mod bench;
 pub mod budget;
 pub mod contour;

@@ -3,7 +3,7 @@
 //! standard's CSV (Lalejini et al. 2019: `id`, `ancestor_list`, `origin_time`, plus our traits).
 
 use std::collections::HashMap;
-use std::fmt::Write;
+use std::io::{self, Write};
 
 use petgraph::graph::{DiGraph, NodeIndex};
 use petgraph::visit::EdgeRef;
@@ -12,19 +12,19 @@ use petgraph::Direction;
 use crate::fate::Fate;
 use crate::records::CellRecord;
 
-/// The tree of every recorded cell.
-pub struct Lineage {
-    pub graph: DiGraph<CellRecord, ()>,
+/// The tree of every recorded cell, over records held elsewhere.
+pub struct Lineage<'a> {
+    pub graph: DiGraph<&'a CellRecord, ()>,
     roots: Vec<NodeIndex>,
 }
 
-impl Lineage {
+impl<'a> Lineage<'a> {
     /// Builds the tree; records whose parent is missing become roots.
-    pub fn build(records: &[CellRecord]) -> Lineage {
-        let mut sorted: Vec<&CellRecord> = records.iter().collect();
+    pub fn build(records: impl IntoIterator<Item = &'a CellRecord>) -> Lineage<'a> {
+        let mut sorted: Vec<&CellRecord> = records.into_iter().collect();
         sorted.sort_by_key(|r| r.order());
         let mut graph = DiGraph::new();
-        let index: HashMap<u64, NodeIndex> = sorted.iter().map(|r| (r.cell_id, graph.add_node((*r).clone()))).collect();
+        let index: HashMap<u64, NodeIndex> = sorted.iter().map(|r| (r.cell_id, graph.add_node(*r))).collect();
         let mut roots = Vec::new();
         for r in &sorted {
             match r.parent_id.and_then(|p| index.get(&p)) {
@@ -45,13 +45,12 @@ impl Lineage {
 
     /// Newick with NHX attributes, one tree per founder and line; branch length = lifetime, s.
     /// Written without recursion, so that a lineage of any depth fits the stack.
-    pub fn newick(&self) -> String {
+    pub fn newick(&self, out: &mut dyn Write) -> io::Result<()> {
         enum Visit {
             Enter(NodeIndex),
             Text(char),
             Label(NodeIndex),
         }
-        let mut out = String::new();
         for &root in &self.roots {
             let mut todo = vec![Visit::Enter(root)];
             while let Some(visit) = todo.pop() {
@@ -70,18 +69,18 @@ impl Lineage {
                             todo.push(Visit::Text('('));
                         }
                     }
-                    Visit::Text(c) => out.push(c),
-                    Visit::Label(n) => self.write_label(&mut out, n),
+                    Visit::Text(c) => write!(out, "{c}")?,
+                    Visit::Label(n) => self.write_label(out, n)?,
                 }
             }
-            out.push_str(";\n");
+            writeln!(out, ";")?;
         }
-        out
+        Ok(())
     }
 
-    fn write_label(&self, out: &mut String, n: NodeIndex) {
-        let r = &self.graph[n];
-        let _ = write!(
+    fn write_label(&self, out: &mut dyn Write, n: NodeIndex) -> io::Result<()> {
+        let r = self.graph[n];
+        write!(
             out,
             "c{}:{}[&&NHX:fate={}:generation={}:birth_s={}:dominant_birth={}:dominant_end={}]",
             r.cell_id,
@@ -91,22 +90,23 @@ impl Lineage {
             r.birth.time_s,
             r.birth.dominant(),
             r.end.dominant()
-        );
+        )
     }
 
     /// ALife standard phylogeny CSV, one row per cell in [`CellRecord::order`] (ancestors first); `ancestor_list` is `[parent]`, or
     /// `[none]` for a founder; times in s, areas in µm², `cycle_time_s` empty unless the cell divided.
-    pub fn alife_csv(&self) -> String {
-        let mut out = String::from(
-            "id,ancestor_list,origin_time,destruction_time,generation,fate,dominant_at_birth,area_birth_um2,area_end_um2,cycle_time_s\n",
-        );
-        let mut nodes: Vec<&CellRecord> = self.graph.node_weights().collect();
+    pub fn alife_csv(&self, out: &mut dyn Write) -> io::Result<()> {
+        writeln!(
+            out,
+            "id,ancestor_list,origin_time,destruction_time,generation,fate,dominant_at_birth,area_birth_um2,area_end_um2,cycle_time_s",
+        )?;
+        let mut nodes: Vec<&CellRecord> = self.graph.node_weights().copied().collect();
         nodes.sort_by_key(|r| r.order());
         for r in nodes {
             let ancestor = r.parent_id.map_or("none".to_owned(), |p| p.to_string());
             let cycle =
                 if r.fate == Fate::Divided { (r.end.time_s - r.birth.time_s).to_string() } else { String::new() };
-            let _ = writeln!(
+            writeln!(
                 out,
                 "{},[{ancestor}],{},{},{},{},{},{},{},{cycle}",
                 r.cell_id,
@@ -117,32 +117,31 @@ impl Lineage {
                 r.birth.dominant(),
                 r.birth.area_um2,
                 r.end.area_um2
-            );
+            )?;
         }
-        out
+        Ok(())
     }
 
     /// GraphViz, nodes coloured by the dominant morphogen at birth.
-    pub fn dot(&self) -> String {
-        let mut out = String::from("digraph lineage {\n  node [shape=box, style=filled];\n");
+    pub fn dot(&self, out: &mut dyn Write) -> io::Result<()> {
+        writeln!(out, "digraph lineage {{\n  node [shape=box, style=filled];")?;
         for n in self.graph.node_indices() {
-            let r = &self.graph[n];
+            let r = self.graph[n];
             let colour = match r.birth.dominant() {
                 "g1" => "#f4a6a0",
                 "g2" => "#a0b8f4",
                 _ => "#dddddd",
             };
-            let _ = writeln!(
+            writeln!(
                 out,
                 "  c{} [label=\"{}\\n{} g{}\\n{:.0}-{:.0} s\", fillcolor=\"{colour}\"];",
                 r.cell_id, r.cell_id, r.fate, r.generation, r.birth.time_s, r.end.time_s
-            );
+            )?;
         }
         for e in self.graph.edge_references() {
-            let _ = writeln!(out, "  c{} -> c{};", self.graph[e.source()].cell_id, self.graph[e.target()].cell_id);
+            writeln!(out, "  c{} -> c{};", self.graph[e.source()].cell_id, self.graph[e.target()].cell_id)?;
         }
-        out.push_str("}\n");
-        out
+        writeln!(out, "}}")
     }
 }
 
@@ -151,6 +150,12 @@ mod tests {
     use super::*;
     use crate::identity::Identity;
     use crate::records::Snapshot;
+
+    fn text(write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> String {
+        let mut out = Vec::new();
+        write(&mut out).unwrap();
+        String::from_utf8(out).unwrap()
+    }
 
     /// A lineage of `depth` divisions: at each one a followed daughter and an unfollowed sister.
     fn lineage(depth: u32) -> Vec<CellRecord> {
@@ -180,7 +185,7 @@ mod tests {
     fn newick_nests_each_generation_inside_its_parent() {
         let cells = lineage(2);
         let [f, _, a, _, _] = [0, 1, 2, 3, 4].map(|k| cells[k].cell_id);
-        let newick = Lineage::build(&cells).newick();
+        let newick = text(|w| Lineage::build(&cells).newick(w));
         let names: Vec<&str> =
             newick.split(['(', ')', ',']).filter(|s| !s.is_empty()).map(|s| &s[..s.find(':').unwrap()]).collect();
         assert!(newick.starts_with("((") && newick.ends_with(";\n"), "{newick}");
@@ -197,7 +202,8 @@ mod tests {
             .stack_size(256 << 10)
             .spawn(move || {
                 let tree = Lineage::build(&cells);
-                (tree.newick(), tree.alife_csv().lines().count(), tree.dot().lines().count())
+                let lines = |s: String| s.lines().count();
+                (text(|w| tree.newick(w)), lines(text(|w| tree.alife_csv(w))), lines(text(|w| tree.dot(w))))
             })
             .unwrap()
             .join()

@@ -465,22 +465,23 @@ fn print_dispersion(d: &protocell::dispersion::Dispersion) {
 
 fn print_summary(name: &str, s: &protocell::run::RunSummary) {
     let mut fates: std::collections::BTreeMap<&str, usize> = Default::default();
-    for c in &s.cells {
+    for c in s.cells() {
         *fates.entry(c.fate.name()).or_default() += 1;
     }
-    let generations = s.cells.iter().map(|c| c.generation).max().unwrap_or(0);
+    let generations = s.cells().map(|c| c.generation).max().unwrap_or(0);
+    let divisions = s.divisions().count();
     let fates: Vec<String> = fates.iter().map(|(f, n)| format!("{n} {f}")).collect();
     println!(
         "{name}: t = {:.0} s in {:.2} s wall; {} cells over {} generations, {} divisions ({}); output in {}",
         s.t_end_s,
         s.wall_s,
-        s.cells.len(),
+        s.cells().count(),
         generations + 1,
-        s.divisions.len(),
+        divisions,
         fates.join(", "),
         s.out_dir.display()
     );
-    for d in s.divisions.iter().take(20) {
+    for d in s.divisions().take(20) {
         println!(
             "  t = {:7.1} s: cell {} -> {} ({}) + {} ({}), area fraction {:.3}, neck {:.2} µm, mass balance {:.1e}",
             d.time_s,
@@ -494,8 +495,8 @@ fn print_summary(name: &str, s: &protocell::run::RunSummary) {
             d.mass_balance_rel_error
         );
     }
-    if s.divisions.len() > 20 {
-        println!("  ... {} more in divisions.parquet", s.divisions.len() - 20);
+    if divisions > 20 {
+        println!("  ... {} more in divisions.parquet", divisions - 20);
     }
 }
 

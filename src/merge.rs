@@ -5,13 +5,12 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::archive::{journal_dir, Archive};
 use crate::error::Error;
-use crate::life::Life;
 use crate::output::atomic::write_bytes;
 use crate::output::manifest::{Recorded, RunStatus};
 use crate::output::{DirLock, Manifest};
 use crate::outputs::{digests, write_outputs};
-use crate::recorder::load_units;
 use crate::scenario::Scenario;
 use crate::share::Share;
 
@@ -53,7 +52,6 @@ pub fn merge(dir: &Path, command: String) -> Result<Merged, Error> {
     let _lock = DirLock::acquire(dir)?;
     let found = shares(dir)?;
     let mut first: Option<Recorded> = None;
-    let mut lives: Vec<(u64, Life)> = Vec::new();
     for (share, path) in &found {
         let r = Recorded::read(path)?;
         if r.status != RunStatus::Complete {
@@ -67,25 +65,24 @@ pub fn merge(dir: &Path, command: String) -> Result<Merged, Error> {
                 return Err(refuse(path, "another scenario, seed or frames setting than task 0"));
             }
         }
-        lives.extend(load_units(path)?.into_iter().flat_map(|u| u.lives));
         copy_frames(path, dir)?;
         first.get_or_insert(r);
     }
     let r = first.expect("at least one share");
-    lives.sort_by_key(|(id, _)| *id);
-    if let Some(w) = lives.windows(2).find(|w| w[0].0 == w[1].0) {
-        return Err(refuse(dir, format!("cell {} is in two shares", w[0].0)));
+    let archive = Archive::read(&found.iter().map(|(_, path)| journal_dir(path)).collect::<Vec<_>>())?;
+    let ids = |w: &[crate::archive::Entry]| (w[0].record.cell_id, w[1].record.cell_id);
+    if let Some((id, _)) = archive.entries().windows(2).map(ids).find(|(a, b)| a == b) {
+        return Err(refuse(dir, format!("cell {id} is in two shares")));
     }
     let scenario = Scenario::from_toml(&r.scenario_text, &r.scenario_file).map_err(Error::from)?;
     let mut manifest = Manifest::new(command, &scenario.meta.name, &r.scenario_file, &r.scenario_text, r.seed, 1);
     manifest.frames = r.frames;
     manifest.merged_from = Some(found.len());
     manifest.finish(RunStatus::Complete);
-    let refs: Vec<&(u64, Life)> = lives.iter().collect();
-    write_outputs(dir, &refs, &manifest)?;
+    write_outputs(dir, &archive, &manifest)?;
     manifest.outputs = digests(dir)?;
     manifest.write(&dir.join("manifest.json"))?;
-    Ok(Merged { tasks: found.len(), cells: lives.len() })
+    Ok(Merged { tasks: found.len(), cells: archive.entries().len() })
 }
 
 /// Copies the share's PNG frames into `dir/frames`.

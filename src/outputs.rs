@@ -1,63 +1,104 @@
 //! The output directory's files, built from the lives recorded so far (MODEL-free: records,
-//! samples and snapshots only). Written at every checkpoint and at the end; each file atomically.
+//! samples and snapshots only). Written at every checkpoint and at the end; each file atomically,
+//! and each in bounded memory: tables one row group at a time, run.mcap by a merge over the lives
+//! that overlap in time ([`Archive`]).
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use polars::prelude::{DataFrame, PolarsResult};
+use polars::prelude::{DataFrame, PolarsError, PolarsResult};
 
+use crate::archive::Archive;
 use crate::error::Error;
 use crate::fate::Fate;
 use crate::life::Life;
 use crate::lineage::Lineage;
-use crate::output::atomic::write_bytes;
+use crate::output::atomic::{write_atomic, write_bytes};
 use crate::output::digest::digest;
-use crate::output::mcap::{write_mcap, EventRecord, Level, McapContent};
-use crate::output::table::write_parquet;
+use crate::output::mcap::{write_mcap, EventRecord, Level, McapContent, Metadata, Stream};
+use crate::output::table::write_parquet_groups;
 use crate::output::Manifest;
-use crate::records::{cells, divisions, timeseries, CellRecord, DivisionRow};
+use crate::records::{cells, divisions, timeseries, CellRecord, DivisionRow, TimeseriesRow};
 
-/// Writes every output file for `lives` (sorted by id); run.mcap carries `manifest` as it will read
-/// once this write is done.
-pub fn write_outputs(out_dir: &Path, lives: &[&(u64, Life)], manifest: &Manifest) -> Result<(), Error> {
-    if let Some(w) = lives.windows(2).find(|w| w[0].0 == w[1].0) {
+/// Rows per Parquet row group: each table is written one group at a time.
+const ROWS_PER_GROUP: usize = 1 << 16;
+
+/// Writes every output file for the lives in `archive` (sorted by id), reading them one at a time;
+/// run.mcap carries `manifest` as it will read once this write is done.
+pub fn write_outputs(out_dir: &Path, archive: &Archive, manifest: &Manifest) -> Result<(), Error> {
+    let entries = archive.entries();
+    if let Some(w) = entries.windows(2).find(|w| w[0].record.cell_id == w[1].record.cell_id) {
         // Ids are hashes of the path from the founder (crate::identity): two cells share one with a
         // chance of about n² / 2^64.
-        let what = format!("two recorded cells share the id {}", w[0].0);
+        let what = format!("two recorded cells share the id {}", w[0].record.cell_id);
         return Err(Error::Internal { what, source: "a collision of lineage hashes: run with another seed".into() });
     }
     let meta = manifest.key_fields();
-    let table = |name: &str, df: PolarsResult<DataFrame>| {
+    let table = |name: &str, empty: PolarsResult<DataFrame>, fill: &mut dyn FnMut(&mut Put) -> Result<(), Error>| {
         let path = out_dir.join(name);
-        let mut df = df.map_err(|e| Error::Parquet { path: path.clone(), message: e.to_string() })?;
-        write_parquet(&path, &mut df, &meta)
+        let polars_error = |e: PolarsError| Error::Parquet { path: path.clone(), message: e.to_string() };
+        write_parquet_groups(&path, empty.map_err(polars_error)?, &meta, |put| {
+            fill(&mut |group| put(group.map_err(polars_error)?))
+        })
     };
-    let records: Vec<CellRecord> = lives.iter().map(|(_, l)| l.record.clone()).collect();
-    let samples: Vec<_> = lives.iter().flat_map(|(_, l)| l.samples.iter().cloned()).collect();
-    let division_rows: Vec<DivisionRow> = lives.iter().filter_map(|(_, l)| l.division.clone()).collect();
-    table("cells.parquet", cells(&records))?;
-    table("divisions.parquet", divisions(&division_rows))?;
-    table("timeseries.parquet", timeseries(&samples))?;
-    let tree = Lineage::build(&records);
-    write_bytes(&out_dir.join("lineage.nwk"), tree.newick().as_bytes())?;
-    write_bytes(&out_dir.join("lineage.dot"), tree.dot().as_bytes())?;
-    write_bytes(&out_dir.join("lineage_alife.csv"), tree.alife_csv().as_bytes())?;
-    let finals: Vec<_> = lives.iter().filter_map(|(id, l)| l.final_picture.as_ref().map(|p| (*id, p))).collect();
-    let mut pictures = Vec::with_capacity(finals.len());
-    for (id, picture) in &finals {
-        let name =
-            if finals.len() == 1 { "final_fields.png".to_owned() } else { format!("final_fields_cell{id:06}.png") };
-        write_bytes(&out_dir.join(&name), picture)?;
-        pictures.push(name);
-    }
+    let mut by_order: Vec<&CellRecord> = entries.iter().map(|e| &e.record).collect();
+    by_order.sort_by_key(|r| r.order());
+    table("cells.parquet", cells(&[]), &mut |put| by_order.chunks(ROWS_PER_GROUP).try_for_each(|c| put(cells(c))))?;
+    let mut rows: Vec<&DivisionRow> = entries.iter().filter_map(|e| e.division.as_deref()).collect();
+    rows.sort_by(|a, b| a.time_s.total_cmp(&b.time_s).then(a.parent_id.cmp(&b.parent_id)));
+    table("divisions.parquet", divisions(&[]), &mut |put| {
+        rows.chunks(ROWS_PER_GROUP).try_for_each(|c| put(divisions(c)))
+    })?;
+    let mut pictures = Vec::new();
+    table("timeseries.parquet", timeseries(&[]), &mut |put| {
+        pictures = timeseries_and_pictures(out_dir, archive, put)?;
+        Ok(())
+    })?;
     // An earlier checkpoint's picture that this write does not replace (one cell then, several now).
     for stale in output_files(out_dir)?.into_iter().filter(|n| n.starts_with("final_fields") && !pictures.contains(n)) {
         let path = out_dir.join(&stale);
         std::fs::remove_file(&path).map_err(|e| Error::Path { path, reason: format!("cannot remove: {e}") })?;
     }
+    let tree = Lineage::build(by_order.iter().copied());
+    let text = |name: &str, write: &dyn Fn(&mut dyn std::io::Write) -> std::io::Result<()>| {
+        let path = out_dir.join(name);
+        write_atomic(&path, |w| write(w).map_err(|source| Error::Write { path: path.clone(), source }))
+    };
+    text("lineage.nwk", &|w| tree.newick(w))?;
+    text("lineage.dot", &|w| tree.dot(w))?;
+    text("lineage_alife.csv", &|w| tree.alife_csv(w))?;
     // run.mcap is written last (before manifest.json), with the manifest the run is about to write.
-    write_mcap(&out_dir.join("run.mcap"), &mcap_content(lives, manifest))?;
-    Ok(())
+    write_run_mcap(&out_dir.join("run.mcap"), archive, manifest)
+}
+
+/// Writes one row group of a table.
+type Put<'a> = dyn FnMut(PolarsResult<DataFrame>) -> Result<(), Error> + 'a;
+
+/// The row groups of timeseries.parquet (through `put`) and the final pictures, in one pass over
+/// the lives by id, one life in memory at a time; the names of the pictures written.
+fn timeseries_and_pictures(out_dir: &Path, archive: &Archive, put: &mut Put) -> Result<Vec<String>, Error> {
+    let finals = archive.entries().iter().filter(|e| e.picture).count();
+    let mut pictures = Vec::with_capacity(finals);
+    let mut rows: Vec<TimeseriesRow> = Vec::new();
+    for k in (0..archive.entries().len()).filter(|&k| archive.entries()[k].has_content()) {
+        let life = archive.life(k)?;
+        if let Some(picture) = &life.final_picture {
+            let id = life.record.cell_id;
+            let name =
+                if finals == 1 { "final_fields.png".to_owned() } else { format!("final_fields_cell{id:06}.png") };
+            write_bytes(&out_dir.join(&name), picture)?;
+            pictures.push(name);
+        }
+        rows.extend(life.samples);
+        if rows.len() >= ROWS_PER_GROUP {
+            put(timeseries(&rows))?;
+            rows.clear();
+        }
+    }
+    if !rows.is_empty() {
+        put(timeseries(&rows))?;
+    }
+    Ok(pictures)
 }
 
 /// The output files in `dir` (tables, MCAP, lineage files, final pictures and frames), by path
@@ -103,61 +144,82 @@ fn ns(t: f64) -> u64 {
     (t * 1e9).round() as u64
 }
 
-/// Snapshots, life events, log lines and the run's identity, for run.mcap.
-fn mcap_content<'a>(lives: &[&'a (u64, Life)], manifest: &Manifest) -> McapContent<'a> {
+/// run.mcap: every life's stream (snapshots, events and log lines), read from the archive as the
+/// merge by time reaches its birth, and the run's own log lines and metadata.
+fn write_run_mcap(path: &Path, archive: &Archive, manifest: &Manifest) -> Result<(), Error> {
+    let entries = archive.entries();
+    // Stream k < entries.len() is entry k's life; the last is the run's.
+    let mut order: Vec<(Stream, usize)> = entries
+        .iter()
+        .enumerate()
+        .map(|(k, e)| (Stream { start_ns: ns(e.record.birth.time_s), rank: e.record.cell_id }, k))
+        .collect();
+    order.push((Stream { start_ns: 0, rank: u64::MAX }, entries.len()));
+    order.sort_by_key(|(s, _)| (s.start_ns, s.rank));
+    let streams: Vec<Stream> = order.iter().map(|(s, _)| *s).collect();
+    let end = entries.iter().map(|e| ns(e.record.end.time_s)).max().unwrap_or(0);
+    let load = |k: usize| match order[k].1 {
+        i if i < entries.len() => Ok(life_content(archive.life(i)?)),
+        _ => Ok(run_content(manifest, entries.len(), end)),
+    };
+    write_mcap(path, &streams, load, &metadata(manifest))
+}
+
+/// A life's snapshots, events and log lines.
+fn life_content(life: Life) -> McapContent {
+    let r = &life.record;
+    let id = r.cell_id;
     let mut c = McapContent::default();
-    for (id, life) in lives {
-        let r = &life.record;
-        for (g, m) in &life.snapshots {
-            c.grids.push(g);
-            c.contours.push(m);
-        }
-        if !life.samples.is_empty() {
-            let detail = serde_json::json!({ "generation": r.generation, "parent_id": r.parent_id, "area_um2": r.birth.area_um2, "dominant": r.birth.dominant() });
-            c.events.push(EventRecord { time_ns: ns(r.birth.time_s), kind: "birth", cell_id: *id, detail });
-        }
-        if let Some(d) = &life.division {
-            let detail = serde_json::json!({
-                "daughters": [d.daughter_a_id, d.daughter_b_id], "dominant": [d.dominant_a, d.dominant_b],
-                "area_fraction_a": d.area_fraction_a, "neck_width_um": d.neck_width_um, "mass_balance_rel_error": d.mass_balance_rel_error });
-            c.events.push(EventRecord { time_ns: ns(d.time_s), kind: "division", cell_id: *id, detail });
-        }
-        let kind = if r.fate == Fate::Quarantined { "quarantine" } else { "fate" };
-        let detail = serde_json::json!({
-            "fate": r.fate, "why": r.fate_detail, "lifetime_s": r.end.time_s - r.birth.time_s,
-            "lattice_refits": r.counters.lattice_refits, "stranded_sites": r.counters.stranded_sites });
-        c.events.push(EventRecord { time_ns: ns(r.end.time_s), kind, cell_id: *id, detail });
-        if r.fate.is_ended() && r.fate != Fate::Divided {
-            c.logs.push((
-                ns(r.end.time_s),
-                Level::Warning,
-                format!("cell {id} {} at t = {:.1} s: {}", r.fate, r.end.time_s, r.fate_detail),
-            ));
-        }
-        if r.counters.stranded_sites > 0 {
-            let text = format!("cell {id}: {} sites left the interior with no interior site to take their contents; their amounts were dropped", r.counters.stranded_sites);
-            c.logs.push((ns(r.end.time_s), Level::Warning, text));
-        }
+    if !life.samples.is_empty() {
+        let detail = serde_json::json!({ "generation": r.generation, "parent_id": r.parent_id, "area_um2": r.birth.area_um2, "dominant": r.birth.dominant() });
+        c.events.push(EventRecord { time_ns: ns(r.birth.time_s), kind: "birth", cell_id: id, detail });
     }
-    let end = lives.iter().map(|(_, l)| ns(l.record.end.time_s)).max().unwrap_or(0);
-    c.logs.push((
-        0,
-        Level::Info,
-        format!(
-            "{} {}: scenario {}, seed {}",
-            manifest.program, manifest.version, manifest.scenario_name, manifest.seed
-        ),
-    ));
-    c.logs.push((end, Level::Info, format!("{} cells recorded", lives.len())));
+    if let Some(d) = &life.division {
+        let detail = serde_json::json!({
+            "daughters": [d.daughter_a_id, d.daughter_b_id], "dominant": [d.dominant_a, d.dominant_b],
+            "area_fraction_a": d.area_fraction_a, "neck_width_um": d.neck_width_um, "mass_balance_rel_error": d.mass_balance_rel_error });
+        c.events.push(EventRecord { time_ns: ns(d.time_s), kind: "division", cell_id: id, detail });
+    }
+    let kind = if r.fate == Fate::Quarantined { "quarantine" } else { "fate" };
+    let detail = serde_json::json!({
+        "fate": r.fate, "why": r.fate_detail, "lifetime_s": r.end.time_s - r.birth.time_s,
+        "lattice_refits": r.counters.lattice_refits, "stranded_sites": r.counters.stranded_sites });
+    c.events.push(EventRecord { time_ns: ns(r.end.time_s), kind, cell_id: id, detail });
+    if r.fate.is_ended() && r.fate != Fate::Divided {
+        c.logs.push((
+            ns(r.end.time_s),
+            Level::Warning,
+            format!("cell {id} {} at t = {:.1} s: {}", r.fate, r.end.time_s, r.fate_detail),
+        ));
+    }
+    if r.counters.stranded_sites > 0 {
+        let text = format!("cell {id}: {} sites left the interior with no interior site to take their contents; their amounts were dropped", r.counters.stranded_sites);
+        c.logs.push((ns(r.end.time_s), Level::Warning, text));
+    }
+    (c.grids, c.contours) = life.snapshots.into_iter().unzip();
+    c
+}
+
+/// The run's own log lines: its identity at t = 0 and the count of cells at the end.
+fn run_content(manifest: &Manifest, cells: usize, end_ns: u64) -> McapContent {
+    let m = manifest;
+    let first = format!("{} {}: scenario {}, seed {}", m.program, m.version, m.scenario_name, m.seed);
+    let logs = vec![(0, Level::Info, first), (end_ns, Level::Info, format!("{cells} cells recorded"))];
+    McapContent { logs, ..McapContent::default() }
+}
+
+/// The scenario, the provenance key fields and the whole manifest, as MCAP metadata records.
+fn metadata(manifest: &Manifest) -> Metadata {
     let scenario = [
         ("name", &manifest.scenario_name),
         ("file", &manifest.scenario_file),
         ("sha256", &manifest.scenario_sha256),
         ("text", &manifest.scenario_text),
     ];
-    c.metadata.push(("scenario".to_owned(), scenario.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect()));
-    c.metadata.push(("provenance".to_owned(), manifest.key_fields().into_iter().collect()));
     let json = serde_json::to_string(manifest).expect("a manifest serializes");
-    c.metadata.push(("manifest".to_owned(), [("json".to_owned(), json)].into_iter().collect()));
-    c
+    vec![
+        ("scenario".to_owned(), scenario.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect()),
+        ("provenance".to_owned(), manifest.key_fields().into_iter().collect()),
+        ("manifest".to_owned(), [("json".to_owned(), json)].into_iter().collect()),
+    ]
 }

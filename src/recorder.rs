@@ -1,47 +1,32 @@
 //! Where finished lives go during a run: each one is committed to the journal as a unit (the life,
 //! its unfollowed daughters' records and its followed daughters' states at birth) before those
 //! daughters start, and the output files are rewritten from everything committed so far at most
-//! every checkpoint interval. A run killed at any moment therefore leaves complete, readable files of
+//! every checkpoint interval, read back from the journal (the recorder keeps only an index of it,
+//! an [`Archive`]). A run killed at any moment therefore leaves complete, readable files of
 //! its last checkpoint, and a journal from which `resume` finishes it.
 
 use std::path::{Path, PathBuf};
 use std::sync::{Condvar, Mutex};
 use std::time::{Duration, Instant};
 
-use serde::{Deserialize, Serialize};
-
+use crate::archive::{journal_dir, Archive, UnitRef};
 use crate::error::Error;
 use crate::life::{CellTask, Life};
 use crate::output::journal::Journal;
 use crate::output::manifest::RunStatus;
 use crate::output::{space, Manifest};
 use crate::outputs::{digests, write_outputs};
-use crate::pipeline::CellState;
 use crate::population::Sink;
 
 /// The least ratio of a checkpoint interval to the duration of the rewrite before it.
 const CHECKPOINT_DUTY: f64 = 10.0;
 
-/// One committed unit, as read back.
-#[derive(Debug, Deserialize)]
-pub struct Unit {
-    pub lives: Vec<(u64, Life)>,
-    pub followed: Vec<CellState>,
-}
-
-/// One unit, as written (the same layout, by reference).
-#[derive(Serialize)]
-struct UnitRef<'a> {
-    lives: Vec<(u64, &'a Life)>,
-    followed: Vec<&'a CellState>,
-}
-
-/// The journal and the lives committed so far.
+/// The journal and the index of the lives committed to it so far.
 pub struct Recorder {
     journal: Journal,
     out_dir: PathBuf,
     manifest: Manifest,
-    lives: Mutex<Vec<(u64, Life)>>,
+    archive: Mutex<Archive>,
     every: Duration,
     /// Whether lives were committed since the last checkpoint, and whether the run is over.
     pending: Mutex<(bool, bool)>,
@@ -49,13 +34,14 @@ pub struct Recorder {
 }
 
 impl Recorder {
-    /// A recorder that already holds `lives` (from the journal, when resuming).
-    pub fn new(out_dir: &Path, manifest: Manifest, lives: Vec<(u64, Life)>, every: Duration) -> Result<Self, Error> {
+    /// A recorder whose `archive` (of this run's journal) already holds what was committed before
+    /// (when resuming).
+    pub fn new(out_dir: &Path, manifest: Manifest, archive: Archive, every: Duration) -> Result<Self, Error> {
         Ok(Recorder {
             journal: Journal::open(&journal_dir(out_dir))?,
             out_dir: out_dir.to_owned(),
             manifest,
-            lives: Mutex::new(lives),
+            archive: Mutex::new(archive),
             every,
             pending: Mutex::new((false, false)),
             wake: Condvar::new(),
@@ -68,24 +54,23 @@ impl Recorder {
         if status != RunStatus::Running {
             manifest.finish(status);
         }
-        let mut lives = self.lives.lock().expect("lock");
-        lives.sort_by_key(|(id, _)| *id);
-        let refs: Vec<&(u64, Life)> = lives.iter().collect();
-        space::ensure(&self.out_dir, 2 * output_bytes(&refs))?;
-        write_outputs(&self.out_dir, &refs, &manifest)?;
+        let mut archive = self.archive.lock().expect("lock");
+        archive.sort();
+        let bytes: u64 = archive.entries().iter().map(|e| e.output_bytes).sum();
+        space::ensure(&self.out_dir, 2 * bytes)?;
+        write_outputs(&self.out_dir, &archive, &manifest)?;
         if status == RunStatus::Complete {
             manifest.outputs = digests(&self.out_dir)?;
         }
         manifest.write(&self.out_dir.join("manifest.json"))
     }
 
-    /// The lives committed, sorted by id.
-    pub fn into_lives(self) -> Vec<(u64, Life)> {
-        let mut lives = self.lives.into_inner().expect("lock");
-        lives.sort_by_key(|(id, _)| *id);
-        lives
+    /// The index of the lives committed, sorted by id.
+    pub fn into_archive(self) -> Archive {
+        let mut archive = self.archive.into_inner().expect("lock");
+        archive.sort();
+        archive
     }
-
     /// Rewrites the output files whenever lives were committed and a checkpoint interval has
     /// passed, until [`Recorder::stop_checkpoints`]. Runs on its own thread: the writers (polars)
     /// must not run inside the scheduler's worker threads. Each rewrite covers every life so far,
@@ -125,34 +110,9 @@ impl<'a> Sink<CellTask<'a>> for Recorder {
             followed: followed.iter().map(|t| t.cell.state()).collect(),
         };
         self.journal.commit(id, &unit)?;
-        {
-            let mut lives = self.lives.lock().expect("lock");
-            lives.push((id, life));
-            lives.extend(retired);
-        }
+        self.archive.lock().expect("lock").add(0, id, unit.lives.iter().map(|(_, l)| *l));
         self.pending.lock().expect("lock").0 = true;
         self.wake.notify_all();
         Ok(())
     }
-}
-
-/// An upper bound of the bytes the output files of `lives` take (fields as f32 and samples before
-/// compression); a rewrite needs twice that while the old files still exist.
-fn output_bytes(lives: &[&(u64, Life)]) -> u64 {
-    let per_life = |l: &Life| -> u64 {
-        let grids: usize =
-            l.snapshots.iter().map(|(g, c)| 4 * g.nx * g.ny * g.fields.len() + 40 * c.points.len()).sum();
-        (grids + 160 * l.samples.len() + 1024) as u64
-    };
-    lives.iter().map(|(_, l)| per_life(l)).sum()
-}
-
-/// The journal of the run in `out_dir`.
-pub fn journal_dir(out_dir: &Path) -> PathBuf {
-    out_dir.join("journal")
-}
-
-/// Every unit committed in `out_dir`'s journal.
-pub fn load_units(out_dir: &Path) -> Result<Vec<Unit>, Error> {
-    Journal::open(&journal_dir(out_dir))?.load()
 }

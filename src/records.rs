@@ -93,8 +93,8 @@ impl DivisionRow {
 }
 
 /// divisions.parquet: one row per division, sorted by time and parent.
-pub fn divisions(rows: &[DivisionRow]) -> PolarsResult<DataFrame> {
-    let mut rows: Vec<&DivisionRow> = rows.iter().collect();
+pub fn divisions(rows: &[&DivisionRow]) -> PolarsResult<DataFrame> {
+    let mut rows = rows.to_vec();
     rows.sort_by(|a, b| a.time_s.total_cmp(&b.time_s).then(a.parent_id.cmp(&b.parent_id)));
     let f = |name: &str, get: fn(&DivisionRow) -> f64| column(&rows, name, get);
     DataFrame::new(
@@ -169,8 +169,8 @@ impl Snapshot {
 }
 
 /// cells.parquet: one row per cell that ever existed, sorted by founder, generation and id.
-pub fn cells(rows: &[CellRecord]) -> PolarsResult<DataFrame> {
-    let mut rows: Vec<&CellRecord> = rows.iter().collect();
+pub fn cells(rows: &[&CellRecord]) -> PolarsResult<DataFrame> {
+    let mut rows = rows.to_vec();
     rows.sort_by_key(|r| r.order());
     let f = |name: &str, get: fn(&CellRecord) -> f64| column(&rows, name, get);
     let s = |name: &str, get: fn(&CellRecord) -> &'static str| column(&rows, name, get);

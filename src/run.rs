@@ -11,15 +11,17 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use crate::archive::{journal_dir, Archive};
 use crate::error::Error;
-use crate::life::{CellTask, Life, Settings};
+use crate::life::{CellTask, Settings};
+use crate::output::journal::Journal;
 use crate::output::lock::LOCK_FILE;
 use crate::output::manifest::{Recorded, RunStatus};
 use crate::output::{DirLock, Manifest};
 use crate::outputs::is_output;
 use crate::pipeline::{CellState, Physics, Protocell};
 use crate::population::{schedule, Policy, Progress};
-use crate::recorder::{journal_dir, load_units, Recorder};
+use crate::recorder::Recorder;
 use crate::records::{CellRecord, DivisionRow};
 use crate::scenario::{PopulationMode, Scenario};
 use crate::share::Share;
@@ -50,15 +52,26 @@ pub struct RunOptions {
     pub share: Option<Share>,
 }
 
-/// What a finished run reports.
-#[derive(Debug, Clone)]
+/// What a finished run reports: where its files are, its times, and the index of its lives (their
+/// records and divisions; the rest is in the journal).
 pub struct RunSummary {
     pub out_dir: PathBuf,
-    pub cells: Vec<CellRecord>,
-    pub divisions: Vec<DivisionRow>,
+    pub archive: Archive,
     /// Simulated time at the end, s.
     pub t_end_s: f64,
     pub wall_s: f64,
+}
+
+impl RunSummary {
+    /// Every recorded cell, by id.
+    pub fn cells(&self) -> impl Iterator<Item = &CellRecord> {
+        self.archive.entries().iter().map(|e| &e.record)
+    }
+
+    /// Every division, by the parent's id.
+    pub fn divisions(&self) -> impl Iterator<Item = &DivisionRow> {
+        self.archive.entries().iter().filter_map(|e| e.division.as_deref())
+    }
 }
 
 fn policy(s: &Scenario, seed: u64) -> Policy {
@@ -123,7 +136,8 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, Error> 
     let threads = opts.threads.max(1);
     let mut manifest = Manifest::new(opts.command.clone(), &scenario.meta.name, &src.file, &src.text, seed, threads);
     manifest.frames = opts.frames;
-    execute(scenario, &out_dir, manifest, Vec::new(), Vec::new(), opts)
+    let archive = Archive::new(vec![Journal::open(&journal_dir(&out_dir))?]);
+    execute(scenario, &out_dir, manifest, archive, Vec::new(), opts)
 }
 
 /// Finishes the run in `dir` from its journal: the cells it had finished are kept, the cells that
@@ -137,28 +151,23 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<RunSummary, Error> {
     if !journal_dir(dir).is_dir() {
         return Err(path_error(dir, "has no journal to resume from"));
     }
-    let mut lives = Vec::new();
-    let mut waiting: Vec<CellState> = Vec::new();
-    for unit in load_units(dir)? {
-        lives.extend(unit.lives);
-        waiting.extend(unit.followed);
-    }
-    let done: BTreeSet<u64> = lives.iter().map(|(id, _)| *id).collect();
-    waiting.retain(|s| !done.contains(&s.identity.id));
+    let archive = Archive::read(&[journal_dir(dir)])?;
+    let waiting = archive.waiting()?;
+    let done = archive.entries().len();
     let threads = opts.threads.max(1);
     let mut manifest = Manifest::new(opts.command.clone(), &scenario.meta.name, &file, &scenario_text, seed, threads);
     manifest.frames = old.frames;
-    manifest.resumed_from = Some(done.len());
+    manifest.resumed_from = Some(done);
     let opts = RunOptions { seed: Some(seed), frames: manifest.frames, share: old.share, ..opts.clone() };
-    execute(&scenario, dir, manifest, lives, waiting, &opts)
+    execute(&scenario, dir, manifest, archive, waiting, &opts)
 }
 
-/// Runs the founders not yet in `lives` and the `waiting` daughters, then writes the outputs.
+/// Runs the founders not yet in `archive` and the `waiting` daughters, then writes the outputs.
 fn execute(
     scenario: &Scenario,
     out_dir: &Path,
     mut manifest: Manifest,
-    lives: Vec<(u64, Life)>,
+    archive: Archive,
     waiting: Vec<CellState>,
     opts: &RunOptions,
 ) -> Result<RunSummary, Error> {
@@ -177,7 +186,7 @@ fn execute(
         snapshot_every: steps(scenario.output.snapshot_interval_s),
         frames_dir,
     };
-    let done: BTreeSet<u64> = lives.iter().map(|(id, _)| *id).collect();
+    let done: BTreeSet<u64> = archive.entries().iter().map(|e| e.record.cell_id).collect();
     let mine = |k: &u32| opts.share.is_none_or(|s| s.takes(*k));
     let founders = (0..scenario.population.founders).filter(mine).filter(|&k| !done.contains(&u64::from(k)));
     let mut agents: Vec<CellTask> =
@@ -186,7 +195,7 @@ fn execute(
         waiting.into_iter().map(|s| CellTask { cell: Protocell::restore(&physics, seed, s), settings: &settings }),
     );
 
-    let recorder = Recorder::new(out_dir, manifest, lives, opts.checkpoint.unwrap_or(CHECKPOINT_EVERY))?;
+    let recorder = Recorder::new(out_dir, manifest, archive, opts.checkpoint.unwrap_or(CHECKPOINT_EVERY))?;
     recorder.write(RunStatus::Running)?;
     let progress = opts.progress.clone().unwrap_or_default();
     let threads = opts.threads.max(1);
@@ -208,11 +217,9 @@ fn execute(
             return Err(e);
         }
     }
-    let lives = recorder.into_lives();
     Ok(RunSummary {
         out_dir: out_dir.to_owned(),
-        cells: lives.iter().map(|(_, l)| l.record.clone()).collect(),
-        divisions: lives.iter().filter_map(|(_, l)| l.division.clone()).collect(),
+        archive: recorder.into_archive(),
         t_end_s: settings.end_step as f64 * physics.dt,
         wall_s: start.elapsed().as_secs_f64(),
     })

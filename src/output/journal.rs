@@ -28,7 +28,7 @@ impl Journal {
 
     /// Commits one unit under `key`; once this returns, the unit survives a crash.
     pub fn commit<T: Serialize>(&self, key: u64, unit: &T) -> Result<(), Error> {
-        let path = self.dir.join(format!("{key:020}.{EXTENSION}"));
+        let path = self.path(key);
         let encoded = postcard::to_stdvec(unit).map_err(|e| Error::Internal {
             what: format!("{}: cannot encode a unit", path.display()),
             source: e.into(),
@@ -38,24 +38,34 @@ impl Journal {
         write_bytes(&path, &packed)
     }
 
-    /// Every committed unit, in key order. Temporary files of an interrupted commit are ignored.
-    pub fn load<T: DeserializeOwned>(&self) -> Result<Vec<T>, Error> {
-        let unreadable = |path: &Path, reason: String| Error::Path { path: path.to_owned(), reason };
+    /// The keys of every committed unit, in order. Temporary files of an interrupted commit are
+    /// ignored.
+    pub fn keys(&self) -> Result<Vec<u64>, Error> {
         let entries = std::fs::read_dir(&self.dir).map_err(|e| unreadable(&self.dir, e.to_string()))?;
-        let mut paths: Vec<PathBuf> = entries
+        let mut keys: Vec<u64> = entries
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| p.extension().is_some_and(|x| x == EXTENSION))
+            .filter_map(|p| p.file_stem()?.to_str()?.parse().ok())
             .collect();
-        paths.sort();
-        paths
-            .iter()
-            .map(|p| {
-                let packed = std::fs::read(p).map_err(|e| unreadable(p, e.to_string()))?;
-                let bytes = zstd::decode_all(&packed[..]).map_err(|e| unreadable(p, format!("corrupt unit: {e}")))?;
-                postcard::from_bytes(&bytes).map_err(|e| unreadable(p, format!("corrupt unit: {e}")))
-            })
-            .collect()
+        keys.sort_unstable();
+        Ok(keys)
     }
+
+    /// The unit committed under `key` (or its leading fields, when `T` is a prefix of its layout).
+    pub fn read<T: DeserializeOwned>(&self, key: u64) -> Result<T, Error> {
+        let p = self.path(key);
+        let packed = std::fs::read(&p).map_err(|e| unreadable(&p, e.to_string()))?;
+        let bytes = zstd::decode_all(&packed[..]).map_err(|e| unreadable(&p, format!("corrupt unit: {e}")))?;
+        postcard::from_bytes(&bytes).map_err(|e| unreadable(&p, format!("corrupt unit: {e}")))
+    }
+
+    fn path(&self, key: u64) -> PathBuf {
+        self.dir.join(format!("{key:020}.{EXTENSION}"))
+    }
+}
+
+fn unreadable(path: &Path, reason: String) -> Error {
+    Error::Path { path: path.to_owned(), reason }
 }
 
 #[cfg(test)]
@@ -63,14 +73,16 @@ mod tests {
     use super::*;
 
     #[test]
-    fn units_round_trip_exactly_and_partial_files_are_ignored() {
+    fn units_round_trip_exactly_by_key_and_partial_files_are_ignored() {
         let dir = std::env::temp_dir().join(format!("protocell-journal-{}", std::process::id()));
         let j = Journal::open(&dir).unwrap();
         j.commit(2, &(2u64, vec![f64::NAN, -0.0, 1e-300])).unwrap();
         j.commit(1, &(1u64, vec![0.1])).unwrap();
         std::fs::write(dir.join(".00000000000000000003.unit.partial-1"), b"half").unwrap();
-        let units: Vec<(u64, Vec<f64>)> = j.load().unwrap();
-        assert_eq!(units.len(), 2);
+        assert_eq!(j.keys().unwrap(), [1, 2]);
+        let units: Vec<(u64, Vec<f64>)> = [1, 2].map(|k| j.read(k).unwrap()).into();
+        let prefix: u64 = j.read(2).unwrap();
+        assert_eq!(prefix, 2, "a prefix of the layout reads alone");
         assert_eq!(units[0], (1, vec![0.1]));
         assert!(units[1].1[0].is_nan() && units[1].1[1].to_bits() == (-0.0f64).to_bits());
         std::fs::remove_dir_all(&dir).unwrap();

@@ -8,7 +8,8 @@
 //! `/events` and `/cell/<id>/pressure` have schemas of their own. Log time is simulated time in nanoseconds. The writer knows nothing of physics.
 
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
+use std::cmp::Reverse;
+use std::collections::{BTreeMap, BinaryHeap, HashMap};
 use std::path::Path;
 
 use base64::Engine;
@@ -56,15 +57,24 @@ pub enum Level {
     Warning = 3,
 }
 
-/// Everything that goes into one MCAP file (the frames borrowed from their owners).
+/// One stream of messages: a life's frames, events and log lines, or the run's own log lines.
 #[derive(Debug, Default)]
-pub struct McapContent<'a> {
-    pub grids: Vec<&'a GridFrame>,
-    pub contours: Vec<&'a ContourFrame>,
+pub struct McapContent {
+    pub grids: Vec<GridFrame>,
+    pub contours: Vec<ContourFrame>,
     pub events: Vec<EventRecord>,
     pub logs: Vec<(u64, Level, String)>,
-    /// Metadata records: name and key-value pairs.
-    pub metadata: Vec<(String, BTreeMap<String, String>)>,
+}
+
+/// Metadata records: name and key-value pairs.
+pub type Metadata = Vec<(String, BTreeMap<String, String>)>;
+
+/// Where a stream stands among the others: none of its messages is earlier than `start_ns`, and
+/// `rank` orders the messages of streams that share a time and a topic.
+#[derive(Debug, Clone, Copy)]
+pub struct Stream {
+    pub start_ns: u64,
+    pub rank: u64,
 }
 
 fn time(ns: u64) -> Value {
@@ -158,10 +168,10 @@ enum Source {
 }
 
 impl Source {
-    fn encode(self, content: &McapContent<'_>) -> Value {
+    fn encode(self, content: &McapContent) -> Value {
         match self {
-            Source::Grid(k) => grid_message(content.grids[k]),
-            Source::Membrane(k) => contour_message(content.contours[k]),
+            Source::Grid(k) => grid_message(&content.grids[k]),
+            Source::Membrane(k) => contour_message(&content.contours[k]),
             Source::Pressure(k) => {
                 let c = &content.contours[k];
                 let (x, y): (Vec<f64>, Vec<f64>) = c.points.iter().copied().unzip();
@@ -179,8 +189,40 @@ impl Source {
     }
 }
 
-/// Writes `content` to `path` atomically, messages ordered by time, then topic, then cell.
-pub fn write_mcap(path: &Path, content: &McapContent<'_>) -> Result<(), Error> {
+impl McapContent {
+    /// Its messages, by time, then topic, then the order in which they were added.
+    fn order(&self) -> Vec<(u64, String, Source)> {
+        let mut order: Vec<(u64, String, Source)> = Vec::new();
+        for (k, g) in self.grids.iter().enumerate() {
+            order.push((g.time_ns, format!("/cell/{}/fields", g.cell_id), Source::Grid(k)));
+        }
+        for (k, c) in self.contours.iter().enumerate() {
+            order.push((c.time_ns, format!("/cell/{}/membrane", c.cell_id), Source::Membrane(k)));
+            order.push((c.time_ns, format!("/cell/{}/pressure", c.cell_id), Source::Pressure(k)));
+        }
+        order.extend(self.events.iter().enumerate().map(|(k, e)| (e.time_ns, "/events".to_owned(), Source::Event(k))));
+        order.extend(self.logs.iter().enumerate().map(|(k, l)| (l.0, "/log".to_owned(), Source::Log(k))));
+        order.sort_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
+        order
+    }
+}
+
+/// A stream being merged: its content and its messages not yet written, last first.
+struct Open {
+    content: McapContent,
+    rest: Vec<(u64, String, Source)>,
+}
+
+/// Writes to `path` atomically the messages of `streams` (sorted by start), merged in order of
+/// time, then topic, then rank, then their order in their stream, and then `metadata`. Stream k's
+/// content comes from `load(k)` when the merge reaches its start and is dropped once written, so
+/// that only the streams that overlap in time are in memory at once.
+pub fn write_mcap(
+    path: &Path,
+    streams: &[Stream],
+    mut load: impl FnMut(usize) -> Result<McapContent, Error>,
+    metadata: &Metadata,
+) -> Result<(), Error> {
     let fail = |e: mcap::McapError| Error::Write { path: path.to_owned(), source: std::io::Error::other(e) };
     write_atomic(path, |w| {
         let mut out = mcap::Writer::new(w).map_err(fail)?;
@@ -199,22 +241,31 @@ pub fn write_mcap(path: &Path, content: &McapContent<'_>) -> Result<(), Error> {
         let events = out.add_channel(event, "/events", "json", &none).map_err(fail)?;
         let logs = out.add_channel(log, "/log", "json", &none).map_err(fail)?;
         let mut channels: BTreeMap<String, u16> = BTreeMap::new();
-        // Sort keys first and encode each message only as it is written, so that the encoded
-        // messages (several times the size of the frames) never all sit in memory at once.
-        let mut order: Vec<(u64, String, Source)> = Vec::new();
-        for (k, g) in content.grids.iter().enumerate() {
-            order.push((g.time_ns, format!("/cell/{}/fields", g.cell_id), Source::Grid(k)));
-        }
-        for (k, c) in content.contours.iter().enumerate() {
-            order.push((c.time_ns, format!("/cell/{}/membrane", c.cell_id), Source::Membrane(k)));
-            order.push((c.time_ns, format!("/cell/{}/pressure", c.cell_id), Source::Pressure(k)));
-        }
-        order.extend(
-            content.events.iter().enumerate().map(|(k, e)| (e.time_ns, "/events".to_owned(), Source::Event(k))),
-        );
-        order.extend(content.logs.iter().enumerate().map(|(k, l)| (l.0, "/log".to_owned(), Source::Log(k))));
-        order.sort_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
-        for (sequence, (t, topic, source)) in (1u32..).zip(order) {
+        // The next message of every open stream, smallest first; each message is encoded only as it
+        // is written, so that encoded messages (several times the size of the frames) never pile up.
+        let mut next: BinaryHeap<Reverse<(u64, String, u64, usize)>> = BinaryHeap::new();
+        let mut open: HashMap<usize, Open> = HashMap::new();
+        let (mut opened, mut sequence) = (0, 1u32);
+        let take = |k: usize, o: &mut Open, next: &mut BinaryHeap<_>| {
+            if let Some((t, topic, _)) = o.rest.last() {
+                next.push(Reverse((*t, topic.clone(), streams[k].rank, k)));
+            }
+        };
+        loop {
+            let due = next.peek().map(|Reverse(m)| m.0);
+            if opened < streams.len() && due.is_none_or(|t| streams[opened].start_ns <= t) {
+                let content = load(opened)?;
+                let mut rest = content.order();
+                rest.reverse();
+                let mut o = Open { content, rest };
+                take(opened, &mut o, &mut next);
+                open.insert(opened, o);
+                opened += 1;
+                continue;
+            }
+            let Some(Reverse((t, topic, _, k))) = next.pop() else { break };
+            let o = open.get_mut(&k).expect("an open stream");
+            let (_, _, source) = o.rest.pop().expect("the message just taken");
             let channel = match topic.as_str() {
                 "/events" => events,
                 "/log" => logs,
@@ -233,12 +284,94 @@ pub fn write_mcap(path: &Path, content: &McapContent<'_>) -> Result<(), Error> {
                 },
             };
             let header = mcap::records::MessageHeader { channel_id: channel, sequence, log_time: t, publish_time: t };
-            out.write_to_known_channel(&header, source.encode(content).to_string().as_bytes()).map_err(fail)?;
+            out.write_to_known_channel(&header, source.encode(&o.content).to_string().as_bytes()).map_err(fail)?;
+            sequence += 1;
+            if o.rest.is_empty() {
+                open.remove(&k);
+            } else {
+                take(k, o, &mut next);
+            }
         }
-        for (name, kv) in &content.metadata {
+        for (name, kv) in metadata {
             out.write_metadata(&mcap::records::Metadata { name: name.clone(), metadata: kv.clone() }).map_err(fail)?;
         }
         out.finish().map_err(fail)?;
         Ok(())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Cell k's stream: a grid and a contour every 3 s from its birth at 2k s, an event at each
+    /// grid, and log lines at the next multiple of 6 s, so that many messages tie on time and topic.
+    fn stream(k: u64) -> McapContent {
+        let grid = |t: u64| GridFrame {
+            time_ns: t,
+            cell_id: k,
+            origin: (0.0, 0.0),
+            cell_size: 1.0,
+            nx: 1,
+            ny: 1,
+            fields: vec![("g1".into(), vec![k as f32])],
+        };
+        let contour = |t: u64| ContourFrame {
+            time_ns: t,
+            cell_id: k,
+            points: vec![(0.0, 0.0)],
+            colours: vec![[1.0; 4]],
+            pressure_pa: vec![0.0],
+        };
+        let times: Vec<u64> = (0..4).map(|i| (2 * k + 3 * i) * 1_000_000_000).collect();
+        McapContent {
+            grids: times.iter().map(|&t| grid(t)).collect(),
+            contours: times.iter().map(|&t| contour(t)).collect(),
+            events: times
+                .iter()
+                .map(|&t| EventRecord { time_ns: t, kind: "fate", cell_id: k, detail: json!({}) })
+                .collect(),
+            logs: times
+                .iter()
+                .map(|&t| (t.div_ceil(6_000_000_000) * 6_000_000_000, Level::Info, format!("{k}")))
+                .collect(),
+        }
+    }
+
+    fn messages(path: &Path) -> Vec<(String, u64, Vec<u8>)> {
+        let bytes = std::fs::read(path).unwrap();
+        mcap::MessageStream::new(&bytes)
+            .unwrap()
+            .map(|m| m.unwrap())
+            .map(|m| (m.channel.topic.clone(), m.log_time, m.data.into_owned()))
+            .collect()
+    }
+
+    /// The merge writes what one sort of every message (stable, in rank order) writes.
+    #[test]
+    fn merged_streams_equal_one_sorted_stream() {
+        let dir = tempfile::tempdir().unwrap();
+        // Ranks run against the starts (cell k has rank 5 − k), so ties go to the later-born cell.
+        let mut one = McapContent::default();
+        for k in (0..6).rev() {
+            let s = stream(k);
+            one.grids.extend(s.grids);
+            one.contours.extend(s.contours);
+            one.events.extend(s.events);
+            one.logs.extend(s.logs);
+        }
+        let (whole, merged) = (dir.path().join("one.mcap"), dir.path().join("merged.mcap"));
+        write_mcap(&whole, &[Stream { start_ns: 0, rank: 0 }], |_| Ok(std::mem::take(&mut one)), &Vec::new()).unwrap();
+        let streams: Vec<Stream> = (0..6).map(|k| Stream { start_ns: 2 * k * 1_000_000_000, rank: 5 - k }).collect();
+        let mut loaded = Vec::new();
+        let load = |k: usize| {
+            loaded.push(k);
+            Ok(stream(k as u64))
+        };
+        write_mcap(&merged, &streams, load, &Vec::new()).unwrap();
+        assert_eq!(loaded, (0..6).collect::<Vec<_>>(), "each stream is loaded once, in order of start");
+        let (a, b) = (messages(&whole), messages(&merged));
+        assert_eq!(a.len(), 6 * 4 * 5);
+        assert!(a == b, "the merge reorders messages");
+    }
 }

@@ -126,9 +126,9 @@ fn lineages_divide_repeatedly_with_segregated_daughters() {
     let tmp = tempfile::tempdir().unwrap();
     let summary =
         run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), frames: true, ..Default::default() }).unwrap();
-    let mut divs = summary.divisions.clone();
+    let mut divs = summary.divisions().cloned().collect::<Vec<_>>();
     divs.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
-    let founder_of = |id: u64| summary.cells.iter().find(|c| c.cell_id == id).map(|c| c.founder_id);
+    let founder_of = |id: u64| summary.cells().find(|c| c.cell_id == id).map(|c| c.founder_id);
     let per_founder: Vec<usize> =
         (0..4).map(|f| divs.iter().filter(|d| founder_of(d.parent_id) == Some(f)).count()).collect();
     println!("divisions per lineage {per_founder:?} at {:?}", divs.iter().map(|d| d.time_s).collect::<Vec<_>>());
@@ -161,7 +161,7 @@ fn a_lineage_is_reproducible_from_its_seed() {
         let tmp = tempfile::tempdir().unwrap();
         let r = run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), seed: Some(seed), ..Default::default() })
             .unwrap();
-        (r.divisions, r.cells)
+        (r.divisions().cloned().collect::<Vec<_>>(), r.cells().cloned().collect::<Vec<_>>())
     };
     let (a, b, c) = (go(5), go(5), go(6));
     assert_eq!(a, b);

@@ -11,7 +11,7 @@ fn a_cell_that_blows_up_is_quarantined_and_the_others_finish() {
     let tmp = tempfile::tempdir().unwrap();
     let summary =
         run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), threads: 2, ..Default::default() }).unwrap();
-    let (sick, well): (Vec<_>, Vec<_>) = summary.cells.iter().partition(|c| c.fate == Fate::Quarantined);
+    let (sick, well): (Vec<_>, Vec<_>) = summary.cells().partition(|c| c.fate == Fate::Quarantined);
     assert!(!sick.is_empty() && !well.is_empty(), "{} quarantined, {} not", sick.len(), well.len());
     for c in &sick {
         assert!(c.fate_detail.contains("step") && c.fate_detail.contains(" M at "), "{}", c.fate_detail);
@@ -51,7 +51,7 @@ fn a_cell_that_outgrows_the_lattice_limit_stalls_with_the_reason() {
     );
     let tmp = tempfile::tempdir().unwrap();
     let summary = run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), ..Default::default() }).unwrap();
-    let c = &summary.cells[0];
+    let c = summary.cells().next().unwrap();
     assert_eq!(c.fate, Fate::Stalled);
     assert!(c.fate_detail.contains("lattice.max_sites"), "{}", c.fate_detail);
 }
