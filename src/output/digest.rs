@@ -4,7 +4,10 @@
 //! types and values (every value in its exact round-trip text; the key-value metadata is left out);
 //! an MCAP file's schemas, topics, times and message payloads in order (the metadata records, which
 //! hold start and end times, are left out); any other file's bytes. Digests read `sha256:<hex>`.
+//! They are computed as the file streams, so that digesting a large run's outputs takes bounded
+//! memory.
 
+use std::io::Read;
 use std::path::Path;
 
 use polars::prelude::{DataFrame, DataType, ParquetReader, SerReader};
@@ -61,47 +64,91 @@ fn table_text(df: &DataFrame) -> Result<Vec<ColumnText>, polars::error::PolarsEr
         .collect()
 }
 
-fn hash_content(path: &Path, content: &Content) -> Result<String, Error> {
-    let mut h = Sha256::new();
-    let mut field = |b: &[u8]| {
-        h.update((b.len() as u64).to_le_bytes());
-        h.update(b);
-    };
-    match content {
-        Content::Table(df) => {
-            for (name, dtype, values) in table_text(df).map_err(|e| unreadable(path, e))? {
-                field(name.as_bytes());
-                field(dtype.as_bytes());
-                for v in values {
-                    field(v.as_deref().map_or(b"\0null".as_slice(), str::as_bytes));
+/// Rows of a table column hashed at a time (one slice read and turned into text at once).
+const ROWS_PER_SLICE: usize = 1 << 16;
+
+/// SHA-256 over length-prefixed fields.
+struct Fields(Sha256);
+
+impl Fields {
+    fn field(&mut self, b: &[u8]) {
+        self.0.update((b.len() as u64).to_le_bytes());
+        self.0.update(b);
+    }
+}
+
+/// The content digest of `path`, read as it streams: a table one slice of one column at a time, an
+/// MCAP file one message at a time, other files in blocks.
+pub fn digest(path: &Path) -> Result<String, Error> {
+    let mut h = Fields(Sha256::new());
+    let open = || std::fs::File::open(path).map_err(|e| unreadable(path, e));
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("parquet") => hash_table(path, &mut h)?,
+        Some("mcap") => {
+            for m in mcap::io::MessageReader::new(std::io::BufReader::new(open()?)) {
+                let m = m.map_err(|e| unreadable(path, e))?;
+                h.field(m.channel.topic.as_bytes());
+                h.field(m.channel.schema.as_ref().map_or(&b""[..], |s| s.name.as_bytes()));
+                h.field(&m.log_time.to_le_bytes());
+                h.field(&m.publish_time.to_le_bytes());
+                h.field(&m.data);
+            }
+        }
+        _ => {
+            let mut file = open()?;
+            let len = file.metadata().map_err(|e| unreadable(path, e))?.len();
+            h.0.update(len.to_le_bytes());
+            let mut block = vec![0u8; 1 << 16];
+            loop {
+                match file.read(&mut block).map_err(|e| unreadable(path, e))? {
+                    0 => break,
+                    n => h.0.update(&block[..n]),
                 }
             }
         }
-        Content::Messages(messages) => {
-            for (topic, schema, log, publish, data) in messages {
-                field(topic.as_bytes());
-                field(schema.as_bytes());
-                field(&log.to_le_bytes());
-                field(&publish.to_le_bytes());
-                field(data);
-            }
-        }
-        Content::Bytes(b) => field(b),
     }
-    Ok(format!("sha256:{}", super::manifest::hex(&h.finalize())))
+    Ok(format!("sha256:{}", super::manifest::hex(&h.0.finalize())))
 }
 
-/// The content digest of `path`.
-pub fn digest(path: &Path) -> Result<String, Error> {
-    hash_content(path, &read(path)?)
+/// A table's column names, types and values as text, column by column.
+fn hash_table(path: &Path, h: &mut Fields) -> Result<(), Error> {
+    let fail = |e: polars::error::PolarsError| unreadable(path, e);
+    let reader = || std::fs::File::open(path).map(ParquetReader::new).map_err(|e| unreadable(path, e));
+    let mut first = reader()?;
+    let names: Vec<String> = first.schema().map_err(fail)?.iter_names().map(|n| n.to_string()).collect();
+    let rows = first.num_rows().map_err(fail)?;
+    for name in names {
+        let mut offset = 0;
+        loop {
+            let slice = reader()?
+                .with_columns(Some(vec![name.clone()]))
+                .with_slice(Some((offset, ROWS_PER_SLICE)))
+                .finish()
+                .map_err(fail)?;
+            let [(name, dtype, values)] = <[ColumnText; 1]>::try_from(table_text(&slice).map_err(fail)?)
+                .map_err(|_| unreadable(path, format!("column {name} did not read as one column")))?;
+            if offset == 0 {
+                h.field(name.as_bytes());
+                h.field(dtype.as_bytes());
+            }
+            for v in values {
+                h.field(v.as_deref().map_or(b"\0null".as_slice(), str::as_bytes));
+            }
+            offset += ROWS_PER_SLICE;
+            if offset >= rows {
+                break;
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Where the contents of `a` and `b` first differ; `None` when they are the same.
 pub fn difference(a: &Path, b: &Path) -> Result<Option<String>, Error> {
-    let (ca, cb) = (read(a)?, read(b)?);
-    if hash_content(a, &ca)? == hash_content(b, &cb)? {
+    if digest(a)? == digest(b)? {
         return Ok(None);
     }
+    let (ca, cb) = (read(a)?, read(b)?);
     Ok(Some(match (&ca, &cb) {
         (Content::Table(x), Content::Table(y)) => table_difference(x, y).map_err(|e| unreadable(a, e))?,
         (Content::Messages(x), Content::Messages(y)) => {
@@ -156,6 +203,27 @@ mod tests {
         let mut df = df!("x" => values, "k" => [1u64, 2]).unwrap();
         crate::output::table::write_parquet(&path, &mut df, &[("protocell.seed".into(), seed.into())]).unwrap();
         digest(&path).unwrap()
+    }
+
+    /// The slices of a long table hash as the whole table's text does.
+    #[test]
+    fn a_table_longer_than_a_slice_digests_as_one_piece() {
+        let n = 2 * ROWS_PER_SLICE + 17;
+        let x: Vec<f64> = (0..n).map(|i| i as f64 * 0.1).collect();
+        let k: Vec<Option<u64>> = (0..n).map(|i| (i % 3 != 0).then_some(i as u64)).collect();
+        let mut df = df!("x" => x, "k" => k).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("t.parquet");
+        crate::output::table::write_parquet(&path, &mut df, &[]).unwrap();
+        let mut whole = Fields(Sha256::new());
+        for (name, dtype, values) in table_text(&df).unwrap() {
+            whole.field(name.as_bytes());
+            whole.field(dtype.as_bytes());
+            for v in values {
+                whole.field(v.as_deref().map_or(b"\0null".as_slice(), str::as_bytes));
+            }
+        }
+        assert_eq!(digest(&path).unwrap(), format!("sha256:{}", crate::output::manifest::hex(&whole.0.finalize())));
     }
 
     #[test]
