@@ -1,6 +1,6 @@
 //! Every recorded life of a run, kept on disk: the journal (for a merge, the journals of its shares)
 //! holds the lives, and the archive only their records and where each one is. The output files are
-//! then built one life at a time ([`crate::outputs`]), so that a run's memory depends on the cells
+//! then built one life at a time ([`crate::output_files`]), so that a run's memory depends on the cells
 //! alive, not on its history.
 
 use std::collections::HashSet;

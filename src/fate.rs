@@ -21,9 +21,9 @@ pub enum Fate {
     Quarantined,
     /// Still running when the run ended.
     Alive,
-    /// Recorded at birth only: past `max_generations`, or the sister of a followed lineage.
+    /// PriorRun at birth only: past `max_generations`, or the sister of a followed lineage.
     Unfollowed,
-    /// Recorded at birth only: left out by the capped mode's thinning.
+    /// PriorRun at birth only: left out by the capped mode's thinning.
     SampledOut,
 }
 
@@ -94,11 +94,9 @@ pub struct Division {
     pub daughters: [Protocell; 2],
 }
 
-/// What ended a stretch of simulation.
+/// How a life ended, reported by the step that ended it.
 #[derive(Debug, Clone)]
-pub enum Outcome {
-    /// The time limit was reached.
-    Running,
+pub enum EndOfLife {
     Divided(Box<Division>),
     /// A terminal fate other than division, with a reason.
     Ended(Fate, String),

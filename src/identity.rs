@@ -4,7 +4,7 @@
 //! Founder number k has id k. A daughter's id is a 63-bit hash of (parent id, side), so that it
 //! depends only on the path from the founder. No fixed-width id computed from the path alone can be
 //! unique over every possible cell (generation g alone has 2^g of them), so the writer checks that
-//! recorded ids are distinct ([`crate::outputs::write_outputs`]): the chance of a collision among n
+//! recorded ids are distinct ([`crate::output_files::write_outputs`]): the chance of a collision among n
 //! recorded cells is about n² / 2^64, 5e-8 for a million. The parent, founder and
 //! generation travel with the id in [`Identity`], and every output table carries them.
 

@@ -37,7 +37,7 @@ pub mod noise;
 pub mod observables;
 pub mod osmosis;
 pub mod output;
-pub mod outputs;
+pub mod output_files;
 pub mod physics;
 pub mod pictures;
 pub mod pipeline;

@@ -5,12 +5,12 @@ use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
 use crate::error::Error;
-use crate::fate::{Fate, Outcome};
+use crate::fate::{EndOfLife, Fate};
 use crate::output::mcap::{ContourFrame, GridFrame};
 use crate::pictures::fields_picture;
 use crate::pipeline::Protocell;
 use crate::population::{Agent, Offspring, Progress, Retired};
-use crate::records::{CellRecord, DivisionRow, Snapshot, TimeseriesRow};
+use crate::records::{CellRecord, DivisionRow, Moment, TimeseriesRow};
 use crate::species::Species;
 
 /// Run-wide settings every task reads.
@@ -72,7 +72,7 @@ pub struct CellTask<'a> {
     pub settings: &'a Settings,
 }
 
-fn record(cell: &Protocell, birth: Snapshot, end: Snapshot, fate: Fate, detail: String) -> CellRecord {
+fn record(cell: &Protocell, birth: Moment, end: Moment, fate: Fate, detail: String) -> CellRecord {
     let identity = cell.state().identity;
     CellRecord {
         cell_id: identity.id,
@@ -101,13 +101,13 @@ impl<'a> Agent for CellTask<'a> {
     fn live(self, progress: &Progress) -> Result<(Life, Option<Offspring<Self>>), Error> {
         let CellTask { mut cell, settings: st } = self;
         let first = cell.sample();
-        let birth = Snapshot::of(&first);
+        let birth = Moment::of(&first);
         let mut samples = vec![TimeseriesRow { cell_id: cell.id(), sample: first }];
         let mut snapshots = vec![snapshot(&cell)];
         loop {
             let now = cell.state().steps;
             if now >= st.end_step {
-                let end = Snapshot::of(&samples.last().expect("a sample").sample);
+                let end = Moment::of(&samples.last().expect("a sample").sample);
                 let life = Life {
                     record: record(&cell, birth, end, Fate::Alive, String::new()),
                     samples,
@@ -138,9 +138,9 @@ impl<'a> Agent for CellTask<'a> {
                         }
                     }
                 }
-                Some(Outcome::Divided(d)) => {
+                Some(EndOfLife::Divided(d)) => {
                     let row = DivisionRow::from_division(&d);
-                    let end = Snapshot { time_s: d.time_s, ..Snapshot::of(&cell.sample()) };
+                    let end = Moment { time_s: d.time_s, ..Moment::of(&cell.sample()) };
                     let preferred = cell.rng().coin();
                     let life = Life {
                         record: record(&cell, birth, end, Fate::Divided, String::new()),
@@ -152,12 +152,12 @@ impl<'a> Agent for CellTask<'a> {
                     let daughters = d.daughters.into_iter().map(|c| CellTask { cell: c, settings: st }).collect();
                     return Ok((life, Some(Offspring { daughters, preferred })));
                 }
-                Some(Outcome::Ended(fate, why)) => {
+                Some(EndOfLife::Ended(fate, why)) => {
                     let last = cell.sample();
                     samples.push(TimeseriesRow { cell_id: cell.id(), sample: last.clone() });
                     snapshots.push(snapshot(&cell));
                     let life = Life {
-                        record: record(&cell, birth, Snapshot::of(&last), fate, why),
+                        record: record(&cell, birth, Moment::of(&last), fate, why),
                         samples,
                         division: None,
                         final_picture: None,
@@ -165,13 +165,12 @@ impl<'a> Agent for CellTask<'a> {
                     };
                     return Ok((life, None));
                 }
-                Some(Outcome::Running) => unreachable!("advance reports only ends of life"),
             }
         }
     }
 
     fn retire(self, why: Retired) -> Life {
-        let birth = Snapshot::of(&self.cell.sample());
+        let birth = Moment::of(&self.cell.sample());
         let fate = match why {
             Retired::Unfollowed => Fate::Unfollowed,
             Retired::SampledOut => Fate::SampledOut,

@@ -149,7 +149,7 @@ impl<'a> Lineage<'a> {
 mod tests {
     use super::*;
     use crate::identity::Identity;
-    use crate::records::Snapshot;
+    use crate::records::Moment;
 
     fn text(write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> String {
         let mut out = Vec::new();
@@ -159,7 +159,7 @@ mod tests {
 
     /// A lineage of `depth` divisions: at each one a followed daughter and an unfollowed sister.
     fn lineage(depth: u32) -> Vec<CellRecord> {
-        let at = |t: f64| Snapshot { time_s: t, length_um: 1.0, area_um2: 1.0, g1: 1.0, g2: 0.0 };
+        let at = |t: f64| Moment { time_s: t, length_um: 1.0, area_um2: 1.0, g1: 1.0, g2: 0.0 };
         let record = |c: Identity, fate: Fate| CellRecord {
             cell_id: c.id,
             parent_id: c.parent,

@@ -162,6 +162,10 @@ enum Command {
         /// Chemistry steps of the reference case.
         #[arg(long, default_value_t = 20)]
         reference_steps: u64,
+        /// Instead, time the writing of the output files of N recorded cells (copies of the default
+        /// run's lives, in a temporary directory) and measure its peak memory.
+        #[arg(long, value_name = "N")]
+        outputs: Option<usize>,
     },
 }
 
@@ -183,7 +187,7 @@ fn main() -> ExitCode {
 
 /// The scenario recorded in a run directory's manifest, for the progress display of `--resume`.
 fn resumed_scenario(dir: &std::path::Path) -> anyhow::Result<Scenario> {
-    let r = protocell::output::manifest::Recorded::read(dir)?;
+    let r = protocell::output::manifest::PriorRun::read(dir)?;
     Ok(Scenario::from_toml(&r.scenario_text, &r.scenario_file).map_err(Error::from)?)
 }
 
@@ -375,6 +379,26 @@ fn execute(command: Command) -> anyhow::Result<()> {
         Command::Bench { reference: Some(path), reference_size, reference_steps, .. } => {
             let case = bench::reference_case(reference_size.max(2), reference_steps);
             protocell::output::atomic::write_bytes(&path, case.to_string().as_bytes())?;
+        }
+        Command::Bench { outputs: Some(n), json, .. } => {
+            let dir = std::env::temp_dir().join(format!("protocell-bench-outputs-{}", std::process::id()));
+            let r = bench::output_throughput(n, &dir);
+            let _ = std::fs::remove_dir_all(&dir);
+            let r = r?;
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                let mb = |b: Option<u64>| b.map_or("unknown".to_owned(), |b| format!("{:.0} MB", b as f64 / 1e6));
+                println!(
+                    "{} cells recorded: outputs written in {:.1} s ({:.0} MB from a {:.0} MB journal); resident memory {} before, {} at the peak",
+                    r.recorded,
+                    r.write_s,
+                    r.output_bytes as f64 / 1e6,
+                    r.journal_bytes as f64 / 1e6,
+                    mb(r.rss_before_bytes),
+                    mb(r.rss_peak_bytes)
+                );
+            }
         }
         Command::Bench { json, .. } => {
             let r = bench::run_all()?;

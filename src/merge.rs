@@ -8,9 +8,9 @@ use std::path::{Path, PathBuf};
 use crate::archive::{journal_dir, Archive};
 use crate::error::Error;
 use crate::output::atomic::write_bytes;
-use crate::output::manifest::{Recorded, RunStatus};
+use crate::output::manifest::{PriorRun, RunStatus};
 use crate::output::{DirLock, Manifest};
-use crate::outputs::{digests, write_outputs};
+use crate::output_files::{digests, write_outputs};
 use crate::scenario::Scenario;
 use crate::share::Share;
 
@@ -51,9 +51,9 @@ fn shares(dir: &Path) -> Result<Vec<(Share, PathBuf)>, Error> {
 pub fn merge(dir: &Path, command: String) -> Result<Merged, Error> {
     let _lock = DirLock::acquire(dir)?;
     let found = shares(dir)?;
-    let mut first: Option<Recorded> = None;
+    let mut first: Option<PriorRun> = None;
     for (share, path) in &found {
-        let r = Recorded::read(path)?;
+        let r = PriorRun::read(path)?;
         if r.status != RunStatus::Complete {
             return Err(refuse(path, format!("is {}, not complete: finish it with `run --resume`", r.status)));
         }

@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 use crate::budget::Budget;
 use crate::contour::Contour;
 use crate::division::{cut, find_neck, split, Neck, Share};
-use crate::fate::{Division, Fate, Outcome};
+use crate::fate::{Division, EndOfLife, Fate};
 use crate::fields::Fields;
 use crate::identity::Identity;
 use crate::kernel;
@@ -195,9 +195,9 @@ impl Protocell {
         self.state.fields.totals(&self.state.lattice, &self.masks)
     }
 
-    /// Advances the cell by one chemistry step (and a membrane step when one is due). Returns the
-    /// outcome when the cell's life ends in this step.
-    pub fn step(&mut self) -> Option<Outcome> {
+    /// Advances the cell by one chemistry step (and a membrane step when one is due). Returns how
+    /// the cell's life ended when it ends in this step.
+    pub fn step(&mut self) -> Option<EndOfLife> {
         let dt = self.physics.dt;
         let s = &mut self.state;
         if let Some(b) = self.budget.as_mut() {
@@ -229,27 +229,27 @@ impl Protocell {
     }
 
     /// Advances by `n` steps or until the cell's life ends.
-    pub fn advance(&mut self, n: u64) -> Option<Outcome> {
+    pub fn advance(&mut self, n: u64) -> Option<EndOfLife> {
         (0..n).find_map(|_| self.step())
     }
 
-    /// Advances until time `t_end` (s) or until the cell's life ends.
-    pub fn advance_to(&mut self, t_end: f64) -> Outcome {
+    /// Advances until time `t_end` (s) or until the cell's life ends (then its end).
+    pub fn advance_to(&mut self, t_end: f64) -> Option<EndOfLife> {
         let last = (t_end / self.physics.dt).round() as u64;
-        self.advance(last.saturating_sub(self.state.steps)).unwrap_or(Outcome::Running)
+        self.advance(last.saturating_sub(self.state.steps))
     }
 
     /// Quarantine: a value that is not finite, or negative beyond round-off, stops the cell.
-    fn health(&self) -> Option<Outcome> {
+    fn health(&self) -> Option<EndOfLife> {
         let s = &self.state;
         let (z, i, v) = s.fields.first_unphysical()?;
         let (x, y) = s.lattice.centre(i);
         let species = Species::ALL[z].name();
         let why = format!("{species} = {v:e} M at ({x:.2}, {y:.2}) µm, step {}, t = {:.4} s", s.steps, s.time_s);
-        Some(Outcome::Ended(Fate::Quarantined, why))
+        Some(EndOfLife::Ended(Fate::Quarantined, why))
     }
 
-    fn membrane_stages(&mut self, mv: &Moving) -> Option<Outcome> {
+    fn membrane_stages(&mut self, mv: &Moving) -> Option<EndOfLife> {
         let t = self.state.time_s;
         let g = self.state.growth;
         let dt = mv.steps_per_update as f64 * self.physics.dt;
@@ -265,7 +265,7 @@ impl Protocell {
             &mv.mechanics,
         );
         if let Some(fate) = rupture(&moved.contour) {
-            return Some(Outcome::Ended(Fate::Ruptured, fate));
+            return Some(EndOfLife::Ended(Fate::Ruptured, fate));
         }
         let area_rate = (moved.contour.area() - self.state.contour.area()) / dt;
         let before = match self.remap(moved.contour) {
@@ -276,14 +276,14 @@ impl Protocell {
         let age = t - self.state.birth_time_s;
         if age >= mv.min_age_s {
             if let Some(neck) = find_neck(&self.state.contour, mv.neck_threshold_um) {
-                return Some(Outcome::Divided(Box::new(self.divide(&neck, mv))));
+                return Some(EndOfLife::Divided(Box::new(self.divide(&neck, mv))));
             }
         }
         let tot = self.totals();
         if tot.g1 + tot.g2 < mv.extinct_amount {
-            return Some(Outcome::Ended(Fate::Extinct, format!("g1 + g2 = {:.3e} M·µm²", tot.g1 + tot.g2)));
+            return Some(EndOfLife::Ended(Fate::Extinct, format!("g1 + g2 = {:.3e} M·µm²", tot.g1 + tot.g2)));
         }
-        (age > mv.stall_age_s).then(|| Outcome::Ended(Fate::Stalled, format!("no division after {age:.0} s")))
+        (age > mv.stall_age_s).then(|| EndOfLife::Ended(Fate::Stalled, format!("no division after {age:.0} s")))
     }
 
     /// Osmotic pressure at each contour point, Pa.
@@ -319,14 +319,14 @@ impl Protocell {
 
     /// Moves the cell's lattice content onto the new contour and returns the old one; the cell
     /// stalls if that needs a lattice beyond the size limit.
-    fn remap(&mut self, contour: Contour) -> Result<Contour, Outcome> {
+    fn remap(&mut self, contour: Contour) -> Result<Contour, EndOfLife> {
         let s = &mut self.state;
         let bath = self.physics.bath;
         if let Some(bigger) = refit(&s.lattice, &contour, self.physics.margin) {
             if bigger.sites() > self.physics.max_sites {
                 let why =
                     format!("outgrew lattice.max_sites: {} sites needed at t = {:.1} s", bigger.sites(), s.time_s);
-                return Err(Outcome::Ended(Fate::Stalled, why));
+                return Err(EndOfLife::Ended(Fate::Stalled, why));
             }
             s.fields = transfer(&s.lattice, &s.fields, &bigger, &bath);
             s.lattice = bigger;

@@ -15,7 +15,7 @@ use crate::life::{CellTask, Life};
 use crate::output::journal::Journal;
 use crate::output::manifest::RunStatus;
 use crate::output::{space, Manifest};
-use crate::outputs::{digests, write_outputs};
+use crate::output_files::{digests, write_outputs};
 use crate::population::Sink;
 
 /// The least ratio of a checkpoint interval to the duration of the rewrite before it.

@@ -124,8 +124,8 @@ pub struct CellRecord {
     pub parent_id: Option<u64>,
     pub founder_id: u64,
     pub generation: u32,
-    pub birth: Snapshot,
-    pub end: Snapshot,
+    pub birth: Moment,
+    pub end: Moment,
     pub fate: Fate,
     /// Why the life ended (for ruptured, stalled, extinct and quarantined cells), else empty.
     pub fate_detail: String,
@@ -143,7 +143,7 @@ impl CellRecord {
 
 /// Size and morphogen amounts of a cell at one moment.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Snapshot {
+pub struct Moment {
     pub time_s: f64,
     pub length_um: f64,
     pub area_um2: f64,
@@ -151,9 +151,9 @@ pub struct Snapshot {
     pub g2: f64,
 }
 
-impl Snapshot {
-    pub fn of(sample: &Sample) -> Snapshot {
-        Snapshot {
+impl Moment {
+    pub fn of(sample: &Sample) -> Moment {
+        Moment {
             time_s: sample.time_s,
             length_um: sample.length_um,
             area_um2: sample.area_um2,

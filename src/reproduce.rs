@@ -11,8 +11,8 @@ use std::path::{Path, PathBuf};
 
 use crate::error::Error;
 use crate::output::digest::{difference, digest};
-use crate::output::manifest::{Recorded, RunStatus};
-use crate::outputs::output_files;
+use crate::output::manifest::{PriorRun, RunStatus};
+use crate::output_files::output_files;
 use crate::run::{run, RunOptions};
 use crate::scenario::Scenario;
 
@@ -63,7 +63,7 @@ impl Drop for Scratch {
 
 /// Re-runs the run in `dir` and compares the outputs.
 pub fn reproduce(dir: &Path, opts: &Options) -> Result<Report, Error> {
-    let recorded = Recorded::read(dir)?;
+    let recorded = PriorRun::read(dir)?;
     let refuse = |reason: String| Error::Path { path: dir.to_owned(), reason };
     if recorded.status != RunStatus::Complete {
         return Err(refuse(format!(

@@ -16,9 +16,9 @@ use crate::error::Error;
 use crate::life::{CellTask, Settings};
 use crate::output::journal::Journal;
 use crate::output::lock::LOCK_FILE;
-use crate::output::manifest::{Recorded, RunStatus};
+use crate::output::manifest::{PriorRun, RunStatus};
 use crate::output::{DirLock, Manifest};
-use crate::outputs::is_output;
+use crate::output_files::is_output;
 use crate::pipeline::{CellState, Physics, Protocell};
 use crate::population::{schedule, Policy, Progress};
 use crate::recorder::Recorder;
@@ -144,7 +144,7 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, Error> 
 /// were running or waiting start again from their birth. The result is the same as that of an
 /// uninterrupted run.
 pub fn resume(dir: &Path, opts: &RunOptions) -> Result<RunSummary, Error> {
-    let old = Recorded::read(dir)?;
+    let old = PriorRun::read(dir)?;
     let _lock = DirLock::acquire(dir)?;
     let (file, scenario_text, seed) = (old.scenario_file, old.scenario_text, old.seed);
     let scenario = Scenario::from_toml(&scenario_text, &file).map_err(Error::from)?;

@@ -11,7 +11,7 @@ use serde::Serialize;
 
 use crate::error::{Error, Invalid, ScenarioError};
 use crate::output::atomic::write_bytes;
-use crate::output::manifest::{Recorded, RunStatus};
+use crate::output::manifest::{PriorRun, RunStatus};
 use crate::run::{resume, run, RunOptions};
 use crate::scenario::{Scenario, DEFAULT_FILE, DEFAULT_TOML};
 use crate::splitmix::mix;
@@ -236,7 +236,7 @@ pub struct SweepSummary {
 }
 
 fn status(dir: &Path) -> Option<RunStatus> {
-    Recorded::read(dir).ok().map(|r| r.status)
+    PriorRun::read(dir).ok().map(|r| r.status)
 }
 
 /// Runs task `task` modulo `tasks` of `sweep` into `out`.

@@ -8,7 +8,7 @@ use polars::prelude::*;
 
 use crate::error::Error;
 use crate::fate::Fate;
-use crate::output::manifest::{Recorded, RunStatus};
+use crate::output::manifest::{PriorRun, RunStatus};
 use crate::stats::{from_tables, polars_error, read, Options};
 
 /// Whether `dir` holds a sweep (its `sweep.json`).
@@ -113,7 +113,7 @@ pub fn tables(dir: &Path, options: Options) -> Result<Vec<(&'static str, DataFra
 }
 
 fn complete(dir: &Path) -> bool {
-    Recorded::read(dir).is_ok_and(|r| r.status == RunStatus::Complete)
+    PriorRun::read(dir).is_ok_and(|r| r.status == RunStatus::Complete)
 }
 
 /// The axis columns of a sweep, in order.

@@ -6,12 +6,15 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::contour::Contour;
-use crate::fate::Outcome;
+use crate::fate::EndOfLife;
 use crate::identity::Identity;
 use crate::kernel;
 use crate::pipeline::{Physics, Protocell};
 use crate::run::{run, RunOptions};
 use crate::scenario::Scenario;
+
+mod writing;
+pub use writing::{output_throughput, OutputBench};
 
 /// Measured figures; keys follow INTERFACE.md.
 #[derive(Debug, Clone, Serialize)]
@@ -134,7 +137,7 @@ pub fn cycle_throughput() -> CycleBench {
         wall += start.elapsed().as_secs_f64();
         updates += ((l.nx - 2) * (l.ny - 2) * 12) as f64;
         model = cell.state().time_s;
-        if matches!(stop, Some(Outcome::Divided(_)) | Some(Outcome::Ended(..))) {
+        if matches!(stop, Some(EndOfLife::Divided(_)) | Some(EndOfLife::Ended(..))) {
             break;
         }
     }

@@ -120,7 +120,7 @@ impl Manifest {
 
 /// What later commands read back from a run directory's manifest.json.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
-pub struct Recorded {
+pub struct PriorRun {
     pub scenario_file: String,
     pub scenario_text: String,
     pub seed: u64,
@@ -135,9 +135,9 @@ pub struct Recorded {
     pub outputs: BTreeMap<String, String>,
 }
 
-impl Recorded {
+impl PriorRun {
     /// Reads DIR/manifest.json; an error names the file.
-    pub fn read(dir: &Path) -> Result<Recorded, Error> {
+    pub fn read(dir: &Path) -> Result<PriorRun, Error> {
         let path = dir.join("manifest.json");
         let fail = |reason: String| Error::Path { path: path.clone(), reason };
         let text = std::fs::read_to_string(&path).map_err(|e| fail(format!("not a run directory: {e}")))?;

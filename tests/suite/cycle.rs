@@ -2,7 +2,7 @@
 //! division, morphogen segregation, the pressure profile, repeated division.
 
 use protocell::division::find_neck;
-use protocell::fate::{Division, Outcome};
+use protocell::fate::{Division, EndOfLife};
 use protocell::observables::{centroid, dominant};
 use protocell::run::{run, RunOptions};
 use protocell::{Protocell, Scenario, Species};
@@ -21,7 +21,7 @@ fn default() -> Scenario {
 /// Runs a cell until it divides (or panics after `limit` s).
 fn until_division(cell: &mut Protocell, limit: f64) -> Division {
     match cell.advance_to(limit) {
-        Outcome::Divided(d) => *d,
+        Some(EndOfLife::Divided(d)) => *d,
         other => panic!("no division by {limit} s: {other:?}"),
     }
 }
@@ -181,7 +181,7 @@ fn follow(cycles: usize, settle_s: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
         let division = loop {
             if let Some(outcome) = cell.advance((1.0 / s.lattice.dt_s).round() as u64) {
                 match outcome {
-                    Outcome::Divided(d) => break *d,
+                    EndOfLife::Divided(d) => break *d,
                     other => panic!("cycle {} ended as {other:?}", times.len()),
                 }
             }
