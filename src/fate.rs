@@ -1,9 +1,6 @@
-//! How a cell's life ends (MODEL.md §5), and the division event that hands over its daughters.
+//! How a cell's life ends (MODEL.md §5), as the tables record it.
 
 use serde::{Deserialize, Serialize};
-
-use crate::pipeline::Protocell;
-use crate::species::PerSpecies;
 
 /// The fate of a cell: how a simulated life ended, or why a daughter was recorded at birth only.
 /// Written in the tables and JSON by its snake_case name.
@@ -76,30 +73,6 @@ impl std::fmt::Display for Fate {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())
     }
-}
-
-/// A division: the cut and the two daughters, ready to be scheduled as independent cells.
-#[derive(Debug, Clone)]
-pub struct Division {
-    pub parent_id: u64,
-    pub parent_generation: u32,
-    pub time_s: f64,
-    pub neck_width_um: f64,
-    /// Angle of the line from daughter a's centroid to daughter b's, rad.
-    pub axis_angle_rad: f64,
-    /// Parent amounts just before the cut, M·µm².
-    pub parent_totals: PerSpecies<f64>,
-    /// Largest relative difference over species between the parent's amount and the daughters' sum.
-    pub mass_balance_rel_error: f64,
-    pub daughters: [Protocell; 2],
-}
-
-/// How a life ended, reported by the step that ended it.
-#[derive(Debug, Clone)]
-pub enum EndOfLife {
-    Divided(Box<Division>),
-    /// A terminal fate other than division, with a reason.
-    Ended(Fate, String),
 }
 
 #[cfg(test)]

@@ -12,7 +12,7 @@ use crate::fields::Fields;
 use crate::lattice::{Lattice, Masks};
 use crate::reactions::Kinetics;
 use crate::simd::multiversion;
-use crate::transport::Exchange;
+use crate::transport::{membrane_inflow, Exchange};
 
 /// Everything the kernel needs besides the fields and masks; built once per cell.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -147,7 +147,7 @@ impl Update {
             let x = c[i];
             let lap = face_sum(x, [e[i], w[i], n[i], s[i]], [fe[i], fw[i], fn_[i], fs[i]]);
             // D lap + membrane inflow (eq. 18) + rate, fused.
-            let src = self.d.mul_add(lap, ex[i].mul_add(self.bath - x, carried[i].mul_add(self.bath, rate[i])));
+            let src = self.d.mul_add(lap, membrane_inflow(ex[i], carried[i], self.bath, x, rate[i]));
             out[i] = self.dt.mul_add(src, x);
         }
     }

@@ -5,9 +5,10 @@ use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
 use crate::error::Error;
-use crate::fate::{EndOfLife, Fate};
+use crate::fate::Fate;
 use crate::output::mcap::{ContourFrame, GridFrame};
 use crate::pictures::fields_picture;
+use crate::pipeline::EndOfLife;
 use crate::pipeline::Protocell;
 use crate::population::{Agent, Offspring, Progress, Retired};
 use crate::records::{CellRecord, DivisionRow, Moment, TimeseriesRow};

@@ -12,26 +12,37 @@ use petgraph::Direction;
 use crate::fate::Fate;
 use crate::records::CellRecord;
 
-/// The tree of every recorded cell, over records held elsewhere.
-pub struct Lineage<'a> {
-    pub graph: DiGraph<&'a CellRecord, ()>,
+/// A cell of the tree: its id and the key under which [`Labels`] finds its record.
+#[derive(Debug, Clone, Copy)]
+pub struct Node {
+    pub id: u64,
+    pub key: usize,
+}
+
+/// The record of the cell under a key (records stay where they are kept, not in the tree).
+pub type Labels<'l> = dyn Fn(usize) -> io::Result<CellRecord> + 'l;
+
+/// The tree of every recorded cell.
+pub struct Lineage {
+    pub graph: DiGraph<Node, ()>,
     roots: Vec<NodeIndex>,
 }
 
-impl<'a> Lineage<'a> {
-    /// Builds the tree; records whose parent is missing become roots.
-    pub fn build(records: impl IntoIterator<Item = &'a CellRecord>) -> Lineage<'a> {
-        let mut sorted: Vec<&CellRecord> = records.into_iter().collect();
-        sorted.sort_by_key(|r| r.order());
+impl Lineage {
+    /// Builds the tree from (id, parent id, key) of every cell, given in [`CellRecord::order`]
+    /// (the order of the exports); cells whose parent is missing become roots.
+    pub fn build(cells: impl IntoIterator<Item = (u64, Option<u64>, usize)>) -> Lineage {
         let mut graph = DiGraph::new();
-        let index: HashMap<u64, NodeIndex> = sorted.iter().map(|r| (r.cell_id, graph.add_node(*r))).collect();
+        let cells: Vec<(NodeIndex, Option<u64>)> =
+            cells.into_iter().map(|(id, parent, key)| (graph.add_node(Node { id, key }), parent)).collect();
+        let index: HashMap<u64, NodeIndex> = cells.iter().map(|&(n, _)| (graph[n].id, n)).collect();
         let mut roots = Vec::new();
-        for r in &sorted {
-            match r.parent_id.and_then(|p| index.get(&p)) {
+        for (n, parent) in cells {
+            match parent.and_then(|p| index.get(&p)) {
                 Some(&p) => {
-                    graph.add_edge(p, index[&r.cell_id], ());
+                    graph.add_edge(p, n, ());
                 }
-                None => roots.push(index[&r.cell_id]),
+                None => roots.push(n),
             }
         }
         Lineage { graph, roots }
@@ -39,13 +50,13 @@ impl<'a> Lineage<'a> {
 
     fn children(&self, n: NodeIndex) -> Vec<NodeIndex> {
         let mut c: Vec<NodeIndex> = self.graph.edges_directed(n, Direction::Outgoing).map(|e| e.target()).collect();
-        c.sort_by_key(|&k| self.graph[k].cell_id);
+        c.sort_by_key(|&k| self.graph[k].id);
         c
     }
 
     /// Newick with NHX attributes, one tree per founder and line; branch length = lifetime, s.
     /// Written without recursion, so that a lineage of any depth fits the stack.
-    pub fn newick(&self, out: &mut dyn Write) -> io::Result<()> {
+    pub fn newick(&self, out: &mut dyn Write, label: &Labels) -> io::Result<()> {
         enum Visit {
             Enter(NodeIndex),
             Text(char),
@@ -70,7 +81,7 @@ impl<'a> Lineage<'a> {
                         }
                     }
                     Visit::Text(c) => write!(out, "{c}")?,
-                    Visit::Label(n) => self.write_label(out, n)?,
+                    Visit::Label(n) => write_label(out, &label(self.graph[n].key)?)?,
                 }
             }
             writeln!(out, ";")?;
@@ -78,31 +89,15 @@ impl<'a> Lineage<'a> {
         Ok(())
     }
 
-    fn write_label(&self, out: &mut dyn Write, n: NodeIndex) -> io::Result<()> {
-        let r = self.graph[n];
-        write!(
-            out,
-            "c{}:{}[&&NHX:fate={}:generation={}:birth_s={}:dominant_birth={}:dominant_end={}]",
-            r.cell_id,
-            r.end.time_s - r.birth.time_s,
-            r.fate,
-            r.generation,
-            r.birth.time_s,
-            r.birth.dominant(),
-            r.end.dominant()
-        )
-    }
-
     /// ALife standard phylogeny CSV, one row per cell in [`CellRecord::order`] (ancestors first); `ancestor_list` is `[parent]`, or
     /// `[none]` for a founder; times in s, areas in µm², `cycle_time_s` empty unless the cell divided.
-    pub fn alife_csv(&self, out: &mut dyn Write) -> io::Result<()> {
+    pub fn alife_csv(&self, out: &mut dyn Write, label: &Labels) -> io::Result<()> {
         writeln!(
             out,
             "id,ancestor_list,origin_time,destruction_time,generation,fate,dominant_at_birth,area_birth_um2,area_end_um2,cycle_time_s",
         )?;
-        let mut nodes: Vec<&CellRecord> = self.graph.node_weights().copied().collect();
-        nodes.sort_by_key(|r| r.order());
-        for r in nodes {
+        for node in self.graph.node_weights() {
+            let r = label(node.key)?;
             let ancestor = r.parent_id.map_or("none".to_owned(), |p| p.to_string());
             let cycle =
                 if r.fate == Fate::Divided { (r.end.time_s - r.birth.time_s).to_string() } else { String::new() };
@@ -123,10 +118,10 @@ impl<'a> Lineage<'a> {
     }
 
     /// GraphViz, nodes coloured by the dominant morphogen at birth.
-    pub fn dot(&self, out: &mut dyn Write) -> io::Result<()> {
+    pub fn dot(&self, out: &mut dyn Write, label: &Labels) -> io::Result<()> {
         writeln!(out, "digraph lineage {{\n  node [shape=box, style=filled];")?;
-        for n in self.graph.node_indices() {
-            let r = self.graph[n];
+        for node in self.graph.node_weights() {
+            let r = label(node.key)?;
             let colour = match r.birth.dominant() {
                 "g1" => "#f4a6a0",
                 "g2" => "#a0b8f4",
@@ -139,10 +134,24 @@ impl<'a> Lineage<'a> {
             )?;
         }
         for e in self.graph.edge_references() {
-            writeln!(out, "  c{} -> c{};", self.graph[e.source()].cell_id, self.graph[e.target()].cell_id)?;
+            writeln!(out, "  c{} -> c{};", self.graph[e.source()].id, self.graph[e.target()].id)?;
         }
         writeln!(out, "}}")
     }
+}
+
+fn write_label(out: &mut dyn Write, r: &CellRecord) -> io::Result<()> {
+    write!(
+        out,
+        "c{}:{}[&&NHX:fate={}:generation={}:birth_s={}:dominant_birth={}:dominant_end={}]",
+        r.cell_id,
+        r.end.time_s - r.birth.time_s,
+        r.fate,
+        r.generation,
+        r.birth.time_s,
+        r.birth.dominant(),
+        r.end.dominant()
+    )
 }
 
 #[cfg(test)]
@@ -155,6 +164,13 @@ mod tests {
         let mut out = Vec::new();
         write(&mut out).unwrap();
         String::from_utf8(out).unwrap()
+    }
+
+    /// The tree of `cells`, listed in their order.
+    fn tree(cells: &[CellRecord]) -> Lineage {
+        let mut order: Vec<usize> = (0..cells.len()).collect();
+        order.sort_by_key(|&k| cells[k].order());
+        Lineage::build(order.into_iter().map(|k| (cells[k].cell_id, cells[k].parent_id, k)))
     }
 
     /// A lineage of `depth` divisions: at each one a followed daughter and an unfollowed sister.
@@ -185,7 +201,7 @@ mod tests {
     fn newick_nests_each_generation_inside_its_parent() {
         let cells = lineage(2);
         let [f, _, a, _, _] = [0, 1, 2, 3, 4].map(|k| cells[k].cell_id);
-        let newick = text(|w| Lineage::build(&cells).newick(w));
+        let newick = text(|w| tree(&cells).newick(w, &|k| Ok(cells[k].clone())));
         let names: Vec<&str> =
             newick.split(['(', ')', ',']).filter(|s| !s.is_empty()).map(|s| &s[..s.find(':').unwrap()]).collect();
         assert!(newick.starts_with("((") && newick.ends_with(";\n"), "{newick}");
@@ -201,9 +217,10 @@ mod tests {
         let written = std::thread::Builder::new()
             .stack_size(256 << 10)
             .spawn(move || {
-                let tree = Lineage::build(&cells);
+                let (tree, label) = (tree(&cells), |k: usize| Ok(cells[k].clone()));
                 let lines = |s: String| s.lines().count();
-                (text(|w| tree.newick(w)), lines(text(|w| tree.alife_csv(w))), lines(text(|w| tree.dot(w))))
+                let csv = lines(text(|w| tree.alife_csv(w, &label)));
+                (text(|w| tree.newick(w, &label)), csv, lines(text(|w| tree.dot(w, &label))))
             })
             .unwrap()
             .join()

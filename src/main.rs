@@ -12,7 +12,6 @@ use clap::{Parser, Subcommand};
 use protocell::dispersion::analyse;
 use protocell::population::Progress;
 use protocell::run::{run, RunOptions};
-use protocell::scenario::PopulationMode;
 use protocell::share::Share;
 use protocell::{bench, Error, Scenario, Species};
 
@@ -223,7 +222,7 @@ fn execute(command: Command) -> anyhow::Result<()> {
             };
             let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
             let command = std::env::args().collect::<Vec<_>>().join(" ");
-            let frames = frames || (!no_frames && scenario.population.mode == PopulationMode::Lineage);
+            let frames = (frames || no_frames).then_some(frames);
             let progress = Arc::new(Progress::default());
             let share = match slurm_share(task, tasks) {
                 (None, None) => None,
@@ -275,7 +274,7 @@ fn execute(command: Command) -> anyhow::Result<()> {
             });
             let s = result.with_context(|| format!("scenario `{}`", scenario.meta.name))?;
             if !quiet {
-                print_summary(&scenario.meta.name, &s);
+                print_summary(&scenario.meta.name, &s)?;
             }
         }
         Command::Sweep { sweep, out, task, tasks, threads } => {
@@ -354,7 +353,7 @@ fn execute(command: Command) -> anyhow::Result<()> {
         Command::Check { scenario } => print_check(&load(&scenario)?),
         Command::Dispersion { scenario, json } => {
             let s = load(&scenario)?;
-            let d = analyse(&s.chemistry, s.membrane.initial_radius_um)
+            let d = analyse(&s.chemistry.kinetics(), &s.chemistry.d_um2_s, s.membrane.initial_radius_um)
                 .ok_or_else(|| Error::NoSteadyState { file: s.source.file.clone() })?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&d)?);
@@ -487,25 +486,27 @@ fn print_dispersion(d: &protocell::dispersion::Dispersion) {
     println!("fastest disc mode: n = {}, m = {}", d.disc_fastest.n, d.disc_fastest.m);
 }
 
-fn print_summary(name: &str, s: &protocell::run::RunSummary) {
+fn print_summary(name: &str, s: &protocell::run::RunSummary) -> Result<(), Error> {
     let mut fates: std::collections::BTreeMap<&str, usize> = Default::default();
-    for c in s.cells() {
+    let cells = s.archive.entries();
+    for c in cells {
         *fates.entry(c.fate.name()).or_default() += 1;
     }
-    let generations = s.cells().map(|c| c.generation).max().unwrap_or(0);
-    let divisions = s.divisions().count();
+    let generations = cells.iter().map(|c| c.generation).max().unwrap_or(0);
+    let divisions = cells.iter().filter(|c| c.division_s.is_some()).count();
     let fates: Vec<String> = fates.iter().map(|(f, n)| format!("{n} {f}")).collect();
     println!(
         "{name}: t = {:.0} s in {:.2} s wall; {} cells over {} generations, {} divisions ({}); output in {}",
         s.t_end_s,
         s.wall_s,
-        s.cells().count(),
+        cells.len(),
         generations + 1,
         divisions,
         fates.join(", "),
         s.out_dir.display()
     );
-    for d in s.divisions().take(20) {
+    let first = (0..cells.len()).filter_map(|k| s.archive.division(k).transpose()).take(20);
+    for d in first.collect::<Result<Vec<_>, _>>()? {
         println!(
             "  t = {:7.1} s: cell {} -> {} ({}) + {} ({}), area fraction {:.3}, neck {:.2} µm, mass balance {:.1e}",
             d.time_s,
@@ -522,6 +523,7 @@ fn print_summary(name: &str, s: &protocell::run::RunSummary) {
     if divisions > 20 {
         println!("  ... {} more in divisions.parquet", divisions - 20);
     }
+    Ok(())
 }
 
 /// A progress bar on a terminal (cells, divisions, model time, ETA); plain lines every 10 s otherwise.

@@ -69,8 +69,9 @@ pub fn merge(dir: &Path, command: String) -> Result<Merged, Error> {
         first.get_or_insert(r);
     }
     let r = first.expect("at least one share");
-    let archive = Archive::read(&found.iter().map(|(_, path)| journal_dir(path)).collect::<Vec<_>>())?;
-    let ids = |w: &[crate::archive::Entry]| (w[0].record.cell_id, w[1].record.cell_id);
+    let journals: Vec<PathBuf> = found.iter().map(|(_, path)| journal_dir(path)).collect();
+    let archive = Archive::read(&journals, &dir.join(format!(".merge.spill.partial-{}", std::process::id())))?;
+    let ids = |w: &[crate::archive::Entry]| (w[0].id, w[1].id);
     if let Some((id, _)) = archive.entries().windows(2).map(ids).find(|(a, b)| a == b) {
         return Err(refuse(dir, format!("cell {id} is in two shares")));
     }

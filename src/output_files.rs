@@ -3,7 +3,7 @@
 //! and each in bounded memory: tables one row group at a time, run.mcap by a merge over the lives
 //! that overlap in time ([`Archive`]).
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashSet};
 use std::path::Path;
 
 use polars::prelude::{DataFrame, PolarsError, PolarsResult};
@@ -12,25 +12,25 @@ use crate::archive::Archive;
 use crate::error::Error;
 use crate::fate::Fate;
 use crate::life::Life;
-use crate::lineage::Lineage;
+use crate::lineage::{Labels, Lineage};
 use crate::output::atomic::{write_atomic, write_bytes};
 use crate::output::digest::digest;
 use crate::output::mcap::{write_mcap, EventRecord, Level, McapContent, Metadata, Stream};
 use crate::output::table::write_parquet_groups;
 use crate::output::Manifest;
-use crate::records::{cells, divisions, timeseries, CellRecord, DivisionRow, TimeseriesRow};
+use crate::records::{cells, divisions, timeseries, DivisionRow, TimeseriesRow};
 
 /// Rows per Parquet row group: each table is written one group at a time.
-const ROWS_PER_GROUP: usize = 1 << 16;
+const ROWS_PER_GROUP: usize = 1 << 14;
 
 /// Writes every output file for the lives in `archive` (sorted by id), reading them one at a time;
 /// run.mcap carries `manifest` as it will read once this write is done.
 pub fn write_outputs(out_dir: &Path, archive: &Archive, manifest: &Manifest) -> Result<(), Error> {
     let entries = archive.entries();
-    if let Some(w) = entries.windows(2).find(|w| w[0].record.cell_id == w[1].record.cell_id) {
+    if let Some(w) = entries.windows(2).find(|w| w[0].id == w[1].id) {
         // Ids are hashes of the path from the founder (crate::identity): two cells share one with a
         // chance of about n² / 2^64.
-        let what = format!("two recorded cells share the id {}", w[0].record.cell_id);
+        let what = format!("two recorded cells share the id {}", w[0].id);
         return Err(Error::Internal { what, source: "a collision of lineage hashes: run with another seed".into() });
     }
     let meta = manifest.key_fields();
@@ -41,13 +41,23 @@ pub fn write_outputs(out_dir: &Path, archive: &Archive, manifest: &Manifest) -> 
             fill(&mut |group| put(group.map_err(polars_error)?))
         })
     };
-    let mut by_order: Vec<&CellRecord> = entries.iter().map(|e| &e.record).collect();
-    by_order.sort_by_key(|r| r.order());
-    table("cells.parquet", cells(&[]), &mut |put| by_order.chunks(ROWS_PER_GROUP).try_for_each(|c| put(cells(c))))?;
-    let mut rows: Vec<&DivisionRow> = entries.iter().filter_map(|e| e.division.as_deref()).collect();
-    rows.sort_by(|a, b| a.time_s.total_cmp(&b.time_s).then(a.parent_id.cmp(&b.parent_id)));
+    let mut by_order: Vec<usize> = (0..entries.len()).collect();
+    by_order.sort_by_key(|&k| entries[k].order());
+    table("cells.parquet", cells(&[]), &mut |put| {
+        by_order.chunks(ROWS_PER_GROUP).try_for_each(|c| {
+            let records = c.iter().map(|&k| archive.record(k)).collect::<Result<Vec<_>, _>>()?;
+            put(cells(&records.iter().collect::<Vec<_>>()))
+        })
+    })?;
+    let mut divided: Vec<(f64, u64, usize)> =
+        entries.iter().enumerate().filter_map(|(k, e)| Some((e.division_s?, e.id, k))).collect();
+    divided.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     table("divisions.parquet", divisions(&[]), &mut |put| {
-        rows.chunks(ROWS_PER_GROUP).try_for_each(|c| put(divisions(c)))
+        divided.chunks(ROWS_PER_GROUP).try_for_each(|c| {
+            let rows: Vec<DivisionRow> =
+                c.iter().filter_map(|&(_, _, k)| archive.division(k).transpose()).collect::<Result<_, _>>()?;
+            put(divisions(&rows.iter().collect::<Vec<_>>()))
+        })
     })?;
     let mut pictures = Vec::new();
     table("timeseries.parquet", timeseries(&[]), &mut |put| {
@@ -59,14 +69,24 @@ pub fn write_outputs(out_dir: &Path, archive: &Archive, manifest: &Manifest) -> 
         let path = out_dir.join(&stale);
         std::fs::remove_file(&path).map_err(|e| Error::Path { path, reason: format!("cannot remove: {e}") })?;
     }
-    let tree = Lineage::build(by_order.iter().copied());
-    let text = |name: &str, write: &dyn Fn(&mut dyn std::io::Write) -> std::io::Result<()>| {
+    let tree = Lineage::build(by_order.iter().map(|&k| (entries[k].id, entries[k].parent, k)));
+    let text = |name: &str, write: &dyn Fn(&mut dyn std::io::Write, &Labels) -> std::io::Result<()>| {
         let path = out_dir.join(name);
-        write_atomic(&path, |w| write(w).map_err(|source| Error::Write { path: path.clone(), source }))
+        // A record that cannot be read back is reported as the spill file's error, not as a write error.
+        let failed = std::cell::RefCell::new(None);
+        let label = |k: usize| {
+            archive.record(k).map_err(|e| {
+                failed.replace(Some(e));
+                std::io::Error::other("a record could not be read")
+            })
+        };
+        let written =
+            write_atomic(&path, |w| write(w, &label).map_err(|source| Error::Write { path: path.clone(), source }));
+        failed.into_inner().map_or(written, Err)
     };
-    text("lineage.nwk", &|w| tree.newick(w))?;
-    text("lineage.dot", &|w| tree.dot(w))?;
-    text("lineage_alife.csv", &|w| tree.alife_csv(w))?;
+    text("lineage.nwk", &|w, label| tree.newick(w, label))?;
+    text("lineage.dot", &|w, label| tree.dot(w, label))?;
+    text("lineage_alife.csv", &|w, label| tree.alife_csv(w, label))?;
     // run.mcap is written last (before manifest.json), with the manifest the run is about to write.
     write_run_mcap(&out_dir.join("run.mcap"), archive, manifest)
 }
@@ -148,25 +168,29 @@ fn ns(t: f64) -> u64 {
 /// merge by time reaches its birth, and the run's own log lines and metadata.
 fn write_run_mcap(path: &Path, archive: &Archive, manifest: &Manifest) -> Result<(), Error> {
     let entries = archive.entries();
+    // An MCAP file holds at most 2^16 channels: /events, /log and three per cell with frames. Beyond
+    // that, the cells first in the listing order keep their frames; the others, their events.
+    let room = ((1 << 16) - 2) / 3;
+    let mut framed: Vec<usize> = (0..entries.len()).filter(|&k| entries[k].has_content()).collect();
+    framed.sort_by_key(|&k| entries[k].order());
+    let omitted = framed.len().saturating_sub(room);
+    let framed: HashSet<usize> = framed.into_iter().take(room).collect();
     // Stream k < entries.len() is entry k's life; the last is the run's.
-    let mut order: Vec<(Stream, usize)> = entries
-        .iter()
-        .enumerate()
-        .map(|(k, e)| (Stream { start_ns: ns(e.record.birth.time_s), rank: e.record.cell_id }, k))
-        .collect();
+    let mut order: Vec<(Stream, usize)> =
+        entries.iter().enumerate().map(|(k, e)| (Stream { start_ns: ns(e.birth_s), rank: e.id }, k)).collect();
     order.push((Stream { start_ns: 0, rank: u64::MAX }, entries.len()));
     order.sort_by_key(|(s, _)| (s.start_ns, s.rank));
     let streams: Vec<Stream> = order.iter().map(|(s, _)| *s).collect();
-    let end = entries.iter().map(|e| ns(e.record.end.time_s)).max().unwrap_or(0);
+    let end = ns(archive.last_end_s());
     let load = |k: usize| match order[k].1 {
-        i if i < entries.len() => Ok(life_content(archive.life(i)?)),
-        _ => Ok(run_content(manifest, entries.len(), end)),
+        i if i < entries.len() => Ok(life_content(archive.life(i)?, framed.contains(&i))),
+        _ => Ok(run_content(manifest, entries.len(), end, (omitted, room))),
     };
     write_mcap(path, &streams, load, &metadata(manifest))
 }
 
-/// A life's snapshots, events and log lines.
-fn life_content(life: Life) -> McapContent {
+/// A life's events and log lines, and its snapshots if `frames`.
+fn life_content(life: Life, frames: bool) -> McapContent {
     let r = &life.record;
     let id = r.cell_id;
     let mut c = McapContent::default();
@@ -196,15 +220,23 @@ fn life_content(life: Life) -> McapContent {
         let text = format!("cell {id}: {} sites left the interior with no interior site to take their contents; their amounts were dropped", r.counters.stranded_sites);
         c.logs.push((ns(r.end.time_s), Level::Warning, text));
     }
-    (c.grids, c.contours) = life.snapshots.into_iter().unzip();
+    if frames {
+        (c.grids, c.contours) = life.snapshots.into_iter().unzip();
+    }
     c
 }
 
-/// The run's own log lines: its identity at t = 0 and the count of cells at the end.
-fn run_content(manifest: &Manifest, cells: usize, end_ns: u64) -> McapContent {
+/// The run's own log lines: its identity at t = 0, the cells whose frames did not fit (`omitted` of
+/// them, beyond the first `room`), and the count of cells at the end.
+fn run_content(manifest: &Manifest, cells: usize, end_ns: u64, (omitted, room): (usize, usize)) -> McapContent {
     let m = manifest;
     let first = format!("{} {}: scenario {}, seed {}", m.program, m.version, m.scenario_name, m.seed);
-    let logs = vec![(0, Level::Info, first), (end_ns, Level::Info, format!("{cells} cells recorded"))];
+    let mut logs = vec![(0, Level::Info, first)];
+    if omitted > 0 {
+        let text = format!("frames of {omitted} cells left out: an MCAP file holds 65 536 channels, three per cell, so only the first {room} simulated cells (by founder, generation and id) have frames here; every cell has its events, and the tables hold them all");
+        logs.push((0, Level::Warning, text));
+    }
+    logs.push((end_ns, Level::Info, format!("{cells} cells recorded")));
     McapContent { logs, ..McapContent::default() }
 }
 

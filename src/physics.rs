@@ -4,7 +4,6 @@ use crate::diffusion;
 use crate::kernel::Coefficients;
 use crate::membrane::Mechanics;
 use crate::osmosis::{outside_osmolarity, rt_pa_per_molar};
-use crate::reactions::Kinetics;
 use crate::scenario::{DaughterLength, OsmoticSum, Scenario, SoluteFlux};
 use crate::species::PerSpecies;
 use crate::transport;
@@ -108,7 +107,7 @@ impl Physics {
                 diffusion: diffusion::rate_constants(&s.chemistry.d_um2_s, dx),
                 permeation: transport::rate_constants(&m.permeability_um_s, dx),
                 bath: s.bath.to_array(),
-                kinetics: Kinetics::from(&s.chemistry),
+                kinetics: s.chemistry.kinetics(),
             },
             reflection: m.reflection,
             solute_flux: m.solute_flux,

@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 use crate::budget::Budget;
 use crate::contour::Contour;
 use crate::division::{cut, find_neck, split, Neck, Share};
-use crate::fate::{Division, EndOfLife, Fate};
+use crate::fate::Fate;
 use crate::fields::Fields;
 use crate::identity::Identity;
 use crate::kernel;
@@ -427,4 +427,28 @@ fn rupture(c: &Contour) -> Option<String> {
         return Some(format!("length {l:.2} µm outgrew area {a:.2} µm² (4πA/L² = {ratio:.3})"));
     }
     self_intersection(c).map(|(i, j)| format!("contour crosses itself between points {i} and {j}"))
+}
+
+/// A division: the cut and the two daughters, ready to be scheduled as independent cells.
+#[derive(Debug, Clone)]
+pub struct Division {
+    pub parent_id: u64,
+    pub parent_generation: u32,
+    pub time_s: f64,
+    pub neck_width_um: f64,
+    /// Angle of the line from daughter a's centroid to daughter b's, rad.
+    pub axis_angle_rad: f64,
+    /// Parent amounts just before the cut, M·µm².
+    pub parent_totals: PerSpecies<f64>,
+    /// Largest relative difference over species between the parent's amount and the daughters' sum.
+    pub mass_balance_rel_error: f64,
+    pub daughters: [Protocell; 2],
+}
+
+/// How a life ended, reported by the step that ended it.
+#[derive(Debug, Clone)]
+pub enum EndOfLife {
+    Divided(Box<Division>),
+    /// A terminal fate other than division, with a reason.
+    Ended(Fate, String),
 }

@@ -4,8 +4,6 @@
 //! (ρ1, ρ2, ρ3), and a uniform internal supply of R1 and R2 (R10, R20 of eq. 11, M/s).
 //! Concentrations are ordered as [`crate::Species::ALL`]: [R1, R2, g1, g2, g0].
 
-use crate::scenario::ChemistryParams;
-
 /// Rate constants in the form the kernel reads.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Kinetics {
@@ -17,21 +15,6 @@ pub struct Kinetics {
     pub rho3: f64,
     pub s1: f64,
     pub s2: f64,
-}
-
-impl From<&ChemistryParams> for Kinetics {
-    fn from(p: &ChemistryParams) -> Self {
-        Kinetics {
-            k1: p.k1,
-            k2: p.k2,
-            k3: p.k3,
-            rho1: p.rho1,
-            rho2: p.rho2,
-            rho3: p.rho3,
-            s1: p.r1_supply,
-            s2: p.r2_supply,
-        }
-    }
 }
 
 /// The reaction rates split by origin, M/s, for the mass budget.
@@ -104,8 +87,9 @@ impl Kinetics {
 mod tests {
     use super::*;
 
+    /// Table I.
     fn table_one() -> Kinetics {
-        Kinetics::from(&ChemistryParams::default())
+        Kinetics { k1: 1.9, k2: 1.9, k3: 0.5, rho1: 0.1, rho2: 0.1, rho3: 0.1, s1: 0.2, s2: 0.2 }
     }
 
     #[test]

@@ -110,7 +110,7 @@ impl<'a> Sink<CellTask<'a>> for Recorder {
             followed: followed.iter().map(|t| t.cell.state()).collect(),
         };
         self.journal.commit(id, &unit)?;
-        self.archive.lock().expect("lock").add(0, id, unit.lives.iter().map(|(_, l)| *l));
+        self.archive.lock().expect("lock").add(0, id, unit.lives.iter().map(|(_, l)| *l))?;
         self.pending.lock().expect("lock").0 = true;
         self.wake.notify_all();
         Ok(())

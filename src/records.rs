@@ -5,8 +5,9 @@ use std::borrow::Cow;
 use polars::prelude::{Column, DataFrame, NamedFrom, PolarsResult, Series};
 use serde::{Deserialize, Serialize};
 
-use crate::fate::{Division, Fate};
+use crate::fate::Fate;
 use crate::observables::dominant;
+use crate::pipeline::Division;
 use crate::pipeline::{Counters, Sample};
 use crate::species::{PerSpecies, Species};
 

@@ -88,7 +88,7 @@ pub fn reproduce(dir: &Path, opts: &Options) -> Result<Report, Error> {
         seed: Some(recorded.seed),
         threads: opts.threads,
         command: format!("protocell reproduce {}", dir.display()),
-        frames: recorded.frames,
+        frames: Some(recorded.frames),
         ..Default::default()
     };
     run(&scenario, &options)?;

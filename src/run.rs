@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use crate::archive::{journal_dir, Archive};
+use crate::archive::{journal_dir, spill_path, Archive};
 use crate::error::Error;
 use crate::life::{CellTask, Settings};
 use crate::output::journal::Journal;
@@ -40,8 +40,9 @@ pub struct RunOptions {
     pub threads: usize,
     /// The command line, recorded in the manifest.
     pub command: String,
-    /// Write PNG frames of every simulated cell at the snapshot interval.
-    pub frames: bool,
+    /// Write PNG frames of every simulated cell at the snapshot interval; by default only in
+    /// lineage mode (a lineage is few cells, and its frames show the cycle).
+    pub frames: Option<bool>,
     /// Replace the outputs of an earlier run in the output directory.
     pub force: bool,
     /// Wall time between checkpoints of the output files; default [`CHECKPOINT_EVERY`].
@@ -64,13 +65,13 @@ pub struct RunSummary {
 
 impl RunSummary {
     /// Every recorded cell, by id.
-    pub fn cells(&self) -> impl Iterator<Item = &CellRecord> {
-        self.archive.entries().iter().map(|e| &e.record)
+    pub fn cells(&self) -> Result<Vec<CellRecord>, Error> {
+        (0..self.archive.entries().len()).map(|k| self.archive.record(k)).collect()
     }
 
     /// Every division, by the parent's id.
-    pub fn divisions(&self) -> impl Iterator<Item = &DivisionRow> {
-        self.archive.entries().iter().filter_map(|e| e.division.as_deref())
+    pub fn divisions(&self) -> Result<Vec<DivisionRow>, Error> {
+        (0..self.archive.entries().len()).filter_map(|k| self.archive.division(k).transpose()).collect()
     }
 }
 
@@ -135,8 +136,8 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, Error> 
     let src = &scenario.source;
     let threads = opts.threads.max(1);
     let mut manifest = Manifest::new(opts.command.clone(), &scenario.meta.name, &src.file, &src.text, seed, threads);
-    manifest.frames = opts.frames;
-    let archive = Archive::new(vec![Journal::open(&journal_dir(&out_dir))?]);
+    manifest.frames = opts.frames.unwrap_or(scenario.population.mode == PopulationMode::Lineage);
+    let archive = Archive::new(vec![Journal::open(&journal_dir(&out_dir))?], &spill_path(&out_dir))?;
     execute(scenario, &out_dir, manifest, archive, Vec::new(), opts)
 }
 
@@ -151,14 +152,14 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<RunSummary, Error> {
     if !journal_dir(dir).is_dir() {
         return Err(path_error(dir, "has no journal to resume from"));
     }
-    let archive = Archive::read(&[journal_dir(dir)])?;
+    let archive = Archive::read(&[journal_dir(dir)], &spill_path(dir))?;
     let waiting = archive.waiting()?;
     let done = archive.entries().len();
     let threads = opts.threads.max(1);
     let mut manifest = Manifest::new(opts.command.clone(), &scenario.meta.name, &file, &scenario_text, seed, threads);
     manifest.frames = old.frames;
     manifest.resumed_from = Some(done);
-    let opts = RunOptions { seed: Some(seed), frames: manifest.frames, share: old.share, ..opts.clone() };
+    let opts = RunOptions { seed: Some(seed), share: old.share, ..opts.clone() };
     execute(&scenario, dir, manifest, archive, waiting, &opts)
 }
 
@@ -171,7 +172,7 @@ fn execute(
     waiting: Vec<CellState>,
     opts: &RunOptions,
 ) -> Result<RunSummary, Error> {
-    let frames_dir = opts.frames.then(|| out_dir.join("frames"));
+    let frames_dir = manifest.frames.then(|| out_dir.join("frames"));
     if let Some(d) = &frames_dir {
         std::fs::create_dir_all(d).map_err(|e| path_error(d, format!("cannot create the directory: {e}")))?;
     }
@@ -186,7 +187,7 @@ fn execute(
         snapshot_every: steps(scenario.output.snapshot_interval_s),
         frames_dir,
     };
-    let done: BTreeSet<u64> = archive.entries().iter().map(|e| e.record.cell_id).collect();
+    let done: BTreeSet<u64> = archive.entries().iter().map(|e| e.id).collect();
     let mine = |k: &u32| opts.share.is_none_or(|s| s.takes(*k));
     let founders = (0..scenario.population.founders).filter(mine).filter(|&k| !done.contains(&u64::from(k)));
     let mut agents: Vec<CellTask> =

@@ -64,11 +64,17 @@ pub struct Exchange {
     pub carried: [Vec<f64>; 5],
 }
 
+/// `rest` plus the membrane term of a site (eq. 18 on the lattice), M/s: `exchange`·(c_bath − c) +
+/// `carried`·c_bath, in fused multiply-adds. The kernel's form, and the budget's.
+#[inline(always)]
+pub fn membrane_inflow(exchange: f64, carried: f64, bath: f64, c: f64, rest: f64) -> f64 {
+    exchange.mul_add(bath - c, carried.mul_add(bath, rest))
+}
+
 impl Exchange {
-    /// The inflow into site `i` of species `z` at concentration `c` against the bath, M/s: the
-    /// kernel's membrane term, unfused.
+    /// The inflow into site `i` of species `z` at concentration `c` against the bath, M/s.
     pub fn inflow(&self, z: usize, i: usize, bath: f64, c: f64) -> f64 {
-        self.exchange[z][i] * (bath - c) + self.carried[z][i] * bath
+        membrane_inflow(self.exchange[z][i], self.carried[z][i], bath, c, 0.0)
     }
 
     /// No water flow: eq. 13, (h/dx)·w at every site.

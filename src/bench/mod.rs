@@ -6,9 +6,9 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::contour::Contour;
-use crate::fate::EndOfLife;
 use crate::identity::Identity;
 use crate::kernel;
+use crate::pipeline::EndOfLife;
 use crate::pipeline::{Physics, Protocell};
 use crate::run::{run, RunOptions};
 use crate::scenario::Scenario;
@@ -161,7 +161,7 @@ pub fn population_throughput(threads: usize) -> Result<f64, crate::Error> {
     let r = run(&scenario, &opts);
     let _ = std::fs::remove_dir_all(&dir);
     let r = r?;
-    Ok(r.divisions().count() as f64 / (r.wall_s / 60.0))
+    Ok(r.divisions()?.len() as f64 / (r.wall_s / 60.0))
 }
 
 pub fn run_all() -> Result<BenchReport, crate::Error> {

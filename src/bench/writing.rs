@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::archive::{journal_dir, Archive, UnitRef};
+use crate::archive::{journal_dir, spill_path, Archive, UnitRef};
 use crate::error::Error;
 use crate::life::Life;
 use crate::output::journal::Journal;
@@ -74,7 +74,7 @@ pub fn output_throughput(recorded: usize, dir: &Path) -> Result<OutputBench, Err
     drop(lives);
     let rss_before_bytes = memory::reset_peak();
     let start = Instant::now();
-    let archive = Archive::read(&[journal_dir(&out)])?;
+    let archive = Archive::read(&[journal_dir(&out)], &spill_path(&out))?;
     let manifest = Manifest::new("bench --outputs".into(), "bench_outputs", "", "", 0, 1);
     write_outputs(&out, &archive, &manifest)?;
     let write_s = start.elapsed().as_secs_f64();

@@ -10,14 +10,13 @@ use nalgebra::Matrix5;
 use serde::Serialize;
 
 use crate::reactions::Kinetics;
-use crate::scenario::ChemistryParams;
 use crate::species::PerSpecies;
 
 /// The homogeneous steady state with both morphogens present: R10 = k1 R1 g1,
 /// k1 R1 = ρ1 + k3 g2 (and likewise for species 2), 2 k3 g1 g2 = ρ3 g0. For Table I,
 /// g1 = g2 = 0.540 M, R1 = R2 = 0.195 M. `None` when no such positive state exists.
-pub fn steady_state(p: &ChemistryParams) -> Option<PerSpecies<f64>> {
-    let (s1, s2) = (p.r1_supply, p.r2_supply);
+pub fn steady_state(p: &Kinetics) -> Option<PerSpecies<f64>> {
+    let (s1, s2) = (p.s1, p.s2);
     if [p.k1, p.k2, p.k3, p.rho3, s1, s2].iter().any(|&v| v <= 0.0) {
         return None;
     }
@@ -79,10 +78,10 @@ const MODES_PER_ORDER: usize = 3;
 
 /// Linear stability of the steady state of `p` with diffusion coefficients `d` (µm²/s), and the modes
 /// of a disc of radius `radius` (µm). `None` when there is no positive steady state.
-pub fn analyse(p: &ChemistryParams, radius: f64) -> Option<Dispersion> {
+pub fn analyse(p: &Kinetics, d: &PerSpecies<f64>, radius: f64) -> Option<Dispersion> {
     let state = steady_state(p)?;
-    let jac = Kinetics::from(p).jacobian(state.to_array());
-    let d = p.d_um2_s.to_array();
+    let jac = p.jacobian(state.to_array());
+    let d = d.to_array();
     let rate = |q: f64| growth_rate(&jac, &d, q);
 
     // Scan wavelengths 0.1 µm to 10 mm on a log grid, then refine the band edges and the maximum.

@@ -95,7 +95,8 @@ impl Scenario {
 
     fn resolve(raw: RawScenario, source: Source) -> Result<Scenario, Invalid> {
         let chemistry = ChemistryParams::resolve(raw.chemistry)?;
-        let homogeneous = steady_state(&chemistry).map_or(PerSpecies::default(), |s| PerSpecies { g0: 0.0, ..s });
+        let homogeneous =
+            steady_state(&chemistry.kinetics()).map_or(PerSpecies::default(), |s| PerSpecies { g0: 0.0, ..s });
         let s = Scenario {
             meta: ScenarioMeta::resolve(raw.scenario)?,
             lattice: LatticeParams::resolve(raw.lattice)?,

@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::param::{section, Param, Rule};
 use crate::error::Invalid;
+use crate::reactions::Kinetics;
 use crate::species::PerSpecies;
 
 section! {
@@ -55,6 +56,22 @@ section! {
         r2_supply: f64 = 0.2; "M s⁻¹", NonNegative,
         /// Diffusion coefficients (Table I: 6e-8 cm²/s for R1, R2 and g0, 1e-9 cm²/s for g1, g2).
         d_um2_s: PerSpecies<f64> = PerSpecies::new(6.0, 6.0, 0.1, 0.1, 6.0); "µm² s⁻¹", NonNegative,
+    }
+}
+
+impl ChemistryParams {
+    /// The rate constants, as the reaction terms read them.
+    pub fn kinetics(&self) -> Kinetics {
+        Kinetics {
+            k1: self.k1,
+            k2: self.k2,
+            k3: self.k3,
+            rho1: self.rho1,
+            rho2: self.rho2,
+            rho3: self.rho3,
+            s1: self.r1_supply,
+            s2: self.r2_supply,
+        }
     }
 }
 

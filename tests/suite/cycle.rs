@@ -2,8 +2,8 @@
 //! division, morphogen segregation, the pressure profile, repeated division.
 
 use protocell::division::find_neck;
-use protocell::fate::{Division, EndOfLife};
 use protocell::observables::{centroid, dominant};
+use protocell::pipeline::{Division, EndOfLife};
 use protocell::run::{run, RunOptions};
 use protocell::{Protocell, Scenario, Species};
 
@@ -125,10 +125,11 @@ fn lineages_divide_repeatedly_with_segregated_daughters() {
     s.population.founders = 4;
     let tmp = tempfile::tempdir().unwrap();
     let summary =
-        run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), frames: true, ..Default::default() }).unwrap();
-    let mut divs = summary.divisions().cloned().collect::<Vec<_>>();
+        run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), frames: Some(true), ..Default::default() })
+            .unwrap();
+    let mut divs = summary.divisions().unwrap().into_iter().collect::<Vec<_>>();
     divs.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
-    let founder_of = |id: u64| summary.cells().find(|c| c.cell_id == id).map(|c| c.founder_id);
+    let founder_of = |id: u64| summary.cells().unwrap().into_iter().find(|c| c.cell_id == id).map(|c| c.founder_id);
     let per_founder: Vec<usize> =
         (0..4).map(|f| divs.iter().filter(|d| founder_of(d.parent_id) == Some(f)).count()).collect();
     println!("divisions per lineage {per_founder:?} at {:?}", divs.iter().map(|d| d.time_s).collect::<Vec<_>>());
@@ -161,7 +162,7 @@ fn a_lineage_is_reproducible_from_its_seed() {
         let tmp = tempfile::tempdir().unwrap();
         let r = run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), seed: Some(seed), ..Default::default() })
             .unwrap();
-        (r.divisions().cloned().collect::<Vec<_>>(), r.cells().cloned().collect::<Vec<_>>())
+        (r.divisions().unwrap().into_iter().collect::<Vec<_>>(), r.cells().unwrap().into_iter().collect::<Vec<_>>())
     };
     let (a, b, c) = (go(5), go(5), go(6));
     assert_eq!(a, b);

@@ -1,14 +1,13 @@
 //! The dispersion relation of Table I chemistry (MODEL.md §2).
 
 use protocell::dispersion::{analyse, growth_rate};
-use protocell::reactions::Kinetics;
 
 use crate::common::fig3;
 
 #[test]
 fn table_one_steady_state_band_and_fastest_modes() {
     let s = fig3();
-    let d = analyse(&s.chemistry, 3.0).unwrap();
+    let d = analyse(&s.chemistry.kinetics(), &s.chemistry.d_um2_s, 3.0).unwrap();
     let ss = d.steady_state;
     assert!((ss.g1 - 0.540).abs() < 5e-4 && (ss.g2 - 0.540).abs() < 5e-4, "{ss:?}");
     assert!((ss.r1 - 0.195).abs() < 5e-4 && (ss.r2 - 0.195).abs() < 5e-4, "{ss:?}");
@@ -25,8 +24,8 @@ fn table_one_steady_state_band_and_fastest_modes() {
 #[test]
 fn band_edges_are_marginal_and_large_discs_prefer_higher_modes() {
     let s = fig3();
-    let d = analyse(&s.chemistry, 6.0).unwrap();
-    let k = Kinetics::from(&s.chemistry);
+    let d = analyse(&s.chemistry.kinetics(), &s.chemistry.d_um2_s, 6.0).unwrap();
+    let k = s.chemistry.kinetics();
     let jac = k.jacobian(d.steady_state.to_array());
     let dd = s.chemistry.d_um2_s.to_array();
     for edge in d.band_um.unwrap() {

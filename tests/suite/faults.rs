@@ -11,7 +11,8 @@ fn a_cell_that_blows_up_is_quarantined_and_the_others_finish() {
     let tmp = tempfile::tempdir().unwrap();
     let summary =
         run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), threads: 2, ..Default::default() }).unwrap();
-    let (sick, well): (Vec<_>, Vec<_>) = summary.cells().partition(|c| c.fate == Fate::Quarantined);
+    let (sick, well): (Vec<_>, Vec<_>) =
+        summary.cells().unwrap().into_iter().partition(|c| c.fate == Fate::Quarantined);
     assert!(!sick.is_empty() && !well.is_empty(), "{} quarantined, {} not", sick.len(), well.len());
     for c in &sick {
         assert!(c.fate_detail.contains("step") && c.fate_detail.contains(" M at "), "{}", c.fate_detail);
@@ -51,7 +52,7 @@ fn a_cell_that_outgrows_the_lattice_limit_stalls_with_the_reason() {
     );
     let tmp = tempfile::tempdir().unwrap();
     let summary = run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), ..Default::default() }).unwrap();
-    let c = summary.cells().next().unwrap();
+    let c = summary.cells().unwrap().into_iter().next().unwrap();
     assert_eq!(c.fate, Fate::Stalled);
     assert!(c.fate_detail.contains("lattice.max_sites"), "{}", c.fate_detail);
 }
@@ -67,7 +68,7 @@ fn a_moving_cell_is_checked_before_each_membrane_step() {
     let contour = cell.state().contour.clone();
     cell.set_interior(|_, _| [0.1, 0.1, -1.0, 0.1, 0.0]);
     match cell.advance(2) {
-        Some(protocell::fate::EndOfLife::Ended(Fate::Quarantined, why)) => assert!(why.contains("step 5"), "{why}"),
+        Some(protocell::pipeline::EndOfLife::Ended(Fate::Quarantined, why)) => assert!(why.contains("step 5"), "{why}"),
         other => panic!("no quarantine at the membrane step: {other:?}"),
     }
     assert_eq!(cell.state().contour, contour, "the contour did not move on the planted value");

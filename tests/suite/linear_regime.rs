@@ -9,8 +9,13 @@ use crate::common::{fig3, founder, run_for};
 fn dipole_grows_at_the_rate_dispersion_predicts() {
     let mut s = fig3();
     s.noise.initial_relative = 0.0;
-    let predicted =
-        analyse(&s.chemistry, 3.0).unwrap().disc_modes.iter().find(|m| m.n == 1 && m.m == 1).unwrap().rate_per_s;
+    let predicted = analyse(&s.chemistry.kinetics(), &s.chemistry.d_um2_s, 3.0)
+        .unwrap()
+        .disc_modes
+        .iter()
+        .find(|m| m.n == 1 && m.m == 1)
+        .unwrap()
+        .rate_per_s;
     let ss = s.initial.to_array();
     let mut cell = founder(&s, 1);
     let eps = 1e-4;

@@ -54,13 +54,17 @@ fn mcap_round_trip() {
             assert_eq!(schema.name, "foxglove.Log");
         }
     }
-    let simulated = summary.cells().filter(|c| c.fate != Fate::Unfollowed).count();
+    let simulated = summary.cells().unwrap().into_iter().filter(|c| c.fate != Fate::Unfollowed).count();
     assert_eq!(simulated, 3, "founder and its two daughters");
     assert_eq!(per_topic.keys().filter(|k| k.ends_with("/fields")).count(), simulated);
     assert_eq!(per_topic["/cell/0/fields"], per_topic["/cell/0/membrane"]);
     assert_eq!(per_topic["/cell/0/pressure"], per_topic["/cell/0/membrane"]);
     let events = per_topic["/events"];
-    assert_eq!(events, simulated + summary.cells().count() + summary.divisions().count(), "births, fates, divisions");
+    assert_eq!(
+        events,
+        simulated + summary.cells().unwrap().into_iter().count() + summary.divisions().unwrap().into_iter().count(),
+        "births, fates, divisions"
+    );
     let metadata: Vec<String> = mcap::read::LinearReader::new(&bytes)
         .unwrap()
         .filter_map(|r| match r.unwrap() {
@@ -76,7 +80,7 @@ fn mcap_round_trip() {
     assert_eq!(n, per_topic["/cell/0/fields"]);
     assert_eq!(&std::fs::read(&gif).unwrap()[..6], b"GIF89a");
     let frames = tmp.path().join("frames");
-    let daughter = summary.cells().find(|c| c.generation == 1).unwrap().cell_id;
+    let daughter = summary.cells().unwrap().into_iter().find(|c| c.generation == 1).unwrap().cell_id;
     let topic = format!("/cell/{daughter}/fields");
     assert_eq!(
         protocell::render::render(tmp.path(), daughter, &frames, Some(protocell::Species::G0)).unwrap(),

@@ -21,7 +21,7 @@ fn first_divisions(steps_per_membrane_step: u32, marker_spacing_um: f64) -> (f64
     ));
     let tmp = tempfile::tempdir().unwrap();
     let r = run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), threads: 2, ..Default::default() }).unwrap();
-    let d: Vec<_> = r.divisions().collect();
+    let d: Vec<_> = r.divisions().unwrap().into_iter().collect();
     assert_eq!(
         d.len(),
         8,

@@ -123,6 +123,10 @@ fn capped_mode_thins_reproducibly_and_lineage_mode_follows_one_daughter() {
         "one simulated cell per generation: {simulated:?}"
     );
     assert!(simulated.len() >= 2, "the lineage divided");
+    // Frames are the library's default in lineage mode only, whoever calls it (run, sweep).
+    let pngs = |d: &Path| std::fs::read_dir(d.join("frames")).map_or(0, |e| e.count());
+    assert!(pngs(&tmp.path().join("l")) > 0, "a lineage writes frames by default");
+    assert_eq!(pngs(&tmp.path().join("a")), 0, "a capped population does not");
 }
 
 /// Capped mode holds its cap: one founder, max_cells = 6, followed to generation 7. Generations 0-2

@@ -10,7 +10,7 @@ fn homogeneous_steady_state_stays_homogeneous_without_noise() {
     let s = scenario("[membrane]\nrigid = true\ninitial_radius_um = 3.0\npermeability_um_s = { r1 = 0.0, r2 = 0.0, g1 = 0.0, g2 = 0.0, g0 = 0.0 }\n[noise]\ninitial_relative = 0.0\n");
     let mut cell = founder(&s, 1);
     run_for(&mut cell, 300.0);
-    let ss = steady_state(&s.chemistry).unwrap().to_array();
+    let ss = steady_state(&s.chemistry.kinetics()).unwrap().to_array();
     for z in 0..4 {
         let v = interior(&cell, z);
         let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &c| (a.min(c), b.max(c)));
