@@ -161,7 +161,8 @@ pub fn population_throughput(threads: usize) -> Result<f64, crate::Error> {
     let r = run(&scenario, &opts);
     let _ = std::fs::remove_dir_all(&dir);
     let r = r?;
-    Ok(r.divisions()?.len() as f64 / (r.wall_s / 60.0))
+    let divisions = r.archive.entries().iter().filter(|e| e.division_s.is_some()).count();
+    Ok(divisions as f64 / (r.wall_s / 60.0))
 }
 
 pub fn run_all() -> Result<BenchReport, crate::Error> {

@@ -62,7 +62,7 @@ fn mcap_round_trip() {
     let events = per_topic["/events"];
     assert_eq!(
         events,
-        simulated + summary.cells().unwrap().into_iter().count() + summary.divisions().unwrap().into_iter().count(),
+        simulated + summary.cells().unwrap().len() + summary.divisions().unwrap().len(),
         "births, fates, divisions"
     );
     let metadata: Vec<String> = mcap::read::LinearReader::new(&bytes)

@@ -16,7 +16,7 @@ fn stats_match_an_independent_count() {
         run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), threads: 2, ..Default::default() }).unwrap();
     let st = compute(tmp.path(), Options { from_generation: 0, ..Default::default() }).unwrap();
     assert_eq!(st.founders, 2);
-    assert_eq!(st.divisions, summary.divisions().unwrap().into_iter().count());
+    assert_eq!(st.divisions, summary.divisions().unwrap().len());
     let simulated: Vec<_> = summary.cells().unwrap().into_iter().filter(|c| c.fate.is_simulated()).collect();
     for g in &st.generations {
         let cells: Vec<_> = simulated.iter().filter(|c| c.generation == g.generation).collect();
@@ -41,7 +41,7 @@ fn stats_match_an_independent_count() {
         .filter(|d| d.dominant_a != d.dominant_b && d.dominant_a != "none" && d.dominant_b != "none")
         .count();
     let seg = &st.measures["morphogen.segregated"];
-    assert_eq!(seg.n, summary.divisions().unwrap().into_iter().count());
+    assert_eq!(seg.n, summary.divisions().unwrap().len());
     assert!((seg.estimate.unwrap() * seg.n as f64 - segregated as f64).abs() < 1e-9);
     let json = serde_json::to_value(&st).unwrap();
     assert!(json["measures"]["traits"]["cycle_time_s"]["mean"]["estimate"].is_number(), "{json:#}");
