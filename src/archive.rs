@@ -1,6 +1,6 @@
 //! Every recorded life of a run, kept on disk: the journal (for a merge, the journals of its shares)
 //! holds the lives, a spill file their records and divisions, and the archive in memory only what
-//! orders them and where each one is (about 100 bytes a cell). The output files are then built one
+//! orders them and where each one is (about 125 bytes a cell). The output files are then built one
 //! life at a time ([`crate::output_files`]), so that a run's memory depends on the cells alive, not
 //! on its history.
 

@@ -71,6 +71,7 @@ impl Recorder {
         archive.sort();
         archive
     }
+
     /// Rewrites the output files whenever lives were committed and a checkpoint interval has
     /// passed, until [`Recorder::stop_checkpoints`]. Runs on its own thread: the writers (polars)
     /// must not run inside the scheduler's worker threads. Each rewrite covers every life so far,
