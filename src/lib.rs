@@ -54,6 +54,7 @@ pub mod share;
 mod simd;
 pub mod species;
 pub mod splitmix;
+pub mod stages;
 pub mod stats;
 pub mod sweep;
 pub mod sweep_stats;

@@ -425,6 +425,10 @@ fn execute(command: Command) -> anyhow::Result<()> {
                     "cycle_wall_s               {:.3}  (default founder's first cycle, {:.1} s of model time)",
                     r.cycle_wall_s, r.cycle_model_s
                 );
+                for st in &r.cycle_stages {
+                    let share = 100.0 * st.seconds / r.cycle_wall_s;
+                    println!("  stage {:<20} {:.3} s  {share:4.1}%  ({} runs)", st.stage, st.seconds, st.calls);
+                }
                 let (one, two) = (r.population_cycles_per_min_1_thread, r.population_cycles_per_min_2_threads);
                 println!("population_cycles_per_min  {one:.0} (1 thread), {two:.0} (2 threads): {:.2}x", two / one);
             }

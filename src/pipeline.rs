@@ -1,4 +1,4 @@
-//! One protocell and its time step, a fixed pipeline of named stages.
+//! One protocell and its time step, a fixed pipeline of named stages ([`Stage`]).
 //!
 //! Parameters ([`Physics`], read-only), state ([`CellState`], serializable) and scratch buffers are
 //! kept apart. Every step runs, in order:
@@ -6,14 +6,20 @@
 //! 2. `chemistry`: reactions, diffusion and membrane transport (eqs. 13, 18-19) in one fused kernel
 //!    ([`kernel`]);
 //! 3. `noise` (when enabled): chemical Langevin kicks from the cell's stream;
-//! 4. `clock`.
 //!
-//! With a moving membrane, every `steps_per_update` steps also:
-//! 5. `health`: a non-finite or negative value quarantines the cell;
-//! 6. `membrane`: the contour moves under its pressure and growth laws ([`crate::membrane`]);
-//! 7. `remap`: the lattice is re-fitted if needed and sites re-classified, conserving amounts
-//!    ([`crate::remap`]); the membrane sites take the water flux of the move ([`crate::transport`]);
-//! 8. `fate`: rupture, division at a neck ([`crate::division`]), stall, extinction.
+//! and then the clock advances. With a moving membrane, every `steps_per_update` steps also (a rigid
+//! cell runs only the health check, every 12 steps):
+//! 4. `health`: a non-finite or negative value quarantines the cell;
+//! 5. `osmosis`: the osmotic pressure at the contour points ([`crate::osmosis`]);
+//! 6. `motion`: the contour moves under its pressure and growth laws ([`crate::membrane`]);
+//! 7. `shape`: a contour that crosses itself or outgrows its area ruptures;
+//! 8. `remap`: the lattice is re-fitted if needed and sites re-classified, conserving amounts
+//!    ([`crate::remap`]);
+//! 9. `exchange`: the membrane sites take the water flux of the move ([`crate::transport`]);
+//! 10. `neck`, `division`, `survival`: division at a neck ([`crate::division`]), extinction, stall.
+//!
+//! Every rule that ends a life is in one method, `judge`, asked at each point where a stage can
+//! end it. Each stage can be timed ([`Protocell::enable_stage_clock`]).
 
 use std::sync::Arc;
 
@@ -36,6 +42,7 @@ pub use crate::physics::{Moving, Physics};
 use crate::remap::{reclassify, refit, transfer};
 use crate::scenario::{DaughterLength, SoluteFlux};
 use crate::species::{PerSpecies, Species};
+use crate::stages::{self, Stage, StageClock};
 use crate::transport::Exchange;
 
 /// The state of one protocell: everything needed to continue it.
@@ -94,6 +101,8 @@ pub struct Protocell {
     rng: CellRng,
     budget: Option<Budget>,
     counters: Counters,
+    /// Wall time per stage, when timing ([`Protocell::enable_stage_clock`]).
+    clock: Option<StageClock>,
 }
 
 impl Protocell {
@@ -137,6 +146,7 @@ impl Protocell {
             rng,
             budget: None,
             counters: Counters::default(),
+            clock: None,
         }
     }
 
@@ -190,6 +200,15 @@ impl Protocell {
         self.budget.as_ref()
     }
 
+    /// Starts timing each stage from now on (for `protocell bench`; daughters are not timed).
+    pub fn enable_stage_clock(&mut self) {
+        self.clock = Some(StageClock::default());
+    }
+
+    pub fn stage_clock(&self) -> Option<&StageClock> {
+        self.clock.as_ref()
+    }
+
     /// Amount of each species inside the membrane, M·µm².
     pub fn totals(&self) -> PerSpecies<f64> {
         self.state.fields.totals(&self.state.lattice, &self.masks)
@@ -198,34 +217,53 @@ impl Protocell {
     /// Advances the cell by one chemistry step (and a membrane step when one is due). Returns how
     /// the cell's life ended when it ends in this step.
     pub fn step(&mut self) -> Option<EndOfLife> {
-        let dt = self.physics.dt;
+        self.budget_stage();
+        self.chemistry_stage();
+        self.noise_stage();
         let s = &mut self.state;
-        if let Some(b) = self.budget.as_mut() {
-            b.record_step(&s.lattice, &self.masks, &self.exchange, &self.physics.coefficients, dt, &s.fields);
-        }
-        let k = &self.physics.coefficients;
-        kernel::step(&s.lattice, &self.masks, &self.exchange, k, dt, &s.fields, &mut self.scratch);
-        std::mem::swap(&mut s.fields, &mut self.scratch);
-        if self.physics.langevin > 0.0 {
-            let k = &self.physics.coefficients.kinetics;
-            let added =
-                langevin_step(&s.lattice, &mut s.fields, &self.masks, k, dt, self.physics.langevin, &mut self.rng);
-            if let Some(b) = self.budget.as_mut() {
-                b.record_noise(added);
-            }
-        }
         s.steps += 1;
-        s.time_s = s.steps as f64 * dt;
-        let steps = s.steps;
+        s.time_s = s.steps as f64 * self.physics.dt;
+        let moving = self.physics.moving;
         // Before every membrane step, so that the contour never moves on unphysical fields.
-        let health_every = self.physics.moving.as_ref().map_or(HEALTH_CHECK_STEPS, |m| m.steps_per_update);
-        if steps.is_multiple_of(health_every) {
-            if let Some(sick) = self.health() {
-                return Some(sick);
-            }
+        let health_every = moving.as_ref().map_or(HEALTH_CHECK_STEPS, |m| m.steps_per_update);
+        if !self.state.steps.is_multiple_of(health_every) {
+            return None;
         }
-        let moving = self.physics.moving?;
-        steps.is_multiple_of(moving.steps_per_update).then(|| self.membrane_stages(&moving)).flatten()
+        if let Some(v) = self.judge(Checkpoint::Fields) {
+            return Some(self.conclude(v));
+        }
+        moving.and_then(|mv| self.membrane_stages(&mv))
+    }
+
+    fn budget_stage(&mut self) {
+        let Some(b) = self.budget.as_mut() else { return };
+        let t = stages::start(&self.clock);
+        let s = &self.state;
+        b.record_step(&s.lattice, &self.masks, &self.exchange, &self.physics.coefficients, self.physics.dt, &s.fields);
+        stages::stop(&mut self.clock, Stage::Budget, t);
+    }
+
+    fn chemistry_stage(&mut self) {
+        let t = stages::start(&self.clock);
+        let (s, p) = (&mut self.state, &self.physics);
+        kernel::step(&s.lattice, &self.masks, &self.exchange, &p.coefficients, p.dt, &s.fields, &mut self.scratch);
+        std::mem::swap(&mut s.fields, &mut self.scratch);
+        stages::stop(&mut self.clock, Stage::Chemistry, t);
+    }
+
+    fn noise_stage(&mut self) {
+        let p = &self.physics;
+        if p.langevin <= 0.0 {
+            return;
+        }
+        let t = stages::start(&self.clock);
+        let s = &mut self.state;
+        let k = &p.coefficients.kinetics;
+        let added = langevin_step(&s.lattice, &mut s.fields, &self.masks, k, p.dt, p.langevin, &mut self.rng);
+        if let Some(b) = self.budget.as_mut() {
+            b.record_noise(added);
+        }
+        stages::stop(&mut self.clock, Stage::Noise, t);
     }
 
     /// Advances by `n` steps or until the cell's life ends.
@@ -239,21 +277,79 @@ impl Protocell {
         self.advance(last.saturating_sub(self.state.steps))
     }
 
-    /// Quarantine: a value that is not finite, or negative beyond round-off, stops the cell.
-    fn health(&self) -> Option<EndOfLife> {
+    /// The end-of-life rules, all in one place. The step asks at each [`Checkpoint`], in the order
+    /// they come, so that a cell quarantined for its fields never moves, a ruptured contour is
+    /// never remapped, and division is looked for only on a valid, remapped cell.
+    fn judge(&mut self, at: Checkpoint<'_>) -> Option<Verdict> {
         let s = &self.state;
-        let (z, i, v) = s.fields.first_unphysical()?;
-        let (x, y) = s.lattice.centre(i);
-        let species = Species::ALL[z].name();
-        let why = format!("{species} = {v:e} M at ({x:.2}, {y:.2}) µm, step {}, t = {:.4} s", s.steps, s.time_s);
-        Some(EndOfLife::Ended(Fate::Quarantined, why))
+        match at {
+            Checkpoint::Fields => {
+                let t = stages::start(&self.clock);
+                let found = s.fields.first_unphysical();
+                stages::stop(&mut self.clock, Stage::Health, t);
+                let (z, i, v) = found?;
+                let (x, y) = s.lattice.centre(i);
+                let species = Species::ALL[z].name();
+                let why =
+                    format!("{species} = {v:e} M at ({x:.2}, {y:.2}) µm, step {}, t = {:.4} s", s.steps, s.time_s);
+                Some(Verdict::End(Fate::Quarantined, why))
+            }
+            Checkpoint::Moved(contour) => {
+                let t = stages::start(&self.clock);
+                let why = rupture(contour);
+                stages::stop(&mut self.clock, Stage::Shape, t);
+                why.map(|why| Verdict::End(Fate::Ruptured, why))
+            }
+            Checkpoint::Refit(bigger) => (bigger.sites() > self.physics.max_sites).then(|| {
+                let why =
+                    format!("outgrew lattice.max_sites: {} sites needed at t = {:.1} s", bigger.sites(), s.time_s);
+                Verdict::End(Fate::Stalled, why)
+            }),
+            Checkpoint::Remapped(mv) => {
+                let age = s.time_s - s.birth_time_s;
+                if age >= mv.min_age_s {
+                    let t = stages::start(&self.clock);
+                    let neck = find_neck(&self.state.contour, mv.neck_threshold_um);
+                    stages::stop(&mut self.clock, Stage::Neck, t);
+                    if let Some(neck) = neck {
+                        return Some(Verdict::Divide(neck));
+                    }
+                }
+                let t = stages::start(&self.clock);
+                let tot = self.totals();
+                stages::stop(&mut self.clock, Stage::Survival, t);
+                if tot.g1 + tot.g2 < mv.extinct_amount {
+                    return Some(Verdict::End(Fate::Extinct, format!("g1 + g2 = {:.3e} M·µm²", tot.g1 + tot.g2)));
+                }
+                (age > mv.stall_age_s).then(|| Verdict::End(Fate::Stalled, format!("no division after {age:.0} s")))
+            }
+        }
     }
 
+    /// Carries out a verdict: the daughters of a division, or the fate of a life that ends.
+    fn conclude(&mut self, verdict: Verdict) -> EndOfLife {
+        match verdict {
+            Verdict::End(fate, why) => EndOfLife::Ended(fate, why),
+            Verdict::Divide(neck) => {
+                let mv = self.physics.moving.expect("only a moving membrane divides");
+                let t = stages::start(&self.clock);
+                let division = self.divide(&neck, &mv);
+                stages::stop(&mut self.clock, Stage::Division, t);
+                EndOfLife::Divided(Box::new(division))
+            }
+        }
+    }
+
+    /// The membrane step: osmosis, motion, shape, remap and exchange, judged after each stage
+    /// that can end the life.
     fn membrane_stages(&mut self, mv: &Moving) -> Option<EndOfLife> {
         let t = self.state.time_s;
         let g = self.state.growth;
         let dt = mv.steps_per_update as f64 * self.physics.dt;
+        let started = stages::start(&self.clock);
         let p_osm = self.osmotic();
+        stages::stop(&mut self.clock, Stage::Osmosis, started);
+        let started = stages::start(&self.clock);
         let area_target = g.area_target(t);
         let moved = motion::advance(
             &self.state.contour,
@@ -264,26 +360,22 @@ impl Protocell {
             dt,
             &mv.mechanics,
         );
-        if let Some(fate) = rupture(&moved.contour) {
-            return Some(EndOfLife::Ended(Fate::Ruptured, fate));
+        stages::stop(&mut self.clock, Stage::Motion, started);
+        if let Some(v) = self.judge(Checkpoint::Moved(&moved.contour)) {
+            return Some(self.conclude(v));
         }
         let area_rate = (moved.contour.area() - self.state.contour.area()) / dt;
-        let before = match self.remap(moved.contour) {
-            Ok(before) => before,
-            Err(end) => return Some(end),
-        };
+        let started = stages::start(&self.clock);
+        let bigger = refit(&self.state.lattice, &moved.contour, self.physics.margin);
+        if let Some(v) = bigger.as_ref().and_then(|b| self.judge(Checkpoint::Refit(b))) {
+            return Some(self.conclude(v));
+        }
+        let before = self.remap(moved.contour, bigger);
+        stages::stop(&mut self.clock, Stage::Remap, started);
+        let started = stages::start(&self.clock);
         self.exchange = self.membrane_exchange(&before, &moved.water_flux, area_rate);
-        let age = t - self.state.birth_time_s;
-        if age >= mv.min_age_s {
-            if let Some(neck) = find_neck(&self.state.contour, mv.neck_threshold_um) {
-                return Some(EndOfLife::Divided(Box::new(self.divide(&neck, mv))));
-            }
-        }
-        let tot = self.totals();
-        if tot.g1 + tot.g2 < mv.extinct_amount {
-            return Some(EndOfLife::Ended(Fate::Extinct, format!("g1 + g2 = {:.3e} M·µm²", tot.g1 + tot.g2)));
-        }
-        (age > mv.stall_age_s).then(|| EndOfLife::Ended(Fate::Stalled, format!("no division after {age:.0} s")))
+        stages::stop(&mut self.clock, Stage::Exchange, started);
+        self.judge(Checkpoint::Remapped(mv)).map(|v| self.conclude(v))
     }
 
     /// Osmotic pressure at each contour point, Pa.
@@ -317,17 +409,12 @@ impl Protocell {
         }
     }
 
-    /// Moves the cell's lattice content onto the new contour and returns the old one; the cell
-    /// stalls if that needs a lattice beyond the size limit.
-    fn remap(&mut self, contour: Contour) -> Result<Contour, EndOfLife> {
+    /// Moves the cell's lattice content onto the new contour, on the `bigger` lattice when the
+    /// contour needs one, and returns the old contour.
+    fn remap(&mut self, contour: Contour, bigger: Option<Lattice>) -> Contour {
         let s = &mut self.state;
         let bath = self.physics.bath;
-        if let Some(bigger) = refit(&s.lattice, &contour, self.physics.margin) {
-            if bigger.sites() > self.physics.max_sites {
-                let why =
-                    format!("outgrew lattice.max_sites: {} sites needed at t = {:.1} s", bigger.sites(), s.time_s);
-                return Err(EndOfLife::Ended(Fate::Stalled, why));
-            }
+        if let Some(bigger) = bigger {
             s.fields = transfer(&s.lattice, &s.fields, &bigger, &bath);
             s.lattice = bigger;
             self.masks = Masks::classify(&s.lattice, &s.contour);
@@ -338,7 +425,7 @@ impl Protocell {
         let r = reclassify(&s.lattice, &self.masks, &new, &mut s.fields, &bath);
         self.counters.stranded_sites += r.stranded as u64;
         self.masks = new;
-        Ok(std::mem::replace(&mut s.contour, contour))
+        std::mem::replace(&mut s.contour, contour)
     }
 
     fn divide(&mut self, neck: &Neck, mv: &Moving) -> Division {
@@ -443,6 +530,24 @@ pub struct Division {
     /// Largest relative difference over species between the parent's amount and the daughters' sum.
     pub mass_balance_rel_error: f64,
     pub daughters: [Protocell; 2],
+}
+
+/// The points of a step at which a life can end, in the order they come.
+enum Checkpoint<'a> {
+    /// Before the membrane moves: the fields must be physical.
+    Fields,
+    /// The moved contour, before it is kept.
+    Moved(&'a Contour),
+    /// The larger lattice the moved contour needs.
+    Refit(&'a Lattice),
+    /// After the remap: division at a neck, extinction, stall by age.
+    Remapped(&'a Moving),
+}
+
+/// What the judge decided.
+enum Verdict {
+    Divide(Neck),
+    End(Fate, String),
 }
 
 /// How a life ended, reported by the step that ended it.

@@ -12,6 +12,7 @@ use crate::pipeline::EndOfLife;
 use crate::pipeline::{Physics, Protocell};
 use crate::run::{run, RunOptions};
 use crate::scenario::Scenario;
+use crate::stages::{StageClock, StageTime};
 
 mod writing;
 pub use writing::{output_throughput, OutputBench};
@@ -33,6 +34,8 @@ pub struct BenchReport {
     pub cycle_wall_s: f64,
     /// Simulated length of that cycle, s.
     pub cycle_model_s: f64,
+    /// Wall time of each stage of the step over that cycle ([`crate::stages`]).
+    pub cycle_stages: Vec<StageTime>,
     /// Cell cycles (divisions) per wall minute of a default tree of 4 founders over 3 generations,
     /// outputs included, with 1 thread and with 2.
     pub population_cycles_per_min_1_thread: f64,
@@ -102,7 +105,7 @@ pub fn rd_throughput(n: usize, min_seconds: f64) -> f64 {
 }
 
 /// The default founder's first cycle, timed.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct CycleBench {
     /// Wall time of the full steps, s.
     pub wall_s: f64,
@@ -113,29 +116,33 @@ pub struct CycleBench {
     /// The same updates by the kernel alone, on copies of the cell's lattice, masks and fields
     /// taken along the way (the kernel's share of the full step is the ratio of the two).
     pub rd_site_updates_per_s: f64,
+    /// Wall time of each stage of the full steps.
+    pub stages: Vec<StageTime>,
 }
 
-/// The default founder's first cycle, run in blocks of 12 chemistry steps (one membrane step);
-/// before each block the kernel alone repeats the block's 12 steps on a copy, timed apart.
+/// The default founder's first cycle, run in blocks of one membrane step's chemistry steps, its
+/// stages timed; before each block the kernel alone repeats the block's steps on a copy, timed apart.
 pub fn cycle_throughput() -> CycleBench {
     let scenario = Scenario::embedded_default();
     let physics = Arc::new(Physics::from_scenario(&scenario));
     let mut cell = Protocell::founder(&physics, scenario.meta.seed, 0);
+    cell.enable_stage_clock();
+    let block = physics.moving.map_or(12, |m| m.steps_per_update);
     let (mut updates, mut model, mut wall, mut rd_wall) = (0.0, 0.0, 0.0, 0.0);
     while model < scenario.meta.t_end_s {
         let l = *cell.lattice();
         let (masks, ex, mut cur) = (cell.masks().clone(), cell.exchange().clone(), cell.fields().clone());
         let mut next = cur.clone();
         let start = Instant::now();
-        for _ in 0..12 {
+        for _ in 0..block {
             kernel::step(&l, &masks, &ex, &physics.coefficients, physics.dt, &cur, &mut next);
             std::mem::swap(&mut cur, &mut next);
         }
         rd_wall += start.elapsed().as_secs_f64();
         let start = Instant::now();
-        let stop = cell.advance(12);
+        let stop = cell.advance(block);
         wall += start.elapsed().as_secs_f64();
-        updates += ((l.nx - 2) * (l.ny - 2) * 12) as f64;
+        updates += ((l.nx - 2) * (l.ny - 2)) as f64 * block as f64;
         model = cell.state().time_s;
         if matches!(stop, Some(EndOfLife::Divided(_)) | Some(EndOfLife::Ended(..))) {
             break;
@@ -146,6 +153,7 @@ pub fn cycle_throughput() -> CycleBench {
         model_s: model,
         step_site_updates_per_s: updates / wall,
         rd_site_updates_per_s: updates / rd_wall,
+        stages: cell.stage_clock().map(StageClock::times).unwrap_or_default(),
     }
 }
 
@@ -174,6 +182,7 @@ pub fn run_all() -> Result<BenchReport, crate::Error> {
         rd_cell_site_updates_per_s: cycle.rd_site_updates_per_s,
         cycle_wall_s: cycle.wall_s,
         cycle_model_s: cycle.model_s,
+        cycle_stages: cycle.stages,
         population_cycles_per_min_1_thread: population_throughput(1)?,
         population_cycles_per_min_2_threads: population_throughput(2)?,
     })

@@ -5,6 +5,7 @@ use protocell::division::find_neck;
 use protocell::observables::{centroid, dominant};
 use protocell::pipeline::{Division, EndOfLife};
 use protocell::run::{run, RunOptions};
+use protocell::stages::Stage;
 use protocell::{Protocell, Scenario, Species};
 
 use crate::common::founder;
@@ -220,4 +221,31 @@ fn cycles_track_the_doubling_time_at_a_steady_size_and_the_length_follows_eq_15(
         abs[abs.len() - 1]
     );
     assert!(median < 0.01 && within > 0.9, "median {median:.4}, within 2% {within:.3}");
+}
+
+#[test]
+fn every_stage_of_a_cycle_runs_in_order_and_timing_it_changes_nothing() {
+    let s = default();
+    let (mut timed, mut plain) = (founder(&s, 1), founder(&s, 1));
+    timed.enable_stage_clock();
+    let (a, b) = (until_division(&mut timed, 600.0), until_division(&mut plain, 600.0));
+    assert_eq!(a.time_s, b.time_s);
+    for (x, y) in a.daughters.iter().zip(&b.daughters) {
+        assert_eq!(x.state(), y.state(), "a timed cell's daughters equal an untimed cell's");
+    }
+    let clock = timed.stage_clock().unwrap();
+    let steps = timed.state().steps;
+    let membrane_steps = steps / s.membrane.steps_per_membrane_step as u64;
+    assert_eq!(clock.calls(Stage::Chemistry), steps);
+    for stage in [Stage::Health, Stage::Osmosis, Stage::Motion, Stage::Shape, Stage::Remap, Stage::Exchange] {
+        assert_eq!(clock.calls(stage), membrane_steps, "{} once per membrane step", stage.name());
+    }
+    assert_eq!(clock.calls(Stage::Division), 1);
+    // The last membrane step found the neck, so it never asked about survival.
+    assert_eq!(clock.calls(Stage::Survival), membrane_steps - 1);
+    let neck = clock.calls(Stage::Neck);
+    assert!(neck > 0 && neck <= membrane_steps, "the neck searched {neck} times in {membrane_steps} steps");
+    assert_eq!(clock.calls(Stage::Budget) + clock.calls(Stage::Noise), 0, "no audit and no noise were asked");
+    let total: f64 = clock.times().iter().map(|t| t.seconds).sum();
+    assert!(total > 0.0 && clock.seconds(Stage::Chemistry) > 0.0);
 }
