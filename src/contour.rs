@@ -59,6 +59,11 @@ impl Contour {
         self.x.len()
     }
 
+    /// The points (x, y), µm, in order.
+    pub fn points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.x.iter().copied().zip(self.y.iter().copied())
+    }
+
     pub fn is_empty(&self) -> bool {
         self.x.is_empty()
     }

@@ -26,6 +26,7 @@ pub mod division;
 pub mod error;
 pub mod fate;
 pub mod fields;
+pub mod frames;
 pub mod identity;
 pub mod kernel;
 pub mod lattice;

@@ -2,12 +2,12 @@
 //! with its samples, its record and, when it divides, its daughters.
 
 use serde::{Deserialize, Serialize};
-use std::path::PathBuf;
 
 use crate::error::Error;
 use crate::fate::Fate;
+use crate::frames::FrameQueue;
 use crate::output::mcap::{ContourFrame, GridFrame};
-use crate::pictures::fields_picture;
+use crate::pictures::Portrait;
 use crate::pipeline::EndOfLife;
 use crate::pipeline::Protocell;
 use crate::population::{Agent, Offspring, Progress, Retired};
@@ -21,8 +21,8 @@ pub struct Settings {
     pub end_step: u64,
     pub sample_every: u64,
     pub snapshot_every: u64,
-    /// Where to write PNG frames at the snapshot interval, if anywhere.
-    pub frames_dir: Option<PathBuf>,
+    /// Where to send a PNG frame at each snapshot interval, if anywhere ([`crate::frames`]).
+    pub frames: Option<FrameQueue>,
 }
 
 /// What one life leaves for the output files.
@@ -31,15 +31,13 @@ pub struct Life {
     pub record: CellRecord,
     pub samples: Vec<TimeseriesRow>,
     pub division: Option<DivisionRow>,
-    /// Picture of the cell at the end of the run, if it was still alive, as PNG bytes (a few kB;
-    /// the raw canvas is ~0.8 MB, which a population of thousands of cells cannot hold).
-    pub final_picture: Option<Vec<u8>>,
+    /// What the picture of the cell at the end of the run shows, if it was still alive.
+    pub final_picture: Option<Portrait>,
     /// Fields and contour at every snapshot interval, for run.mcap.
     pub snapshots: Vec<(GridFrame, ContourFrame)>,
 }
 
-/// The cell's fields and contour as MCAP frames; the contour is coloured by total pressure, blue
-/// (lowest) through white to red (highest).
+/// The cell's fields and contour as MCAP frames, with the total pressure at each contour point.
 pub fn snapshot(cell: &Protocell) -> (GridFrame, ContourFrame) {
     let time_ns = (cell.state().time_s * 1e9).round() as u64;
     let l = cell.lattice();
@@ -49,22 +47,25 @@ pub fn snapshot(cell: &Protocell) -> (GridFrame, ContourFrame) {
         .collect();
     let grid =
         GridFrame { time_ns, cell_id: cell.id(), origin: (l.x0, l.y0), cell_size: l.dx, nx: l.nx, ny: l.ny, fields };
-    let c = &cell.state().contour;
-    let p = cell.pressure();
-    let (lo, hi) = p.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
-    let colours = p
-        .iter()
-        .map(|&v| {
-            let t = if hi > lo { ((v - lo) / (hi - lo)) as f32 } else { 0.5 };
-            if t < 0.5 {
-                [2.0 * t, 2.0 * t, 1.0, 1.0]
-            } else {
-                [1.0, 2.0 - 2.0 * t, 2.0 - 2.0 * t, 1.0]
-            }
-        })
-        .collect();
-    let points = c.x.iter().copied().zip(c.y.iter().copied()).collect();
-    (grid, ContourFrame { time_ns, cell_id: cell.id(), points, colours, pressure_pa: p })
+    let points = cell.state().contour.points().collect();
+    (grid, ContourFrame { time_ns, cell_id: cell.id(), points, pressure_pa: cell.pressure() })
+}
+
+/// What a picture of the cell shows, for the writers to draw ([`crate::pictures`]).
+pub fn portrait(cell: &Protocell) -> Portrait {
+    let l = cell.lattice();
+    let f = |s: Species| cell.fields().species(s).to_vec();
+    Portrait {
+        nx: l.nx,
+        ny: l.ny,
+        origin: (l.x0, l.y0),
+        dx: l.dx,
+        inside: cell.masks().inside.iter().map(|&m| m > 0.0).collect(),
+        g1: f(Species::G1),
+        g2: f(Species::G2),
+        g0: f(Species::G0),
+        contour: cell.state().contour.points().collect(),
+    }
 }
 
 /// A cell with the settings of its run.
@@ -113,7 +114,7 @@ impl<'a> Agent for CellTask<'a> {
                     record: record(&cell, birth, end, Fate::Alive, String::new()),
                     samples,
                     division: None,
-                    final_picture: Some(fields_picture(&cell).encode_png()),
+                    final_picture: Some(portrait(&cell)),
                     snapshots,
                 };
                 return Ok((life, None));
@@ -133,9 +134,9 @@ impl<'a> Agent for CellTask<'a> {
                     }
                     if now % st.snapshot_every == 0 {
                         snapshots.push(snapshot(&cell));
-                        if let Some(dir) = &st.frames_dir {
+                        if let Some(frames) = &st.frames {
                             let name = format!("cell{:06}_t{:08.1}.png", cell.id(), cell.state().time_s);
-                            fields_picture(&cell).save_png(&dir.join(name))?;
+                            frames.send(name, portrait(&cell))?;
                         }
                     }
                 }

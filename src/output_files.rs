@@ -13,11 +13,12 @@ use crate::error::Error;
 use crate::fate::Fate;
 use crate::life::Life;
 use crate::lineage::{Labels, Lineage};
-use crate::output::atomic::{write_atomic, write_bytes};
+use crate::output::atomic::write_atomic;
 use crate::output::digest::digest;
 use crate::output::mcap::{write_mcap, EventRecord, Level, McapContent, Metadata, Stream};
 use crate::output::table::write_parquet_groups;
 use crate::output::Manifest;
+use crate::pictures::fields_picture;
 use crate::records::{cells, divisions, timeseries, DivisionRow, TimeseriesRow};
 
 /// Rows per Parquet row group: each table is written one group at a time.
@@ -106,7 +107,7 @@ fn timeseries_and_pictures(out_dir: &Path, archive: &Archive, put: &mut Put) -> 
             let id = life.record.cell_id;
             let name =
                 if finals == 1 { "final_fields.png".to_owned() } else { format!("final_fields_cell{id:06}.png") };
-            write_bytes(&out_dir.join(&name), picture)?;
+            fields_picture(picture).save_png(&out_dir.join(&name))?;
             pictures.push(name);
         }
         rows.extend(life.samples);

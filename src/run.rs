@@ -13,6 +13,7 @@ use std::time::{Duration, Instant};
 
 use crate::archive::{journal_dir, spill_path, Archive};
 use crate::error::Error;
+use crate::frames::{draw, FrameQueue};
 use crate::life::{CellTask, Settings};
 use crate::output::journal::Journal;
 use crate::output::lock::LOCK_FILE;
@@ -181,34 +182,44 @@ fn execute(
     let seed = manifest.seed;
     let start = Instant::now();
     let steps = |t: f64| ((t / physics.dt).round() as u64).max(1);
-    let settings = Settings {
-        end_step: steps(scenario.meta.t_end_s),
-        sample_every: steps(scenario.output.sample_interval_s),
-        snapshot_every: steps(scenario.output.snapshot_interval_s),
-        frames_dir,
-    };
+    let end_step = steps(scenario.meta.t_end_s);
     let done: BTreeSet<u64> = archive.entries().iter().map(|e| e.id).collect();
     let mine = |k: &u32| opts.share.is_none_or(|s| s.takes(*k));
-    let founders = (0..scenario.population.founders).filter(mine).filter(|&k| !done.contains(&u64::from(k)));
-    let mut agents: Vec<CellTask> =
-        founders.map(|k| CellTask { cell: Protocell::founder(&physics, seed, k), settings: &settings }).collect();
-    agents.extend(
-        waiting.into_iter().map(|s| CellTask { cell: Protocell::restore(&physics, seed, s), settings: &settings }),
-    );
+    let founders: Vec<u32> =
+        (0..scenario.population.founders).filter(mine).filter(|&k| !done.contains(&u64::from(k))).collect();
 
     let recorder = Recorder::new(out_dir, manifest, archive, opts.checkpoint.unwrap_or(CHECKPOINT_EVERY))?;
     recorder.write(RunStatus::Running)?;
     let progress = opts.progress.clone().unwrap_or_default();
     let threads = opts.threads.max(1);
     let outcome = std::thread::scope(|scope| {
+        let (frames, drawn) = match &frames_dir {
+            Some(dir) => {
+                let (queue, received) = FrameQueue::new();
+                (Some(queue), Some(scope.spawn(move || draw(dir, received))))
+            }
+            None => (None, None),
+        };
+        let settings = Settings {
+            end_step,
+            sample_every: steps(scenario.output.sample_interval_s),
+            snapshot_every: steps(scenario.output.snapshot_interval_s),
+            frames,
+        };
+        let task = |cell| CellTask { cell, settings: &settings };
+        let mut agents: Vec<CellTask> = founders.iter().map(|&k| task(Protocell::founder(&physics, seed, k))).collect();
+        agents.extend(waiting.into_iter().map(|s| task(Protocell::restore(&physics, seed, s))));
         let checkpoints = scope.spawn(|| {
             // A checkpoint that cannot be written (a full disk) stops the run.
             recorder.checkpoints().inspect_err(|_| progress.stop.store(true, std::sync::atomic::Ordering::Relaxed))
         });
         let result = schedule(agents, policy(scenario, seed), threads, &progress, &recorder);
+        // The last frame queue closes with the settings, and the frame writer finishes.
+        drop(settings);
+        let drawn = drawn.map_or(Ok(()), |h| h.join().expect("the frame writer does not panic"));
         recorder.stop_checkpoints();
         let written = checkpoints.join().expect("the checkpoint thread does not panic");
-        written.and(result)
+        drawn.and(written).and(result)
     });
     match outcome {
         Ok(()) => recorder.write(RunStatus::Complete)?,
@@ -221,7 +232,7 @@ fn execute(
     Ok(RunSummary {
         out_dir: out_dir.to_owned(),
         archive: recorder.into_archive(),
-        t_end_s: settings.end_step as f64 * physics.dt,
+        t_end_s: end_step as f64 * physics.dt,
         wall_s: start.elapsed().as_secs_f64(),
     })
 }

@@ -12,6 +12,12 @@ use crate::error::Error;
 
 const EXTENSION: &str = "unit";
 
+/// The layout of the units this program writes and reads, kept in the journal's `FORMAT` file.
+/// A journal without one is format 1. Format 2: pictures as the data they show, contours
+/// without colours.
+const FORMAT: u32 = 2;
+const FORMAT_FILE: &str = "FORMAT";
+
 /// A directory of committed units, each named by a u64 key.
 #[derive(Debug, Clone)]
 pub struct Journal {
@@ -19,11 +25,29 @@ pub struct Journal {
 }
 
 impl Journal {
-    /// The journal in `dir`, created if missing.
+    /// The journal in `dir`, created if missing; one written in another format is refused.
     pub fn open(dir: &Path) -> Result<Journal, Error> {
         std::fs::create_dir_all(dir)
             .map_err(|e| Error::Path { path: dir.to_owned(), reason: format!("cannot create the journal: {e}") })?;
-        Ok(Journal { dir: dir.to_owned() })
+        let journal = Journal { dir: dir.to_owned() };
+        let marker = dir.join(FORMAT_FILE);
+        let found = match std::fs::read_to_string(&marker) {
+            Ok(text) => {
+                text.trim().parse::<u32>().map_err(|_| unreadable(&marker, format!("not a format: {text:?}")))?
+            }
+            Err(_) if journal.keys()?.is_empty() => {
+                write_bytes(&marker, format!("{FORMAT}\n").as_bytes())?;
+                FORMAT
+            }
+            Err(_) => 1,
+        };
+        if found != FORMAT {
+            let reason = format!(
+                "journal format {found}, but this protocell reads format {FORMAT}: finish the run with the version that started it, or start it again"
+            );
+            return Err(Error::Path { path: dir.to_owned(), reason });
+        }
+        Ok(journal)
     }
 
     /// Commits one unit under `key`; once this returns, the unit survives a crash.
@@ -85,6 +109,20 @@ mod tests {
         assert_eq!(prefix, 2, "a prefix of the layout reads alone");
         assert_eq!(units[0], (1, vec![0.1]));
         assert!(units[1].1[0].is_nan() && units[1].1[1].to_bits() == (-0.0f64).to_bits());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_journal_of_another_format_is_refused_with_both_formats_named() {
+        let dir = std::env::temp_dir().join(format!("protocell-journal-format-{}", std::process::id()));
+        let j = Journal::open(&dir).unwrap();
+        j.commit(1, &1u64).unwrap();
+        assert!(Journal::open(&dir).is_ok(), "this program reopens its own journal");
+        std::fs::remove_file(dir.join(FORMAT_FILE)).unwrap();
+        let e = Journal::open(&dir).unwrap_err().to_string();
+        assert!(e.contains("journal format 1") && e.contains(&format!("reads format {FORMAT}")), "{e}");
+        std::fs::write(dir.join(FORMAT_FILE), "3\n").unwrap();
+        assert!(Journal::open(&dir).unwrap_err().to_string().contains("journal format 3"));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -31,14 +31,29 @@ pub struct GridFrame {
     pub fields: Vec<(String, Vec<f32>)>,
 }
 
-/// One closed contour with a colour and a value (total pressure, Pa) per point.
+/// One closed contour with a value (total pressure, Pa) per point.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ContourFrame {
     pub time_ns: u64,
     pub cell_id: u64,
     pub points: Vec<(f64, f64)>,
-    pub colours: Vec<[f32; 4]>,
     pub pressure_pa: Vec<f64>,
+}
+
+/// A colour per value: blue (lowest) through white to red (highest), RGBA.
+fn diverging_colours(values: &[f64]) -> Vec<[f32; 4]> {
+    let (lo, hi) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    values
+        .iter()
+        .map(|&v| {
+            let t = if hi > lo { ((v - lo) / (hi - lo)) as f32 } else { 0.5 };
+            if t < 0.5 {
+                [2.0 * t, 2.0 * t, 1.0, 1.0]
+            } else {
+                [1.0, 2.0 - 2.0 * t, 2.0 - 2.0 * t, 1.0]
+            }
+        })
+        .collect()
 }
 
 /// A life event: birth, division, fate or quarantine.
@@ -144,7 +159,9 @@ fn grid_message(g: &GridFrame) -> Value {
 
 fn contour_message(c: &ContourFrame) -> Value {
     let points: Vec<Value> = c.points.iter().map(|&(x, y)| json!({ "x": x, "y": y, "z": 0.0 })).collect();
-    let colors: Vec<Value> = c.colours.iter().map(|k| json!({ "r": k[0], "g": k[1], "b": k[2], "a": k[3] })).collect();
+    // The membrane coloured by its pressure.
+    let colours = diverging_colours(&c.pressure_pa);
+    let colors: Vec<Value> = colours.iter().map(|k| json!({ "r": k[0], "g": k[1], "b": k[2], "a": k[3] })).collect();
     json!({
         "deletions": [],
         "entities": [{
@@ -316,13 +333,8 @@ mod tests {
             ny: 1,
             fields: vec![("g1".into(), vec![k as f32])],
         };
-        let contour = |t: u64| ContourFrame {
-            time_ns: t,
-            cell_id: k,
-            points: vec![(0.0, 0.0)],
-            colours: vec![[1.0; 4]],
-            pressure_pa: vec![0.0],
-        };
+        let contour =
+            |t: u64| ContourFrame { time_ns: t, cell_id: k, points: vec![(0.0, 0.0)], pressure_pa: vec![0.0] };
         let times: Vec<u64> = (0..4).map(|i| (2 * k + 3 * i) * 1_000_000_000).collect();
         McapContent {
             grids: times.iter().map(|&t| grid(t)).collect(),
