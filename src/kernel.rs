@@ -52,7 +52,7 @@ pub fn step(
 
 multiversion! {
     /// [`step`] with a given chunk buffer.
-    fn step_with / step_portable(lattice: &Lattice, masks: &Masks, ex: &Exchange, k: &Coefficients, dt: f64, cur: &Fields, next: &mut Fields, rates: &mut Rates) {
+    fn step_with / step_portable, step_avx2, step_avx512(lattice: &Lattice, masks: &Masks, ex: &Exchange, k: &Coefficients, dt: f64, cur: &Fields, next: &mut Fields, rates: &mut Rates) {
         sweep(lattice, masks, ex, k, dt, cur, next, rates)
     }
 }
@@ -165,11 +165,12 @@ mod tests {
     use super::*;
     use crate::contour::Contour;
 
-    /// Every vector width the dispatcher may choose gives the portable result bit for bit.
-    #[test]
-    fn dispatched_step_equals_the_portable_step_bitwise() {
+    /// A disc on a lattice of several chunks, with water flowing through its membrane, and fields
+    /// that differ at every site.
+    fn case() -> (Lattice, Masks, Exchange, Coefficients, Fields) {
         let disc = Contour::circle(0.0, 0.0, 3.1, 0.3);
-        let lattice = Lattice::around(&disc, 0.5, 1.0);
+        let lattice = Lattice::around(&disc, 0.25, 1.0);
+        assert!(lattice.sites() > 3 * CHUNK, "{} sites", lattice.sites());
         let masks = Masks::classify(&lattice, &disc);
         let kinetics = Kinetics { k1: 1.0, k2: 1.2, k3: 0.5, rho1: 0.1, rho2: 0.1, rho3: 0.05, s1: 0.3, s2: 0.3 };
         let k = Coefficients {
@@ -181,15 +182,68 @@ mod tests {
         let c = std::array::from_fn(|z| {
             (0..lattice.sites()).map(|i| 0.5 + 0.3 * ((i * 7 + z * 13) % 17) as f64 / 17.0).collect()
         });
-        let cur = Fields { c };
-        let (mut a, mut b) = (cur.clone(), cur.clone());
         let jw: Vec<f64> = (0..disc.len()).map(|p| 0.05 * (p as f64).sin()).collect();
         let ex = Exchange::with_water(&lattice, &masks, &k.permeation, &[0.0, 0.2, 1.0, 1.0, 0.0], (&disc, &jw), 0.1);
-        step(&lattice, &masks, &ex, &k, 0.01, &cur, &mut a);
-        step_portable(&lattice, &masks, &ex, &k, 0.01, &cur, &mut b, &mut [[0.0; CHUNK]; 5]);
-        assert_ne!(a, cur);
+        (lattice, masks, ex, k, Fields { c })
+    }
+
+    /// The chunked sweep equals the update written site by site from its four neighbours, bit for
+    /// bit, on every site off the outer ring (which it leaves alone).
+    #[test]
+    fn the_chunked_sweep_equals_the_site_by_site_update() {
+        let (l, m, ex, k, cur) = case();
+        let dt = 0.01;
+        let mut swept = cur.clone();
+        step(&l, &m, &ex, &k, dt, &cur, &mut swept);
+        let nx = l.nx;
         for z in 0..5 {
-            assert!(a.c[z].iter().zip(&b.c[z]).all(|(x, y)| x.to_bits() == y.to_bits()), "species {z} differs");
+            let c = &cur.c[z];
+            for i in 0..l.sites() {
+                let (x, y) = (i % nx, i / nx);
+                let expected = if y == 0 || y + 1 == l.ny {
+                    c[i]
+                } else {
+                    let r = m.inside[i] * k.kinetics.rates(std::array::from_fn(|s| cur.c[s][i]))[z];
+                    let nb = [c[i + 1], c[i - 1], c[i + nx], c[i - nx]];
+                    let w = [m.east[i], m.east[i - 1], m.north[i], m.north[i - nx]];
+                    let src = k.diffusion[z].mul_add(
+                        face_sum(c[i], nb, w),
+                        membrane_inflow(ex.exchange[z][i], ex.carried[z][i], k.bath[z], c[i], r),
+                    );
+                    dt.mul_add(src, c[i])
+                };
+                assert_eq!(swept.c[z][i].to_bits(), expected.to_bits(), "species {z} at site ({x}, {y})");
+            }
+        }
+        assert_ne!(swept, cur);
+    }
+
+    /// Each wide version this CPU runs gives the portable result bit for bit, and the dispatcher
+    /// takes the widest (a CPU without AVX2 has none to compare: the test says so).
+    #[test]
+    fn every_vector_width_the_cpu_runs_equals_the_portable_step_bitwise() {
+        let (l, m, ex, k, cur) = case();
+        let run = |f: &dyn Fn(&mut Fields)| {
+            let mut out = cur.clone();
+            f(&mut out);
+            out
+        };
+        let portable = run(&|o| step_portable(&l, &m, &ex, &k, 0.01, &cur, o, &mut [[0.0; CHUNK]; 5]));
+        assert_eq!(run(&|o| step(&l, &m, &ex, &k, 0.01, &cur, o)), portable, "the dispatched step");
+        #[cfg(target_arch = "x86_64")]
+        {
+            let (avx2, avx512) = crate::simd::wide_support();
+            if avx2 {
+                // SAFETY: the CPU supports AVX2 and FMA (wide_support).
+                let wide = run(&|o| unsafe { step_avx2(&l, &m, &ex, &k, 0.01, &cur, o, &mut [[0.0; CHUNK]; 5]) });
+                assert_eq!(wide, portable, "AVX2");
+            }
+            if avx512 {
+                // SAFETY: the CPU supports AVX-512F and FMA (wide_support).
+                let wide = run(&|o| unsafe { step_avx512(&l, &m, &ex, &k, 0.01, &cur, o, &mut [[0.0; CHUNK]; 5]) });
+                assert_eq!(wide, portable, "AVX-512");
+            }
+            println!("compared with the portable step: AVX2 {avx2}, AVX-512 {avx512}");
         }
     }
 }

@@ -100,7 +100,7 @@ impl Masks {
 multiversion! {
     /// [`Masks::classify`], compiled for the widest vectors the CPU has (the nearest-segment
     /// search is most of it).
-    fn classify / classify_portable(lattice: &Lattice, contour: &Contour) -> Masks {
+    fn classify / classify_portable, classify_avx2, classify_avx512(lattice: &Lattice, contour: &Contour) -> Masks {
         classify_sites(lattice, contour)
     }
 }
@@ -219,6 +219,34 @@ mod tests {
                 assert_eq!(inside[idx] > 0.0, expected, "site ({i}, {j}) at ({x}, {y})");
             }
             assert!(inside.iter().any(|&v| v > 0.0));
+        }
+    }
+
+    /// Each wide version of the classification this CPU runs gives the portable masks bit for bit.
+    #[test]
+    fn every_vector_width_the_cpu_runs_classifies_as_the_portable_code() {
+        let star: Vec<(f64, f64)> = (0..90)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / 90.0;
+                let r = 3.0 + 0.8 * (4.0 * a).sin();
+                (r * a.cos(), r * a.sin())
+            })
+            .collect();
+        let contour = Contour::polygon(&star);
+        let lattice = Lattice::around(&contour, 0.3, 1.0);
+        let portable = classify_portable(&lattice, &contour);
+        assert_eq!(classify(&lattice, &contour), portable);
+        #[cfg(target_arch = "x86_64")]
+        {
+            let (avx2, avx512) = crate::simd::wide_support();
+            if avx2 {
+                // SAFETY: the CPU supports AVX2 and FMA (wide_support).
+                assert_eq!(unsafe { classify_avx2(&lattice, &contour) }, portable, "AVX2");
+            }
+            if avx512 {
+                // SAFETY: the CPU supports AVX-512F and FMA (wide_support).
+                assert_eq!(unsafe { classify_avx512(&lattice, &contour) }, portable, "AVX-512");
+            }
         }
     }
 }
