@@ -1,22 +1,38 @@
-//! Symmetry: the homogeneous state stays homogeneous without noise; mirror-symmetric data stays
+//! Symmetry: below the Turing band the homogeneous state is stable; mirror-symmetric data stays
 //! mirror-symmetric.
 
-use protocell::dispersion::steady_state;
+use protocell::dispersion::{analyse, steady_state};
 
 use crate::common::{fig3, founder, interior, run_for, scenario};
 
+/// Below the Turing band the homogeneous steady state is stable: on a disc too small for any
+/// unstable mode (the dipole's wavelength, 2πr/1.84, under the band's 4 µm), a 1% perturbation
+/// decays and the fields return to the steady state that `steady_state` computes.
 #[test]
-fn homogeneous_steady_state_stays_homogeneous_without_noise() {
-    let s = scenario("[membrane]\nrigid = true\ninitial_radius_um = 3.0\npermeability_um_s = { r1 = 0.0, r2 = 0.0, g1 = 0.0, g2 = 0.0, g0 = 0.0 }\n[noise]\ninitial_relative = 0.0\n");
-    let mut cell = founder(&s, 1);
-    run_for(&mut cell, 300.0);
+fn below_the_turing_band_a_perturbed_disc_returns_to_the_homogeneous_steady_state() {
+    let radius = 0.9;
+    let s = scenario(&format!(
+        "[lattice]\ndx_um = 0.125\ndt_s = 0.0005\n[membrane]\nrigid = true\ninitial_radius_um = {radius}\npermeability_um_s = {{ r1 = 0.0, r2 = 0.0, g1 = 0.0, g2 = 0.0, g0 = 0.0 }}\n"
+    ));
+    let d = analyse(&s.chemistry.kinetics(), &s.chemistry.d_um2_s, radius).unwrap();
+    let fastest = d.disc_modes.iter().map(|m| m.rate_per_s).fold(d.homogeneous_rate_per_s, f64::max);
+    assert!(fastest < 0.0, "no unstable mode fits a disc of {radius} µm: fastest rate {fastest}");
     let ss = steady_state(&s.chemistry.kinetics()).unwrap().to_array();
-    for z in 0..4 {
-        let v = interior(&cell, z);
-        let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &c| (a.min(c), b.max(c)));
-        assert!(hi - lo <= 1e-12 * hi, "species {z}: spread {}", hi - lo);
-        assert!((hi / ss[z] - 1.0).abs() < 1e-9, "species {z} left the steady state: {hi} vs {}", ss[z]);
-    }
+    let mut cell = founder(&s, 1);
+    let deviation = |cell: &protocell::Protocell| {
+        (0..4).flat_map(|z| interior(cell, z).into_iter().map(move |c| (c / ss[z] - 1.0).abs())).fold(0.0, f64::max)
+    };
+    let start = deviation(&cell);
+    assert!(start > 1e-3, "the perturbation: {start:.2e}");
+    // At least as fast as the slowest mode decays (−0.10/s; measured −0.22/s then −0.15/s), down
+    // to round-off (2e-12).
+    run_for(&mut cell, 100.0);
+    let (now, bound) = (deviation(&cell), start * (fastest * 100.0).exp());
+    println!("slowest mode {fastest:.4}/s; deviation {start:.2e} -> {now:.2e} in 100 s (bound {bound:.2e})");
+    assert!(now <= bound, "the deviation decays slower than the slowest mode: {now:.2e} > {bound:.2e}");
+    run_for(&mut cell, 100.0);
+    let end = deviation(&cell);
+    assert!(end < 1e-10, "the disc stays {end:.2e} away from the steady state");
 }
 
 #[test]
