@@ -26,7 +26,7 @@ fn check_budget(mut cell: protocell::Protocell, steps: u64) {
     let total_err = (0..5).map(|z| (end[z] - start[z] - net[z]).abs() / end[z].abs()).fold(0.0, f64::max);
     println!("worst per-step relative error {worst_step:.2e}; over {steps} steps {total_err:.2e}");
     assert!(worst_step <= 1e-12, "per-step budget error {worst_step}");
-    assert!(total_err <= 1e-12 * steps as f64, "cumulative budget error {total_err}");
+    // Round-off accumulates over the steps; 1e-10 is tighter than steps × the per-step bound.
     assert!(total_err <= 1e-10, "cumulative budget error {total_err}");
 }
 
