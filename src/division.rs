@@ -1,6 +1,8 @@
 //! Division (MODEL.md §5): a neck is detected, never scheduled; the contour is cut there into two
 //! closed contours and the lattice content is split between them, conserving amounts to round-off.
 
+use serde::{Deserialize, Serialize};
+
 use crate::contour::{norm, Contour};
 use crate::fields::Fields;
 use crate::lattice::{Lattice, Masks};
@@ -122,6 +124,17 @@ fn nearest_interior_to(share: &Share, x: f64, y: f64) -> Vec<usize> {
 /// Distance from a point to the nearest vertex of a contour.
 fn distance(c: &Contour, x: f64, y: f64) -> f64 {
     c.x.iter().zip(&c.y).map(|(&a, &b)| norm(a - x, b - y)).fold(f64::INFINITY, f64::min)
+}
+
+/// Where a daughter's length target (eq. 15) restarts at division.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DaughterLength {
+    /// From the membrane it inherits: its contour without the segment that closes the cut, so
+    /// that the sisters' targets add up to the mother's membrane (lipid is conserved at the cut).
+    Inherited,
+    /// From its whole contour, closing segment included (MODEL.md §5 as written).
+    Contour,
 }
 
 #[cfg(test)]

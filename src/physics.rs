@@ -1,12 +1,14 @@
 //! The read-only parameters a cell needs, derived once from a validated scenario.
 
 use crate::diffusion;
+use crate::division::DaughterLength;
 use crate::kernel::Coefficients;
 use crate::membrane::Mechanics;
 use crate::osmosis::{outside_osmolarity, rt_pa_per_molar};
-use crate::scenario::{DaughterLength, OsmoticSum, Scenario, SoluteFlux};
+use crate::scenario::{OsmoticSum, Scenario};
 use crate::species::PerSpecies;
 use crate::transport;
+use crate::transport::SoluteFlux;
 
 /// Parameters of the growing, deforming membrane and of division (absent for a rigid membrane).
 #[derive(Debug, Clone, Copy, PartialEq)]

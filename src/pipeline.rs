@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::budget::Budget;
 use crate::contour::Contour;
-use crate::division::{cut, find_neck, split, Neck, Share};
+use crate::division::{cut, find_neck, split, DaughterLength, Neck, Share};
 use crate::fate::Fate;
 use crate::fields::Fields;
 use crate::identity::Identity;
@@ -40,10 +40,10 @@ use crate::observables::polarization;
 use crate::osmosis::osmotic_pressure;
 pub use crate::physics::{Moving, Physics};
 use crate::remap::{reclassify, refit, transfer};
-use crate::scenario::{DaughterLength, SoluteFlux};
+
 use crate::species::{PerSpecies, Species};
 use crate::stages::{self, Stage, StageClock};
-use crate::transport::Exchange;
+use crate::transport::{Exchange, SoluteFlux};
 
 /// The state of one protocell: everything needed to continue it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

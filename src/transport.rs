@@ -18,6 +18,8 @@
 //! so Σ_i w_i dx Jw_i = dV/dt. A cell's first membrane step starts from Jw = 0. The exterior is a well-mixed bath at fixed
 //! concentrations.
 
+use serde::{Deserialize, Serialize};
+
 use crate::contour::Contour;
 use crate::lattice::{Lattice, Masks};
 use crate::species::PerSpecies;
@@ -119,6 +121,17 @@ impl Exchange {
 fn nearest_point(c: &Contour, p: (f64, f64)) -> usize {
     let d2 = |k: usize| (c.x[k] - p.0).powi(2) + (c.y[k] - p.1).powi(2);
     (0..c.len()).min_by(|&a, &b| d2(a).total_cmp(&d2(b))).unwrap_or(0)
+}
+
+/// The solute flux through the membrane (MODEL.md §3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SoluteFlux {
+    /// Eqs. 18-19: h·Pe/(e^Pe − 1)·Δc plus the convective Jw(1 − σ)c, with the water flux of
+    /// the moving membrane.
+    Patlak,
+    /// Eq. 13: h·Δc, as if no water crossed.
+    Diffusive,
 }
 
 #[cfg(test)]

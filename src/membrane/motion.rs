@@ -14,6 +14,8 @@
 //! step shrinks, so the motion converges in the membrane step. The number of points changes (by
 //! periodic spline, [`super::spline`]) only when the mean spacing leaves a band around its target.
 
+use serde::{Deserialize, Serialize};
+
 use rustfft::num_complex::Complex;
 use rustfft::FftPlanner;
 
@@ -21,7 +23,6 @@ use super::geometry::{arclengths, curvature, normals, smooth};
 use super::redistribution::equalise;
 use super::spline::spline_resample;
 use crate::contour::Contour;
-use crate::scenario::AreaLaw;
 
 /// Read-only parameters of the membrane motion.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -233,6 +234,18 @@ pub fn advance(
     let evolved = evolve(contour, &v, tension, m.numerical_bending, dt, m.marker_spacing);
     let water_flux = v.iter().zip(curvature(contour)).map(|(vk, kk)| vk - tension * kk).collect();
     Moved { contour: match_area(evolved, area + dt * wanted), pressure, tension, water_flux }
+}
+
+/// The law of the enclosed area (MODEL.md §4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AreaLaw {
+    /// The area target grows as the length does, `area_growth_factor` times as fast; the
+    /// multiplier λ1 holds the area to it.
+    Balanced,
+    /// Water flux of eq. 17: dA/dt = ∮ Lp P ds, with P the total pressure (osmotic minus
+    /// mechanical) at the membrane.
+    Water,
 }
 
 #[cfg(test)]

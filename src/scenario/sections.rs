@@ -4,9 +4,12 @@
 use serde::{Deserialize, Serialize};
 
 use super::param::{section, Param, Rule};
+use crate::division::DaughterLength;
 use crate::error::Invalid;
+use crate::membrane::motion::AreaLaw;
 use crate::reactions::Kinetics;
 use crate::species::PerSpecies;
+use crate::transport::SoluteFlux;
 
 section! {
     /// `[scenario]`: identity and duration of a run.
@@ -154,6 +157,14 @@ macro_rules! choice {
             $($(#[$vdoc])* $variant),+
         }
 
+        choice_param!($name);
+    };
+}
+
+/// [`Param`] for an enum of named choices (serde's snake_case names), defined here or by the
+/// physics module that uses it.
+macro_rules! choice_param {
+    ($name:ident) => {
         impl Param for $name {
             type Raw = $name;
             fn resolve(raw: Option<Self>, default: Self, _: &str, _: Rule) -> Result<Self, Invalid> {
@@ -165,6 +176,10 @@ macro_rules! choice {
         }
     };
 }
+
+choice_param!(AreaLaw);
+choice_param!(SoluteFlux);
+choice_param!(DaughterLength);
 
 choice! {
     /// How the population follows daughters.
@@ -179,46 +194,12 @@ choice! {
 }
 
 choice! {
-    /// The law of the enclosed area (MODEL.md §4).
-    AreaLaw {
-        /// The area target grows as the length does, `area_growth_factor` times as fast; the
-        /// multiplier λ1 holds the area to it.
-        Balanced,
-        /// Water flux of eq. 17: dA/dt = ∮ Lp P ds, with P the total pressure (osmotic minus
-        /// mechanical) at the membrane.
-        Water,
-    }
-}
-
-choice! {
-    /// The solute flux through the membrane (MODEL.md §3).
-    SoluteFlux {
-        /// Eqs. 18-19: h·Pe/(e^Pe − 1)·Δc plus the convective Jw(1 − σ)c, with the water flux of
-        /// the moving membrane.
-        Patlak,
-        /// Eq. 13: h·Δc, as if no water crossed.
-        Diffusive,
-    }
-}
-
-choice! {
     /// The species that make the osmotic pressure at the membrane (MODEL.md §4).
     OsmoticSum {
         /// Σ_j σ_j (c_in − c_out): each species as far as the membrane reflects it (eq. 17).
         Reflected,
         /// Σ_j (c_in − c_out) over all five species (eq. 21 as written).
         All,
-    }
-}
-
-choice! {
-    /// Where a daughter's length target (eq. 15) restarts at division.
-    DaughterLength {
-        /// From the membrane it inherits: its contour without the segment that closes the cut, so
-        /// that the sisters' targets add up to the mother's membrane (lipid is conserved at the cut).
-        Inherited,
-        /// From its whole contour, closing segment included (MODEL.md §5 as written).
-        Contour,
     }
 }
 
