@@ -10,10 +10,11 @@ use std::time::Duration;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use protocell::dispersion::analyse;
+use protocell::population::share::Share;
 use protocell::population::Progress;
-use protocell::run::{run, RunOptions};
-use protocell::share::Share;
-use protocell::{bench, Error, Scenario, Species};
+use protocell::study::bench;
+use protocell::study::run::{run, RunOptions};
+use protocell::{Error, Scenario, Species};
 
 #[derive(Parser)]
 #[command(
@@ -192,7 +193,7 @@ fn resumed_scenario(dir: &std::path::Path) -> anyhow::Result<Scenario> {
 
 /// `--task` and `--tasks`, or else the Slurm array's, from this process's environment.
 fn slurm_share(task: Option<usize>, tasks: Option<usize>) -> (Option<usize>, Option<usize>) {
-    protocell::share::requested(task, tasks, |k| std::env::var(k).ok())
+    protocell::population::share::requested(task, tasks, |k| std::env::var(k).ok())
 }
 
 fn load(path: &std::path::Path) -> anyhow::Result<Scenario> {
@@ -266,7 +267,7 @@ fn execute(command: Command) -> anyhow::Result<()> {
                     scope.spawn(|| show_progress(&progress, &done, scenario.meta.t_end_s));
                 }
                 let r = match &resume {
-                    Some(dir) => protocell::run::resume(dir, &opts),
+                    Some(dir) => protocell::study::run::resume(dir, &opts),
                     None => run(&scenario, &opts),
                 };
                 done.store(true, Ordering::Relaxed);
@@ -278,22 +279,22 @@ fn execute(command: Command) -> anyhow::Result<()> {
             }
         }
         Command::Sweep { sweep, out, task, tasks, threads } => {
-            let sw = protocell::sweep::Sweep::from_file(&sweep).map_err(Error::from)?;
+            let sw = protocell::study::sweep::Sweep::from_file(&sweep).map_err(Error::from)?;
             let (task, tasks) = slurm_share(task, tasks);
             let tasks = tasks.unwrap_or(1);
             let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&sw.name));
             let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-            let r = protocell::sweep::run_share(&sw, &out, task.unwrap_or(0), tasks, threads)?;
+            let r = protocell::study::sweep::run_share(&sw, &out, task.unwrap_or(0), tasks, threads)?;
             println!(
                 "{}: {} points × {} replicates = {} tasks; this share {}: {} run, {} resumed, {} already complete; output in {}",
                 sw.name, sw.points(), sw.replicates, r.total, r.mine, r.ran, r.resumed, r.skipped, out.display()
             );
         }
         Command::Stats { dir, json, parquet, from_generation, resamples, seed } => {
-            let options = protocell::stats::Options { from_generation, resamples, seed };
-            if protocell::sweep_stats::is_sweep(&dir) {
+            let options = protocell::study::stats::Options { from_generation, resamples, seed };
+            if protocell::study::sweep_stats::is_sweep(&dir) {
                 let out = parquet.unwrap_or_else(|| dir.clone());
-                let mut tables = protocell::sweep_stats::tables(&dir, options)?;
+                let mut tables = protocell::study::sweep_stats::tables(&dir, options)?;
                 for (name, df) in &mut tables {
                     protocell::output::table::write_parquet(&out.join(name), df, &[])?;
                 }
@@ -310,7 +311,7 @@ fn execute(command: Command) -> anyhow::Result<()> {
                     out.display()
                 );
             } else {
-                let st = protocell::stats::compute(&dir, options)?;
+                let st = protocell::study::stats::compute(&dir, options)?;
                 if let Some(out) = parquet {
                     std::fs::create_dir_all(&out)
                         .map_err(|e| Error::Path { path: out.clone(), reason: e.to_string() })?;
@@ -339,11 +340,11 @@ fn execute(command: Command) -> anyhow::Result<()> {
                 std::fs::create_dir_all(parent)
                     .map_err(|e| Error::Path { path: parent.to_owned(), reason: e.to_string() })?;
             }
-            let n = protocell::render::render(&dir, cell, &out, species)?;
+            let n = protocell::output::render::render(&dir, cell, &out, species)?;
             println!("{n} frames of cell {cell} in {}", out.display());
         }
-        Command::Check { scenario } if protocell::sweep::is_sweep_file(&scenario) => {
-            let sw = protocell::sweep::Sweep::from_file(&scenario).map_err(Error::from)?;
+        Command::Check { scenario } if protocell::study::sweep::is_sweep_file(&scenario) => {
+            let sw = protocell::study::sweep::Sweep::from_file(&scenario).map_err(Error::from)?;
             let axes: Vec<String> = sw.axes.iter().map(|a| format!("{} = [{}]", a.key, a.values.join(", "))).collect();
             println!("sweep {}: {} points × {} replicates, every point valid", sw.name, sw.points(), sw.replicates);
             for a in axes {
@@ -363,13 +364,13 @@ fn execute(command: Command) -> anyhow::Result<()> {
         }
         Command::Merge { dir } => {
             let command = std::env::args().collect::<Vec<_>>().join(" ");
-            let m = protocell::merge::merge(&dir, command)?;
+            let m = protocell::study::merge::merge(&dir, command)?;
             println!("{}: {} shares merged, {} cells", dir.display(), m.tasks, m.cells);
         }
         Command::Reproduce { dir, hashes_only, threads, keep } => {
             let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-            let opts = protocell::reproduce::Options { hashes_only, threads, keep };
-            let report = protocell::reproduce::reproduce(&dir, &opts)?;
+            let opts = protocell::study::reproduce::Options { hashes_only, threads, keep };
+            let report = protocell::study::reproduce::reproduce(&dir, &opts)?;
             print_reproduction(&dir, &report);
             if !report.identical() {
                 return Err(anyhow::anyhow!("{}: the re-run differs", dir.display()));
@@ -490,7 +491,7 @@ fn print_dispersion(d: &protocell::dispersion::Dispersion) {
     println!("fastest disc mode: n = {}, m = {}", d.disc_fastest.n, d.disc_fastest.m);
 }
 
-fn print_summary(name: &str, s: &protocell::run::RunSummary) -> Result<(), Error> {
+fn print_summary(name: &str, s: &protocell::study::run::RunSummary) -> Result<(), Error> {
     let mut fates: std::collections::BTreeMap<&str, usize> = Default::default();
     let cells = s.archive.entries();
     for c in cells {
@@ -561,8 +562,8 @@ fn show_progress(p: &Progress, done: &AtomicBool, t_end: f64) {
     }
 }
 
-fn print_reproduction(dir: &std::path::Path, report: &protocell::reproduce::Report) {
-    use protocell::reproduce::Verdict;
+fn print_reproduction(dir: &std::path::Path, report: &protocell::study::reproduce::Report) {
+    use protocell::study::reproduce::Verdict;
     let version = env!("CARGO_PKG_VERSION");
     if report.recorded_version != version {
         println!("note: {} was written by version {}, re-run with {version}", dir.display(), report.recorded_version);

@@ -9,8 +9,8 @@ pub mod bessel;
 use nalgebra::Matrix5;
 use serde::Serialize;
 
-use crate::reactions::Kinetics;
-use crate::species::PerSpecies;
+use crate::physics::reactions::Kinetics;
+use crate::physics::species::PerSpecies;
 
 /// The homogeneous steady state with both morphogens present: R10 = k1 R1 g1,
 /// k1 R1 = ρ1 + k3 g2 (and likewise for species 2), 2 k3 g1 g2 = ρ3 g0. For Table I,

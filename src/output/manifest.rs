@@ -9,7 +9,7 @@ use sha2::{Digest, Sha256};
 
 use super::atomic::write_bytes;
 use crate::error::Error;
-use crate::share::Share;
+use crate::population::share::Share;
 
 /// The run's identity; its key fields also go into every Parquet file.
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -10,10 +10,10 @@ pub mod table_one;
 
 use serde::Deserialize;
 
-use crate::diffusion::explicit_dt_limit;
 use crate::dispersion::steady_state;
 use crate::error::{Invalid, ScenarioError};
-use crate::species::PerSpecies;
+use crate::physics::diffusion::explicit_dt_limit;
+use crate::physics::species::PerSpecies;
 use param::{Entry, Param, RawSpecies, Rule};
 pub use sections::*;
 

@@ -8,7 +8,7 @@ use serde::de::DeserializeOwned;
 use serde::Deserialize;
 
 use crate::error::Invalid;
-use crate::species::{PerSpecies, Species};
+use crate::physics::species::{PerSpecies, Species};
 
 /// The range a numeric value must lie in. Every number must also be finite.
 #[derive(Debug, Clone, Copy)]

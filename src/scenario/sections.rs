@@ -4,12 +4,12 @@
 use serde::{Deserialize, Serialize};
 
 use super::param::{section, Param, Rule};
-use crate::division::DaughterLength;
 use crate::error::Invalid;
-use crate::membrane::motion::AreaLaw;
-use crate::reactions::Kinetics;
-use crate::species::PerSpecies;
-use crate::transport::SoluteFlux;
+use crate::physics::division::DaughterLength;
+use crate::physics::membrane::motion::AreaLaw;
+use crate::physics::reactions::Kinetics;
+use crate::physics::species::PerSpecies;
+use crate::physics::transport::SoluteFlux;
 
 section! {
     /// `[scenario]`: identity and duration of a run.

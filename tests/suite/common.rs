@@ -1,6 +1,6 @@
 //! Helpers shared by the tests.
 
-use protocell::pipeline::{Physics, Protocell};
+use protocell::cell::pipeline::{Physics, Protocell};
 use protocell::Scenario;
 
 /// The Fig. 3 scenario file, with extra TOML appended (later keys of a table must not repeat).
@@ -51,8 +51,8 @@ pub fn messages(dir: &std::path::Path) -> Vec<(String, u64, Vec<u8>)> {
 /// messages, lineage files, pictures), as `protocell reproduce` compares them.
 pub fn same_outputs(a: &std::path::Path, b: &std::path::Path, what: &str) {
     use protocell::output::digest::difference;
-    let files = protocell::output_files::output_files(a).unwrap();
-    assert_eq!(files, protocell::output_files::output_files(b).unwrap(), "{what}: the same files");
+    let files = protocell::record::write::output_files(a).unwrap();
+    assert_eq!(files, protocell::record::write::output_files(b).unwrap(), "{what}: the same files");
     for f in files {
         assert_eq!(difference(&a.join(&f), &b.join(&f)).unwrap(), None, "{what}: {f} differs");
     }

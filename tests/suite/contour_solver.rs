@@ -1,9 +1,9 @@
 //! Reference problems with known answers for the contour solver (`membrane::motion::evolve`):
 //! curve-shortening flow, a prescribed normal velocity field, and redistribution alone.
 
-use protocell::contour::{norm, Contour};
-use protocell::membrane::motion::evolve;
-use protocell::membrane::spline::spline_resample;
+use protocell::physics::contour::{norm, Contour};
+use protocell::physics::membrane::motion::evolve;
+use protocell::physics::membrane::spline::spline_resample;
 
 /// An ellipse with semi-axes a, b as a polygon of n points at equal steps of the parametric angle
 /// (so unequally spaced in arclength when a ≠ b).

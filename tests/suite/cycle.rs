@@ -1,11 +1,11 @@
 //! The growing, deforming, dividing protocell (Figs. 5-7): conservation through membrane motion and
 //! division, morphogen segregation, the pressure profile, repeated division.
 
-use protocell::division::find_neck;
-use protocell::observables::{centroid, dominant};
-use protocell::pipeline::{Division, EndOfLife};
-use protocell::run::{run, RunOptions};
-use protocell::stages::Stage;
+use protocell::cell::pipeline::{Division, EndOfLife};
+use protocell::cell::stages::Stage;
+use protocell::physics::division::find_neck;
+use protocell::physics::observables::{centroid, dominant};
+use protocell::study::run::{run, RunOptions};
 use protocell::{Protocell, Scenario, Species};
 
 use crate::common::founder;

@@ -1,8 +1,8 @@
 //! Pure diffusion of a Gaussian on an open lattice against the analytic solution.
 
-use protocell::contour::Contour;
-use protocell::identity::Identity;
-use protocell::pipeline::{Physics, Protocell};
+use protocell::cell::pipeline::{Physics, Protocell};
+use protocell::physics::contour::Contour;
+use protocell::population::identity::Identity;
 
 use crate::common::{scenario, NO_REACTIONS};
 

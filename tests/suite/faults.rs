@@ -1,7 +1,7 @@
 //! Numerical faults: a cell that blows up is quarantined, recorded and logged; the others go on.
 
-use protocell::fate::Fate;
-use protocell::run::{run, RunOptions};
+use protocell::cell::fate::Fate;
+use protocell::study::run::{run, RunOptions};
 use protocell::Scenario;
 
 #[test]
@@ -68,7 +68,9 @@ fn a_moving_cell_is_checked_before_each_membrane_step() {
     let contour = cell.state().contour.clone();
     cell.set_interior(|_, _| [0.1, 0.1, -1.0, 0.1, 0.0]);
     match cell.advance(2) {
-        Some(protocell::pipeline::EndOfLife::Ended(Fate::Quarantined, why)) => assert!(why.contains("step 5"), "{why}"),
+        Some(protocell::cell::pipeline::EndOfLife::Ended(Fate::Quarantined, why)) => {
+            assert!(why.contains("step 5"), "{why}")
+        }
         other => panic!("no quarantine at the membrane step: {other:?}"),
     }
     assert_eq!(cell.state().contour, contour, "the contour did not move on the planted value");

@@ -1,8 +1,8 @@
 //! Chemical Langevin noise: it breaks the symmetry the initial state lacks, and its amounts are
 //! accounted in the mass budget.
 
-use protocell::noise::{langevin_step, CellRng};
-use protocell::observables::domains;
+use protocell::physics::noise::{langevin_step, CellRng};
+use protocell::physics::observables::domains;
 
 use crate::common::{fig3, founder, run_for};
 

@@ -4,8 +4,8 @@ use std::collections::BTreeMap;
 
 use base64::Engine;
 use mcap::records::Record;
-use protocell::fate::Fate;
-use protocell::run::{run, RunOptions};
+use protocell::cell::fate::Fate;
+use protocell::study::run::{run, RunOptions};
 
 use crate::common::scenario;
 
@@ -76,16 +76,16 @@ fn mcap_round_trip() {
 
     // `render` reads the same file back into pictures.
     let gif = tmp.path().join("cell0.gif");
-    let n = protocell::render::render(tmp.path(), 0, &gif, None).unwrap();
+    let n = protocell::output::render::render(tmp.path(), 0, &gif, None).unwrap();
     assert_eq!(n, per_topic["/cell/0/fields"]);
     assert_eq!(&std::fs::read(&gif).unwrap()[..6], b"GIF89a");
     let frames = tmp.path().join("frames");
     let daughter = summary.cells().unwrap().into_iter().find(|c| c.generation == 1).unwrap().cell_id;
     let topic = format!("/cell/{daughter}/fields");
     assert_eq!(
-        protocell::render::render(tmp.path(), daughter, &frames, Some(protocell::Species::G0)).unwrap(),
+        protocell::output::render::render(tmp.path(), daughter, &frames, Some(protocell::Species::G0)).unwrap(),
         per_topic[&topic]
     );
     assert_eq!(std::fs::read_dir(&frames).unwrap().count(), per_topic[&topic]);
-    assert!(protocell::render::render(tmp.path(), 99, &gif, None).is_err(), "an unknown cell is an error");
+    assert!(protocell::output::render::render(tmp.path(), 99, &gif, None).is_err(), "an unknown cell is an error");
 }

@@ -6,7 +6,7 @@
 //! a change of 1e-6 in its initial radius (250.0 → 246.6 s), so one trajectory measures its own
 //! sensitivity, not the scheme's error.
 
-use protocell::run::{run, RunOptions};
+use protocell::study::run::{run, RunOptions};
 
 use crate::common::scenario;
 
@@ -27,7 +27,7 @@ fn first_divisions(steps_per_membrane_step: u32, marker_spacing_um: f64) -> (f64
         8,
         "membrane step {steps_per_membrane_step}, spacing {marker_spacing_um}: every founder divides"
     );
-    let mean = |f: fn(&protocell::records::DivisionRow) -> f64| d.iter().map(f).sum::<f64>() / d.len() as f64;
+    let mean = |f: fn(&protocell::cell::rows::DivisionRow) -> f64| d.iter().map(f).sum::<f64>() / d.len() as f64;
     (mean(|x| x.time_s), mean(|x| x.area_fraction_a))
 }
 

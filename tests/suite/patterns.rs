@@ -1,6 +1,6 @@
 //! Fig. 3: a rigid disc of r = 3 µm polarizes into two halves; a disc of r = 6 µm forms stripes.
 
-use protocell::observables::domains;
+use protocell::physics::observables::domains;
 
 use crate::common::{fig3, founder, run_for};
 

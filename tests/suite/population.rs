@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use polars::prelude::*;
-use protocell::run::{run, RunOptions};
+use protocell::study::run::{run, RunOptions};
 use protocell::Scenario;
 
 use crate::common::{same_outputs, scenario};

@@ -1,6 +1,6 @@
 //! Same seed, same output; another seed, another initial perturbation.
 
-use protocell::run::{run, RunOptions};
+use protocell::study::run::{run, RunOptions};
 
 use crate::common::{fig3, founder};
 
@@ -9,7 +9,7 @@ fn initial_noise_is_a_function_of_seed_and_cell() {
     let s = fig3();
     assert_eq!(founder(&s, 1).fields(), founder(&s, 1).fields());
     assert_ne!(founder(&s, 1).fields(), founder(&s, 2).fields());
-    let physics = std::sync::Arc::new(protocell::pipeline::Physics::from_scenario(&s));
+    let physics = std::sync::Arc::new(protocell::cell::pipeline::Physics::from_scenario(&s));
     let other_cell = protocell::Protocell::founder(&physics, 1, 5);
     assert_ne!(founder(&s, 1).fields(), other_cell.fields());
 }

@@ -2,7 +2,7 @@
 //! one clear line naming the file, and never panics; a scenario it accepts builds its cells.
 
 use proptest::prelude::*;
-use protocell::pipeline::{Physics, Protocell};
+use protocell::cell::pipeline::{Physics, Protocell};
 use protocell::Scenario;
 
 const FILE: &str = "fuzz.toml";

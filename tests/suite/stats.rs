@@ -2,9 +2,9 @@
 //! figures are computed by hand.
 
 use polars::prelude::*;
-use protocell::fate::Fate;
-use protocell::run::{run, RunOptions};
-use protocell::stats::{compute, from_tables, Options};
+use protocell::cell::fate::Fate;
+use protocell::study::run::{run, RunOptions};
+use protocell::study::stats::{compute, from_tables, Options};
 
 use crate::common::scenario;
 

@@ -61,7 +61,7 @@ fn replicates_have_their_own_seeds_and_a_bad_axis_is_named() {
     let tmp = tempfile::tempdir().unwrap();
     let file = tmp.path().join("tiny.toml");
     std::fs::write(&file, SWEEP).unwrap();
-    let sw = protocell::sweep::Sweep::from_file(&file).unwrap();
+    let sw = protocell::study::sweep::Sweep::from_file(&file).unwrap();
     let tasks = sw.tasks().unwrap();
     assert_eq!(tasks.len(), 8);
     let mut seeds: Vec<u64> = tasks.iter().map(|t| t.seed).collect();

@@ -1,0 +1,559 @@
+//! One protocell and its time step, a fixed pipeline of named stages ([`Stage`]).
+//!
+//! Parameters ([`Physics`], read-only), state ([`CellState`], serializable) and scratch buffers are
+//! kept apart. Every step runs, in order:
+//! 1. `budget` (only when auditing): the amounts each process will move this step;
+//! 2. `chemistry`: reactions, diffusion and membrane transport (eqs. 13, 18-19) in one fused kernel
+//!    ([`kernel`]);
+//! 3. `noise` (when enabled): chemical Langevin kicks from the cell's stream;
+//!
+//! and then the clock advances. With a moving membrane, every `steps_per_update` steps also (a rigid
+//! cell runs only the health check, every 12 steps):
+//! 4. `health`: a non-finite or negative value quarantines the cell;
+//! 5. `osmosis`: the osmotic pressure at the contour points ([`crate::physics::osmosis`]);
+//! 6. `motion`: the contour moves under its pressure and growth laws ([`crate::physics::membrane`]);
+//! 7. `shape`: a contour that crosses itself or outgrows its area ruptures;
+//! 8. `remap`: the lattice is re-fitted if needed and sites re-classified, conserving amounts
+//!    ([`crate::physics::remap`]);
+//! 9. `exchange`: the membrane sites take the water flux of the move ([`crate::physics::transport`]);
+//! 10. `neck`, `division`, `survival`: division at a neck ([`crate::physics::division`]), extinction, stall.
+//!
+//! Every rule that ends a life is in one method, `judge`, asked at each point where a stage can
+//! end it. Each stage can be timed ([`Protocell::enable_stage_clock`]).
+
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
+
+use crate::cell::budget::Budget;
+use crate::cell::fate::Fate;
+pub use crate::cell::parameters::{Moving, Physics};
+use crate::physics::contour::Contour;
+use crate::physics::division::{cut, find_neck, split, DaughterLength, Neck, Share};
+use crate::physics::fields::Fields;
+use crate::physics::kernel;
+use crate::physics::lattice::{Lattice, Masks};
+use crate::physics::membrane::geometry::self_intersection;
+use crate::physics::membrane::{motion, Growth};
+use crate::physics::noise::{langevin_step, perturb, CellRng};
+use crate::physics::observables::polarization;
+use crate::physics::osmosis::osmotic_pressure;
+use crate::physics::remap::{reclassify, refit, transfer};
+use crate::population::identity::Identity;
+
+use crate::cell::stages::{self, Stage, StageClock};
+use crate::physics::species::{PerSpecies, Species};
+use crate::physics::transport::{Exchange, SoluteFlux};
+
+/// The state of one protocell: everything needed to continue it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CellState {
+    /// Id, parent, founder and generation ([`crate::population::identity`]).
+    pub identity: Identity,
+    pub birth_time_s: f64,
+    pub time_s: f64,
+    /// Chemistry steps since the start of the run (time = steps × dt).
+    pub steps: u64,
+    pub lattice: Lattice,
+    pub contour: Contour,
+    pub fields: Fields,
+    pub growth: Growth,
+}
+
+/// A measurement of a cell at one time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Sample {
+    pub time_s: f64,
+    pub length_um: f64,
+    /// The length eq. 15 prescribes now (the actual length for a rigid membrane).
+    pub length_target_um: f64,
+    pub area_um2: f64,
+    pub totals: PerSpecies<f64>,
+    pub polarization: f64,
+    pub pressure_min_pa: f64,
+    pub pressure_max_pa: f64,
+}
+
+/// Chemistry steps between two health checks of a rigid cell; a moving cell is checked before
+/// each membrane step.
+const HEALTH_CHECK_STEPS: u64 = 12;
+
+/// Repairs and rare paths taken, counted for the event log.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Counters {
+    pub lattice_refits: u64,
+    /// Sites that left the interior with no interior neighbour to take their contents.
+    pub stranded_sites: u64,
+}
+
+/// One protocell: state, the masks derived from its contour, scratch space and its random stream.
+#[derive(Debug, Clone)]
+pub struct Protocell {
+    state: CellState,
+    /// Shared by every cell of a run; read-only.
+    physics: Arc<Physics>,
+    /// The run seed; the cell's stream is (seed, id).
+    seed: u64,
+    masks: Masks,
+    /// Membrane coefficients of the sites, from the masks and the last move's water flux.
+    exchange: Exchange,
+    scratch: Fields,
+    rng: CellRng,
+    budget: Option<Budget>,
+    counters: Counters,
+    /// Wall time per stage, when timing ([`Protocell::enable_stage_clock`]).
+    clock: Option<StageClock>,
+}
+
+impl Protocell {
+    /// A founder: a circle of the initial radius at the origin, at the initial concentrations with
+    /// noise from the cell's stream.
+    pub fn founder(physics: &Arc<Physics>, run_seed: u64, k: u32) -> Protocell {
+        let contour = Contour::circle(0.0, 0.0, physics.initial_radius, physics.marker_spacing);
+        Protocell::with_contour(physics, run_seed, Identity::founder(k), contour)
+    }
+
+    /// A cell with the given contour, at the initial concentrations with noise.
+    pub fn with_contour(physics: &Arc<Physics>, run_seed: u64, identity: Identity, contour: Contour) -> Protocell {
+        let lattice = Lattice::around(&contour, physics.dx, physics.margin);
+        let masks = Masks::classify(&lattice, &contour);
+        let mut fields = Fields::filled(&masks, &physics.initial, &physics.bath);
+        let mut rng = CellRng::new(run_seed, identity.id);
+        perturb(&mut fields, &masks, physics.noise_amplitude, &mut rng);
+        let td = physics.moving.map_or(f64::INFINITY, |m| m.doubling_time_s);
+        let af = physics.moving.map_or(1.0, |m| m.area_growth_factor);
+        let growth = Growth::new(0.0, contour.length(), contour.area(), td, af);
+        let state = CellState { identity, birth_time_s: 0.0, time_s: 0.0, steps: 0, lattice, contour, fields, growth };
+        Protocell::from_state(physics, run_seed, state, masks, rng)
+    }
+
+    /// A cell restarted from its state at birth (the journal of an interrupted run): masks from
+    /// its contour, and its stream from (seed, id) as at birth.
+    pub fn restore(physics: &Arc<Physics>, seed: u64, state: CellState) -> Protocell {
+        let masks = Masks::classify(&state.lattice, &state.contour);
+        let rng = CellRng::new(seed, state.identity.id);
+        Protocell::from_state(physics, seed, state, masks, rng)
+    }
+
+    fn from_state(physics: &Arc<Physics>, seed: u64, state: CellState, masks: Masks, rng: CellRng) -> Protocell {
+        Protocell {
+            scratch: state.fields.clone(),
+            state,
+            physics: Arc::clone(physics),
+            seed,
+            exchange: Exchange::still(&masks, &physics.coefficients.permeation),
+            masks,
+            rng,
+            budget: None,
+            counters: Counters::default(),
+            clock: None,
+        }
+    }
+
+    pub fn state(&self) -> &CellState {
+        &self.state
+    }
+    pub fn id(&self) -> u64 {
+        self.state.identity.id
+    }
+    pub fn lattice(&self) -> &Lattice {
+        &self.state.lattice
+    }
+    pub fn masks(&self) -> &Masks {
+        &self.masks
+    }
+    pub fn exchange(&self) -> &Exchange {
+        &self.exchange
+    }
+    pub fn fields(&self) -> &Fields {
+        &self.state.fields
+    }
+    pub fn physics(&self) -> &Physics {
+        &self.physics
+    }
+    pub fn counters(&self) -> Counters {
+        self.counters
+    }
+    pub fn rng(&mut self) -> &mut CellRng {
+        &mut self.rng
+    }
+
+    /// Sets the interior concentrations of every species from `f(x, y)`; exterior sites keep the bath.
+    pub fn set_interior(&mut self, f: impl Fn(f64, f64) -> [f64; 5]) {
+        for i in 0..self.state.lattice.sites() {
+            if self.masks.inside[i] > 0.0 {
+                let (x, y) = self.state.lattice.centre(i);
+                for (z, v) in f(x, y).into_iter().enumerate() {
+                    self.state.fields.c[z][i] = v;
+                }
+            }
+        }
+        self.scratch = self.state.fields.clone();
+    }
+
+    /// Starts accumulating the mass budget from now on.
+    pub fn enable_budget(&mut self) {
+        self.budget = Some(Budget::default());
+    }
+
+    pub fn budget(&self) -> Option<&Budget> {
+        self.budget.as_ref()
+    }
+
+    /// Starts timing each stage from now on (for `protocell bench`; daughters are not timed).
+    pub fn enable_stage_clock(&mut self) {
+        self.clock = Some(StageClock::default());
+    }
+
+    pub fn stage_clock(&self) -> Option<&StageClock> {
+        self.clock.as_ref()
+    }
+
+    /// Amount of each species inside the membrane, M·µm².
+    pub fn totals(&self) -> PerSpecies<f64> {
+        self.state.fields.totals(&self.state.lattice, &self.masks)
+    }
+
+    /// Advances the cell by one chemistry step (and a membrane step when one is due). Returns how
+    /// the cell's life ended when it ends in this step.
+    pub fn step(&mut self) -> Option<EndOfLife> {
+        self.budget_stage();
+        self.chemistry_stage();
+        self.noise_stage();
+        let s = &mut self.state;
+        s.steps += 1;
+        s.time_s = s.steps as f64 * self.physics.dt;
+        let moving = self.physics.moving;
+        // Before every membrane step, so that the contour never moves on unphysical fields.
+        let health_every = moving.as_ref().map_or(HEALTH_CHECK_STEPS, |m| m.steps_per_update);
+        if !self.state.steps.is_multiple_of(health_every) {
+            return None;
+        }
+        if let Some(v) = self.judge(Checkpoint::Fields) {
+            return Some(self.conclude(v));
+        }
+        moving.and_then(|mv| self.membrane_stages(&mv))
+    }
+
+    fn budget_stage(&mut self) {
+        let Some(b) = self.budget.as_mut() else { return };
+        let t = stages::start(&self.clock);
+        let s = &self.state;
+        b.record_step(&s.lattice, &self.masks, &self.exchange, &self.physics.coefficients, self.physics.dt, &s.fields);
+        stages::stop(&mut self.clock, Stage::Budget, t);
+    }
+
+    fn chemistry_stage(&mut self) {
+        let t = stages::start(&self.clock);
+        let (s, p) = (&mut self.state, &self.physics);
+        kernel::step(&s.lattice, &self.masks, &self.exchange, &p.coefficients, p.dt, &s.fields, &mut self.scratch);
+        std::mem::swap(&mut s.fields, &mut self.scratch);
+        stages::stop(&mut self.clock, Stage::Chemistry, t);
+    }
+
+    fn noise_stage(&mut self) {
+        let p = &self.physics;
+        if p.langevin <= 0.0 {
+            return;
+        }
+        let t = stages::start(&self.clock);
+        let s = &mut self.state;
+        let k = &p.coefficients.kinetics;
+        let added = langevin_step(&s.lattice, &mut s.fields, &self.masks, k, p.dt, p.langevin, &mut self.rng);
+        if let Some(b) = self.budget.as_mut() {
+            b.record_noise(added);
+        }
+        stages::stop(&mut self.clock, Stage::Noise, t);
+    }
+
+    /// Advances by `n` steps or until the cell's life ends.
+    pub fn advance(&mut self, n: u64) -> Option<EndOfLife> {
+        (0..n).find_map(|_| self.step())
+    }
+
+    /// Advances until time `t_end` (s) or until the cell's life ends (then its end).
+    pub fn advance_to(&mut self, t_end: f64) -> Option<EndOfLife> {
+        let last = (t_end / self.physics.dt).round() as u64;
+        self.advance(last.saturating_sub(self.state.steps))
+    }
+
+    /// The end-of-life rules, all in one place. The step asks at each [`Checkpoint`], in the order
+    /// they come, so that a cell quarantined for its fields never moves, a ruptured contour is
+    /// never remapped, and division is looked for only on a valid, remapped cell.
+    fn judge(&mut self, at: Checkpoint<'_>) -> Option<Verdict> {
+        let s = &self.state;
+        match at {
+            Checkpoint::Fields => {
+                let t = stages::start(&self.clock);
+                let found = s.fields.first_unphysical();
+                stages::stop(&mut self.clock, Stage::Health, t);
+                let (z, i, v) = found?;
+                let (x, y) = s.lattice.centre(i);
+                let species = Species::ALL[z].name();
+                let why =
+                    format!("{species} = {v:e} M at ({x:.2}, {y:.2}) µm, step {}, t = {:.4} s", s.steps, s.time_s);
+                Some(Verdict::End(Fate::Quarantined, why))
+            }
+            Checkpoint::Moved(contour) => {
+                let t = stages::start(&self.clock);
+                let why = rupture(contour);
+                stages::stop(&mut self.clock, Stage::Shape, t);
+                why.map(|why| Verdict::End(Fate::Ruptured, why))
+            }
+            Checkpoint::Refit(bigger) => (bigger.sites() > self.physics.max_sites).then(|| {
+                let why =
+                    format!("outgrew lattice.max_sites: {} sites needed at t = {:.1} s", bigger.sites(), s.time_s);
+                Verdict::End(Fate::Stalled, why)
+            }),
+            Checkpoint::Remapped(mv) => {
+                let age = s.time_s - s.birth_time_s;
+                if age >= mv.min_age_s {
+                    let t = stages::start(&self.clock);
+                    let neck = find_neck(&self.state.contour, mv.neck_threshold_um);
+                    stages::stop(&mut self.clock, Stage::Neck, t);
+                    if let Some(neck) = neck {
+                        return Some(Verdict::Divide(neck));
+                    }
+                }
+                let t = stages::start(&self.clock);
+                let tot = self.totals();
+                stages::stop(&mut self.clock, Stage::Survival, t);
+                if tot.g1 + tot.g2 < mv.extinct_amount {
+                    return Some(Verdict::End(Fate::Extinct, format!("g1 + g2 = {:.3e} M·µm²", tot.g1 + tot.g2)));
+                }
+                (age > mv.stall_age_s).then(|| Verdict::End(Fate::Stalled, format!("no division after {age:.0} s")))
+            }
+        }
+    }
+
+    /// Carries out a verdict: the daughters of a division, or the fate of a life that ends.
+    fn conclude(&mut self, verdict: Verdict) -> EndOfLife {
+        match verdict {
+            Verdict::End(fate, why) => EndOfLife::Ended(fate, why),
+            Verdict::Divide(neck) => {
+                let mv = self.physics.moving.expect("only a moving membrane divides");
+                let t = stages::start(&self.clock);
+                let division = self.divide(&neck, &mv);
+                stages::stop(&mut self.clock, Stage::Division, t);
+                EndOfLife::Divided(Box::new(division))
+            }
+        }
+    }
+
+    /// The membrane step: osmosis, motion, shape, remap and exchange, judged after each stage
+    /// that can end the life.
+    fn membrane_stages(&mut self, mv: &Moving) -> Option<EndOfLife> {
+        let t = self.state.time_s;
+        let g = self.state.growth;
+        let dt = mv.steps_per_update as f64 * self.physics.dt;
+        let started = stages::start(&self.clock);
+        let p_osm = self.osmotic();
+        stages::stop(&mut self.clock, Stage::Osmosis, started);
+        let started = stages::start(&self.clock);
+        let area_target = g.area_target(t);
+        let moved = motion::advance(
+            &self.state.contour,
+            &p_osm,
+            area_target,
+            g.area_rate_per_s * area_target,
+            g.length_target(t),
+            dt,
+            &mv.mechanics,
+        );
+        stages::stop(&mut self.clock, Stage::Motion, started);
+        if let Some(v) = self.judge(Checkpoint::Moved(&moved.contour)) {
+            return Some(self.conclude(v));
+        }
+        let area_rate = (moved.contour.area() - self.state.contour.area()) / dt;
+        let started = stages::start(&self.clock);
+        let bigger = refit(&self.state.lattice, &moved.contour, self.physics.margin);
+        if let Some(v) = bigger.as_ref().and_then(|b| self.judge(Checkpoint::Refit(b))) {
+            return Some(self.conclude(v));
+        }
+        let before = self.remap(moved.contour, bigger);
+        stages::stop(&mut self.clock, Stage::Remap, started);
+        let started = stages::start(&self.clock);
+        self.exchange = self.membrane_exchange(&before, &moved.water_flux, area_rate);
+        stages::stop(&mut self.clock, Stage::Exchange, started);
+        self.judge(Checkpoint::Remapped(mv)).map(|v| self.conclude(v))
+    }
+
+    /// Osmotic pressure at each contour point, Pa.
+    fn osmotic(&self) -> Vec<f64> {
+        let s = &self.state;
+        let p = &self.physics;
+        osmotic_pressure(&s.lattice, &self.masks, &s.fields, &s.contour, &p.osmotic_weights, p.outside_osmolarity, p.rt)
+    }
+
+    /// Total pressure at each contour point, Pa: osmotic alone for a rigid membrane; osmotic plus
+    /// mechanical and smoothed, as it drives the motion, for a moving one.
+    pub fn pressure(&self) -> Vec<f64> {
+        let p = self.osmotic();
+        match self.physics.moving {
+            Some(mv) => motion::total_pressure(&self.state.contour, &p, &mv.mechanics),
+            None => p,
+        }
+    }
+
+    /// The membrane sites' coefficients after a move of `contour` with `water_flux` at its points
+    /// that changed the area at `area_rate`.
+    fn membrane_exchange(&self, contour: &Contour, water_flux: &[f64], area_rate: f64) -> Exchange {
+        let (p, s) = (&self.physics, &self.state);
+        let h = &p.coefficients.permeation;
+        match p.solute_flux {
+            SoluteFlux::Patlak => {
+                let sigma = p.reflection.to_array();
+                Exchange::with_water(&s.lattice, &self.masks, h, &sigma, (contour, water_flux), area_rate)
+            }
+            SoluteFlux::Diffusive => Exchange::still(&self.masks, h),
+        }
+    }
+
+    /// Moves the cell's lattice content onto the new contour, on the `bigger` lattice when the
+    /// contour needs one, and returns the old contour.
+    fn remap(&mut self, contour: Contour, bigger: Option<Lattice>) -> Contour {
+        let s = &mut self.state;
+        let bath = self.physics.bath;
+        if let Some(bigger) = bigger {
+            s.fields = transfer(&s.lattice, &s.fields, &bigger, &bath);
+            s.lattice = bigger;
+            self.masks = Masks::classify(&s.lattice, &s.contour);
+            self.scratch = s.fields.clone();
+            self.counters.lattice_refits += 1;
+        }
+        let new = Masks::classify(&s.lattice, &contour);
+        let r = reclassify(&s.lattice, &self.masks, &new, &mut s.fields, &bath);
+        self.counters.stranded_sites += r.stranded as u64;
+        self.masks = new;
+        std::mem::replace(&mut s.contour, contour)
+    }
+
+    fn divide(&mut self, neck: &Neck, mv: &Moving) -> Division {
+        let s = &self.state;
+        let parts = cut(&s.contour, neck, mv.mechanics.marker_spacing);
+        let shares = split(
+            &s.lattice,
+            &self.masks,
+            &s.fields,
+            &parts,
+            self.physics.margin.max(neck.width_um + s.lattice.dx),
+            &self.physics.bath,
+        );
+        let parent_totals = self.totals();
+        let sums: Vec<[f64; 5]> = shares.iter().map(|sh| sh.fields.totals(&sh.lattice, &sh.masks).to_array()).collect();
+        let error = (0..5)
+            .map(|z| {
+                let p = parent_totals.to_array()[z];
+                ((sums[0][z] + sums[1][z]) - p).abs() / p.abs().max(1e-300)
+            })
+            .fold(0.0, f64::max);
+        let (ca, cb) = (parts[0].centroid(), parts[1].centroid());
+        let [a, b] = shares;
+        let [pa, pb] = parts;
+        let daughters = [self.daughter(0, a, pa, neck, mv), self.daughter(1, b, pb, neck, mv)];
+        Division {
+            parent_id: s.identity.id,
+            parent_generation: s.identity.generation,
+            time_s: s.time_s,
+            neck_width_um: neck.width_um,
+            axis_angle_rad: (cb.1 - ca.1).atan2(cb.0 - ca.0),
+            parent_totals,
+            mass_balance_rel_error: error,
+            daughters,
+        }
+    }
+
+    /// Daughter `side` (0 or 1) of this cell, with its lineage id and its own stream.
+    fn daughter(&self, side: u64, share: Share, contour: Contour, neck: &Neck, mv: &Moving) -> Protocell {
+        let s = &self.state;
+        let identity = s.identity.daughter(side);
+        let length = match mv.daughter_length {
+            DaughterLength::Inherited => contour.length() - neck.width_um,
+            DaughterLength::Contour => contour.length(),
+        };
+        let growth = Growth::new(s.time_s, length, contour.area(), mv.doubling_time_s, mv.area_growth_factor);
+        let state = CellState {
+            identity,
+            birth_time_s: s.time_s,
+            time_s: s.time_s,
+            steps: s.steps,
+            lattice: share.lattice,
+            contour,
+            fields: share.fields,
+            growth,
+        };
+        Protocell::from_state(&self.physics, self.seed, state, share.masks, CellRng::new(self.seed, identity.id))
+    }
+
+    /// Measures the cell now.
+    pub fn sample(&self) -> Sample {
+        let s = &self.state;
+        let area = s.contour.area();
+        let length = s.contour.length();
+        let p = self.pressure();
+        let fold = |f: fn(f64, f64) -> f64, init| p.iter().copied().filter(|v| v.is_finite()).fold(init, f);
+        Sample {
+            time_s: s.time_s,
+            length_um: length,
+            length_target_um: if self.physics.moving.is_some() { s.growth.length_target(s.time_s) } else { length },
+            area_um2: area,
+            totals: self.totals(),
+            polarization: polarization(&s.lattice, &self.masks, &s.fields, area),
+            pressure_min_pa: fold(f64::min, f64::INFINITY),
+            pressure_max_pa: fold(f64::max, f64::NEG_INFINITY),
+        }
+    }
+}
+
+/// Why a moved contour is no longer a cell, if it is not: it crossed itself, or its length outgrew
+/// what its area can hold (isoperimetric ratio 4πA/L² below 0.05; a circle has 1).
+fn rupture(c: &Contour) -> Option<String> {
+    let (a, l) = (c.area(), c.length());
+    let ratio = 4.0 * std::f64::consts::PI * a / (l * l);
+    if ratio.is_nan() || ratio < 0.05 {
+        return Some(format!("length {l:.2} µm outgrew area {a:.2} µm² (4πA/L² = {ratio:.3})"));
+    }
+    self_intersection(c).map(|(i, j)| format!("contour crosses itself between points {i} and {j}"))
+}
+
+/// A division: the cut and the two daughters, ready to be scheduled as independent cells.
+#[derive(Debug, Clone)]
+pub struct Division {
+    pub parent_id: u64,
+    pub parent_generation: u32,
+    pub time_s: f64,
+    pub neck_width_um: f64,
+    /// Angle of the line from daughter a's centroid to daughter b's, rad.
+    pub axis_angle_rad: f64,
+    /// Parent amounts just before the cut, M·µm².
+    pub parent_totals: PerSpecies<f64>,
+    /// Largest relative difference over species between the parent's amount and the daughters' sum.
+    pub mass_balance_rel_error: f64,
+    pub daughters: [Protocell; 2],
+}
+
+/// The points of a step at which a life can end, in the order they come.
+enum Checkpoint<'a> {
+    /// Before the membrane moves: the fields must be physical.
+    Fields,
+    /// The moved contour, before it is kept.
+    Moved(&'a Contour),
+    /// The larger lattice the moved contour needs.
+    Refit(&'a Lattice),
+    /// After the remap: division at a neck, extinction, stall by age.
+    Remapped(&'a Moving),
+}
+
+/// What the judge decided.
+enum Verdict {
+    Divide(Neck),
+    End(Fate, String),
+}
+
+/// How a life ended, reported by the step that ended it.
+#[derive(Debug, Clone)]
+pub enum EndOfLife {
+    Divided(Box<Division>),
+    /// A terminal fate other than division, with a reason.
+    Ended(Fate, String),
+}

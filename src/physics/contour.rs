@@ -1,0 +1,263 @@
+//! The membrane as a closed polygon of characteristic points Q_k (paper, Fig. 4).
+//!
+//! Points are stored counter-clockwise, so that the outward normal of the segment from Q_k to
+//! Q_{k+1} is its tangent turned clockwise.
+
+use serde::{Deserialize, Serialize};
+
+/// A closed contour, counter-clockwise, the last point joined to the first.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Contour {
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+}
+
+/// Euclidean length √(dx² + dy²), µm: one correctly rounded square root, the same on every
+/// platform (libm's `hypot`, which guards against overflow that µm-scale values cannot reach, is
+/// several times slower and not required to round the same everywhere).
+#[inline(always)]
+pub fn norm(dx: f64, dy: f64) -> f64 {
+    (dx * dx + dy * dy).sqrt()
+}
+
+impl Contour {
+    /// A circle of radius `r` centred at (`cx`, `cy`), with points about `spacing` apart. The number of
+    /// points is a multiple of 8 (at least 16) and the first octant is reflected into the others, so
+    /// the polygon has the exact mirror symmetries of the square lattice.
+    pub fn circle(cx: f64, cy: f64, r: f64, spacing: f64) -> Contour {
+        let n = ((std::f64::consts::TAU * r / spacing).ceil() as usize).max(16).next_multiple_of(8);
+        let octant = n / 8;
+        let unit = |k: usize| (std::f64::consts::TAU * k as f64 / n as f64).sin_cos();
+        // (cos, sin) of angle k·2π/n for k in one quadrant, built from the first octant.
+        let quadrant: Vec<(f64, f64)> = (0..2 * octant)
+            .map(|k| {
+                if k <= octant {
+                    let (s, c) = unit(k);
+                    (c, s)
+                } else {
+                    let (s, c) = unit(2 * octant - k);
+                    (s, c)
+                }
+            })
+            .collect();
+        let rotations = [(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0)];
+        let (x, y) = rotations
+            .iter()
+            .flat_map(|&(rc, rs)| quadrant.iter().map(move |&(c, s)| (rc * c - rs * s, rs * c + rc * s)))
+            .map(|(c, s)| (cx + r * c, cy + r * s))
+            .unzip();
+        Contour { x, y }
+    }
+
+    /// A polygon from its vertices, counter-clockwise.
+    pub fn polygon(points: &[(f64, f64)]) -> Contour {
+        let (x, y) = points.iter().copied().unzip();
+        Contour { x, y }
+    }
+
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// The points (x, y), µm, in order.
+    pub fn points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.x.iter().copied().zip(self.y.iter().copied())
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// The index after `k`, cyclically.
+    pub(crate) fn next(&self, k: usize) -> usize {
+        if k + 1 == self.len() {
+            0
+        } else {
+            k + 1
+        }
+    }
+
+    /// The index before `k`, cyclically.
+    pub(crate) fn prev(&self, k: usize) -> usize {
+        if k == 0 {
+            self.len() - 1
+        } else {
+            k - 1
+        }
+    }
+
+    /// Segments (start, end) in order.
+    pub(crate) fn segments(&self) -> impl Iterator<Item = ((f64, f64), (f64, f64))> + '_ {
+        (0..self.len()).map(|k| {
+            let j = self.next(k);
+            ((self.x[k], self.y[k]), (self.x[j], self.y[j]))
+        })
+    }
+
+    /// Enclosed area (shoelace formula), positive for a counter-clockwise contour. In 2D this is the
+    /// cell "volume" V of eq. 16.
+    pub fn area(&self) -> f64 {
+        0.5 * self.segments().map(|((x0, y0), (x1, y1))| x0 * y1 - x1 * y0).sum::<f64>()
+    }
+
+    /// Contour length; in 2D this is the membrane "area" A of eq. 15.
+    pub fn length(&self) -> f64 {
+        self.segments().map(|((x0, y0), (x1, y1))| norm(x1 - x0, y1 - y0)).sum()
+    }
+
+    /// Length of each segment, from point k to k + 1, µm.
+    pub fn segment_lengths(&self) -> Vec<f64> {
+        self.segments().map(|((x0, y0), (x1, y1))| norm(x1 - x0, y1 - y0)).collect()
+    }
+
+    /// Centroid of the enclosed region.
+    pub fn centroid(&self) -> (f64, f64) {
+        let (mut sx, mut sy) = (0.0, 0.0);
+        for ((x0, y0), (x1, y1)) in self.segments() {
+            let cross = x0 * y1 - x1 * y0;
+            sx += (x0 + x1) * cross;
+            sy += (y0 + y1) * cross;
+        }
+        let a6 = 6.0 * self.area();
+        (sx / a6, sy / a6)
+    }
+
+    /// Axis-aligned bounding box (xmin, ymin, xmax, ymax).
+    pub fn bounds(&self) -> (f64, f64, f64, f64) {
+        let fold = |v: &[f64]| v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &a| (lo.min(a), hi.max(a)));
+        let ((x0, x1), (y0, y1)) = (fold(&self.x), fold(&self.y));
+        (x0, y0, x1, y1)
+    }
+
+    /// Whether a point lies inside (even-odd rule).
+    pub fn contains(&self, px: f64, py: f64) -> bool {
+        let mut inside = false;
+        for ((x0, y0), (x1, y1)) in self.segments() {
+            if (y0 > py) != (y1 > py) && px < x0 + (py - y0) * (x1 - x0) / (y1 - y0) {
+                inside = !inside;
+            }
+        }
+        inside
+    }
+
+    /// Its segments laid out for repeated nearest-segment queries.
+    pub fn segment_table(&self) -> SegmentTable {
+        let n = self.len();
+        let column = || Vec::with_capacity(n);
+        let mut t = SegmentTable { x0: column(), y0: column(), tx: column(), ty: column(), l2: column() };
+        for ((x0, y0), (x1, y1)) in self.segments() {
+            let (tx, ty) = (x1 - x0, y1 - y0);
+            t.x0.push(x0);
+            t.y0.push(y0);
+            t.tx.push(tx);
+            t.ty.push(ty);
+            t.l2.push(tx * tx + ty * ty);
+        }
+        t
+    }
+}
+
+/// The segments of a contour as columns (start point, direction, squared length), for
+/// [`SegmentTable::nearest_normal`].
+#[derive(Debug, Clone)]
+pub struct SegmentTable {
+    x0: Vec<f64>,
+    y0: Vec<f64>,
+    tx: Vec<f64>,
+    ty: Vec<f64>,
+    l2: Vec<f64>,
+}
+
+impl SegmentTable {
+    /// The outward unit normal of the segment nearest to a point (the first one, in contour order,
+    /// of those at the least distance; zero-length segments never count).
+    ///
+    /// Every segment's squared distance is computed without branches, a block at a time, and the
+    /// least is kept per vector lane, so both loops vectorize (when inlined into a caller compiled
+    /// for wide vectors, as [`crate::physics::lattice::Masks::classify`] is); that is faster than pruning by
+    /// bounding boxes on contours of ~100 points.
+    #[inline(always)]
+    pub fn nearest_normal(&self, px: f64, py: f64) -> (f64, f64) {
+        const BLOCK: usize = 64;
+        const LANES: usize = 8;
+        // Each lane keeps the first least distance among the segments it sees, without branches;
+        // the least of the lanes' bests, and of equal ones the first, is the first least overall.
+        let (mut best, mut first) = ([f64::INFINITY; LANES], [usize::MAX; LANES]);
+        let mut d2 = [f64::INFINITY; BLOCK];
+        for start in (0..self.x0.len()).step_by(BLOCK) {
+            let m = BLOCK.min(self.x0.len() - start);
+            let r = start..start + m;
+            let (x0, y0, tx, ty) = (&self.x0[r.clone()], &self.y0[r.clone()], &self.tx[r.clone()], &self.ty[r.clone()]);
+            let l2 = &self.l2[r];
+            for i in 0..m {
+                // A zero-length segment gives 0/0: NaN, which is never less than the best.
+                let s = (((px - x0[i]) * tx[i] + (py - y0[i]) * ty[i]) / l2[i]).clamp(0.0, 1.0);
+                let (dx, dy) = (x0[i] + s * tx[i] - px, y0[i] + s * ty[i] - py);
+                d2[i] = dx * dx + dy * dy;
+            }
+            d2[m..].fill(f64::INFINITY);
+            for (c, lanes) in d2.chunks_exact(LANES).enumerate() {
+                for (l, &d) in lanes.iter().enumerate() {
+                    let better = d < best[l];
+                    best[l] = if better { d } else { best[l] };
+                    first[l] = if better { start + c * LANES + l } else { first[l] };
+                }
+            }
+        }
+        let mut lane = 0;
+        for l in 1..LANES {
+            if best[l] < best[lane] || (best[l] == best[lane] && first[l] < first[lane]) {
+                lane = l;
+            }
+        }
+        let at = first[lane];
+        if at == usize::MAX {
+            return (0.0, 0.0);
+        }
+        let l = self.l2[at].sqrt();
+        (self.ty[at] / l, -self.tx[at] / l)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The first segment, in contour order, at the least distance: the search written plainly.
+    fn first_nearest(c: &Contour, px: f64, py: f64) -> (f64, f64) {
+        let (mut best, mut normal) = (f64::INFINITY, (0.0, 0.0));
+        for ((x0, y0), (x1, y1)) in c.segments() {
+            let (tx, ty) = (x1 - x0, y1 - y0);
+            let l2 = tx * tx + ty * ty;
+            let s = (((px - x0) * tx + (py - y0) * ty) / l2).clamp(0.0, 1.0);
+            let (dx, dy) = (x0 + s * tx - px, y0 + s * ty - py);
+            if dx * dx + dy * dy < best {
+                (best, normal) = (dx * dx + dy * dy, (ty / l2.sqrt(), -tx / l2.sqrt()));
+            }
+        }
+        normal
+    }
+
+    #[test]
+    fn nearest_normal_is_the_first_of_the_nearest_segments() {
+        // A star of 150 points (more than one block of 64), a repeated point (a zero-length
+        // segment) and query points at vertices, where two segments are equally near.
+        let mut points: Vec<(f64, f64)> = (0..150)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / 150.0;
+                let r = 3.0 + 0.8 * (7.0 * a).sin();
+                (r * a.cos(), r * a.sin())
+            })
+            .collect();
+        points.insert(40, points[40]);
+        let star = Contour::polygon(&points);
+        let table = star.segment_table();
+        let queries = (0..400).map(|k| {
+            let a = 0.37 * k as f64;
+            (4.5 * (k as f64 / 400.0) * a.cos(), 4.5 * (k as f64 / 400.0) * a.sin())
+        });
+        for (px, py) in queries.chain(points.iter().copied()) {
+            assert_eq!(table.nearest_normal(px, py), first_nearest(&star, px, py), "at ({px}, {py})");
+        }
+    }
+}

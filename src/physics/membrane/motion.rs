@@ -1,0 +1,388 @@
+//! Motion of the characteristic points along their normals (eq. 23; MODEL.md §4).
+//!
+//! Total pressure at point k: P_k = P_osm,k − γ0 κ_k + κ_b [κ_ss + ½ κ (κ² − c0²)] (eq. 22 with
+//! physical signs: osmotic excess pushes out, tension resists bulging, bending resists departure from
+//! the spontaneous curvature c0 = 1/r0). The normal velocity is
+//! v_k = β (P̃_k − ⟨P̃⟩) − U·n_k + λ1 − T κ_k,
+//! with P̃ the pressure smoothed along the contour, U the rigid translation removed, λ1 the multiplier
+//! that makes the enclosed area follow its law, and T the tension that holds the length to eq. 15
+//! (negative, a bounded stretch, when the length lags).
+//! The tension and a small numerical bending term (k⁴) are integrated implicitly in Fourier space.
+//!
+//! The points are kept equally spaced by moves along the curve ([`super::redistribution`]), not by
+//! resampling: every operation of a step has an effect per unit of model time that vanishes as the
+//! step shrinks, so the motion converges in the membrane step. The number of points changes (by
+//! periodic spline, [`super::spline`]) only when the mean spacing leaves a band around its target.
+
+use serde::{Deserialize, Serialize};
+
+use rustfft::num_complex::Complex;
+use rustfft::FftPlanner;
+
+use super::geometry::{arclengths, curvature, normals, smooth};
+use super::redistribution::equalise;
+use super::spline::spline_resample;
+use crate::physics::contour::Contour;
+
+/// Read-only parameters of the membrane motion.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mechanics {
+    /// β = b/Δt of eq. 23, µm Pa⁻¹ s⁻¹.
+    pub beta: f64,
+    /// Standard deviation of the pressure smoothing along the contour, µm.
+    pub smoothing_um: f64,
+    /// Whether the rigid translation is removed from the pressure-driven velocity.
+    pub remove_translation: bool,
+    /// Gain of the length-holding tension, µm² s⁻¹ per unit relative excess length.
+    pub tension_gain: f64,
+    /// Largest negative tension (stretch) applied when the length lags its target, µm² s⁻¹; 0 makes
+    /// the length law one-sided (the prototype's).
+    pub max_stretch: f64,
+    /// Numerical bending of the implicit step, µm⁴ s⁻¹.
+    pub numerical_bending: f64,
+    /// How the enclosed area grows.
+    pub area_law: AreaLaw,
+    /// Lp of eq. 17, µm Pa⁻¹ s⁻¹ (water law).
+    pub hydraulic_conductivity: f64,
+    /// Relaxation time of the area towards its target, s (balanced law).
+    pub area_feedback_s: f64,
+    /// γ0, Pa µm.
+    pub surface_tension: f64,
+    /// κ_b, Pa µm³.
+    pub bending: f64,
+    /// c0 = 1/r0, µm⁻¹.
+    pub spontaneous_curvature: f64,
+    /// Spacing of the characteristic points, µm.
+    pub marker_spacing: f64,
+}
+
+/// A contour after one membrane step, with what drove it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Moved {
+    pub contour: Contour,
+    /// Smoothed total pressure at the points of the contour before the move, Pa.
+    pub pressure: Vec<f64>,
+    /// Tension applied, µm² s⁻¹.
+    pub tension: f64,
+    /// Outward normal velocity at the points of the contour before the move (pressure-driven part,
+    /// area multiplier and tension), µm/s: the water flux entering there (eq. 16).
+    pub water_flux: Vec<f64>,
+}
+
+/// Mechanical pressure (tension and bending) at each point of a uniformly sampled contour, Pa.
+pub fn mechanical_pressure(kappa: &[f64], ds: f64, m: &Mechanics) -> Vec<f64> {
+    let n = kappa.len();
+    let c0 = m.spontaneous_curvature;
+    (0..n)
+        .map(|k| {
+            let (a, b, c) = (kappa[(k + n - 1) % n], kappa[k], kappa[(k + 1) % n]);
+            let kss = (a - 2.0 * b + c) / (ds * ds);
+            -m.surface_tension * b + m.bending * (kss + 0.5 * b * (b * b - c0 * c0))
+        })
+        .collect()
+}
+
+/// Total pressure (osmotic plus mechanical) at the points of a uniformly sampled contour, smoothed
+/// along it, Pa. Points where the osmotic pressure could not be sampled take the mean of the others.
+pub fn total_pressure(contour: &Contour, p_osm: &[f64], m: &Mechanics) -> Vec<f64> {
+    let (_, l) = arclengths(contour);
+    let ds = l / contour.len() as f64;
+    let finite: Vec<f64> = p_osm.iter().copied().filter(|p| p.is_finite()).collect();
+    let fallback = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
+    let total: Vec<f64> = p_osm
+        .iter()
+        .zip(mechanical_pressure(&curvature(contour), ds, m))
+        .map(|(&p, mech)| if p.is_finite() { p } else { fallback } + mech)
+        .collect();
+    smooth(&total, ds, m.smoothing_um)
+}
+
+/// Removes from `v` its least-squares fit by a rigid translation, U·n.
+fn remove_translation(v: &mut [f64], n: &[(f64, f64)]) {
+    let (mut a, mut b, mut c, mut rx, mut ry) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for (&vk, &(nx, ny)) in v.iter().zip(n) {
+        a += nx * nx;
+        b += nx * ny;
+        c += ny * ny;
+        rx += vk * nx;
+        ry += vk * ny;
+    }
+    let det = a * c - b * b;
+    if det.abs() < 1e-300 {
+        return;
+    }
+    let (ux, uy) = ((c * rx - b * ry) / det, (a * ry - b * rx) / det);
+    for (vk, &(nx, ny)) in v.iter_mut().zip(n) {
+        *vk -= ux * nx + uy * ny;
+    }
+}
+
+thread_local! {
+    /// FFT plans by size, made once per thread (a plan is the same however often it is asked for;
+    /// making one costs more than using it on a contour of ~100 points).
+    static PLANNER: std::cell::RefCell<FftPlanner<f64>> = std::cell::RefCell::new(FftPlanner::new());
+}
+
+/// Implicit step of x_t = T x_ss − ν x_ssss on a uniformly sampled closed curve of length `l`.
+fn implicit_smoothing(c: &Contour, l: f64, tension: f64, nu: f64, dt: f64) -> Contour {
+    let n = c.len();
+    let mut z: Vec<Complex<f64>> = c.x.iter().zip(&c.y).map(|(&x, &y)| Complex::new(x, y)).collect();
+    let (forward, inverse) = PLANNER.with_borrow_mut(|p| (p.plan_fft_forward(n), p.plan_fft_inverse(n)));
+    forward.process(&mut z);
+    for (m, zm) in z.iter_mut().enumerate() {
+        let freq = if m <= n / 2 { m as f64 } else { m as f64 - n as f64 };
+        let k = std::f64::consts::TAU * freq / l;
+        *zm /= (1.0 + dt * (tension * k * k + nu * k.powi(4))) * n as f64;
+    }
+    inverse.process(&mut z);
+    Contour { x: z.iter().map(|v| v.re).collect(), y: z.iter().map(|v| v.im).collect() }
+}
+
+/// Shifts every point along its normal by the same distance so that the enclosed area is `target`:
+/// the area multiplier λ1 applied exactly, after the implicit step has taken its share (what is
+/// left: second order in the step, and the implicit step's departure from the exact polygon).
+fn match_area(mut c: Contour, target: f64) -> Contour {
+    for _ in 0..3 {
+        let shift = (target - c.area()) / c.length();
+        for (k, (nx, ny)) in normals(&c).into_iter().enumerate() {
+            c.x[k] += shift * nx;
+            c.y[k] += shift * ny;
+        }
+    }
+    c
+}
+
+/// Largest ratio between the mean spacing of the points and its target (either way) before the
+/// contour is resampled to the target spacing.
+pub const SPACING_TOLERANCE: f64 = 1.2;
+
+/// The contour with its number of points changed so that the mean spacing is `spacing`, by periodic
+/// spline, when the mean spacing has left [spacing / [`SPACING_TOLERANCE`], spacing ×
+/// [`SPACING_TOLERANCE`]]; otherwise unchanged.
+pub fn respace(c: Contour, spacing: f64) -> Contour {
+    let l = c.length();
+    let n = ((l / spacing).round() as usize).max(16);
+    let mean = l / c.len() as f64;
+    let outside = mean > SPACING_TOLERANCE * spacing || mean * SPACING_TOLERANCE < spacing;
+    if outside && n != c.len() {
+        spline_resample(&c, n)
+    } else {
+        c
+    }
+}
+
+/// The contour solver's step of `dt`: each point moves along its normal with velocity `v` (µm s⁻¹,
+/// outward positive), then the tension `tension` (µm² s⁻¹) and the bending `nu` (µm⁴ s⁻¹) act
+/// implicitly, the points are moved along the curve to equal spacing ([`equalise`]), and the point
+/// count follows the length ([`respace`]).
+pub fn evolve(c: &Contour, v: &[f64], tension: f64, nu: f64, dt: f64, spacing: f64) -> Contour {
+    let normal = normals(c);
+    let moved = Contour {
+        x: (0..c.len()).map(|k| c.x[k] + dt * v[k] * normal[k].0).collect(),
+        y: (0..c.len()).map(|k| c.y[k] + dt * v[k] * normal[k].1).collect(),
+    };
+    let l = moved.length();
+    respace(equalise(&implicit_smoothing(&moved, l, tension, nu, dt)), spacing)
+}
+
+/// The weight of each point's normal velocity in the rate of change of the polygon's area,
+/// dA/dt = Σ v_k w_k exactly to first order: half the chord from its predecessor to its successor,
+/// projected on its normal, µm.
+fn area_weights(c: &Contour, normal: &[(f64, f64)]) -> Vec<f64> {
+    (0..c.len())
+        .map(|k| {
+            let (p, q) = (c.prev(k), c.next(k));
+            0.5 * ((c.y[q] - c.y[p]) * normal[k].0 - (c.x[q] - c.x[p]) * normal[k].1)
+        })
+        .collect()
+}
+
+/// One membrane step of `dt`: `contour` has nearly equally spaced points, `p_osm` the osmotic
+/// pressure at its points (Pa), `area_target` and `area_rate` the balanced law's A* and dA*/dt,
+/// `length_target` L*.
+pub fn advance(
+    contour: &Contour,
+    p_osm: &[f64],
+    area_target: f64,
+    area_rate: f64,
+    length_target: f64,
+    dt: f64,
+    m: &Mechanics,
+) -> Moved {
+    let n = contour.len();
+    let l = contour.length();
+    let normal = normals(contour);
+    let pressure = total_pressure(contour, p_osm, m);
+    let mean = pressure.iter().sum::<f64>() / n as f64;
+    let mut v: Vec<f64> = pressure.iter().map(|p| m.beta * (p - mean)).collect();
+    if m.remove_translation {
+        remove_translation(&mut v, &normal);
+    }
+
+    let excess = (l - length_target) / length_target;
+    let tension = (m.tension_gain * excess).max(-m.max_stretch);
+    let area = contour.area();
+    let wanted = match m.area_law {
+        AreaLaw::Balanced => area_rate + (area_target - area) / m.area_feedback_s,
+        AreaLaw::Water => m.hydraulic_conductivity * mean * l,
+    };
+    let weights = area_weights(contour, &normal);
+    let flux: f64 = v.iter().zip(&weights).map(|(vk, wk)| vk * wk).sum();
+    let lambda1 = (wanted - flux + std::f64::consts::TAU * tension) / weights.iter().sum::<f64>();
+    v.iter_mut().for_each(|vk| *vk += lambda1);
+
+    let evolved = evolve(contour, &v, tension, m.numerical_bending, dt, m.marker_spacing);
+    let water_flux = v.iter().zip(curvature(contour)).map(|(vk, kk)| vk - tension * kk).collect();
+    Moved { contour: match_area(evolved, area + dt * wanted), pressure, tension, water_flux }
+}
+
+/// The law of the enclosed area (MODEL.md §4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AreaLaw {
+    /// The area target grows as the length does, `area_growth_factor` times as fast; the
+    /// multiplier λ1 holds the area to it.
+    Balanced,
+    /// Water flux of eq. 17: dA/dt = ∮ Lp P ds, with P the total pressure (osmotic minus
+    /// mechanical) at the membrane.
+    Water,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mech() -> Mechanics {
+        Mechanics {
+            beta: 1.9e-7,
+            smoothing_um: 0.4,
+            remove_translation: true,
+            tension_gain: 10.0,
+            max_stretch: 0.0,
+            numerical_bending: 0.0,
+            area_law: AreaLaw::Balanced,
+            hydraulic_conductivity: 4.1e-9,
+            area_feedback_s: 5.0,
+            surface_tension: 10.0,
+            bending: 0.1,
+            spontaneous_curvature: 1.0 / 6.0,
+            marker_spacing: 0.25,
+        }
+    }
+
+    #[test]
+    fn tension_pulls_in_and_bending_pushes_a_small_circle_out() {
+        let r = 2.0;
+        let c = Contour::circle(0.0, 0.0, r, 0.25);
+        let m = mech();
+        let p = mechanical_pressure(&curvature(&c), c.length() / c.len() as f64, &m);
+        let c0 = m.spontaneous_curvature;
+        let expected = -m.surface_tension / r + m.bending * 0.5 / r * (1.0 / (r * r) - c0 * c0);
+        assert!(p.iter().all(|&v| (v - expected).abs() < 1e-9 * expected.abs()), "{} vs {expected}", p[0]);
+        let bend_only = Mechanics { surface_tension: 0.0, ..m };
+        assert!(mechanical_pressure(&curvature(&c), 0.25, &bend_only)[0] > 0.0, "r < r0: bending favours growth");
+        let at_r0 = Contour::circle(0.0, 0.0, 6.0, 0.25);
+        assert!(mechanical_pressure(&curvature(&at_r0), 0.25, &bend_only)[0].abs() < 1e-12, "no bending stress at r0");
+    }
+
+    /// Σ v_k w_k is the polygon's rate of change of area when each point moves along its normal
+    /// with velocity v_k: against a finite difference on an unequally spaced, non-convex polygon.
+    #[test]
+    fn area_weights_give_the_first_order_area_change() {
+        let pts: Vec<(f64, f64)> = (0..60)
+            .map(|k| {
+                let u = std::f64::consts::TAU * k as f64 / 60.0;
+                let r = 2.0 + 0.5 * (3.0 * u).cos();
+                let a = u + 0.2 * u.sin();
+                (r * a.cos(), r * a.sin())
+            })
+            .collect();
+        let c = Contour::polygon(&pts);
+        let normal = normals(&c);
+        let v: Vec<f64> = (0..c.len()).map(|k| 0.3 + (0.7 * k as f64).sin()).collect();
+        let rate: f64 = v.iter().zip(area_weights(&c, &normal)).map(|(vk, wk)| vk * wk).sum();
+        let eps = 1e-6;
+        let moved = Contour {
+            x: (0..c.len()).map(|k| c.x[k] + eps * v[k] * normal[k].0).collect(),
+            y: (0..c.len()).map(|k| c.y[k] + eps * v[k] * normal[k].1).collect(),
+        };
+        let fd = (moved.area() - c.area()) / eps;
+        assert!((fd - rate).abs() < 1e-5 * rate.abs(), "finite difference {fd} vs Σ v w {rate}");
+    }
+
+    #[test]
+    fn a_pressure_dipole_is_a_translation_and_is_removed() {
+        let c = Contour::circle(0.3, 0.1, 2.0, 0.25);
+        let n = normals(&c);
+        let mut v: Vec<f64> = n.iter().map(|&(nx, ny)| 0.7 * nx - 0.2 * ny).collect();
+        remove_translation(&mut v, &n);
+        assert!(v.iter().all(|x| x.abs() < 1e-12));
+    }
+
+    #[test]
+    fn the_area_law_is_met_exactly_and_uniform_pressure_moves_nothing_else() {
+        let c = Contour::circle(0.0, 0.0, 1.75, 0.25);
+        let (a, l) = (c.area(), c.length());
+        let p = vec![2.4e6; c.len()];
+        let m = Mechanics { numerical_bending: 0.001, ..mech() };
+        let rate = 1e-3 * a;
+        let moved = advance(&c, &p, a, rate, l, 0.1, &m);
+        assert!(
+            (moved.contour.area() - (a + 0.1 * rate)).abs() < 1e-9 * a,
+            "area {} vs {}",
+            moved.contour.area(),
+            a + 0.1 * rate
+        );
+        let spread = |c: &Contour| {
+            let r: Vec<f64> = c.x.iter().zip(&c.y).map(|(x, y)| x.hypot(*y)).collect();
+            r.iter().cloned().fold(0.0, f64::max) - r.iter().cloned().fold(f64::INFINITY, f64::min)
+        };
+        assert!(spread(&moved.contour) < 1e-12, "still a circle: spread {}", spread(&moved.contour));
+    }
+
+    /// The water flux reported at the points carries the step's area change (eq. 16): Σ Jw_k w_k
+    /// over the area weights is dA/dt, for an elongated cell under a pressure dipole with the length
+    /// running ahead of its target (so the tension is on).
+    #[test]
+    fn the_water_flux_integrates_to_the_area_change() {
+        let pts: Vec<(f64, f64)> = (0..80)
+            .map(|k| {
+                let u = std::f64::consts::TAU * k as f64 / 80.0;
+                (2.4 * u.cos(), 1.5 * u.sin())
+            })
+            .collect();
+        let c = Contour::polygon(&pts);
+        let (a, l) = (c.area(), c.length());
+        let p: Vec<f64> = c.x.iter().map(|x| 2.4e6 + 4e5 * (x * x / 2.0 - 1.0)).collect();
+        let moved = advance(&c, &p, a, 0.03, 0.97 * l, 0.1, &mech());
+        assert!(moved.tension > 0.0);
+        let w = area_weights(&c, &normals(&c));
+        let carried: f64 = moved.water_flux.iter().zip(&w).map(|(j, wk)| j * wk).sum();
+        let local: f64 = moved.water_flux.iter().zip(&w).map(|(j, wk)| (j * wk).abs()).sum();
+        let rate = (moved.contour.area() - a) / 0.1;
+        println!("Σ Jw w = {carried:.5}, dA/dt = {rate:.5}, Σ|Jw w| = {local:.5}, tension {:.3}", moved.tension);
+        assert!((carried - rate).abs() < 0.02 * local, "Σ Jw w = {carried} against dA/dt = {rate} (Σ|Jw w| {local})");
+    }
+
+    #[test]
+    fn under_the_water_law_the_area_grows_by_lp_times_the_pressure_integral() {
+        let c = Contour::circle(0.0, 0.0, 1.75, 0.25);
+        let (a, l) = (c.area(), c.length());
+        let m = Mechanics { area_law: AreaLaw::Water, surface_tension: 0.0, bending: 0.0, ..mech() };
+        let (p, dt) = (4.5e5, 0.1);
+        let moved = advance(&c, &vec![p; c.len()], 0.0, 0.0, l, dt, &m);
+        let expected = a + dt * m.hydraulic_conductivity * p * l;
+        assert!((moved.contour.area() - expected).abs() < 1e-9 * a, "{} vs {expected}", moved.contour.area());
+    }
+
+    #[test]
+    fn implicit_tension_shrinks_a_circle_at_rate_t_over_r() {
+        let r = 2.0;
+        let c = Contour::circle(0.0, 0.0, r, 0.25);
+        let (t, dt) = (0.5, 0.01);
+        let out = implicit_smoothing(&c, c.length(), t, 0.0, dt);
+        let r1 = out.x.iter().zip(&out.y).map(|(x, y)| x.hypot(*y)).sum::<f64>() / out.len() as f64;
+        // Mode 1 is damped by 1/(1 + dt T / r²): dr/dt = −T/r to first order.
+        assert!(((r - r1) / dt - t / r).abs() < 0.01 * t / r, "{} vs {}", (r - r1) / dt, t / r);
+    }
+}

@@ -1,0 +1,257 @@
+//! Every recorded life of a run, kept on disk: the journal (for a merge, the journals of its shares)
+//! holds the lives, a spill file their records and divisions, and the archive in memory only what
+//! orders them and where each one is (about 125 bytes a cell). The output files are then built one
+//! life at a time ([`crate::record::write`]), so that a run's memory depends on the cells alive, not
+//! on its history.
+
+use std::collections::HashSet;
+use std::fs::File;
+use std::io::{Read, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::cell::fate::Fate;
+use crate::cell::life::Life;
+use crate::cell::pipeline::CellState;
+use crate::cell::rows::{CellRecord, DivisionRow};
+use crate::error::Error;
+use crate::output::journal::Journal;
+
+/// One committed unit, as read back: a finished life, its unfollowed daughters' records and its
+/// followed daughters' states at birth.
+#[derive(Debug, Deserialize)]
+struct Unit {
+    #[serde(rename = "lives")]
+    _lives: Vec<(u64, Life)>,
+    followed: Vec<CellState>,
+}
+
+/// The lives of a unit alone (postcard reads a prefix and leaves the followed states undecoded).
+#[derive(Deserialize)]
+struct UnitLives {
+    lives: Vec<(u64, Life)>,
+}
+
+/// One unit, as written (the layout of [`Unit`], by reference).
+#[derive(Serialize)]
+pub struct UnitRef<'a> {
+    pub lives: Vec<(u64, &'a Life)>,
+    pub followed: Vec<&'a CellState>,
+}
+
+/// Where a value is in the spill file: offset and length, bytes.
+#[derive(Debug, Clone, Copy)]
+struct Spilled(u64, u32);
+
+/// A recorded life: what orders it among the others, and where the rest of it is.
+#[derive(Debug, Clone)]
+pub struct Entry {
+    pub id: u64,
+    pub parent: Option<u64>,
+    pub founder: u64,
+    pub generation: u32,
+    pub fate: Fate,
+    pub birth_s: f64,
+    /// Time of the division, s, for a cell that divided.
+    pub division_s: Option<f64>,
+    /// An upper bound of the bytes the life takes in the output files (fields as f32 and samples
+    /// before compression).
+    pub output_bytes: u64,
+    /// Whether the life ended with a picture of its fields (it was alive at the end of the run).
+    pub picture: bool,
+    /// Whether the life has samples, snapshots or a picture (else its record is all of it).
+    content: bool,
+    record: Spilled,
+    division: Option<Spilled>,
+    journal: u16,
+    slot: u16,
+    unit: u64,
+}
+
+impl Entry {
+    /// Whether the life holds more than its record: samples, snapshots or a picture.
+    pub fn has_content(&self) -> bool {
+        self.content
+    }
+
+    /// The order of every cell listing ([`CellRecord::order`]).
+    pub fn order(&self) -> (u64, u32, u64) {
+        (self.founder, self.generation, self.id)
+    }
+}
+
+/// An append-only file of postcard-encoded values, removed when dropped.
+struct Spill {
+    path: PathBuf,
+    file: Mutex<(File, u64)>,
+}
+
+impl Spill {
+    fn create(path: &Path) -> Result<Spill, Error> {
+        let file = File::options().read(true).write(true).create(true).truncate(true).open(path);
+        let file = file.map_err(|source| Error::Write { path: path.to_owned(), source })?;
+        Ok(Spill { path: path.to_owned(), file: Mutex::new((file, 0)) })
+    }
+
+    fn push<T: Serialize>(&self, value: &T) -> Result<Spilled, Error> {
+        let bytes = postcard::to_stdvec(value).map_err(|e| Error::Internal {
+            what: format!("{}: cannot encode a record", self.path.display()),
+            source: e.into(),
+        })?;
+        let mut guard = self.file.lock().expect("lock");
+        let (file, end) = &mut *guard;
+        let at = *end;
+        file.seek(SeekFrom::Start(at))
+            .and_then(|_| file.write_all(&bytes))
+            .map_err(|source| Error::Write { path: self.path.clone(), source })?;
+        *end += bytes.len() as u64;
+        Ok(Spilled(at, bytes.len() as u32))
+    }
+
+    fn get<T: DeserializeOwned>(&self, Spilled(at, len): Spilled) -> Result<T, Error> {
+        let unreadable = |reason: String| Error::Path { path: self.path.clone(), reason };
+        let mut bytes = vec![0u8; len as usize];
+        let mut guard = self.file.lock().expect("lock");
+        let file = &mut guard.0;
+        file.seek(SeekFrom::Start(at))
+            .and_then(|_| file.read_exact(&mut bytes))
+            .map_err(|e| unreadable(e.to_string()))?;
+        postcard::from_bytes(&bytes).map_err(|e| unreadable(format!("corrupt record: {e}")))
+    }
+}
+
+impl Drop for Spill {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
+/// The journals of a run and the index of the lives they hold.
+pub struct Archive {
+    journals: Vec<Journal>,
+    spill: Spill,
+    entries: Vec<Entry>,
+    /// The latest end of a recorded life, s.
+    last_end_s: f64,
+}
+
+impl Archive {
+    /// An empty index over `journals`, its records spilled to a new file at `spill`.
+    pub fn new(journals: Vec<Journal>, spill: &Path) -> Result<Archive, Error> {
+        Ok(Archive { journals, spill: Spill::create(spill)?, entries: Vec::new(), last_end_s: 0.0 })
+    }
+
+    /// The index of every unit committed in the journals at `dirs`.
+    pub fn read(dirs: &[PathBuf], spill: &Path) -> Result<Archive, Error> {
+        let journals = dirs.iter().map(|d| Journal::open(d)).collect::<Result<Vec<_>, _>>()?;
+        let mut archive = Archive::new(journals, spill)?;
+        for j in 0..archive.journals.len() {
+            for key in archive.journals[j].keys()? {
+                let unit: UnitLives = archive.journals[j].read(key)?;
+                archive.add(j, key, unit.lives.iter().map(|(_, l)| l))?;
+            }
+        }
+        archive.sort();
+        Ok(archive)
+    }
+
+    /// The followed daughters that have no life of their own in the archive (they were running or
+    /// waiting when the run stopped), in the order of their units.
+    pub fn waiting(&self) -> Result<Vec<CellState>, Error> {
+        let done: HashSet<u64> = self.entries.iter().map(|e| e.id).collect();
+        let mut waiting = Vec::new();
+        for journal in &self.journals {
+            for key in journal.keys()? {
+                let unit: Unit = journal.read(key)?;
+                waiting.extend(unit.followed.into_iter().filter(|s| !done.contains(&s.identity.id)));
+            }
+        }
+        Ok(waiting)
+    }
+
+    /// Indexes the lives of the unit committed under `key` in journal `journal`, in their order there.
+    pub fn add<'a>(&mut self, journal: usize, key: u64, lives: impl Iterator<Item = &'a Life>) -> Result<(), Error> {
+        for (slot, life) in lives.enumerate() {
+            let r = &life.record;
+            self.last_end_s = self.last_end_s.max(r.end.time_s);
+            self.entries.push(Entry {
+                id: r.cell_id,
+                parent: r.parent_id,
+                founder: r.founder_id,
+                generation: r.generation,
+                fate: r.fate,
+                birth_s: r.birth.time_s,
+                division_s: life.division.as_ref().map(|d| d.time_s),
+                output_bytes: output_bytes(life),
+                picture: life.final_picture.is_some(),
+                content: !(life.samples.is_empty() && life.snapshots.is_empty() && life.final_picture.is_none()),
+                record: self.spill.push(r)?,
+                division: life.division.as_ref().map(|d| self.spill.push(d)).transpose()?,
+                journal: journal as u16,
+                slot: slot as u16,
+                unit: key,
+            });
+        }
+        Ok(())
+    }
+
+    /// Orders the index by cell id.
+    pub fn sort(&mut self) {
+        self.entries.sort_by_key(|e| e.id);
+    }
+
+    /// The indexed lives, in the order of the last [`Archive::sort`] (by id), then as added.
+    pub fn entries(&self) -> &[Entry] {
+        &self.entries
+    }
+
+    /// The latest end of a recorded life, s (0 when none is).
+    pub fn last_end_s(&self) -> f64 {
+        self.last_end_s
+    }
+
+    /// The record of entry `k`.
+    pub fn record(&self, k: usize) -> Result<CellRecord, Error> {
+        self.spill.get(self.entries[k].record)
+    }
+
+    /// The division of entry `k`, if it divided.
+    pub fn division(&self, k: usize) -> Result<Option<DivisionRow>, Error> {
+        self.entries[k].division.map(|d| self.spill.get(d)).transpose()
+    }
+
+    /// The life of entry `k`, read from its journal when it holds more than its record (a unit
+    /// holds one such life: the others are its unfollowed daughters).
+    pub fn life(&self, k: usize) -> Result<Life, Error> {
+        let e = &self.entries[k];
+        if !e.has_content() {
+            let (record, division) = (self.record(k)?, self.division(k)?);
+            return Ok(Life { record, division, samples: Vec::new(), final_picture: None, snapshots: Vec::new() });
+        }
+        let mut unit: UnitLives = self.journals[usize::from(e.journal)].read(e.unit)?;
+        let slot = usize::from(e.slot);
+        if slot >= unit.lives.len() {
+            let what = format!("unit {} of journal {} holds no life {slot}", e.unit, e.journal);
+            return Err(Error::Internal { what, source: "the journal changed during the run".into() });
+        }
+        Ok(unit.lives.swap_remove(slot).1)
+    }
+}
+
+fn output_bytes(l: &Life) -> u64 {
+    let grids: usize = l.snapshots.iter().map(|(g, c)| 4 * g.nx * g.ny * g.fields.len() + 40 * c.points.len()).sum();
+    (grids + 160 * l.samples.len() + 1024) as u64
+}
+
+/// The journal of the run in `out_dir`.
+pub fn journal_dir(out_dir: &Path) -> PathBuf {
+    out_dir.join("journal")
+}
+
+/// The spill file of the run in `out_dir` (inside its journal: removed with it, rebuilt on resume).
+pub fn spill_path(out_dir: &Path) -> PathBuf {
+    journal_dir(out_dir).join("records.spill")
+}

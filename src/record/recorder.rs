@@ -1,0 +1,119 @@
+//! Where finished lives go during a run: each one is committed to the journal as a unit (the life,
+//! its unfollowed daughters' records and its followed daughters' states at birth) before those
+//! daughters start, and the output files are rewritten from everything committed so far at most
+//! every checkpoint interval, read back from the journal (the recorder keeps only an index of it,
+//! an [`Archive`]). A run killed at any moment therefore leaves complete, readable files of
+//! its last checkpoint, and a journal from which `resume` finishes it.
+
+use std::path::{Path, PathBuf};
+use std::sync::{Condvar, Mutex};
+use std::time::{Duration, Instant};
+
+use crate::cell::life::{CellTask, Life};
+use crate::error::Error;
+use crate::output::journal::Journal;
+use crate::output::manifest::RunStatus;
+use crate::output::{space, Manifest};
+use crate::population::Sink;
+use crate::record::archive::{journal_dir, Archive, UnitRef};
+use crate::record::write::{digests, write_outputs};
+
+/// The least ratio of a checkpoint interval to the duration of the rewrite before it.
+const CHECKPOINT_DUTY: f64 = 10.0;
+
+/// The journal and the index of the lives committed to it so far.
+pub struct Recorder {
+    journal: Journal,
+    out_dir: PathBuf,
+    manifest: Manifest,
+    archive: Mutex<Archive>,
+    every: Duration,
+    /// Whether lives were committed since the last checkpoint, and whether the run is over.
+    pending: Mutex<(bool, bool)>,
+    wake: Condvar,
+}
+
+impl Recorder {
+    /// A recorder whose `archive` (of this run's journal) already holds what was committed before
+    /// (when resuming).
+    pub fn new(out_dir: &Path, manifest: Manifest, archive: Archive, every: Duration) -> Result<Self, Error> {
+        Ok(Recorder {
+            journal: Journal::open(&journal_dir(out_dir))?,
+            out_dir: out_dir.to_owned(),
+            manifest,
+            archive: Mutex::new(archive),
+            every,
+            pending: Mutex::new((false, false)),
+            wake: Condvar::new(),
+        })
+    }
+
+    /// Writes the output files from the lives committed so far, the manifest reading `status`.
+    pub fn write(&self, status: RunStatus) -> Result<(), Error> {
+        let mut manifest = self.manifest.clone();
+        if status != RunStatus::Running {
+            manifest.finish(status);
+        }
+        let mut archive = self.archive.lock().expect("lock");
+        archive.sort();
+        let bytes: u64 = archive.entries().iter().map(|e| e.output_bytes).sum();
+        space::ensure(&self.out_dir, 2 * bytes)?;
+        write_outputs(&self.out_dir, &archive, &manifest)?;
+        if status == RunStatus::Complete {
+            manifest.outputs = digests(&self.out_dir)?;
+        }
+        manifest.write(&self.out_dir.join("manifest.json"))
+    }
+
+    /// The index of the lives committed, sorted by id.
+    pub fn into_archive(self) -> Archive {
+        let mut archive = self.archive.into_inner().expect("lock");
+        archive.sort();
+        archive
+    }
+
+    /// Rewrites the output files whenever lives were committed and a checkpoint interval has
+    /// passed, until [`Recorder::stop_checkpoints`]. Runs on its own thread: the writers (polars)
+    /// must not run inside the scheduler's worker threads. Each rewrite covers every life so far,
+    /// so the interval stretches to [`CHECKPOINT_DUTY`] times the last rewrite's duration when that
+    /// is longer: checkpoints of a large run then take at most a tenth of a core.
+    pub fn checkpoints(&self) -> Result<(), Error> {
+        let (mut last, mut every) = (Instant::now(), self.every);
+        loop {
+            let mut pending = self.pending.lock().expect("lock");
+            while !pending.1 && (!pending.0 || last.elapsed() < every) {
+                let wait = every.saturating_sub(last.elapsed()).max(Duration::from_millis(1));
+                pending = self.wake.wait_timeout(pending, wait).expect("lock").0;
+            }
+            if pending.1 {
+                return Ok(());
+            }
+            pending.0 = false;
+            drop(pending);
+            let start = Instant::now();
+            self.write(RunStatus::Running)?;
+            last = Instant::now();
+            every = self.every.max(start.elapsed().mul_f64(CHECKPOINT_DUTY));
+        }
+    }
+
+    /// Ends the checkpoint loop.
+    pub fn stop_checkpoints(&self) {
+        self.pending.lock().expect("lock").1 = true;
+        self.wake.notify_all();
+    }
+}
+
+impl<'a> Sink<CellTask<'a>> for Recorder {
+    fn finished(&self, id: u64, life: Life, retired: Vec<(u64, Life)>, followed: &[CellTask<'a>]) -> Result<(), Error> {
+        let unit = UnitRef {
+            lives: std::iter::once((id, &life)).chain(retired.iter().map(|(i, l)| (*i, l))).collect(),
+            followed: followed.iter().map(|t| t.cell.state()).collect(),
+        };
+        self.journal.commit(id, &unit)?;
+        self.archive.lock().expect("lock").add(0, id, unit.lives.iter().map(|(_, l)| *l))?;
+        self.pending.lock().expect("lock").0 = true;
+        self.wake.notify_all();
+        Ok(())
+    }
+}

@@ -1,0 +1,259 @@
+//! The output directory's files, built from the lives recorded so far (MODEL-free: records,
+//! samples and snapshots only). Written at every checkpoint and at the end; each file atomically,
+//! and each in bounded memory: tables one row group at a time, run.mcap by a merge over the lives
+//! that overlap in time ([`Archive`]).
+
+use std::collections::{BTreeMap, HashSet};
+use std::path::Path;
+
+use polars::prelude::{DataFrame, PolarsError, PolarsResult};
+
+use crate::cell::fate::Fate;
+use crate::cell::life::Life;
+use crate::cell::rows::{DivisionRow, TimeseriesRow};
+use crate::error::Error;
+use crate::output::atomic::write_atomic;
+use crate::output::digest::digest;
+use crate::output::mcap::{write_mcap, EventRecord, Level, McapContent, Metadata, Stream};
+use crate::output::pictures::fields_picture;
+use crate::output::table::write_parquet_groups;
+use crate::output::Manifest;
+use crate::record::archive::Archive;
+use crate::record::lineage::{Labels, Lineage};
+use crate::record::tables::{cells, divisions, timeseries};
+
+/// Rows per Parquet row group: each table is written one group at a time.
+const ROWS_PER_GROUP: usize = 1 << 14;
+
+/// Writes every output file for the lives in `archive` (sorted by id), reading them one at a time;
+/// run.mcap carries `manifest` as it will read once this write is done.
+pub fn write_outputs(out_dir: &Path, archive: &Archive, manifest: &Manifest) -> Result<(), Error> {
+    let entries = archive.entries();
+    if let Some(w) = entries.windows(2).find(|w| w[0].id == w[1].id) {
+        // Ids are hashes of the path from the founder (crate::population::identity): two cells share one with a
+        // chance of about n² / 2^64.
+        let what = format!("two recorded cells share the id {}", w[0].id);
+        return Err(Error::Internal { what, source: "a collision of lineage hashes: run with another seed".into() });
+    }
+    let meta = manifest.key_fields();
+    let table = |name: &str, empty: PolarsResult<DataFrame>, fill: &mut dyn FnMut(&mut Put) -> Result<(), Error>| {
+        let path = out_dir.join(name);
+        let polars_error = |e: PolarsError| Error::Parquet { path: path.clone(), message: e.to_string() };
+        write_parquet_groups(&path, empty.map_err(polars_error)?, &meta, |put| {
+            fill(&mut |group| put(group.map_err(polars_error)?))
+        })
+    };
+    let mut by_order: Vec<usize> = (0..entries.len()).collect();
+    by_order.sort_by_key(|&k| entries[k].order());
+    table("cells.parquet", cells(&[]), &mut |put| {
+        by_order.chunks(ROWS_PER_GROUP).try_for_each(|c| {
+            let records = c.iter().map(|&k| archive.record(k)).collect::<Result<Vec<_>, _>>()?;
+            put(cells(&records.iter().collect::<Vec<_>>()))
+        })
+    })?;
+    let mut divided: Vec<(f64, u64, usize)> =
+        entries.iter().enumerate().filter_map(|(k, e)| Some((e.division_s?, e.id, k))).collect();
+    divided.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    table("divisions.parquet", divisions(&[]), &mut |put| {
+        divided.chunks(ROWS_PER_GROUP).try_for_each(|c| {
+            let rows: Vec<DivisionRow> =
+                c.iter().filter_map(|&(_, _, k)| archive.division(k).transpose()).collect::<Result<_, _>>()?;
+            put(divisions(&rows.iter().collect::<Vec<_>>()))
+        })
+    })?;
+    let mut pictures = Vec::new();
+    table("timeseries.parquet", timeseries(&[]), &mut |put| {
+        pictures = timeseries_and_pictures(out_dir, archive, put)?;
+        Ok(())
+    })?;
+    // An earlier checkpoint's picture that this write does not replace (one cell then, several now).
+    for stale in output_files(out_dir)?.into_iter().filter(|n| n.starts_with("final_fields") && !pictures.contains(n)) {
+        let path = out_dir.join(&stale);
+        std::fs::remove_file(&path).map_err(|e| Error::Path { path, reason: format!("cannot remove: {e}") })?;
+    }
+    let tree = Lineage::build(by_order.iter().map(|&k| (entries[k].id, entries[k].parent, k)));
+    let text = |name: &str, write: &dyn Fn(&mut dyn std::io::Write, &Labels) -> std::io::Result<()>| {
+        let path = out_dir.join(name);
+        // A record that cannot be read back is reported as the spill file's error, not as a write error.
+        let failed = std::cell::RefCell::new(None);
+        let label = |k: usize| {
+            archive.record(k).map_err(|e| {
+                failed.replace(Some(e));
+                std::io::Error::other("a record could not be read")
+            })
+        };
+        let written =
+            write_atomic(&path, |w| write(w, &label).map_err(|source| Error::Write { path: path.clone(), source }));
+        failed.into_inner().map_or(written, Err)
+    };
+    text("lineage.nwk", &|w, label| tree.newick(w, label))?;
+    text("lineage.dot", &|w, label| tree.dot(w, label))?;
+    text("lineage_alife.csv", &|w, label| tree.alife_csv(w, label))?;
+    // run.mcap is written last (before manifest.json), with the manifest the run is about to write.
+    write_run_mcap(&out_dir.join("run.mcap"), archive, manifest)
+}
+
+/// Writes one row group of a table.
+type Put<'a> = dyn FnMut(PolarsResult<DataFrame>) -> Result<(), Error> + 'a;
+
+/// The row groups of timeseries.parquet (through `put`) and the final pictures, in one pass over
+/// the lives by id, one life in memory at a time; the names of the pictures written.
+fn timeseries_and_pictures(out_dir: &Path, archive: &Archive, put: &mut Put) -> Result<Vec<String>, Error> {
+    let finals = archive.entries().iter().filter(|e| e.picture).count();
+    let mut pictures = Vec::with_capacity(finals);
+    let mut rows: Vec<TimeseriesRow> = Vec::new();
+    for k in (0..archive.entries().len()).filter(|&k| archive.entries()[k].has_content()) {
+        let life = archive.life(k)?;
+        if let Some(picture) = &life.final_picture {
+            let id = life.record.cell_id;
+            let name =
+                if finals == 1 { "final_fields.png".to_owned() } else { format!("final_fields_cell{id:06}.png") };
+            fields_picture(picture).save_png(&out_dir.join(&name))?;
+            pictures.push(name);
+        }
+        rows.extend(life.samples);
+        if rows.len() >= ROWS_PER_GROUP {
+            put(timeseries(&rows))?;
+            rows.clear();
+        }
+    }
+    if !rows.is_empty() {
+        put(timeseries(&rows))?;
+    }
+    Ok(pictures)
+}
+
+/// The output files in `dir` (tables, MCAP, lineage files, final pictures and frames), by path
+/// relative to it, sorted: what a complete run's manifest holds digests of. Not the manifest itself,
+/// the journal or the lock.
+pub fn output_files(dir: &Path) -> Result<Vec<String>, Error> {
+    let list = |d: &Path| -> Result<Vec<String>, Error> {
+        let entries = std::fs::read_dir(d).map_err(|e| Error::Path { path: d.to_owned(), reason: e.to_string() })?;
+        Ok(entries.filter_map(|e| e.ok()).map(|e| e.file_name().to_string_lossy().into_owned()).collect())
+    };
+    let mut files: Vec<String> = list(dir)?.into_iter().filter(|n| is_output(n)).collect();
+    if dir.join("frames").is_dir() {
+        files.extend(
+            list(&dir.join("frames"))?.into_iter().filter(|n| n.ends_with(".png")).map(|n| format!("frames/{n}")),
+        );
+    }
+    files.sort();
+    Ok(files)
+}
+
+/// The content digest ([`crate::output::digest`]) of every output file in `dir`, by relative path.
+pub fn digests(dir: &Path) -> Result<BTreeMap<String, String>, Error> {
+    output_files(dir)?.into_iter().map(|name| Ok((name.clone(), digest(&dir.join(&name))?))).collect()
+}
+
+/// Whether `name` is a file [`write_outputs`] writes (completed, not a temporary).
+pub fn is_output(name: &str) -> bool {
+    OUTPUT_FILES.contains(&name) || (name.starts_with("final_fields") && name.ends_with(".png"))
+}
+
+/// The files every write of the outputs produces.
+pub const OUTPUT_FILES: [&str; 7] = [
+    "cells.parquet",
+    "divisions.parquet",
+    "timeseries.parquet",
+    "run.mcap",
+    "lineage.nwk",
+    "lineage.dot",
+    "lineage_alife.csv",
+];
+
+fn ns(t: f64) -> u64 {
+    (t * 1e9).round() as u64
+}
+
+/// run.mcap: every life's stream (snapshots, events and log lines), read from the archive as the
+/// merge by time reaches its birth, and the run's own log lines and metadata.
+fn write_run_mcap(path: &Path, archive: &Archive, manifest: &Manifest) -> Result<(), Error> {
+    let entries = archive.entries();
+    // An MCAP file holds at most 2^16 channels: /events, /log and three per cell with frames. Beyond
+    // that, the cells first in the listing order keep their frames; the others, their events.
+    let room = ((1 << 16) - 2) / 3;
+    let mut framed: Vec<usize> = (0..entries.len()).filter(|&k| entries[k].has_content()).collect();
+    framed.sort_by_key(|&k| entries[k].order());
+    let omitted = framed.len().saturating_sub(room);
+    let framed: HashSet<usize> = framed.into_iter().take(room).collect();
+    // Stream k < entries.len() is entry k's life; the last is the run's.
+    let mut order: Vec<(Stream, usize)> =
+        entries.iter().enumerate().map(|(k, e)| (Stream { start_ns: ns(e.birth_s), rank: e.id }, k)).collect();
+    order.push((Stream { start_ns: 0, rank: u64::MAX }, entries.len()));
+    order.sort_by_key(|(s, _)| (s.start_ns, s.rank));
+    let streams: Vec<Stream> = order.iter().map(|(s, _)| *s).collect();
+    let end = ns(archive.last_end_s());
+    let load = |k: usize| match order[k].1 {
+        i if i < entries.len() => Ok(life_content(archive.life(i)?, framed.contains(&i))),
+        _ => Ok(run_content(manifest, entries.len(), end, (omitted, room))),
+    };
+    write_mcap(path, &streams, load, &metadata(manifest))
+}
+
+/// A life's events and log lines, and its snapshots if `frames`.
+fn life_content(life: Life, frames: bool) -> McapContent {
+    let r = &life.record;
+    let id = r.cell_id;
+    let mut c = McapContent::default();
+    if !life.samples.is_empty() {
+        let detail = serde_json::json!({ "generation": r.generation, "parent_id": r.parent_id, "area_um2": r.birth.area_um2, "dominant": r.birth.dominant() });
+        c.events.push(EventRecord { time_ns: ns(r.birth.time_s), kind: "birth", cell_id: id, detail });
+    }
+    if let Some(d) = &life.division {
+        let detail = serde_json::json!({
+            "daughters": [d.daughter_a_id, d.daughter_b_id], "dominant": [d.dominant_a, d.dominant_b],
+            "area_fraction_a": d.area_fraction_a, "neck_width_um": d.neck_width_um, "mass_balance_rel_error": d.mass_balance_rel_error });
+        c.events.push(EventRecord { time_ns: ns(d.time_s), kind: "division", cell_id: id, detail });
+    }
+    let kind = if r.fate == Fate::Quarantined { "quarantine" } else { "fate" };
+    let detail = serde_json::json!({
+        "fate": r.fate, "why": r.fate_detail, "lifetime_s": r.end.time_s - r.birth.time_s,
+        "lattice_refits": r.counters.lattice_refits, "stranded_sites": r.counters.stranded_sites });
+    c.events.push(EventRecord { time_ns: ns(r.end.time_s), kind, cell_id: id, detail });
+    if r.fate.is_ended() && r.fate != Fate::Divided {
+        c.logs.push((
+            ns(r.end.time_s),
+            Level::Warning,
+            format!("cell {id} {} at t = {:.1} s: {}", r.fate, r.end.time_s, r.fate_detail),
+        ));
+    }
+    if r.counters.stranded_sites > 0 {
+        let text = format!("cell {id}: {} sites left the interior with no interior site to take their contents; their amounts were dropped", r.counters.stranded_sites);
+        c.logs.push((ns(r.end.time_s), Level::Warning, text));
+    }
+    if frames {
+        (c.grids, c.contours) = life.snapshots.into_iter().unzip();
+    }
+    c
+}
+
+/// The run's own log lines: its identity at t = 0, the cells whose frames did not fit (`omitted` of
+/// them, beyond the first `room`), and the count of cells at the end.
+fn run_content(manifest: &Manifest, cells: usize, end_ns: u64, (omitted, room): (usize, usize)) -> McapContent {
+    let m = manifest;
+    let first = format!("{} {}: scenario {}, seed {}", m.program, m.version, m.scenario_name, m.seed);
+    let mut logs = vec![(0, Level::Info, first)];
+    if omitted > 0 {
+        let text = format!("frames of {omitted} cells left out: an MCAP file holds 65 536 channels, three per cell, so only the first {room} simulated cells (by founder, generation and id) have frames here; every cell has its events, and the tables hold them all");
+        logs.push((0, Level::Warning, text));
+    }
+    logs.push((end_ns, Level::Info, format!("{cells} cells recorded")));
+    McapContent { logs, ..McapContent::default() }
+}
+
+/// The scenario, the provenance key fields and the whole manifest, as MCAP metadata records.
+fn metadata(manifest: &Manifest) -> Metadata {
+    let scenario = [
+        ("name", &manifest.scenario_name),
+        ("file", &manifest.scenario_file),
+        ("sha256", &manifest.scenario_sha256),
+        ("text", &manifest.scenario_text),
+    ];
+    let json = serde_json::to_string(manifest).expect("a manifest serializes");
+    vec![
+        ("scenario".to_owned(), scenario.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect()),
+        ("provenance".to_owned(), manifest.key_fields().into_iter().collect()),
+        ("manifest".to_owned(), [("json".to_owned(), json)].into_iter().collect()),
+    ]
+}

@@ -1,0 +1,279 @@
+//! `protocell sweep`: a base scenario, axes of values for any of its keys, and replicate seeds. Each
+//! (point, replicate) is a task with its own seed, derived from the sweep seed and the task's
+//! coordinates; `--task I --tasks N` runs every task whose index is I modulo N (a Slurm array task,
+//! or one of N processes). Outputs are hive-partitioned:
+//! `OUT/<axis>=<value>/.../replicate=<r>/cells.parquet`, each task's directory written as a run
+//! (atomic files, journal); a task whose run is complete is skipped, an interrupted one resumed.
+
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+use crate::error::{Error, Invalid, ScenarioError};
+use crate::output::atomic::write_bytes;
+use crate::output::manifest::{PriorRun, RunStatus};
+use crate::population::splitmix::mix;
+use crate::scenario::{Scenario, DEFAULT_FILE, DEFAULT_TOML};
+use crate::study::run::{resume, run, RunOptions};
+
+/// One axis: a scenario key (`table.key`) and its values, in the order given. Axes are taken in the
+/// order of their keys (sorted).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Axis {
+    pub key: String,
+    /// The partition column: the key's last part.
+    pub column: String,
+    pub values: Vec<String>,
+    #[serde(skip)]
+    raw: Vec<toml::Value>,
+}
+
+/// A validated sweep file.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Sweep {
+    pub name: String,
+    pub file: String,
+    pub seed: u64,
+    pub replicates: u32,
+    pub axes: Vec<Axis>,
+    #[serde(skip)]
+    base: toml::Table,
+    #[serde(skip)]
+    base_file: String,
+}
+
+/// One (point, replicate) of a sweep.
+#[derive(Debug, Clone)]
+pub struct Task {
+    pub index: usize,
+    /// (column, value) per axis.
+    pub point: Vec<(String, String)>,
+    pub replicate: u32,
+    pub seed: u64,
+    /// Relative output directory.
+    pub dir: PathBuf,
+    pub scenario: Scenario,
+}
+
+fn invalid(file: &str, key: &str, value: impl ToString, reason: &str) -> ScenarioError {
+    Invalid::new(key, value, reason).in_file(file)
+}
+
+/// The text of a TOML value as a directory name: numbers as written, strings without quotes.
+fn label(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        toml::Value::Float(f) => format!("{f}"),
+        other => other.to_string(),
+    }
+}
+
+/// Sets `key` (dotted path) in `table`.
+fn set(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {
+    let mut parts: Vec<&str> = key.split('.').collect();
+    let last = parts.pop().filter(|k| !k.is_empty()).ok_or("an empty key")?;
+    let mut t = table;
+    for p in parts {
+        let entry = t.entry(p.to_owned()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        t = entry.as_table_mut().ok_or_else(|| format!("`{p}` is not a table"))?;
+    }
+    t.insert(last.to_owned(), value);
+    Ok(())
+}
+
+impl Sweep {
+    pub fn from_file(path: &Path) -> Result<Sweep, ScenarioError> {
+        let file = path.display().to_string();
+        let text =
+            std::fs::read_to_string(path).map_err(|source| ScenarioError::Read { file: file.clone(), source })?;
+        let mut doc: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            let line = e.span().map_or(1, |s| text[..s.start].lines().count().max(1));
+            ScenarioError::Syntax { file: file.clone(), line, message: e.message().to_owned() }
+        })?;
+        let sweep = match doc.remove("sweep") {
+            Some(toml::Value::Table(t)) => t,
+            _ => return Err(invalid(&file, "sweep", "missing", "a sweep file needs a [sweep] table")),
+        };
+        let axes_table = match doc.remove("axes") {
+            Some(toml::Value::Table(t)) => t,
+            _ => return Err(invalid(&file, "axes", "missing", "a sweep file needs an [axes] table")),
+        };
+        if let Some(k) = doc.keys().next() {
+            return Err(invalid(
+                &file,
+                k,
+                "",
+                "unknown table (expected sweep, axes, and scenario tables under [base])",
+            ));
+        }
+        let get = |k: &str| sweep.get(k);
+        for k in sweep.keys() {
+            if !["name", "seed", "replicates", "base", "set"].contains(&k.as_str()) {
+                return Err(invalid(&file, &format!("sweep.{k}"), "", "unknown key"));
+            }
+        }
+        let name = get("name").and_then(|v| v.as_str()).unwrap_or("sweep").to_owned();
+        if name.is_empty()
+            || !name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+            || name.starts_with('.')
+        {
+            return Err(invalid(&file, "sweep.name", &name, "must be a name of letters, digits, '-', '_' or '.'"));
+        }
+        let seed = match get("seed") {
+            None => 1,
+            Some(v) => v
+                .as_integer()
+                .filter(|&s| s >= 0)
+                .ok_or_else(|| invalid(&file, "sweep.seed", v, "must be a non-negative integer"))?
+                as u64,
+        };
+        let replicates = match get("replicates") {
+            None => 1,
+            Some(v) => v
+                .as_integer()
+                .filter(|&r| (1..=10_000).contains(&r))
+                .ok_or_else(|| invalid(&file, "sweep.replicates", v, "must be an integer in [1, 10000]"))?
+                as u32,
+        };
+        let (base_text, base_file) = match get("base") {
+            None => (DEFAULT_TOML.to_owned(), DEFAULT_FILE.to_owned()),
+            Some(v) => {
+                let rel = v.as_str().ok_or_else(|| invalid(&file, "sweep.base", v, "must be a path"))?;
+                let p = path.parent().unwrap_or(Path::new(".")).join(rel);
+                let t = std::fs::read_to_string(&p)
+                    .map_err(|e| invalid(&file, "sweep.base", rel, &format!("cannot read {}: {e}", p.display())))?;
+                (t, p.display().to_string())
+            }
+        };
+        let mut base: toml::Table =
+            base_text.parse().map_err(|e: toml::de::Error| invalid(&file, "sweep.base", &base_file, e.message()))?;
+        if let Some(v) = get("set") {
+            let t = v.as_table().ok_or_else(|| invalid(&file, "sweep.set", v, "must be a table of key = value"))?;
+            for (k, v) in t {
+                set(&mut base, k, v.clone()).map_err(|why| invalid(&file, &format!("sweep.set.{k}"), v, &why))?;
+            }
+        }
+        let mut axes = Vec::new();
+        for (key, v) in &axes_table {
+            let raw = v
+                .as_array()
+                .filter(|a| !a.is_empty())
+                .ok_or_else(|| invalid(&file, &format!("axes.{key}"), v, "must be a non-empty list of values"))?;
+            let column = key.rsplit('.').next().unwrap_or(key).to_owned();
+            axes.push(Axis { key: key.clone(), column, values: raw.iter().map(label).collect(), raw: raw.clone() });
+        }
+        for (i, a) in axes.iter().enumerate() {
+            if axes[..i].iter().any(|b| b.column == a.column) || a.column == "replicate" {
+                return Err(invalid(&file, &format!("axes.{}", a.key), "", "two axes end in the same key"));
+            }
+        }
+        let s = Sweep { name, file, seed, replicates, axes, base, base_file };
+        s.tasks()?;
+        Ok(s)
+    }
+
+    /// Number of points of the grid.
+    pub fn points(&self) -> usize {
+        self.axes.iter().map(|a| a.values.len()).product()
+    }
+
+    /// Every task, validated, in index order: point-major, replicates inner; the last axis varies
+    /// fastest.
+    pub fn tasks(&self) -> Result<Vec<Task>, ScenarioError> {
+        let mut out = Vec::new();
+        for p in 0..self.points() {
+            let mut rest = p;
+            let mut choice = vec![0; self.axes.len()];
+            for (k, a) in self.axes.iter().enumerate().rev() {
+                choice[k] = rest % a.values.len();
+                rest /= a.values.len();
+            }
+            let mut table = self.base.clone();
+            let mut point = Vec::new();
+            for (a, &c) in self.axes.iter().zip(&choice) {
+                set(&mut table, &a.key, a.raw[c].clone())
+                    .map_err(|why| invalid(&self.file, &format!("axes.{}", a.key), &a.values[c], &why))?;
+                point.push((a.column.clone(), a.values[c].clone()));
+            }
+            let tag: Vec<String> = point.iter().map(|(k, v)| format!("{k}={v}")).collect();
+            let where_ = format!("{} at {}", self.file, tag.join(", "));
+            let text = toml::to_string(&table).map_err(|e| invalid(&self.file, "axes", "", &e.to_string()))?;
+            let scenario = Scenario::from_toml(&text, &where_)?;
+            for r in 0..self.replicates {
+                let seed = mix(mix(self.seed ^ mix(p as u64)) ^ u64::from(r));
+                let mut dir: PathBuf = tag.iter().collect();
+                dir.push(format!("replicate={r}"));
+                out.push(Task {
+                    index: out.len(),
+                    point: point.clone(),
+                    replicate: r,
+                    seed,
+                    dir,
+                    scenario: scenario.clone(),
+                });
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// Whether the TOML file at `path` is a sweep (has a `[sweep]` table).
+pub fn is_sweep_file(path: &Path) -> bool {
+    std::fs::read_to_string(path)
+        .ok()
+        .and_then(|t| t.parse::<toml::Table>().ok())
+        .is_some_and(|t| t.contains_key("sweep"))
+}
+
+/// What one `protocell sweep` invocation did.
+#[derive(Debug, Clone, Default)]
+pub struct SweepSummary {
+    pub ran: usize,
+    pub resumed: usize,
+    pub skipped: usize,
+    pub mine: usize,
+    pub total: usize,
+}
+
+fn status(dir: &Path) -> Option<RunStatus> {
+    PriorRun::read(dir).ok().map(|r| r.status)
+}
+
+/// Runs task `task` modulo `tasks` of `sweep` into `out`.
+pub fn run_share(sweep: &Sweep, out: &Path, task: usize, tasks: usize, threads: usize) -> Result<SweepSummary, Error> {
+    if tasks == 0 || task >= tasks {
+        return Err(Error::Usage {
+            flag: "--task".into(),
+            reason: format!("task {task} of {tasks}: need 0 <= task < tasks"),
+        });
+    }
+    std::fs::create_dir_all(out).map_err(|e| Error::Path { path: out.to_owned(), reason: e.to_string() })?;
+    let all = sweep.tasks()?;
+    let listing = serde_json::json!({
+        "sweep": sweep,
+        "tasks": all.iter().map(|t| serde_json::json!({
+            "index": t.index, "dir": t.dir, "replicate": t.replicate, "seed": t.seed,
+            "point": t.point.iter().map(|(k, v)| (k.clone(), serde_json::Value::String(v.clone())))
+                .collect::<serde_json::Map<_, _>>(),
+        })).collect::<Vec<_>>(),
+    });
+    write_bytes(&out.join("sweep.json"), serde_json::to_string_pretty(&listing).expect("json").as_bytes())?;
+    let mut summary = SweepSummary { total: all.len(), ..Default::default() };
+    for t in all.into_iter().filter(|t| t.index % tasks == task) {
+        summary.mine += 1;
+        let dir = out.join(&t.dir);
+        let opts = RunOptions { out_dir: Some(dir.clone()), seed: Some(t.seed), threads, ..Default::default() };
+        match status(&dir) {
+            Some(RunStatus::Complete) => summary.skipped += 1,
+            Some(_) if dir.join("journal").is_dir() => {
+                resume(&dir, &opts)?;
+                summary.resumed += 1;
+            }
+            _ => {
+                run(&t.scenario, &RunOptions { force: true, ..opts })?;
+                summary.ran += 1;
+            }
+        }
+    }
+    Ok(summary)
+}
