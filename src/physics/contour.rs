@@ -86,6 +86,12 @@ impl Contour {
         }
     }
 
+    /// The segments into and out of point `k`: Q_k − Q_{k−1} and Q_{k+1} − Q_k, µm.
+    pub(crate) fn sides(&self, k: usize) -> ((f64, f64), (f64, f64)) {
+        let (p, q) = (self.prev(k), self.next(k));
+        ((self.x[k] - self.x[p], self.y[k] - self.y[p]), (self.x[q] - self.x[k], self.y[q] - self.y[k]))
+    }
+
     /// Segments (start, end) in order.
     pub(crate) fn segments(&self) -> impl Iterator<Item = ((f64, f64), (f64, f64))> + '_ {
         (0..self.len()).map(|k| {

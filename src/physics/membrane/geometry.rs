@@ -49,9 +49,8 @@ pub fn curvature(c: &Contour) -> Vec<f64> {
     let n = c.len();
     (0..n)
         .map(|k| {
+            let ((ax, ay), (bx, by)) = c.sides(k);
             let (p, q) = (c.prev(k), c.next(k));
-            let (ax, ay) = (c.x[k] - c.x[p], c.y[k] - c.y[p]);
-            let (bx, by) = (c.x[q] - c.x[k], c.y[q] - c.y[k]);
             let sin_turn = (ax * by - ay * bx) / (norm(ax, ay) * norm(bx, by)).max(1e-300);
             let chord = norm(c.x[q] - c.x[p], c.y[q] - c.y[p]).max(1e-300);
             2.0 * sin_turn / chord
@@ -67,9 +66,7 @@ pub fn normals(c: &Contour) -> Vec<(f64, f64)> {
     let n = c.len();
     (0..n)
         .map(|k| {
-            let (p, q) = (c.prev(k), c.next(k));
-            let (ax, ay) = (c.x[k] - c.x[p], c.y[k] - c.y[p]);
-            let (bx, by) = (c.x[q] - c.x[k], c.y[q] - c.y[k]);
+            let ((ax, ay), (bx, by)) = c.sides(k);
             let (sa, sb) = (norm(ax, ay).max(1e-300), norm(bx, by).max(1e-300));
             let (tx, ty) = (sb / sa * ax + sa / sb * bx, sb / sa * ay + sa / sb * by);
             let l = norm(tx, ty).max(1e-300);
