@@ -422,8 +422,8 @@ impl Protocell {
             self.counters.lattice_refits += 1;
         }
         let new = Masks::classify(&s.lattice, &contour);
-        let r = reclassify(&s.lattice, &self.masks, &new, &mut s.fields, &bath);
-        self.counters.stranded_sites += r.stranded as u64;
+        let stranded = reclassify(&s.lattice, &self.masks, &new, &mut s.fields, &bath);
+        self.counters.stranded_sites += stranded as u64;
         self.masks = new;
         std::mem::replace(&mut s.contour, contour)
     }

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::output::image::{tint_ramp, Canvas};
+use crate::output::image::{composite, tint_ramp, Canvas};
 use crate::physics::species::Species;
 
 const RED: [u8; 3] = [230, 40, 30];
@@ -71,11 +71,7 @@ pub fn fields_picture(cell: &Portrait) -> Canvas {
             return Some(EXTERIOR);
         }
         let (a, b) = ((field(Species::G1)[i] - l1) / s1, (field(Species::G2)[i] - l2) / s2);
-        Some([
-            (255.0 * a.clamp(0.0, 1.0)) as u8,
-            (60.0 * a.min(b).clamp(0.0, 1.0)) as u8,
-            (255.0 * b.clamp(0.0, 1.0)) as u8,
-        ])
+        Some(composite(a, b))
     });
     let (x0, y0, dx) = (cell.origin.0, cell.origin.1, cell.dx);
     for k in 0..4 {

@@ -9,7 +9,7 @@ use serde_json::Value;
 
 use crate::error::Error;
 use crate::output::atomic::write_atomic;
-use crate::output::image::{tint_ramp, Canvas};
+use crate::output::image::{composite, tint_ramp, Canvas};
 use crate::physics::species::Species;
 
 /// One decoded snapshot of a cell.
@@ -116,11 +116,7 @@ fn draw(frames: &[Frame], species: Option<Species>) -> Vec<Canvas> {
                     Some(s) => tint_ramp([240, 200, 60], f64::from(c[s.index()] / peak[s.index()].max(1e-30))),
                     None => {
                         let (a, b) = (c[2] / peak[2].max(1e-30), c[3] / peak[3].max(1e-30));
-                        [
-                            (255.0 * a.clamp(0.0, 1.0)) as u8,
-                            (60.0 * a.min(b).clamp(0.0, 1.0)) as u8,
-                            (255.0 * b.clamp(0.0, 1.0)) as u8,
-                        ]
+                        composite(f64::from(a), f64::from(b))
                     }
                 };
                 let (ax, ay) = to_px(f.origin.0 + i as f64 * f.dx, f.origin.1 + (j + 1) as f64 * f.dx);

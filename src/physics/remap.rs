@@ -11,15 +11,6 @@ use crate::physics::fields::Fields;
 use crate::physics::lattice::{Lattice, Masks};
 use crate::physics::species::PerSpecies;
 
-/// How many sites changed side in one re-classification.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct Remap {
-    pub gained: usize,
-    pub lost: usize,
-    /// Lost sites with no interior site left to take their contents (their amounts are dropped).
-    pub stranded: usize,
-}
-
 /// Neighbours of `i` that pass `keep`: the 4-neighbourhood, else the 8-neighbourhood.
 fn neighbours(lattice: &Lattice, i: usize, keep: impl Fn(usize) -> bool) -> Vec<usize> {
     let nx = lattice.nx as isize;
@@ -65,18 +56,19 @@ pub fn nearest_interior(lattice: &Lattice, masks: &Masks, i: usize) -> Vec<usize
 }
 
 /// Moves the contents of `fields` from the classification `old` to `new` on the same lattice.
-pub fn reclassify(lattice: &Lattice, old: &Masks, new: &Masks, fields: &mut Fields, bath: &PerSpecies<f64>) -> Remap {
+/// Returns the number of stranded sites: sites that left the interior with no interior site left
+/// to take their contents (their amounts are dropped).
+pub fn reclassify(lattice: &Lattice, old: &Masks, new: &Masks, fields: &mut Fields, bath: &PerSpecies<f64>) -> usize {
     let stable = |j: usize| old.inside[j] > 0.0 && new.inside[j] > 0.0;
-    let mut report = Remap::default();
+    let mut stranded = 0;
     for i in 0..lattice.sites() {
         if old.inside[i] > 0.0 && new.inside[i] == 0.0 {
-            report.lost += 1;
             let mut to = neighbours(lattice, i, stable);
             if to.is_empty() {
                 to = nearest_interior(lattice, new, i).into_iter().filter(|&j| stable(j)).collect();
             }
             if to.is_empty() {
-                report.stranded += 1;
+                stranded += 1;
             }
             let share = 1.0 / to.len().max(1) as f64;
             for (z, v) in fields.c.iter_mut().enumerate() {
@@ -90,7 +82,6 @@ pub fn reclassify(lattice: &Lattice, old: &Masks, new: &Masks, fields: &mut Fiel
     }
     for i in 0..lattice.sites() {
         if old.inside[i] == 0.0 && new.inside[i] > 0.0 {
-            report.gained += 1;
             let from = neighbours(lattice, i, stable);
             let n = from.len() as f64;
             for v in fields.c.iter_mut() {
@@ -102,7 +93,7 @@ pub fn reclassify(lattice: &Lattice, old: &Masks, new: &Masks, fields: &mut Fiel
             }
         }
     }
-    report
+    stranded
 }
 
 /// A larger lattice when the contour has come within half the margin of the edge, else `None`. The

@@ -60,8 +60,6 @@ pub struct Mechanics {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Moved {
     pub contour: Contour,
-    /// Smoothed total pressure at the points of the contour before the move, Pa.
-    pub pressure: Vec<f64>,
     /// Tension applied, µm² s⁻¹.
     pub tension: f64,
     /// Outward normal velocity at the points of the contour before the move (pressure-driven part,
@@ -233,7 +231,7 @@ pub fn advance(
 
     let evolved = evolve(contour, &v, tension, m.numerical_bending, dt, m.marker_spacing);
     let water_flux = v.iter().zip(curvature(contour)).map(|(vk, kk)| vk - tension * kk).collect();
-    Moved { contour: match_area(evolved, area + dt * wanted), pressure, tension, water_flux }
+    Moved { contour: match_area(evolved, area + dt * wanted), tension, water_flux }
 }
 
 /// The law of the enclosed area (MODEL.md §4).
