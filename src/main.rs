@@ -9,6 +9,7 @@ use std::time::Duration;
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
+use protocell::cell::stages::StageTime;
 use protocell::dispersion::analyse;
 use protocell::population::share::Share;
 use protocell::population::Progress;
@@ -166,6 +167,9 @@ enum Command {
         /// run's lives, in a temporary directory) and measure its peak memory.
         #[arg(long, value_name = "N")]
         outputs: Option<usize>,
+        /// Instead, time only the default founder's first cycle, stage by stage.
+        #[arg(long)]
+        cycle: bool,
     },
 }
 
@@ -400,6 +404,17 @@ fn execute(command: Command) -> anyhow::Result<()> {
                 );
             }
         }
+        Command::Bench { cycle: true, json, .. } => {
+            let c = bench::cycle_throughput();
+            if json {
+                println!(
+                    "{}",
+                    serde_json::json!({ "cycle_wall_s": c.wall_s, "cycle_model_s": c.model_s, "cycle_stages": c.stages })
+                );
+            } else {
+                print_cycle(c.wall_s, c.model_s, &c.stages);
+            }
+        }
         Command::Bench { json, .. } => {
             let r = bench::run_all()?;
             if json {
@@ -422,20 +437,21 @@ fn execute(command: Command) -> anyhow::Result<()> {
                     r.rd_cell_site_updates_per_s,
                     r.step_site_updates_per_s / r.rd_cell_site_updates_per_s
                 );
-                println!(
-                    "cycle_wall_s               {:.3}  (default founder's first cycle, {:.1} s of model time)",
-                    r.cycle_wall_s, r.cycle_model_s
-                );
-                for st in &r.cycle_stages {
-                    let share = 100.0 * st.seconds / r.cycle_wall_s;
-                    println!("  stage {:<20} {:.3} s  {share:4.1}%  ({} runs)", st.stage, st.seconds, st.calls);
-                }
+                print_cycle(r.cycle_wall_s, r.cycle_model_s, &r.cycle_stages);
                 let (one, two) = (r.population_cycles_per_min_1_thread, r.population_cycles_per_min_2_threads);
                 println!("population_cycles_per_min  {one:.0} (1 thread), {two:.0} (2 threads): {:.2}x", two / one);
             }
         }
     }
     Ok(())
+}
+
+fn print_cycle(wall_s: f64, model_s: f64, stages: &[StageTime]) {
+    println!("cycle_wall_s               {wall_s:.3}  (default founder's first cycle, {model_s:.1} s of model time)");
+    for st in stages {
+        let share = 100.0 * st.seconds / wall_s;
+        println!("  stage {:<20} {:.3} s  {share:4.1}%  ({} runs)", st.stage, st.seconds, st.calls);
+    }
 }
 
 fn print_check(s: &Scenario) {

@@ -117,10 +117,16 @@ impl Exchange {
     }
 }
 
-/// Index of the point of `c` nearest to `p`.
+/// Index of the point of `c` nearest to `p` (the first of equally near ones).
 fn nearest_point(c: &Contour, p: (f64, f64)) -> usize {
-    let d2 = |k: usize| (c.x[k] - p.0).powi(2) + (c.y[k] - p.1).powi(2);
-    (0..c.len()).min_by(|&a, &b| d2(a).total_cmp(&d2(b))).unwrap_or(0)
+    let (mut best, mut nearest) = (f64::INFINITY, 0);
+    for (k, (&x, &y)) in c.x.iter().zip(&c.y).enumerate() {
+        let d2 = (x - p.0) * (x - p.0) + (y - p.1) * (y - p.1);
+        if d2 < best {
+            (best, nearest) = (d2, k);
+        }
+    }
+    nearest
 }
 
 /// The solute flux through the membrane (MODEL.md §3).
