@@ -46,12 +46,12 @@ pub fn resample(c: &Contour, spacing: f64) -> Contour {
 /// curvature 2 sin(turning angle) / |chord| of the point and its neighbours (exactly 1/r for points on
 /// a circle of radius r).
 pub fn curvature(c: &Contour) -> Vec<f64> {
-    let n = c.len();
-    (0..n)
+    let seg = c.segment_lengths();
+    (0..c.len())
         .map(|k| {
             let ((ax, ay), (bx, by)) = c.sides(k);
             let (p, q) = (c.prev(k), c.next(k));
-            let sin_turn = (ax * by - ay * bx) / (norm(ax, ay) * norm(bx, by)).max(1e-300);
+            let sin_turn = (ax * by - ay * bx) / (seg[p] * seg[k]).max(1e-300);
             let chord = norm(c.x[q] - c.x[p], c.y[q] - c.y[p]).max(1e-300);
             2.0 * sin_turn / chord
         })
@@ -63,11 +63,12 @@ pub fn curvature(c: &Contour) -> Vec<f64> {
 /// is the normal of the chord between the neighbours; with unequal ones it is still exact on a
 /// circle (the chord normal is off by a quarter of the spacings' difference over the radius).
 pub fn normals(c: &Contour) -> Vec<(f64, f64)> {
-    let n = c.len();
-    (0..n)
+    // Each segment's length once, for the two points it joins.
+    let seg = c.segment_lengths();
+    (0..c.len())
         .map(|k| {
             let ((ax, ay), (bx, by)) = c.sides(k);
-            let (sa, sb) = (norm(ax, ay).max(1e-300), norm(bx, by).max(1e-300));
+            let (sa, sb) = (seg[c.prev(k)].max(1e-300), seg[k].max(1e-300));
             let (tx, ty) = (sb / sa * ax + sa / sb * bx, sb / sa * ay + sa / sb * by);
             let l = norm(tx, ty).max(1e-300);
             (ty / l, -tx / l)
