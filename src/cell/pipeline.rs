@@ -22,6 +22,7 @@
 //! end it. Each stage can be timed ([`Protocell::enable_stage_clock`]).
 
 use std::sync::Arc;
+use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
@@ -41,7 +42,7 @@ use crate::physics::osmosis::osmotic_pressure;
 use crate::physics::remap::{reclassify, refit, transfer};
 use crate::population::identity::Identity;
 
-use crate::cell::stages::{self, Stage, StageClock};
+use crate::cell::stages::{Stage, StageClock};
 use crate::physics::species::{PerSpecies, Species};
 use crate::physics::transport::{Exchange, SoluteFlux};
 
@@ -235,35 +236,47 @@ impl Protocell {
         moving.and_then(|mv| self.membrane_stages(&mv))
     }
 
+    /// Runs `f` as `stage`, timed when the cell's clock runs.
+    fn timed<T>(&mut self, stage: Stage, f: impl FnOnce(&mut Self) -> T) -> T {
+        let started = self.clock.is_some().then(Instant::now);
+        let result = f(self);
+        if let (Some(clock), Some(t)) = (self.clock.as_mut(), started) {
+            clock.add(stage, t.elapsed());
+        }
+        result
+    }
+
     fn budget_stage(&mut self) {
-        let Some(b) = self.budget.as_mut() else { return };
-        let t = stages::start(&self.clock);
-        let s = &self.state;
-        b.record_step(&s.lattice, &self.masks, &self.exchange, &self.physics.coefficients, self.physics.dt, &s.fields);
-        stages::stop(&mut self.clock, Stage::Budget, t);
+        if self.budget.is_none() {
+            return;
+        }
+        self.timed(Stage::Budget, |c| {
+            let (s, p) = (&c.state, &c.physics);
+            let b = c.budget.as_mut().expect("auditing");
+            b.record_step(&s.lattice, &c.masks, &c.exchange, &p.coefficients, p.dt, &s.fields);
+        })
     }
 
     fn chemistry_stage(&mut self) {
-        let t = stages::start(&self.clock);
-        let (s, p) = (&mut self.state, &self.physics);
-        kernel::step(&s.lattice, &self.masks, &self.exchange, &p.coefficients, p.dt, &s.fields, &mut self.scratch);
-        std::mem::swap(&mut s.fields, &mut self.scratch);
-        stages::stop(&mut self.clock, Stage::Chemistry, t);
+        self.timed(Stage::Chemistry, |c| {
+            let (s, p) = (&mut c.state, &c.physics);
+            kernel::step(&s.lattice, &c.masks, &c.exchange, &p.coefficients, p.dt, &s.fields, &mut c.scratch);
+            std::mem::swap(&mut s.fields, &mut c.scratch);
+        })
     }
 
     fn noise_stage(&mut self) {
-        let p = &self.physics;
-        if p.langevin <= 0.0 {
+        if self.physics.langevin <= 0.0 {
             return;
         }
-        let t = stages::start(&self.clock);
-        let s = &mut self.state;
-        let k = &p.coefficients.kinetics;
-        let added = langevin_step(&s.lattice, &mut s.fields, &self.masks, k, p.dt, p.langevin, &mut self.rng);
-        if let Some(b) = self.budget.as_mut() {
-            b.record_noise(added);
-        }
-        stages::stop(&mut self.clock, Stage::Noise, t);
+        self.timed(Stage::Noise, |c| {
+            let (s, p) = (&mut c.state, &c.physics);
+            let k = &p.coefficients.kinetics;
+            let added = langevin_step(&s.lattice, &mut s.fields, &c.masks, k, p.dt, p.langevin, &mut c.rng);
+            if let Some(b) = c.budget.as_mut() {
+                b.record_noise(added);
+            }
+        })
     }
 
     /// Advances by `n` steps or until the cell's life ends.
@@ -281,13 +294,10 @@ impl Protocell {
     /// they come, so that a cell quarantined for its fields never moves, a ruptured contour is
     /// never remapped, and division is looked for only on a valid, remapped cell.
     fn judge(&mut self, at: Checkpoint<'_>) -> Option<Verdict> {
-        let s = &self.state;
         match at {
             Checkpoint::Fields => {
-                let t = stages::start(&self.clock);
-                let found = s.fields.first_unphysical();
-                stages::stop(&mut self.clock, Stage::Health, t);
-                let (z, i, v) = found?;
+                let (z, i, v) = self.timed(Stage::Health, |c| c.state.fields.first_unphysical())?;
+                let s = &self.state;
                 let (x, y) = s.lattice.centre(i);
                 let species = Species::ALL[z].name();
                 let why =
@@ -295,29 +305,23 @@ impl Protocell {
                 Some(Verdict::End(Fate::Quarantined, why))
             }
             Checkpoint::Moved(contour) => {
-                let t = stages::start(&self.clock);
-                let why = rupture(contour);
-                stages::stop(&mut self.clock, Stage::Shape, t);
-                why.map(|why| Verdict::End(Fate::Ruptured, why))
+                let why = self.timed(Stage::Shape, |_| rupture(contour))?;
+                Some(Verdict::End(Fate::Ruptured, why))
             }
             Checkpoint::Refit(bigger) => (bigger.sites() > self.physics.max_sites).then(|| {
-                let why =
-                    format!("outgrew lattice.max_sites: {} sites needed at t = {:.1} s", bigger.sites(), s.time_s);
+                let t = self.state.time_s;
+                let why = format!("outgrew lattice.max_sites: {} sites needed at t = {t:.1} s", bigger.sites());
                 Verdict::End(Fate::Stalled, why)
             }),
             Checkpoint::Remapped(mv) => {
-                let age = s.time_s - s.birth_time_s;
+                let age = self.state.time_s - self.state.birth_time_s;
                 if age >= mv.min_age_s {
-                    let t = stages::start(&self.clock);
-                    let neck = find_neck(&self.state.contour, mv.neck_threshold_um);
-                    stages::stop(&mut self.clock, Stage::Neck, t);
+                    let neck = self.timed(Stage::Neck, |c| find_neck(&c.state.contour, mv.neck_threshold_um));
                     if let Some(neck) = neck {
                         return Some(Verdict::Divide(neck));
                     }
                 }
-                let t = stages::start(&self.clock);
-                let tot = self.totals();
-                stages::stop(&mut self.clock, Stage::Survival, t);
+                let tot = self.timed(Stage::Survival, |c| c.totals());
                 if tot.g1 + tot.g2 < mv.extinct_amount {
                     return Some(Verdict::End(Fate::Extinct, format!("g1 + g2 = {:.3e} M·µm²", tot.g1 + tot.g2)));
                 }
@@ -332,10 +336,7 @@ impl Protocell {
             Verdict::End(fate, why) => EndOfLife::Ended(fate, why),
             Verdict::Divide(neck) => {
                 let mv = self.physics.moving.expect("only a moving membrane divides");
-                let t = stages::start(&self.clock);
-                let division = self.divide(&neck, &mv);
-                stages::stop(&mut self.clock, Stage::Division, t);
-                EndOfLife::Divided(Box::new(division))
+                EndOfLife::Divided(Box::new(self.timed(Stage::Division, |c| c.divide(&neck, &mv))))
             }
         }
     }
@@ -346,35 +347,21 @@ impl Protocell {
         let t = self.state.time_s;
         let g = self.state.growth;
         let dt = mv.steps_per_update as f64 * self.physics.dt;
-        let started = stages::start(&self.clock);
-        let p_osm = self.osmotic();
-        stages::stop(&mut self.clock, Stage::Osmosis, started);
-        let started = stages::start(&self.clock);
+        let p_osm = self.timed(Stage::Osmosis, |c| c.osmotic());
         let area_target = g.area_target(t);
-        let moved = motion::advance(
-            &self.state.contour,
-            &p_osm,
-            area_target,
-            g.area_rate_per_s * area_target,
-            g.length_target(t),
-            dt,
-            &mv.mechanics,
-        );
-        stages::stop(&mut self.clock, Stage::Motion, started);
+        let moved = self.timed(Stage::Motion, |c| {
+            let (rate, length) = (g.area_rate_per_s * area_target, g.length_target(t));
+            motion::advance(&c.state.contour, &p_osm, area_target, rate, length, dt, &mv.mechanics)
+        });
         if let Some(v) = self.judge(Checkpoint::Moved(&moved.contour)) {
             return Some(self.conclude(v));
         }
         let area_rate = (moved.contour.area() - self.state.contour.area()) / dt;
-        let started = stages::start(&self.clock);
-        let bigger = refit(&self.state.lattice, &moved.contour, self.physics.margin);
-        if let Some(v) = bigger.as_ref().and_then(|b| self.judge(Checkpoint::Refit(b))) {
-            return Some(self.conclude(v));
-        }
-        let before = self.remap(moved.contour, bigger);
-        stages::stop(&mut self.clock, Stage::Remap, started);
-        let started = stages::start(&self.clock);
-        self.exchange = self.membrane_exchange(&before, &moved.water_flux, area_rate);
-        stages::stop(&mut self.clock, Stage::Exchange, started);
+        let before = match self.timed(Stage::Remap, |c| c.remap(moved.contour)) {
+            Ok(before) => before,
+            Err(v) => return Some(self.conclude(v)),
+        };
+        self.exchange = self.timed(Stage::Exchange, |c| c.membrane_exchange(&before, &moved.water_flux, area_rate));
         self.judge(Checkpoint::Remapped(mv)).map(|v| self.conclude(v))
     }
 
@@ -409,9 +396,14 @@ impl Protocell {
         }
     }
 
-    /// Moves the cell's lattice content onto the new contour, on the `bigger` lattice when the
-    /// contour needs one, and returns the old contour.
-    fn remap(&mut self, contour: Contour, bigger: Option<Lattice>) -> Contour {
+    /// Moves the cell's lattice content onto the new contour, re-fitting the lattice when the
+    /// contour needs a larger one, and returns the old contour; the judge's verdict instead when the
+    /// larger lattice ends the life.
+    fn remap(&mut self, contour: Contour) -> Result<Contour, Verdict> {
+        let bigger = refit(&self.state.lattice, &contour, self.physics.margin);
+        if let Some(v) = bigger.as_ref().and_then(|b| self.judge(Checkpoint::Refit(b))) {
+            return Err(v);
+        }
         let s = &mut self.state;
         let bath = self.physics.bath;
         if let Some(bigger) = bigger {
@@ -425,7 +417,7 @@ impl Protocell {
         let stranded = reclassify(&s.lattice, &self.masks, &new, &mut s.fields, &bath);
         self.counters.stranded_sites += stranded as u64;
         self.masks = new;
-        std::mem::replace(&mut s.contour, contour)
+        Ok(std::mem::replace(&mut s.contour, contour))
     }
 
     fn divide(&mut self, neck: &Neck, mv: &Moving) -> Division {

@@ -1,7 +1,7 @@
 //! The named stages of a protocell's step ([`crate::cell::pipeline`]) and a wall-time counter per stage,
 //! which `protocell bench` reports.
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use serde::Serialize;
 
@@ -104,17 +104,5 @@ impl StageClock {
             .filter(|&&s| self.calls(s) > 0)
             .map(|&s| StageTime { stage: s.name(), seconds: self.seconds(s), calls: self.calls(s) })
             .collect()
-    }
-}
-
-/// A stage's start time when the cell's clock runs, to hand back to [`StageClock::add`].
-pub fn start(clock: &Option<StageClock>) -> Option<Instant> {
-    clock.as_ref().map(|_| Instant::now())
-}
-
-/// Adds the time since `started` to `stage` when the clock runs.
-pub fn stop(clock: &mut Option<StageClock>, stage: Stage, started: Option<Instant>) {
-    if let (Some(c), Some(t)) = (clock.as_mut(), started) {
-        c.add(stage, t.elapsed());
     }
 }

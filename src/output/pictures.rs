@@ -4,7 +4,6 @@
 use serde::{Deserialize, Serialize};
 
 use crate::output::image::{composite, tint_ramp, Canvas};
-use crate::physics::species::Species;
 
 const RED: [u8; 3] = [230, 40, 30];
 const BLUE: [u8; 3] = [40, 90, 240];
@@ -32,16 +31,6 @@ pub struct Portrait {
     pub contour: Vec<(f64, f64)>,
 }
 
-impl Portrait {
-    fn field(&self, s: Species) -> &[f64] {
-        match s {
-            Species::G1 => &self.g1,
-            Species::G2 => &self.g2,
-            _ => &self.g0,
-        }
-    }
-}
-
 /// Four panels side by side: g1, g2, g0, composite.
 pub fn fields_picture(cell: &Portrait) -> Canvas {
     let (nx, ny) = (cell.nx, cell.ny);
@@ -49,28 +38,27 @@ pub fn fields_picture(cell: &Portrait) -> Canvas {
     let (pw, ph) = (nx * scale, ny * scale);
     let mut canvas = Canvas::new(4 * pw + 3 * GAP, ph, [255, 255, 255]);
     let inside = |i: usize| cell.inside[i];
-    let field = |s: Species| cell.field(s);
     // Each panel spans the interior's [min, max] of its species.
-    let range = |s: Species| {
-        let (lo, hi) = field(s)
+    let range = |f: &[f64]| {
+        let (lo, hi) = f
             .iter()
             .zip(&cell.inside)
             .filter(|(_, &m)| m)
             .fold((f64::INFINITY, 0.0f64), |(lo, hi), (&c, _)| (lo.min(c), hi.max(c)));
         (lo, (hi - lo).max(1e-300))
     };
-    for (k, (s, tint)) in [(Species::G1, RED), (Species::G2, BLUE), (Species::G0, GREEN)].into_iter().enumerate() {
-        let ((lo, span), f) = (range(s), field(s));
+    for (k, (f, tint)) in [(&cell.g1, RED), (&cell.g2, BLUE), (&cell.g0, GREEN)].into_iter().enumerate() {
+        let (lo, span) = range(f);
         canvas.blit(k * (pw + GAP), 0, scale, nx, ny, |i| {
             Some(if inside(i) { tint_ramp(tint, (f[i] - lo) / span) } else { EXTERIOR })
         });
     }
-    let ((l1, s1), (l2, s2)) = (range(Species::G1), range(Species::G2));
+    let ((l1, s1), (l2, s2)) = (range(&cell.g1), range(&cell.g2));
     canvas.blit(3 * (pw + GAP), 0, scale, nx, ny, |i| {
         if !inside(i) {
             return Some(EXTERIOR);
         }
-        let (a, b) = ((field(Species::G1)[i] - l1) / s1, (field(Species::G2)[i] - l2) / s2);
+        let (a, b) = ((cell.g1[i] - l1) / s1, (cell.g2[i] - l2) / s2);
         Some(composite(a, b))
     });
     let (x0, y0, dx) = (cell.origin.0, cell.origin.1, cell.dx);
