@@ -224,10 +224,13 @@ impl McapContent {
     }
 }
 
-/// A stream being merged: its content and its messages not yet written, last first.
+/// A stream being merged: its content, its messages not yet written (last first) and the channels
+/// of its own topics (the writer keeps every channel for the summary; the merge, only those of the
+/// open streams).
 struct Open {
     content: McapContent,
     rest: Vec<(u64, String, Source)>,
+    channels: HashMap<String, u16>,
 }
 
 /// Writes to `path` atomically the messages of `streams` (sorted by start), merged in order of
@@ -242,7 +245,10 @@ pub fn write_mcap(
 ) -> Result<(), Error> {
     let fail = |e: mcap::McapError| Error::Write { path: path.to_owned(), source: std::io::Error::other(e) };
     write_atomic(path, |w| {
-        let mut out = mcap::Writer::new(w).map_err(fail)?;
+        // Chunks are compressed on this thread: the writer's default, a zstd worker per physical core,
+        // would compete with the simulation's threads at every checkpoint, make the bytes depend on
+        // the machine, and hold some 50 MB of compression buffers.
+        let mut out = mcap::WriteOptions::new().compression_threads(0).create(w).map_err(fail)?;
         let mut ids = [0u16; 3];
         for (id, (name, text)) in ids.iter_mut().zip(FOXGLOVE_SCHEMAS) {
             *id = out.add_schema(name, "jsonschema", text.as_bytes()).map_err(fail)?;
@@ -257,7 +263,6 @@ pub fn write_mcap(
         let none = BTreeMap::new();
         let events = out.add_channel(event, "/events", "json", &none).map_err(fail)?;
         let logs = out.add_channel(log, "/log", "json", &none).map_err(fail)?;
-        let mut channels: BTreeMap<String, u16> = BTreeMap::new();
         // The next message of every open stream, smallest first; each message is encoded only as it
         // is written, so that encoded messages (several times the size of the frames) never pile up.
         let mut next: BinaryHeap<Reverse<(u64, String, u64, usize)>> = BinaryHeap::new();
@@ -274,7 +279,7 @@ pub fn write_mcap(
                 let content = load(opened)?;
                 let mut rest = content.order();
                 rest.reverse();
-                let mut o = Open { content, rest };
+                let mut o = Open { content, rest, channels: HashMap::new() };
                 take(opened, &mut o, &mut next);
                 open.insert(opened, o);
                 opened += 1;
@@ -286,7 +291,7 @@ pub fn write_mcap(
             let channel = match topic.as_str() {
                 "/events" => events,
                 "/log" => logs,
-                _ => match channels.get(&topic) {
+                _ => match o.channels.get(&topic) {
                     Some(&c) => c,
                     None => {
                         let s = match source {
@@ -295,7 +300,7 @@ pub fn write_mcap(
                             _ => scene,
                         };
                         let c = out.add_channel(s, &topic, "json", &none).map_err(fail)?;
-                        channels.insert(topic.clone(), c);
+                        o.channels.insert(topic.clone(), c);
                         c
                     }
                 },

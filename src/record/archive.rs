@@ -46,29 +46,33 @@ pub struct UnitRef<'a> {
 #[derive(Debug, Clone, Copy)]
 struct Spilled(u64, u32);
 
-/// A recorded life: what orders it among the others, and where the rest of it is.
+/// The `parent` of a founder's entry (ids stay below 2^63: [`crate::population::identity`]).
+const NO_PARENT: u64 = u64::MAX;
+
+/// A recorded life: what orders it among the others, and where the rest of it is. Kept small
+/// (80 bytes), since the index holds one for every cell the run has recorded.
 #[derive(Debug, Clone)]
 pub struct Entry {
     pub id: u64,
-    pub parent: Option<u64>,
+    parent: u64,
     pub founder: u64,
-    pub generation: u32,
-    pub fate: Fate,
     pub birth_s: f64,
-    /// Time of the division, s, for a cell that divided.
-    pub division_s: Option<f64>,
-    /// An upper bound of the bytes the life takes in the output files (fields as f32 and samples
-    /// before compression).
-    pub output_bytes: u64,
+    /// Time of the division, s, or NaN for a cell that did not divide.
+    division_at_s: f64,
+    /// The record's offset in the spill file (its division, if any, follows it there).
+    record_at: u64,
+    unit: u64,
+    pub generation: u32,
+    record_len: u32,
+    /// The division's length in the spill file, 0 for none.
+    division_len: u32,
+    journal: u16,
+    slot: u16,
+    pub fate: Fate,
     /// Whether the life ended with a picture of its fields (it was alive at the end of the run).
     pub picture: bool,
     /// Whether the life has samples, snapshots or a picture (else its record is all of it).
     content: bool,
-    record: Spilled,
-    division: Option<Spilled>,
-    journal: u16,
-    slot: u16,
-    unit: u64,
 }
 
 impl Entry {
@@ -77,9 +81,27 @@ impl Entry {
         self.content
     }
 
+    /// The parent's id, None for a founder.
+    pub fn parent(&self) -> Option<u64> {
+        (self.parent != NO_PARENT).then_some(self.parent)
+    }
+
+    /// Time of the division, s, for a cell that divided.
+    pub fn division_s(&self) -> Option<f64> {
+        (self.division_len > 0).then_some(self.division_at_s)
+    }
+
     /// The order of every cell listing ([`CellRecord::order`]).
     pub fn order(&self) -> (u64, u32, u64) {
         (self.founder, self.generation, self.id)
+    }
+
+    fn record(&self) -> Spilled {
+        Spilled(self.record_at, self.record_len)
+    }
+
+    fn division(&self) -> Option<Spilled> {
+        (self.division_len > 0).then_some(Spilled(self.record_at + u64::from(self.record_len), self.division_len))
     }
 }
 
@@ -96,11 +118,19 @@ impl Spill {
         Ok(Spill { path: path.to_owned(), file: Mutex::new((file, 0)) })
     }
 
-    fn push<T: Serialize>(&self, value: &T) -> Result<Spilled, Error> {
-        let bytes = postcard::to_stdvec(value).map_err(|e| Error::Internal {
-            what: format!("{}: cannot encode a record", self.path.display()),
-            source: e.into(),
-        })?;
+    /// Appends `first` and, right after it, `then`: their offset and lengths (0 for no `then`).
+    fn push<A: Serialize, B: Serialize>(&self, first: &A, then: Option<&B>) -> Result<(u64, u32, u32), Error> {
+        let encode = |bytes: postcard::Result<Vec<u8>>| {
+            bytes.map_err(|e| Error::Internal {
+                what: format!("{}: cannot encode a record", self.path.display()),
+                source: e.into(),
+            })
+        };
+        let mut bytes = encode(postcard::to_stdvec(first))?;
+        let first_len = bytes.len();
+        if let Some(then) = then {
+            bytes.extend(encode(postcard::to_stdvec(then))?);
+        }
         let mut guard = self.file.lock().expect("lock");
         let (file, end) = &mut *guard;
         let at = *end;
@@ -108,7 +138,7 @@ impl Spill {
             .and_then(|_| file.write_all(&bytes))
             .map_err(|source| Error::Write { path: self.path.clone(), source })?;
         *end += bytes.len() as u64;
-        Ok(Spilled(at, bytes.len() as u32))
+        Ok((at, first_len as u32, (bytes.len() - first_len) as u32))
     }
 
     fn get<T: DeserializeOwned>(&self, Spilled(at, len): Spilled) -> Result<T, Error> {
@@ -136,12 +166,14 @@ pub struct Archive {
     entries: Vec<Entry>,
     /// The latest end of a recorded life, s.
     last_end_s: f64,
+    /// The sum of [`output_bytes`] over the lives indexed.
+    output_bytes: u64,
 }
 
 impl Archive {
     /// An empty index over `journals`, its records spilled to a new file at `spill`.
     pub fn new(journals: Vec<Journal>, spill: &Path) -> Result<Archive, Error> {
-        Ok(Archive { journals, spill: Spill::create(spill)?, entries: Vec::new(), last_end_s: 0.0 })
+        Ok(Archive { journals, spill: Spill::create(spill)?, entries: Vec::new(), last_end_s: 0.0, output_bytes: 0 })
     }
 
     /// The index of every unit committed in the journals at `dirs`.
@@ -177,22 +209,28 @@ impl Archive {
         for (slot, life) in lives.enumerate() {
             let r = &life.record;
             self.last_end_s = self.last_end_s.max(r.end.time_s);
+            let (record_at, record_len, division_len) = self.spill.push(r, life.division.as_ref())?;
+            self.output_bytes += output_bytes(life);
+            if self.entries.len() == self.entries.capacity() {
+                // A quarter more, not twice as much: the index is what grows with the run's history.
+                self.entries.reserve_exact(self.entries.len() / 4 + 64);
+            }
             self.entries.push(Entry {
                 id: r.cell_id,
-                parent: r.parent_id,
+                parent: r.parent_id.unwrap_or(NO_PARENT),
                 founder: r.founder_id,
-                generation: r.generation,
-                fate: r.fate,
                 birth_s: r.birth.time_s,
-                division_s: life.division.as_ref().map(|d| d.time_s),
-                output_bytes: output_bytes(life),
-                picture: life.final_picture.is_some(),
-                content: !(life.samples.is_empty() && life.snapshots.is_empty() && life.final_picture.is_none()),
-                record: self.spill.push(r)?,
-                division: life.division.as_ref().map(|d| self.spill.push(d)).transpose()?,
+                division_at_s: life.division.as_ref().map_or(f64::NAN, |d| d.time_s),
+                record_at,
+                unit: key,
+                generation: r.generation,
+                record_len,
+                division_len,
                 journal: journal as u16,
                 slot: slot as u16,
-                unit: key,
+                fate: r.fate,
+                picture: life.final_picture.is_some(),
+                content: !(life.samples.is_empty() && life.snapshots.is_empty() && life.final_picture.is_none()),
             });
         }
         Ok(())
@@ -213,14 +251,20 @@ impl Archive {
         self.last_end_s
     }
 
+    /// An upper bound of the bytes the indexed lives take in the output files (fields as f32 and
+    /// samples before compression).
+    pub fn output_bytes(&self) -> u64 {
+        self.output_bytes
+    }
+
     /// The record of entry `k`.
     pub fn record(&self, k: usize) -> Result<CellRecord, Error> {
-        self.spill.get(self.entries[k].record)
+        self.spill.get(self.entries[k].record())
     }
 
     /// The division of entry `k`, if it divided.
     pub fn division(&self, k: usize) -> Result<Option<DivisionRow>, Error> {
-        self.entries[k].division.map(|d| self.spill.get(d)).transpose()
+        self.entries[k].division().map(|d| self.spill.get(d)).transpose()
     }
 
     /// The life of entry `k`, read from its journal when it holds more than its record (a unit
@@ -254,4 +298,16 @@ pub fn journal_dir(out_dir: &Path) -> PathBuf {
 /// The spill file of the run in `out_dir` (inside its journal: removed with it, rebuilt on resume).
 pub fn spill_path(out_dir: &Path) -> PathBuf {
     journal_dir(out_dir).join("records.spill")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The index holds an entry for every cell the run has recorded: its size is the run's memory
+    /// per cell of history (BENCHMARKS.md, Memory).
+    #[test]
+    fn an_index_entry_takes_80_bytes() {
+        assert_eq!(std::mem::size_of::<Entry>(), 80);
+    }
 }

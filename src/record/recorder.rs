@@ -56,8 +56,7 @@ impl Recorder {
         }
         let mut archive = self.archive.lock().expect("lock");
         archive.sort();
-        let bytes: u64 = archive.entries().iter().map(|e| e.output_bytes).sum();
-        space::ensure(&self.out_dir, 2 * bytes)?;
+        space::ensure(&self.out_dir, 2 * archive.output_bytes())?;
         write_outputs(&self.out_dir, &archive, &manifest)?;
         if status == RunStatus::Complete {
             manifest.outputs = digests(&self.out_dir)?;

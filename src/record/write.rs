@@ -3,7 +3,7 @@
 //! and each in bounded memory: tables one row group at a time, run.mcap by a merge over the lives
 //! that overlap in time ([`Archive`]).
 
-use std::collections::{BTreeMap, HashSet};
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use polars::prelude::{DataFrame, PolarsError, PolarsResult};
@@ -52,7 +52,7 @@ pub fn write_outputs(out_dir: &Path, archive: &Archive, manifest: &Manifest) -> 
         })
     })?;
     let mut divided: Vec<(f64, u64, usize)> =
-        entries.iter().enumerate().filter_map(|(k, e)| Some((e.division_s?, e.id, k))).collect();
+        entries.iter().enumerate().filter_map(|(k, e)| Some((e.division_s()?, e.id, k))).collect();
     divided.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     table("divisions.parquet", divisions(&[]), &mut |put| {
         divided.chunks(ROWS_PER_GROUP).try_for_each(|c| {
@@ -71,7 +71,9 @@ pub fn write_outputs(out_dir: &Path, archive: &Archive, manifest: &Manifest) -> 
         let path = out_dir.join(&stale);
         std::fs::remove_file(&path).map_err(|e| Error::Path { path, reason: format!("cannot remove: {e}") })?;
     }
-    let tree = Lineage::build(by_order.iter().map(|&k| (entries[k].id, entries[k].parent, k)));
+    // The tree is dropped before run.mcap is written, so that the two do not take memory together.
+    let tree = Lineage::build(by_order.iter().map(|&k| (entries[k].id, entries[k].parent(), k)));
+    drop(by_order);
     let text = |name: &str, write: &dyn Fn(&mut dyn std::io::Write, &Labels) -> std::io::Result<()>| {
         let path = out_dir.join(name);
         // A record that cannot be read back is reported as the spill file's error, not as a write error.
@@ -89,6 +91,7 @@ pub fn write_outputs(out_dir: &Path, archive: &Archive, manifest: &Manifest) -> 
     text("lineage.nwk", &|w, label| tree.newick(w, label))?;
     text("lineage.dot", &|w, label| tree.dot(w, label))?;
     text("lineage_alife.csv", &|w, label| tree.alife_csv(w, label))?;
+    drop(tree);
     // run.mcap is written last (before manifest.json), with the manifest the run is about to write.
     write_run_mcap(&out_dir.join("run.mcap"), archive, manifest)
 }
@@ -173,19 +176,29 @@ fn write_run_mcap(path: &Path, archive: &Archive, manifest: &Manifest) -> Result
     // An MCAP file holds at most 2^16 channels: /events, /log and three per cell with frames. Beyond
     // that, the cells first in the listing order keep their frames; the others, their events.
     let room = ((1 << 16) - 2) / 3;
-    let mut framed: Vec<usize> = (0..entries.len()).filter(|&k| entries[k].has_content()).collect();
-    framed.sort_by_key(|&k| entries[k].order());
-    let omitted = framed.len().saturating_sub(room);
-    let framed: HashSet<usize> = framed.into_iter().take(room).collect();
+    let mut listed: Vec<u32> = (0..entries.len() as u32).filter(|&k| entries[k as usize].has_content()).collect();
+    listed.sort_by_key(|&k| entries[k as usize].order());
+    let omitted = listed.len().saturating_sub(room);
+    let mut framed = vec![false; entries.len()];
+    for &k in listed.iter().take(room) {
+        framed[k as usize] = true;
+    }
+    drop(listed);
     // Stream k < entries.len() is entry k's life; the last is the run's.
-    let mut order: Vec<(Stream, usize)> =
-        entries.iter().enumerate().map(|(k, e)| (Stream { start_ns: ns(e.birth_s), rank: e.id }, k)).collect();
-    order.push((Stream { start_ns: 0, rank: u64::MAX }, entries.len()));
-    order.sort_by_key(|(s, _)| (s.start_ns, s.rank));
-    let streams: Vec<Stream> = order.iter().map(|(s, _)| *s).collect();
+    let start = |k: usize| {
+        entries
+            .get(k)
+            .map_or(Stream { start_ns: 0, rank: u64::MAX }, |e| Stream { start_ns: ns(e.birth_s), rank: e.id })
+    };
+    let mut order: Vec<u32> = (0..=entries.len() as u32).collect();
+    order.sort_by_key(|&k| {
+        let s = start(k as usize);
+        (s.start_ns, s.rank)
+    });
+    let streams: Vec<Stream> = order.iter().map(|&k| start(k as usize)).collect();
     let end = ns(archive.last_end_s());
-    let load = |k: usize| match order[k].1 {
-        i if i < entries.len() => Ok(life_content(archive.life(i)?, framed.contains(&i))),
+    let load = |k: usize| match order[k] as usize {
+        i if i < entries.len() => Ok(life_content(archive.life(i)?, framed[i])),
         _ => Ok(run_content(manifest, entries.len(), end, (omitted, room))),
     };
     write_mcap(path, &streams, load, &metadata(manifest))
