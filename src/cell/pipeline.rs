@@ -300,8 +300,13 @@ impl Protocell {
                 let s = &self.state;
                 let (x, y) = s.lattice.centre(i);
                 let species = Species::ALL[z].name();
-                let why =
-                    format!("{species} = {v:e} M at ({x:.2}, {y:.2}) µm, step {}, t = {:.4} s", s.steps, s.time_s);
+                // The explicit membrane term keeps c ≥ 0 only while dt·E < 1 at the site (E grows with
+                // the outward water flux), so the message carries it.
+                let exchange_dt = self.exchange.exchange[z][i] * self.physics.dt;
+                let why = format!(
+                    "{species} = {v:e} M at ({x:.2}, {y:.2}) µm, step {}, t = {:.4} s; there dt·E = {exchange_dt:.3} (membrane exchange)",
+                    s.steps, s.time_s
+                );
                 Some(Verdict::End(Fate::Quarantined, why))
             }
             Checkpoint::Moved(contour) => {

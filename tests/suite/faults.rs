@@ -15,7 +15,11 @@ fn a_cell_that_blows_up_is_quarantined_and_the_others_finish() {
         summary.cells().unwrap().into_iter().partition(|c| c.fate == Fate::Quarantined);
     assert!(!sick.is_empty() && !well.is_empty(), "{} quarantined, {} not", sick.len(), well.len());
     for c in &sick {
-        assert!(c.fate_detail.contains("step") && c.fate_detail.contains(" M at "), "{}", c.fate_detail);
+        assert!(
+            c.fate_detail.contains("step") && c.fate_detail.contains(" M at ") && c.fate_detail.contains("dt·E = "),
+            "{}",
+            c.fate_detail
+        );
         assert!(c.end.time_s < s.meta.t_end_s, "stopped early");
     }
     for c in &well {
