@@ -300,12 +300,15 @@ impl Protocell {
                 let s = &self.state;
                 let (x, y) = s.lattice.centre(i);
                 let species = Species::ALL[z].name();
-                // The explicit membrane term keeps c ≥ 0 only while dt·E < 1 at the site (E grows with
-                // the outward water flux), so the message carries it.
-                let exchange_dt = self.exchange.exchange[z][i] * self.physics.dt;
+                // The explicit membrane term keeps c ≥ 0 only while dt·E < 1 at a membrane site (E grows
+                // with the outward water flux), so the message carries the largest dt·E of the species.
+                let dt = self.physics.dt;
+                let largest = self.exchange.exchange[z].iter().fold(0.0f64, |m, &e| m.max(e * dt));
                 let why = format!(
-                    "{species} = {v:e} M at ({x:.2}, {y:.2}) µm, step {}, t = {:.4} s; there dt·E = {exchange_dt:.3} (membrane exchange)",
-                    s.steps, s.time_s
+                    "{species} = {v:e} M at ({x:.2}, {y:.2}) µm, step {}, t = {:.4} s; dt·E = {:.3} there, at most {largest:.3} on the membrane",
+                    s.steps,
+                    s.time_s,
+                    self.exchange.exchange[z][i] * dt
                 );
                 Some(Verdict::End(Fate::Quarantined, why))
             }
