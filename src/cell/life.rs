@@ -12,7 +12,7 @@ use crate::output::frames::FrameQueue;
 use crate::output::mcap::{ContourFrame, GridFrame};
 use crate::output::pictures::Portrait;
 use crate::physics::species::Species;
-use crate::population::{Agent, Offspring, Progress, Retired};
+use crate::population::{Agent, Offspring, Outcome, Progress, Retired};
 
 /// Run-wide settings every task reads.
 #[derive(Debug, Clone)]
@@ -100,7 +100,7 @@ impl<'a> Agent for CellTask<'a> {
         self.cell.state().identity.generation
     }
 
-    fn live(self, progress: &Progress) -> Result<(Life, Option<Offspring<Self>>), Error> {
+    fn live(self, progress: &Progress) -> Result<(Life, Outcome<Self>), Error> {
         let CellTask { mut cell, settings: st } = self;
         let first = cell.sample();
         let birth = Moment::of(&first);
@@ -117,7 +117,7 @@ impl<'a> Agent for CellTask<'a> {
                     final_picture: Some(portrait(&cell)),
                     snapshots,
                 };
-                return Ok((life, None));
+                return Ok((life, Outcome::Survived));
             }
             let next = ((now / st.sample_every + 1) * st.sample_every)
                 .min((now / st.snapshot_every + 1) * st.snapshot_every)
@@ -152,7 +152,7 @@ impl<'a> Agent for CellTask<'a> {
                         snapshots,
                     };
                     let daughters = d.daughters.into_iter().map(|c| CellTask { cell: c, settings: st }).collect();
-                    return Ok((life, Some(Offspring { daughters, preferred })));
+                    return Ok((life, Outcome::Divided(Offspring { daughters, preferred })));
                 }
                 Some(EndOfLife::Ended(fate, why)) => {
                     let last = cell.sample();
@@ -165,7 +165,7 @@ impl<'a> Agent for CellTask<'a> {
                         final_picture: None,
                         snapshots,
                     };
-                    return Ok((life, None));
+                    return Ok((life, Outcome::Failed));
                 }
             }
         }

@@ -14,8 +14,8 @@ const EXTENSION: &str = "unit";
 
 /// The layout of the units this program writes and reads, kept in the journal's `FORMAT` file.
 /// A journal without one is format 1. Format 2: pictures as the data they show, contours
-/// without colours.
-const FORMAT: u32 = 2;
+/// without colours. Format 3: each followed daughter with its stand-in.
+const FORMAT: u32 = 3;
 const FORMAT_FILE: &str = "FORMAT";
 
 /// A directory of committed units, each named by a u64 key.
@@ -121,8 +121,8 @@ mod tests {
         std::fs::remove_file(dir.join(FORMAT_FILE)).unwrap();
         let e = Journal::open(&dir).unwrap_err().to_string();
         assert!(e.contains("journal format 1") && e.contains(&format!("reads format {FORMAT}")), "{e}");
-        std::fs::write(dir.join(FORMAT_FILE), "3\n").unwrap();
-        assert!(Journal::open(&dir).unwrap_err().to_string().contains("journal format 3"));
+        std::fs::write(dir.join(FORMAT_FILE), "2\n").unwrap();
+        assert!(Journal::open(&dir).unwrap_err().to_string().contains("journal format 2"));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -20,13 +20,16 @@ use crate::cell::rows::{CellRecord, DivisionRow};
 use crate::error::Error;
 use crate::output::journal::Journal;
 
-/// One committed unit, as read back: a finished life, its unfollowed daughters' records and its
-/// followed daughters' states at birth.
+/// A followed daughter's state at birth, and its stand-in's ([`crate::population::Followed`]).
+pub type FollowedState = (CellState, Option<CellState>);
+
+/// One committed unit, as read back: a finished life, the records of the daughters and stand-ins
+/// not run, and the followed daughters' states at birth with their stand-ins'.
 #[derive(Debug, Deserialize)]
 struct Unit {
     #[serde(rename = "lives")]
     _lives: Vec<(u64, Life)>,
-    followed: Vec<CellState>,
+    followed: Vec<FollowedState>,
 }
 
 /// The lives of a unit alone (postcard reads a prefix and leaves the followed states undecoded).
@@ -39,7 +42,7 @@ struct UnitLives {
 #[derive(Serialize)]
 pub struct UnitRef<'a> {
     pub lives: Vec<(u64, &'a Life)>,
-    pub followed: Vec<&'a CellState>,
+    pub followed: Vec<(&'a CellState, Option<&'a CellState>)>,
 }
 
 /// Where a value is in the spill file: offset and length, bytes.
@@ -191,14 +194,14 @@ impl Archive {
     }
 
     /// The followed daughters that have no life of their own in the archive (they were running or
-    /// waiting when the run stopped), in the order of their units.
-    pub fn waiting(&self) -> Result<Vec<CellState>, Error> {
+    /// waiting when the run stopped), with their stand-ins, in the order of their units.
+    pub fn waiting(&self) -> Result<Vec<FollowedState>, Error> {
         let done: HashSet<u64> = self.entries.iter().map(|e| e.id).collect();
         let mut waiting = Vec::new();
         for journal in &self.journals {
             for key in journal.keys()? {
                 let unit: Unit = journal.read(key)?;
-                waiting.extend(unit.followed.into_iter().filter(|s| !done.contains(&s.identity.id)));
+                waiting.extend(unit.followed.into_iter().filter(|(s, _)| !done.contains(&s.identity.id)));
             }
         }
         Ok(waiting)

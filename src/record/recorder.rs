@@ -1,5 +1,6 @@
 //! Where finished lives go during a run: each one is committed to the journal as a unit (the life,
-//! its unfollowed daughters' records and its followed daughters' states at birth) before those
+//! the records of the daughters and stand-ins not run, and the states at birth of the followed
+//! daughters and of their stand-ins) before those
 //! daughters start, and the output files are rewritten from everything committed so far at most
 //! every checkpoint interval, read back from the journal (the recorder keeps only an index of it,
 //! an [`Archive`]). A run killed at any moment therefore leaves complete, readable files of
@@ -14,7 +15,7 @@ use crate::error::Error;
 use crate::output::journal::Journal;
 use crate::output::manifest::RunStatus;
 use crate::output::{space, Manifest};
-use crate::population::Sink;
+use crate::population::{Followed, Sink};
 use crate::record::archive::{journal_dir, Archive, UnitRef};
 use crate::record::write::{digests, write_outputs};
 
@@ -104,10 +105,19 @@ impl Recorder {
 }
 
 impl<'a> Sink<CellTask<'a>> for Recorder {
-    fn finished(&self, id: u64, life: Life, retired: Vec<(u64, Life)>, followed: &[CellTask<'a>]) -> Result<(), Error> {
+    fn finished(
+        &self,
+        id: u64,
+        life: Life,
+        retired: Vec<(u64, Life)>,
+        followed: &[Followed<CellTask<'a>>],
+    ) -> Result<(), Error> {
         let unit = UnitRef {
             lives: std::iter::once((id, &life)).chain(retired.iter().map(|(i, l)| (*i, l))).collect(),
-            followed: followed.iter().map(|t| t.cell.state()).collect(),
+            followed: followed
+                .iter()
+                .map(|f| (f.agent.cell.state(), f.stand_in.as_ref().map(|s| s.cell.state())))
+                .collect(),
         };
         self.journal.commit(id, &unit)?;
         self.archive.lock().expect("lock").add(0, id, unit.lives.iter().map(|(_, l)| *l))?;

@@ -12,7 +12,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use crate::cell::life::{CellTask, Settings};
-use crate::cell::pipeline::{CellState, Physics, Protocell};
+use crate::cell::pipeline::{Physics, Protocell};
 use crate::cell::rows::{CellRecord, DivisionRow};
 use crate::error::Error;
 use crate::output::frames::{draw, FrameQueue};
@@ -21,8 +21,8 @@ use crate::output::lock::LOCK_FILE;
 use crate::output::manifest::{PriorRun, RunStatus};
 use crate::output::{DirLock, Manifest};
 use crate::population::share::Share;
-use crate::population::{schedule, Policy, Progress};
-use crate::record::archive::{journal_dir, spill_path, Archive};
+use crate::population::{schedule, Followed, Policy, Progress};
+use crate::record::archive::{journal_dir, spill_path, Archive, FollowedState};
 use crate::record::recorder::Recorder;
 use crate::record::write::is_output;
 use crate::scenario::{PopulationMode, Scenario};
@@ -170,7 +170,7 @@ fn execute(
     out_dir: &Path,
     mut manifest: Manifest,
     archive: Archive,
-    waiting: Vec<CellState>,
+    waiting: Vec<FollowedState>,
     opts: &RunOptions,
 ) -> Result<RunSummary, Error> {
     let frames_dir = manifest.frames.then(|| out_dir.join("frames"));
@@ -207,8 +207,12 @@ fn execute(
             frames,
         };
         let task = |cell| CellTask { cell, settings: &settings };
-        let mut agents: Vec<CellTask> = founders.iter().map(|&k| task(Protocell::founder(&physics, seed, k))).collect();
-        agents.extend(waiting.into_iter().map(|s| task(Protocell::restore(&physics, seed, s))));
+        let restore = |s| task(Protocell::restore(&physics, seed, s));
+        let mut agents: Vec<Followed<CellTask>> =
+            founders.iter().map(|&k| Followed::alone(task(Protocell::founder(&physics, seed, k)))).collect();
+        agents.extend(
+            waiting.into_iter().map(|(s, stand_in)| Followed { agent: restore(s), stand_in: stand_in.map(restore) }),
+        );
         let checkpoints = scope.spawn(|| {
             // A checkpoint that cannot be written (a full disk) stops the run.
             recorder.checkpoints().inspect_err(|_| progress.stop.store(true, std::sync::atomic::Ordering::Relaxed))

@@ -16,9 +16,20 @@ const SCENARIO: &str = "[scenario]\nname = \"crash\"\nseed = 11\nt_end_s = 1000.
     [population]\nmode = \"tree\"\nfounders = 2\nmax_generations = 3\n[output]\nsample_interval_s = 5.0\n\
     snapshot_interval_s = 100.0\n";
 
+/// A capped population past its cap from generation 3, where about one cycle in ten stalls and
+/// its sampled-out sister stands in for it: killed, it leaves followed daughters whose stand-ins
+/// exist only in the journal.
+const STAND_INS: &str = "[scenario]\nname = \"stand-ins\"\nseed = 3\nt_end_s = 2500.0\n[membrane]\nrigid = false\n\
+    [division]\nstall_doubling_times = 1.03\n[population]\nmode = \"capped\"\nfounders = 1\nmax_generations = 7\n\
+    max_cells = 6\n[output]\nsample_interval_s = 50.0\n";
+
 fn scenario_file(dir: &Path) -> PathBuf {
+    written(dir, SCENARIO)
+}
+
+fn written(dir: &Path, text: &str) -> PathBuf {
     let p = dir.join("crash.toml");
-    std::fs::write(&p, SCENARIO).unwrap();
+    std::fs::write(&p, text).unwrap();
     p
 }
 
@@ -88,16 +99,13 @@ fn reference(tmp: &Path, scenario: &Path) -> PathBuf {
     whole
 }
 
-#[test]
-fn a_killed_run_leaves_readable_files_and_resumes_to_the_same_result() {
-    let tmp = tempfile::tempdir().unwrap();
-    let scenario = scenario_file(tmp.path());
-    let whole = reference(tmp.path(), &scenario);
+/// Kills runs of `scenario` after `depths(total units)` units each, checks their files and resumes them.
+fn killed_and_resumed(tmp: &Path, scenario: &Path, depths: impl Fn(usize) -> Vec<usize>) {
+    let whole = reference(tmp, scenario);
     let total = units(&whole);
-    // Kill at several depths: before any cell finished, early, and late in the run.
-    for (k, at) in [0, 3, total * 2 / 3].into_iter().enumerate() {
-        let out = tmp.path().join(format!("killed{k}"));
-        let mut child = start(&scenario, &out);
+    for (k, at) in depths(total).into_iter().enumerate() {
+        let out = tmp.join(format!("killed{k}"));
+        let mut child = start(scenario, &out);
         wait_for_units(&mut child, &out, at.max(1).min(total));
         if at == 0 {
             // As early as the first files exist.
@@ -111,6 +119,19 @@ fn a_killed_run_leaves_readable_files_and_resumes_to_the_same_result() {
         resume(&out);
         same_results(&whole, &out);
     }
+}
+
+#[test]
+fn a_killed_run_leaves_readable_files_and_resumes_to_the_same_result() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Kill at several depths: before any cell finished, early, and late in the run.
+    killed_and_resumed(tmp.path(), &scenario_file(tmp.path()), |total| vec![0, 3, total * 2 / 3]);
+}
+
+#[test]
+fn a_capped_run_killed_with_stand_ins_in_reserve_resumes_to_the_same_result() {
+    let tmp = tempfile::tempdir().unwrap();
+    killed_and_resumed(tmp.path(), &written(tmp.path(), STAND_INS), |total| vec![total / 3, total / 2, total * 4 / 5]);
 }
 
 #[test]

@@ -158,3 +158,45 @@ fn capped_mode_holds_its_cap_generation_after_generation() {
     }
     assert!(counts[7] >= 3, "the cap held to generation 7: {counts:?}");
 }
+
+/// A failed cell's sampled-out sister stands in for it. The capped population of the test above, with
+/// a stall age of 1.03 Td (309 s) that about one cycle in ten outlasts: past the cap no stalled cell
+/// leaves its sister sampled out, the sister runs from its birth instead, and each generation goes on
+/// (divides) with as many cells as the one before divided, less the pairs of sisters that both stalled.
+#[test]
+fn a_stalled_cells_sister_stands_in_for_it_on_any_number_of_threads() {
+    let s = scenario(
+        "[scenario]\nname = \"stand-in\"\nt_end_s = 2500.0\n[membrane]\nrigid = false\n[division]\nstall_doubling_times = 1.03\n\
+         [population]\nmode = \"capped\"\nfounders = 1\nmax_generations = 7\nmax_cells = 6\n[output]\nsample_interval_s = 50.0\n",
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    go(&s, &tmp.path().join("a"), 2, 3);
+    go(&s, &tmp.path().join("b"), 1, 3);
+    same_outputs(&tmp.path().join("a"), &tmp.path().join("b"), "1 and 2 threads");
+    let cells = read(&tmp.path().join("a"), "cells.parquet");
+    let column = |name: &str| cells.column(name).unwrap().clone();
+    let (generation, parent, fate) = (column("generation"), column("parent_id"), column("fate"));
+    let mut sisters: std::collections::BTreeMap<(u32, u64), Vec<String>> = Default::default();
+    for k in 0..cells.height() {
+        if let (Some(g), Some(p)) = (generation.u32().unwrap().get(k), parent.u64().unwrap().get(k)) {
+            sisters.entry((g, p)).or_default().push(fate.str().unwrap().get(k).unwrap().to_owned());
+        }
+    }
+    let count = |g: u32, pick: &dyn Fn(&[String]) -> usize| {
+        sisters.iter().filter(|((x, _), _)| *x == g).map(|(_, f)| pick(f)).sum::<usize>()
+    };
+    let divided = |f: &[String]| f.iter().filter(|x| *x == "divided").count();
+    let stalled = |f: &[String]| f.iter().filter(|x| *x == "stalled").count();
+    let (mut stood_in, mut lost) = (0, 0);
+    for g in 4..=7 {
+        for f in sisters.iter().filter(|((x, _), _)| *x == g).map(|(_, f)| f) {
+            assert!(!(f.contains(&"stalled".into()) && f.contains(&"sampled_out".into())), "generation {g}: {f:?}");
+        }
+        let both = count(g, &|f| usize::from(stalled(f) == 2));
+        assert_eq!(count(g, &divided), count(g - 1, &divided) - both, "generation {g}");
+        stood_in += count(g, &|f| usize::from(stalled(f) == 1 && divided(f) == 1));
+        lost += both;
+    }
+    println!("stand-ins that divided {stood_in}, lines lost {lost}");
+    assert!(stood_in > 0, "a stand-in ran");
+}
