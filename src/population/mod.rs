@@ -135,6 +135,9 @@ impl Progress {
     }
 }
 
+/// The records of agents that are not run, by id.
+pub type Retirements<A> = Vec<(u64, <A as Agent>::Life)>;
+
 /// Where finished lives go, one unit at a time: the life of an agent that ended, the records of the
 /// daughters (and stand-ins) that are not run, and the agents that are, before they start.
 pub trait Sink<A: Agent>: Sync {
@@ -189,7 +192,7 @@ impl<A: Agent> Copy for Context<'_, A> {}
 
 impl<A: Agent> Context<'_, A> {
     /// What follows a life: the agents to run next, and the records of those that are not run.
-    fn next(&self, outcome: Outcome<A>, stand_in: Option<A>) -> (Vec<(u64, A::Life)>, Vec<Followed<A>>) {
+    fn next(&self, outcome: Outcome<A>, stand_in: Option<A>) -> (Retirements<A>, Vec<Followed<A>>) {
         let retire = |a: A, why| (a.id(), a.retire(why));
         let (mut retired, mut followed) = (Vec::new(), Vec::new());
         let mut stand_in = stand_in;
