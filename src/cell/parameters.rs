@@ -90,6 +90,7 @@ impl Physics {
                 bending: m.bending_pa_um3,
                 spontaneous_curvature: 1.0 / m.spontaneous_radius_um,
                 marker_spacing: m.marker_spacing_um,
+                max_displacement: m.max_step_displacement * m.marker_spacing_um,
             },
             steps_per_update: u64::from(m.steps_per_membrane_step),
             doubling_time_s: m.doubling_time_s,

@@ -35,7 +35,8 @@ use crate::physics::fields::Fields;
 use crate::physics::kernel;
 use crate::physics::lattice::{Lattice, Masks};
 use crate::physics::membrane::geometry::self_intersection;
-use crate::physics::membrane::{motion, Growth};
+use crate::physics::membrane::motion::{self, Targets};
+use crate::physics::membrane::Growth;
 use crate::physics::noise::{langevin_step, perturb, CellRng};
 use crate::physics::observables::polarization;
 use crate::physics::osmosis::osmotic_pressure;
@@ -356,10 +357,13 @@ impl Protocell {
         let g = self.state.growth;
         let dt = mv.steps_per_update as f64 * self.physics.dt;
         let p_osm = self.timed(Stage::Osmosis, |c| c.osmotic());
-        let area_target = g.area_target(t);
         let moved = self.timed(Stage::Motion, |c| {
-            let (rate, length) = (g.area_rate_per_s * area_target, g.length_target(t));
-            motion::advance(&c.state.contour, &p_osm, area_target, rate, length, dt, &mv.mechanics)
+            let osmotic = |contour: &Contour| c.osmotic_at(contour);
+            let targets = |since: f64| {
+                let area = g.area_target(t + since);
+                Targets { area, area_rate: g.area_rate_per_s * area, length: g.length_target(t + since) }
+            };
+            motion::advance_limited((&c.state.contour, &p_osm), &osmotic, &targets, dt, &mv.mechanics)
         });
         if let Some(v) = self.judge(Checkpoint::Moved(&moved.contour)) {
             return Some(self.conclude(v));
@@ -369,15 +373,20 @@ impl Protocell {
             Ok(before) => before,
             Err(v) => return Some(self.conclude(v)),
         };
-        self.exchange = self.timed(Stage::Exchange, |c| c.membrane_exchange(&before, &moved.water_flux, area_rate));
+        let flux_at = moved.flux_at.as_ref().unwrap_or(&before);
+        self.exchange = self.timed(Stage::Exchange, |c| c.membrane_exchange(flux_at, &moved.water_flux, area_rate));
         self.judge(Checkpoint::Remapped(mv)).map(|v| self.conclude(v))
     }
 
     /// Osmotic pressure at each contour point, Pa.
     fn osmotic(&self) -> Vec<f64> {
-        let s = &self.state;
-        let p = &self.physics;
-        osmotic_pressure(&s.lattice, &self.masks, &s.fields, &s.contour, &p.osmotic_weights, p.outside_osmolarity, p.rt)
+        self.osmotic_at(&self.state.contour)
+    }
+
+    /// Osmotic pressure at the points of `contour` from the cell's fields, Pa.
+    fn osmotic_at(&self, contour: &Contour) -> Vec<f64> {
+        let (s, p) = (&self.state, &self.physics);
+        osmotic_pressure(&s.lattice, &self.masks, &s.fields, contour, &p.osmotic_weights, p.outside_osmolarity, p.rt)
     }
 
     /// Total pressure at each contour point, Pa: osmotic alone for a rigid membrane; osmotic plus

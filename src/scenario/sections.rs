@@ -133,6 +133,9 @@ section! {
         temperature_k: f64 = 273.0; "K", Positive,
         /// Spacing of the contour's characteristic points.
         marker_spacing_um: f64 = 0.25; "µm", Positive,
+        /// Largest normal displacement of a contour point in one membrane step, in marker spacings;
+        /// a step that would move a point farther is split into equal sub-steps (numerical).
+        max_step_displacement: f64 = 0.25; "marker spacings", Positive,
     }
 }
 

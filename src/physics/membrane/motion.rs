@@ -54,6 +54,9 @@ pub struct Mechanics {
     pub spontaneous_curvature: f64,
     /// Spacing of the characteristic points, µm.
     pub marker_spacing: f64,
+    /// Largest normal displacement of a point in one step, µm, before the step is split
+    /// ([`advance_limited`]).
+    pub max_displacement: f64,
 }
 
 /// A contour after one membrane step, with what drove it.
@@ -65,6 +68,17 @@ pub struct Moved {
     /// Outward normal velocity at the points of the contour before the move (pressure-driven part,
     /// area multiplier and tension), µm/s: the water flux entering there (eq. 16).
     pub water_flux: Vec<f64>,
+    /// The contour whose points `water_flux` is given at, when the step was split: its last
+    /// sub-step's start (else the contour before the step).
+    pub flux_at: Option<Contour>,
+}
+
+/// The growth laws at one moment: the balanced law's A* and dA*/dt, and L*.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Targets {
+    pub area: f64,
+    pub area_rate: f64,
+    pub length: f64,
 }
 
 /// Mechanical pressure (tension and bending) at each point of a uniformly sampled contour, Pa.
@@ -231,8 +245,46 @@ pub fn advance(
 
     let evolved = evolve(contour, &v, tension, m.numerical_bending, dt, m.marker_spacing);
     let water_flux = v.iter().zip(curvature(contour)).map(|(vk, kk)| vk - tension * kk).collect();
-    Moved { contour: match_area(evolved, area + dt * wanted), tension, water_flux }
+    Moved { contour: match_area(evolved, area + dt * wanted), tension, water_flux, flux_at: None }
 }
+
+/// One membrane step of `dt` ([`advance`]) from `contour` with the osmotic pressure `p_osm` at its
+/// points, split into n equal sub-steps when its velocities would move a point farther than
+/// `m.max_displacement` in one: n = ⌈max|v| dt / max_displacement⌉, with the osmotic pressure
+/// (`osmotic`, at the sub-step's points) and the growth laws (`targets`, at the time since the step
+/// began) taken afresh at each. The explicit velocities are first-order accurate only while a step
+/// moves a point by a fraction of the spacing. A newborn daughter breaks that in its first steps:
+/// the cut leaves two corners of ~90° and a length up to w/L above its target, and the tension and
+/// area multiplier then move points at up to ~100 µm/s, 33 spacings in one 0.1 s step (a growing
+/// cell stays below 0.06 of one). Steps within the limit are taken as they are.
+pub fn advance_limited(
+    (contour, p_osm): (&Contour, &[f64]),
+    osmotic: &dyn Fn(&Contour) -> Vec<f64>,
+    targets: &dyn Fn(f64) -> Targets,
+    dt: f64,
+    m: &Mechanics,
+) -> Moved {
+    let step = |c: &Contour, p: &[f64], t: f64, h: f64| {
+        let g = targets(t);
+        advance(c, p, g.area, g.area_rate, g.length, h, m)
+    };
+    let whole = step(contour, p_osm, 0.0, dt);
+    let reach = whole.water_flux.iter().fold(0.0f64, |r, v| r.max(v.abs())) * dt;
+    if !(reach > m.max_displacement) {
+        return whole;
+    }
+    let n = (reach / m.max_displacement).ceil().min(MAX_SUBSTEPS);
+    let h = dt / n;
+    let (mut at, mut moved) = (contour.clone(), step(contour, p_osm, 0.0, h));
+    for k in 1..n as usize {
+        let next = step(&moved.contour, &osmotic(&moved.contour), k as f64 * h, h);
+        at = std::mem::replace(&mut moved, next).contour;
+    }
+    Moved { flux_at: Some(at), ..moved }
+}
+
+/// The most sub-steps a membrane step is split into.
+const MAX_SUBSTEPS: f64 = 4096.0;
 
 /// The law of the enclosed area (MODEL.md §4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -265,6 +317,7 @@ mod tests {
             bending: 0.1,
             spontaneous_curvature: 1.0 / 6.0,
             marker_spacing: 0.25,
+            max_displacement: f64::INFINITY,
         }
     }
 
@@ -382,5 +435,61 @@ mod tests {
         let r1 = out.x.iter().zip(&out.y).map(|(x, y)| x.hypot(*y)).sum::<f64>() / out.len() as f64;
         // Mode 1 is damped by 1/(1 + dt T / r²): dr/dt = −T/r to first order.
         assert!(((r - r1) / dt - t / r).abs() < 0.01 * t / r, "{} vs {}", (r - r1) / dt, t / r);
+    }
+
+    /// The largest distance from a point of `a` to the polygon `b`, µm.
+    fn distance(a: &Contour, b: &Contour) -> f64 {
+        let to_b = |px: f64, py: f64| {
+            b.segments()
+                .map(|((x0, y0), (x1, y1))| {
+                    let (tx, ty) = (x1 - x0, y1 - y0);
+                    let s = (((px - x0) * tx + (py - y0) * ty) / (tx * tx + ty * ty)).clamp(0.0, 1.0);
+                    (x0 + s * tx - px).hypot(y0 + s * ty - py)
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        a.x.iter().zip(&a.y).map(|(&x, &y)| to_b(x, y)).fold(0.0, f64::max)
+    }
+
+    /// A newborn daughter as the cut leaves it: a disc of radius 0.8 µm closed by a chord of 0.9 µm
+    /// (two corners of about 70°), its length target the contour less the chord (the inherited
+    /// membrane) and the default length gain. One 0.1 s step would move points by 3.7 µm. Split at
+    /// the default limit (a quarter spacing) it lands 0.001 µm from the same step split sixteen times
+    /// finer; unsplit, 0.075 µm. A step within the limit is the plain step, bit for bit.
+    #[test]
+    fn a_newborns_first_step_is_split_until_points_move_a_fraction_of_a_spacing() {
+        let (r, w): (f64, f64) = (0.8, 0.9);
+        let a0 = (0.5 * w / r).asin();
+        let arc: Vec<(f64, f64)> = (0..=60)
+            .map(|k| {
+                let a = a0 + (std::f64::consts::TAU - 2.0 * a0) * k as f64 / 60.0;
+                (r * a.cos(), r * a.sin())
+            })
+            .collect();
+        let c = super::super::geometry::resample(&Contour::polygon(&arc), 0.25);
+        let (a, l) = (c.area(), c.length());
+        let m = Mechanics { tension_gain: 100.0, numerical_bending: 0.001, ..mech() };
+        let p = vec![4e6; c.len()];
+        let osmotic = |c: &Contour| vec![4e6; c.len()];
+        let targets = |_: f64| Targets { area: a, area_rate: 0.0, length: l - w };
+        let step = |limit: f64| {
+            advance_limited((&c, &p), &osmotic, &targets, 0.1, &Mechanics { max_displacement: limit, ..m })
+        };
+        let plain = step(f64::INFINITY);
+        let reach = plain.water_flux.iter().fold(0.0f64, |x, v| x.max(v.abs())) * 0.1;
+        let (split, fine) = (step(0.25 * 0.25), step(0.25 * 0.25 / 16.0));
+        let (off_split, off_plain) = (distance(&split.contour, &fine.contour), distance(&plain.contour, &fine.contour));
+        println!("reach {reach:.3} µm; off the fine step: split {off_split:.4} µm, unsplit {off_plain:.3} µm");
+        assert!(reach > 4.0 * 0.25, "the unsplit step moves points by {reach} µm");
+        assert!(split.flux_at.is_some() && plain.flux_at.is_none());
+        assert!(off_split < 0.005, "split step {off_split} µm off");
+        assert!(off_plain > 10.0 * off_split, "unsplit step {off_plain} µm off");
+        let circle = Contour::circle(0.0, 0.0, 1.75, 0.25);
+        let (ca, cl) = (circle.area(), circle.length());
+        let still = |_: f64| Targets { area: ca, area_rate: 1e-3 * ca, length: cl };
+        let q = vec![2.4e6; circle.len()];
+        let within =
+            advance_limited((&circle, &q), &osmotic, &still, 0.1, &Mechanics { max_displacement: 0.0625, ..m });
+        assert_eq!(within, advance(&circle, &q, ca, 1e-3 * ca, cl, 0.1, &m));
     }
 }
