@@ -10,7 +10,7 @@ and the default sits within the interval of the finest. A setting whose scenario
 into OUT is not run again (delete OUT/<setting> to rerun it).
 
     python analysis/convergence.py [--binary target/release/protocell] [--out runs/convergence]
-        [--axes membrane_step,marker_spacing,dx,dt] [--founders 8] [--generations 3]
+        [--axes membrane_step,marker_spacing,step_displacement,dx,dt] [--founders 8] [--generations 3]
 """
 
 import argparse
@@ -39,6 +39,11 @@ AXES = {
         (DEFAULT, 0.25, {}),
         ("0.125 µm", 0.125, {"membrane": {"marker_spacing_um": 0.125}}),
     ],
+    "step_displacement": [
+        ("1 spacing", 1.0, {"membrane": {"max_step_displacement": 1.0}}),
+        (DEFAULT, 0.25, {}),
+        ("1/16 spacing", 0.0625, {"membrane": {"max_step_displacement": 0.0625}}),
+    ],
     "dx": [
         (DEFAULT, 0.5, {}),
         (
@@ -57,6 +62,7 @@ AXES = {
 UNITS = {
     "membrane_step": "membrane step, s",
     "marker_spacing": "marker spacing, µm",
+    "step_displacement": "largest point move per membrane step, marker spacings",
     "dx": "dx, µm (dt ∝ dx²)",
     "dt": "dt, s (membrane step 0.1 s)",
 }

@@ -255,7 +255,7 @@ pub fn advance(
 /// began) taken afresh at each. The explicit velocities are first-order accurate only while a step
 /// moves a point by a fraction of the spacing. A newborn daughter breaks that in its first steps:
 /// the cut leaves two corners of ~90° and a length up to w/L above its target, and the tension and
-/// area multiplier then move points at up to ~100 µm/s, 33 spacings in one 0.1 s step (a growing
+/// area multiplier then move points at up to ~110 µm/s, 44 spacings in one 0.1 s step (a growing
 /// cell stays below 0.06 of one). Steps within the limit are taken as they are.
 pub fn advance_limited(
     (contour, p_osm): (&Contour, &[f64]),
