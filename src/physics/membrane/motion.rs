@@ -270,7 +270,7 @@ pub fn advance_limited(
     };
     let whole = step(contour, p_osm, 0.0, dt);
     let reach = whole.water_flux.iter().fold(0.0f64, |r, v| r.max(v.abs())) * dt;
-    if !(reach > m.max_displacement) {
+    if reach.is_nan() || reach <= m.max_displacement {
         return whole;
     }
     let n = (reach / m.max_displacement).ceil().min(MAX_SUBSTEPS);
