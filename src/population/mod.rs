@@ -141,13 +141,7 @@ pub type Retirements<A> = Vec<(u64, <A as Agent>::Life)>;
 /// Where finished lives go, one unit at a time: the life of an agent that ended, the records of the
 /// daughters (and stand-ins) that are not run, and the agents that are, before they start.
 pub trait Sink<A: Agent>: Sync {
-    fn finished(
-        &self,
-        id: u64,
-        life: A::Life,
-        retired: Vec<(u64, A::Life)>,
-        followed: &[Followed<A>],
-    ) -> Result<(), Error>;
+    fn finished(&self, id: u64, life: A::Life, retired: Retirements<A>, followed: &[Followed<A>]) -> Result<(), Error>;
 }
 
 /// Runs `agents` and every followed descendant on `threads` threads, handing each finished life to
@@ -192,10 +186,9 @@ impl<A: Agent> Copy for Context<'_, A> {}
 
 impl<A: Agent> Context<'_, A> {
     /// What follows a life: the agents to run next, and the records of those that are not run.
-    fn next(&self, outcome: Outcome<A>, stand_in: Option<A>) -> (Retirements<A>, Vec<Followed<A>>) {
+    fn next(&self, outcome: Outcome<A>, mut stand_in: Option<A>) -> (Retirements<A>, Vec<Followed<A>>) {
         let retire = |a: A, why| (a.id(), a.retire(why));
         let (mut retired, mut followed) = (Vec::new(), Vec::new());
-        let mut stand_in = stand_in;
         match outcome {
             Outcome::Divided(off) => {
                 self.progress.divisions.fetch_add(1, Ordering::Relaxed);
