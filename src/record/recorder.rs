@@ -1,6 +1,6 @@
 //! Where finished lives go during a run: each one is committed to the journal as a unit (the life,
-//! the records of the daughters and stand-ins not run, and the states at birth of the followed
-//! daughters and of their stand-ins) before those
+//! the records of the daughters and reserves not run, and the states at birth of the followed
+//! daughters and of their reserves) before those
 //! daughters start, and the output files are rewritten from everything committed so far at most
 //! every checkpoint interval, read back from the journal (the recorder keeps only an index of it,
 //! an [`Archive`]). A run killed at any moment therefore leaves complete, readable files of
@@ -27,6 +27,8 @@ pub struct Recorder {
     journal: Journal,
     out_dir: PathBuf,
     manifest: Manifest,
+    /// How many cells have snapshots in run.mcap ([`write_outputs`]).
+    snapshot_cells: usize,
     archive: Mutex<Archive>,
     every: Duration,
     /// Whether lives were committed since the last checkpoint, and whether the run is over.
@@ -37,11 +39,18 @@ pub struct Recorder {
 impl Recorder {
     /// A recorder whose `archive` (of this run's journal) already holds what was committed before
     /// (when resuming).
-    pub fn new(out_dir: &Path, manifest: Manifest, archive: Archive, every: Duration) -> Result<Self, Error> {
+    pub fn new(
+        out_dir: &Path,
+        manifest: Manifest,
+        snapshot_cells: usize,
+        archive: Archive,
+        every: Duration,
+    ) -> Result<Self, Error> {
         Ok(Recorder {
             journal: Journal::open(&journal_dir(out_dir))?,
             out_dir: out_dir.to_owned(),
             manifest,
+            snapshot_cells,
             archive: Mutex::new(archive),
             every,
             pending: Mutex::new((false, false)),
@@ -58,7 +67,7 @@ impl Recorder {
         let mut archive = self.archive.lock().expect("lock");
         archive.sort();
         space::ensure(&self.out_dir, 2 * archive.output_bytes())?;
-        write_outputs(&self.out_dir, &archive, &manifest)?;
+        write_outputs(&self.out_dir, &archive, &manifest, self.snapshot_cells)?;
         if status == RunStatus::Complete {
             manifest.outputs = digests(&self.out_dir)?;
         }
@@ -116,7 +125,7 @@ impl<'a> Sink<CellTask<'a>> for Recorder {
             lives: std::iter::once((id, &life)).chain(retired.iter().map(|(i, l)| (*i, l))).collect(),
             followed: followed
                 .iter()
-                .map(|f| (f.agent.cell.state(), f.stand_in.as_ref().map(|s| s.cell.state())))
+                .map(|f| (f.agent.cell.state(), f.reserves.iter().map(|s| s.cell.state()).collect()))
                 .collect(),
         };
         self.journal.commit(id, &unit)?;

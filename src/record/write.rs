@@ -26,8 +26,9 @@ use crate::record::tables::{cells, divisions, timeseries};
 const ROWS_PER_GROUP: usize = 1 << 14;
 
 /// Writes every output file for the lives in `archive` (sorted by id), reading them one at a time;
-/// run.mcap carries `manifest` as it will read once this write is done.
-pub fn write_outputs(out_dir: &Path, archive: &Archive, manifest: &Manifest) -> Result<(), Error> {
+/// run.mcap carries `manifest` as it will read once this write is done, and the snapshots of the
+/// first `snapshot_cells` cells (by founder, generation and id).
+pub fn write_outputs(out_dir: &Path, archive: &Archive, manifest: &Manifest, snapshot_cells: usize) -> Result<(), Error> {
     let entries = archive.entries();
     if let Some(w) = entries.windows(2).find(|w| w[0].id == w[1].id) {
         // Ids are hashes of the path from the founder (crate::population::identity): two cells share one with a
@@ -93,7 +94,7 @@ pub fn write_outputs(out_dir: &Path, archive: &Archive, manifest: &Manifest) -> 
     text("lineage_alife.csv", &|w, label| tree.alife_csv(w, label))?;
     drop(tree);
     // run.mcap is written last (before manifest.json), with the manifest the run is about to write.
-    write_run_mcap(&out_dir.join("run.mcap"), archive, manifest)
+    write_run_mcap(&out_dir.join("run.mcap"), archive, manifest, snapshot_cells)
 }
 
 /// Writes one row group of a table.
@@ -169,13 +170,16 @@ fn ns(t: f64) -> u64 {
     (t * 1e9).round() as u64
 }
 
-/// run.mcap: every life's stream (snapshots, events and log lines), read from the archive as the
-/// merge by time reaches its birth, and the run's own log lines and metadata.
-fn write_run_mcap(path: &Path, archive: &Archive, manifest: &Manifest) -> Result<(), Error> {
+/// The most cells with snapshots an MCAP file can hold: it has at most 2^16 channels, /events,
+/// /log and three per such cell.
+pub const MCAP_SNAPSHOT_CELLS: usize = ((1 << 16) - 2) / 3;
+
+/// run.mcap: every life's stream (events and log lines, and the snapshots of the first
+/// `snapshot_cells` in the listing order), read from the archive as the merge by time reaches its
+/// birth, and the run's own log lines and metadata.
+fn write_run_mcap(path: &Path, archive: &Archive, manifest: &Manifest, snapshot_cells: usize) -> Result<(), Error> {
     let entries = archive.entries();
-    // An MCAP file holds at most 2^16 channels: /events, /log and three per cell with frames. Beyond
-    // that, the cells first in the listing order keep their frames; the others, their events.
-    let room = ((1 << 16) - 2) / 3;
+    let room = snapshot_cells.min(MCAP_SNAPSHOT_CELLS);
     let mut listed: Vec<u32> = (0..entries.len() as u32).filter(|&k| entries[k as usize].has_content()).collect();
     listed.sort_by_key(|&k| entries[k as usize].order());
     let omitted = listed.len().saturating_sub(room);
@@ -241,14 +245,14 @@ fn life_content(life: Life, frames: bool) -> McapContent {
     c
 }
 
-/// The run's own log lines: its identity at t = 0, the cells whose frames did not fit (`omitted` of
-/// them, beyond the first `room`), and the count of cells at the end.
+/// The run's own log lines: its identity at t = 0, the cells whose snapshots were left out
+/// (`omitted` of them, beyond the first `room`), and the count of cells at the end.
 fn run_content(manifest: &Manifest, cells: usize, end_ns: u64, (omitted, room): (usize, usize)) -> McapContent {
     let m = manifest;
     let first = format!("{} {}: scenario {}, seed {}", m.program, m.version, m.scenario_name, m.seed);
     let mut logs = vec![(0, Level::Info, first)];
     if omitted > 0 {
-        let text = format!("frames of {omitted} cells left out: an MCAP file holds 65 536 channels, three per cell, so only the first {room} simulated cells (by founder, generation and id) have frames here; every cell has its events, and the tables hold them all");
+        let text = format!("snapshots of {omitted} cells left out: only the first {room} simulated cells (by founder, generation and id) have fields and membranes here (output.snapshot_cells; an MCAP file holds at most {MCAP_SNAPSHOT_CELLS}); every cell has its events, and the tables hold them all");
         logs.push((0, Level::Warning, text));
     }
     logs.push((end_ns, Level::Info, format!("{cells} cells recorded")));

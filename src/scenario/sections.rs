@@ -217,6 +217,10 @@ section! {
         max_generations: u32 = 3; "-", Within(0.0, 1e9),
         /// Largest number of cells alive at once in capped mode.
         max_cells: u32 = 4096; "-", Within(1.0, 1e7),
+        /// Capped mode: how many sampled-out relatives each followed line keeps in reserve, run
+        /// in turn when its cell fails (1: her sister; 2: also her mother's sister; 0: none). Each
+        /// holds a cell's state at birth.
+        reserve_depth: u32 = 2; "-", Within(0.0, 16.0),
     }
 }
 
@@ -227,6 +231,10 @@ section! {
         sample_interval_s: f64 = 10.0; "s", Positive,
         /// Interval of the field and membrane snapshots.
         snapshot_interval_s: f64 = 50.0; "s", Positive,
+        /// Cells whose snapshots go into run.mcap: the first by founder, generation and id (every
+        /// cell keeps its events). The MCAP writer holds about 1.8 kB per such cell until the file
+        /// is complete, and a file holds at most 21 844 of them (65 536 channels, three a cell).
+        snapshot_cells: u32 = 4096; "-", Within(0.0, 21844.0),
     }
 }
 

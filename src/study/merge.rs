@@ -80,7 +80,7 @@ pub fn merge(dir: &Path, command: String) -> Result<Merged, Error> {
     manifest.frames = r.frames;
     manifest.merged_from = Some(found.len());
     manifest.finish(RunStatus::Complete);
-    write_outputs(dir, &archive, &manifest)?;
+    write_outputs(dir, &archive, &manifest, scenario.output.snapshot_cells as usize)?;
     manifest.outputs = digests(dir)?;
     manifest.write(&dir.join("manifest.json"))?;
     Ok(Merged { tasks: found.len(), cells: archive.entries().len() })

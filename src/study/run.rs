@@ -83,7 +83,13 @@ fn policy(s: &Scenario, seed: u64) -> Policy {
         PopulationMode::Tree => Policy::Tree { max_generation },
         PopulationMode::Lineage => Policy::Lineage { max_generation },
         PopulationMode::Capped => {
-            Policy::Capped { max_generation, max_cells: u64::from(p.max_cells), founders: u64::from(p.founders), seed }
+            Policy::Capped {
+                max_generation,
+                max_cells: u64::from(p.max_cells),
+                founders: u64::from(p.founders),
+                seed,
+                reserve_depth: p.reserve_depth as usize,
+            }
         }
     }
 }
@@ -188,7 +194,13 @@ fn execute(
     let founders: Vec<u32> =
         (0..scenario.population.founders).filter(mine).filter(|&k| !done.contains(&u64::from(k))).collect();
 
-    let recorder = Recorder::new(out_dir, manifest, archive, opts.checkpoint.unwrap_or(CHECKPOINT_EVERY))?;
+    let recorder = Recorder::new(
+        out_dir,
+        manifest,
+        scenario.output.snapshot_cells as usize,
+        archive,
+        opts.checkpoint.unwrap_or(CHECKPOINT_EVERY),
+    )?;
     recorder.write(RunStatus::Running)?;
     let progress = opts.progress.clone().unwrap_or_default();
     let threads = opts.threads.max(1);
@@ -211,7 +223,10 @@ fn execute(
         let mut agents: Vec<Followed<CellTask>> =
             founders.iter().map(|&k| Followed::alone(task(Protocell::founder(&physics, seed, k)))).collect();
         agents.extend(
-            waiting.into_iter().map(|(s, stand_in)| Followed { agent: restore(s), stand_in: stand_in.map(restore) }),
+            waiting.into_iter().map(|(s, reserves)| Followed {
+                agent: restore(s),
+                reserves: reserves.into_iter().map(restore).collect(),
+            }),
         );
         let checkpoints = scope.spawn(|| {
             // A checkpoint that cannot be written (a full disk) stops the run.

@@ -89,3 +89,42 @@ fn mcap_round_trip() {
     assert_eq!(std::fs::read_dir(&frames).unwrap().count(), per_topic[&topic]);
     assert!(protocell::output::render::render(tmp.path(), 99, &gif, None).is_err(), "an unknown cell is an error");
 }
+
+/// `output.snapshot_cells` bounds the cells with fields and membranes in run.mcap (the writer holds
+/// every channel until the file is complete): the first by founder, generation and id keep them,
+/// every cell keeps its events, and a `/log` warning counts the cells left out.
+#[test]
+fn snapshots_go_to_the_first_cells_only_when_limited() {
+    let text = "[scenario]\nt_end_s = 400.0\n[membrane]\nrigid = false\n[population]\nmode = \"tree\"\nmax_generations = 1\n[output]\nsnapshot_interval_s = 50.0\n";
+    let tmp = tempfile::tempdir().unwrap();
+    let topics = |limit: &str| {
+        let dir = tmp.path().join(limit);
+        let s = scenario(&format!("{text}snapshot_cells = {limit}\n"));
+        let summary = run(&s, &RunOptions { out_dir: Some(dir.clone()), threads: 1, ..Default::default() }).unwrap();
+        let mut per_topic: BTreeMap<String, usize> = BTreeMap::new();
+        let mut warnings = Vec::new();
+        for (topic, _, data) in crate::common::messages(&dir) {
+            if topic == "/log" {
+                let v: serde_json::Value = serde_json::from_slice(&data).unwrap();
+                warnings.extend((v["level"] == 3).then(|| v["message"].as_str().unwrap().to_owned()));
+            }
+            *per_topic.entry(topic).or_default() += 1;
+        }
+        let mut daughters: Vec<u64> =
+            summary.cells().unwrap().into_iter().filter(|c| c.generation == 1).map(|c| c.cell_id).collect();
+        daughters.sort();
+        (per_topic, warnings, daughters)
+    };
+    let (all, none_left_out, daughters) = topics("100");
+    let (two, warnings, _) = topics("2");
+    assert!(none_left_out.is_empty(), "{none_left_out:?}");
+    let with_fields = |t: &BTreeMap<String, usize>| t.keys().filter(|k| k.ends_with("/fields")).cloned().collect::<Vec<_>>();
+    assert_eq!(with_fields(&all).len(), 3);
+    let mut first_two = vec!["/cell/0/fields".to_owned(), format!("/cell/{}/fields", daughters[0])];
+    first_two.sort();
+    assert_eq!(with_fields(&two), first_two, "the founder and the daughter with the smaller id");
+    assert_eq!(two["/events"], all["/events"], "every cell keeps its events");
+    assert!(!two.contains_key(&format!("/cell/{}/membrane", daughters[1])));
+    assert_eq!(warnings.len(), 1);
+    assert!(warnings[0].starts_with("snapshots of 1 cells left out") && warnings[0].contains("output.snapshot_cells"), "{}", warnings[0]);
+}

@@ -76,7 +76,7 @@ pub fn output_throughput(recorded: usize, dir: &Path) -> Result<OutputBench, Err
     let start = Instant::now();
     let archive = Archive::read(&[journal_dir(&out)], &spill_path(&out))?;
     let manifest = Manifest::new("bench --outputs".into(), "bench_outputs", "", "", 0, 1);
-    write_outputs(&out, &archive, &manifest)?;
+    write_outputs(&out, &archive, &manifest, scenario.output.snapshot_cells as usize)?;
     let write_s = start.elapsed().as_secs_f64();
     let rss_peak_bytes = memory::peak();
     let size = |d: &Path| -> u64 {
