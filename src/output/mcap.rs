@@ -233,13 +233,14 @@ struct Open {
     channels: HashMap<String, u16>,
 }
 
-/// Writes to `path` atomically the messages of `streams` (sorted by start), merged in order of
-/// time, then topic, then rank, then their order in their stream, and then `metadata`. Stream k's
-/// content comes from `load(k)` when the merge reaches its start and is dropped once written, so
-/// that only the streams that overlap in time are in memory at once.
+/// Writes to `path` atomically the messages of `streams` streams (`stream(k)` for k in 0..streams,
+/// sorted by start), merged in order of time, then topic, then rank, then their order in their
+/// stream, and then `metadata`. Stream k's content comes from `load(k)` when the merge reaches its
+/// start and is dropped once written, so that only the streams that overlap in time are in memory
+/// at once.
 pub fn write_mcap(
     path: &Path,
-    streams: &[Stream],
+    (streams, stream): (usize, impl Fn(usize) -> Stream),
     mut load: impl FnMut(usize) -> Result<McapContent, Error>,
     metadata: &Metadata,
 ) -> Result<(), Error> {
@@ -270,12 +271,12 @@ pub fn write_mcap(
         let (mut opened, mut sequence) = (0, 1u32);
         let take = |k: usize, o: &mut Open, next: &mut BinaryHeap<_>| {
             if let Some((t, topic, _)) = o.rest.last() {
-                next.push(Reverse((*t, topic.clone(), streams[k].rank, k)));
+                next.push(Reverse((*t, topic.clone(), stream(k).rank, k)));
             }
         };
         loop {
             let due = next.peek().map(|Reverse(m)| m.0);
-            if opened < streams.len() && due.is_none_or(|t| streams[opened].start_ns <= t) {
+            if opened < streams && due.is_none_or(|t| stream(opened).start_ns <= t) {
                 let content = load(opened)?;
                 let mut rest = content.order();
                 rest.reverse();
@@ -378,14 +379,15 @@ mod tests {
             one.logs.extend(s.logs);
         }
         let (whole, merged) = (dir.path().join("one.mcap"), dir.path().join("merged.mcap"));
-        write_mcap(&whole, &[Stream { start_ns: 0, rank: 0 }], |_| Ok(std::mem::take(&mut one)), &Vec::new()).unwrap();
-        let streams: Vec<Stream> = (0..6).map(|k| Stream { start_ns: 2 * k * 1_000_000_000, rank: 5 - k }).collect();
+        let whole_stream = (1, |_| Stream { start_ns: 0, rank: 0 });
+        write_mcap(&whole, whole_stream, |_| Ok(std::mem::take(&mut one)), &Vec::new()).unwrap();
+        let streams = (6, |k: usize| Stream { start_ns: 2 * k as u64 * 1_000_000_000, rank: 5 - k as u64 });
         let mut loaded = Vec::new();
         let load = |k: usize| {
             loaded.push(k);
             Ok(stream(k as u64))
         };
-        write_mcap(&merged, &streams, load, &Vec::new()).unwrap();
+        write_mcap(&merged, streams, load, &Vec::new()).unwrap();
         assert_eq!(loaded, (0..6).collect::<Vec<_>>(), "each stream is loaded once, in order of start");
         let (a, b) = (messages(&whole), messages(&merged));
         assert_eq!(a.len(), 6 * 4 * 5);

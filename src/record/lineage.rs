@@ -31,13 +31,18 @@ pub struct Lineage {
 impl Lineage {
     /// Builds the tree from (id, parent id, key) of every cell, given in [`CellRecord::order`]
     /// (the order of the exports); cells whose parent is missing become roots.
-    pub fn build(cells: impl IntoIterator<Item = (u64, Option<u64>, usize)>) -> Lineage {
-        let mut graph = DiGraph::new();
-        let cells: Vec<(NodeIndex, Option<u64>)> =
-            cells.into_iter().map(|(id, parent, key)| (graph.add_node(Node { id, key }), parent)).collect();
-        let index: HashMap<u64, NodeIndex> = cells.iter().map(|&(n, _)| (graph[n].id, n)).collect();
+    /// The graph is allocated at its final size, since it holds a node for every recorded cell.
+    pub fn build(cells: impl ExactSizeIterator<Item = (u64, Option<u64>, usize)>) -> Lineage {
+        let mut graph = DiGraph::with_capacity(cells.len(), cells.len());
+        let parents: Vec<Option<u64>> = cells
+            .map(|(id, parent, key)| {
+                graph.add_node(Node { id, key });
+                parent
+            })
+            .collect();
+        let index: HashMap<u64, NodeIndex> = graph.node_indices().map(|n| (graph[n].id, n)).collect();
         let mut roots = Vec::new();
-        for (n, parent) in cells {
+        for (n, parent) in graph.node_indices().zip(parents) {
             match parent.and_then(|p| index.get(&p)) {
                 Some(&p) => {
                     graph.add_edge(p, n, ());

@@ -199,13 +199,12 @@ fn write_run_mcap(path: &Path, archive: &Archive, manifest: &Manifest, snapshot_
         let s = start(k as usize);
         (s.start_ns, s.rank)
     });
-    let streams: Vec<Stream> = order.iter().map(|&k| start(k as usize)).collect();
     let end = ns(archive.last_end_s());
     let load = |k: usize| match order[k] as usize {
         i if i < entries.len() => Ok(life_content(archive.life(i)?, framed[i])),
         _ => Ok(run_content(manifest, entries.len(), end, (omitted, room))),
     };
-    write_mcap(path, &streams, load, &metadata(manifest))
+    write_mcap(path, (order.len(), |k: usize| start(order[k] as usize)), load, &metadata(manifest))
 }
 
 /// A life's events and log lines, and its snapshots if `frames`.
