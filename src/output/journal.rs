@@ -14,9 +14,8 @@ const EXTENSION: &str = "unit";
 
 /// The layout of the units this program writes and reads, kept in the journal's `FORMAT` file.
 /// A journal without one is format 1. Format 2: pictures as the data they show, contours
-/// without colours. Format 3: each followed daughter with its stand-in. Format 4: with its
-/// reserves.
-const FORMAT: u32 = 4;
+/// without colours. Format 3: each followed daughter with its stand-in.
+const FORMAT: u32 = 3;
 const FORMAT_FILE: &str = "FORMAT";
 
 /// A directory of committed units, each named by a u64 key.

@@ -1,7 +1,7 @@
 //! The population scheduler. It knows nothing of chemistry: an [`Agent`] lives until its life ends
 //! and may leave daughters, which become new tasks. Tasks run on a rayon pool with work stealing;
 //! which daughters are followed depends only on their ids and generations (and the parent's choice in
-//! lineage mode), and on how their relatives' lives ended (a capped population's reserves), never on
+//! lineage mode), and on how their sisters' lives ended (a capped population's stand-ins), never on
 //! timing, and results are sorted by id, so the outcome is the same for any number of threads.
 
 pub mod identity;
@@ -29,20 +29,17 @@ pub enum Outcome<A> {
     Survived,
 }
 
-/// An agent to run and, when it is the one followed daughter of a capped division, its line's
-/// reserves: sampled-out relatives, nearest first (her sister, then her mother's sister, ...; at most
-/// the policy's `reserve_depth`). If the agent's life fails, the first reserve is run in its place
-/// and inherits the rest; when it divides, its followed daughter inherits them behind her own
-/// sister, and the farthest beyond the depth is retired. A line of a capped population then ends
-/// only when the agent and every reserve fail, so the population holds its cap.
+/// An agent to run and, when it is the one followed daughter of a capped division, its sampled-out
+/// sister, which is run in its place if its life fails and is retired otherwise. A line of a capped
+/// population then ends only when both sisters fail, so the population holds its cap.
 pub struct Followed<A> {
     pub agent: A,
-    pub reserves: Vec<A>,
+    pub stand_in: Option<A>,
 }
 
 impl<A> Followed<A> {
     pub fn alone(agent: A) -> Followed<A> {
-        Followed { agent, reserves: Vec::new() }
+        Followed { agent, stand_in: None }
     }
 }
 
@@ -76,9 +73,9 @@ pub enum Policy {
     /// Every daughter up to `max_generation`, thinned so that each generation holds about `max_cells`
     /// cells: a daughter of generation g is kept with p(g) / p(g − 1), p(g) = max_cells /
     /// (founders · 2^g) capped at 1, by a hash of (seed, id), the two sisters' draws coupled (see
-    /// [`Policy::follow`]); sampled-out relatives up to `reserve_depth` generations up stand in for
-    /// a kept cell whose life fails ([`Followed`]).
-    Capped { max_generation: u32, max_cells: u64, founders: u64, seed: u64, reserve_depth: usize },
+    /// [`Policy::follow`]); a sampled-out daughter stands in for a kept sister whose life fails
+    /// ([`Followed`]).
+    Capped { max_generation: u32, max_cells: u64, founders: u64, seed: u64 },
 }
 
 impl Policy {
@@ -89,7 +86,7 @@ impl Policy {
             Policy::Lineage { max_generation } => {
                 within(max_generation).and(if side == preferred { Ok(()) } else { Err(Retired::Unfollowed) })
             }
-            Policy::Capped { max_generation, max_cells, founders, seed, .. } => {
+            Policy::Capped { max_generation, max_cells, founders, seed } => {
                 within(max_generation)?;
                 // p(g): the share of generation g's 2^g · founders cells that max_cells allows. Only
                 // daughters of kept parents are asked, so each is kept with ρ = p(g) / p(g − 1), in
@@ -111,14 +108,6 @@ impl Policy {
                     Err(Retired::SampledOut)
                 }
             }
-        }
-    }
-
-    /// How many sampled-out relatives a followed line keeps in reserve.
-    fn reserve_depth(&self) -> usize {
-        match *self {
-            Policy::Capped { reserve_depth, .. } => reserve_depth,
-            _ => 0,
         }
     }
 }
@@ -197,7 +186,7 @@ impl<A: Agent> Copy for Context<'_, A> {}
 
 impl<A: Agent> Context<'_, A> {
     /// What follows a life: the agents to run next, and the records of those that are not run.
-    fn next(&self, outcome: Outcome<A>, mut reserves: Vec<A>) -> (Retirements<A>, Vec<Followed<A>>) {
+    fn next(&self, outcome: Outcome<A>, mut stand_in: Option<A>) -> (Retirements<A>, Vec<Followed<A>>) {
         let retire = |a: A, why| (a.id(), a.retire(why));
         let (mut retired, mut followed) = (Vec::new(), Vec::new());
         match outcome {
@@ -211,23 +200,16 @@ impl<A: Agent> Context<'_, A> {
                         Err(why) => retired.push(retire(d, why)),
                     }
                 }
-                // The one followed daughter takes the line's reserves behind her sister; the
-                // farthest beyond the depth, and the reserves of a line that splits, are retired.
-                sampled_out.append(&mut reserves);
-                if let [_] = &kept[..] {
-                    let beyond = sampled_out.split_off(sampled_out.len().min(self.policy.reserve_depth()));
-                    followed.push(Followed { agent: kept.remove(0), reserves: std::mem::replace(&mut sampled_out, beyond) });
+                if let ([_], [_]) = (&kept[..], &sampled_out[..]) {
+                    followed.push(Followed { agent: kept.remove(0), stand_in: sampled_out.pop() });
                 }
                 followed.extend(kept.into_iter().map(Followed::alone));
-                reserves = sampled_out;
+                retired.extend(sampled_out.into_iter().map(|d| retire(d, Retired::SampledOut)));
             }
-            Outcome::Failed if !reserves.is_empty() => {
-                let first = reserves.remove(0);
-                followed.push(Followed { agent: first, reserves: std::mem::take(&mut reserves) });
-            }
-            Outcome::Failed | Outcome::Survived => {}
+            Outcome::Failed => followed.extend(stand_in.take().map(Followed::alone)),
+            Outcome::Survived => {}
         }
-        retired.extend(reserves.into_iter().map(|s| retire(s, Retired::SampledOut)));
+        retired.extend(stand_in.map(|s| retire(s, Retired::SampledOut)));
         (retired, followed)
     }
 }
@@ -238,10 +220,10 @@ fn spawn<'s, A: Agent + 's>(s: &rayon::Scope<'s>, task: Followed<A>, ctx: Contex
     }
     ctx.progress.started.fetch_add(1, Ordering::Relaxed);
     s.spawn(move |s| {
-        let Followed { agent, reserves } = task;
+        let Followed { agent, stand_in } = task;
         let id = agent.id();
         let result = agent.live(ctx.progress).and_then(|(life, outcome)| {
-            let (retired, followed) = ctx.next(outcome, reserves);
+            let (retired, followed) = ctx.next(outcome, stand_in);
             ctx.sink.finished(id, life, retired, &followed)?;
             Ok(followed)
         });
@@ -323,41 +305,31 @@ mod tests {
         }
     }
 
-    fn run(threads: usize, reserve_depth: usize) -> HashMap<u64, (u32, u64, End)> {
+    fn run(threads: usize) -> HashMap<u64, (u32, u64, End)> {
         let lives = Lives::default();
-        let policy = Policy::Capped { max_generation: LAST, max_cells: 16, founders: 1, seed: 5, reserve_depth };
+        let policy = Policy::Capped { max_generation: LAST, max_cells: 16, founders: 1, seed: 5 };
         let founder = Followed::alone(Mock { id: 0, generation: 0 });
         schedule(vec![founder], policy, threads, &Progress::default(), &lives).unwrap();
         lives.0.into_inner().unwrap()
     }
 
-    /// The ends of each set of sisters, by (generation, parent).
-    fn sisters(lives: &HashMap<u64, (u32, u64, End)>) -> HashMap<(u32, u64), Vec<End>> {
+    /// Past the cap (16 cells from generation 4), a failed cell's sampled-out sister runs in its
+    /// place, so a line ends only when both sisters fail: the cells of each generation that go on
+    /// (divide or survive) number those of the generation before less the pairs of sisters that both
+    /// failed. At 15% failures per cycle, lines without stand-ins would end at 15% per generation
+    /// (0.85^36 ≈ 0.3% of them reaching generation 40); with stand-ins, at about 2%.
+    #[test]
+    fn stand_ins_keep_a_capped_population_at_its_cap_whatever_the_thread_count() {
+        let lives = run(1);
+        assert_eq!(lives, run(3), "the same cells, with the same ends, on 1 and 3 threads");
         let mut sisters: HashMap<(u32, u64), Vec<End>> = HashMap::new();
         for &(g, parent, end) in lives.values().filter(|l| l.0 > 0) {
             sisters.entry((g, parent)).or_default().push(end);
         }
-        sisters
-    }
-
-    fn goes_on(e: &[End]) -> usize {
-        e.iter().filter(|&&x| x == End::Divided || x == End::Survived).count()
-    }
-
-    /// Past the cap (16 cells from generation 4), with a reserve of one (the sister), a failed
-    /// cell's sampled-out sister runs in its place, so a line ends only when both sisters fail: the
-    /// cells of each generation that go on (divide or survive) number those of the generation
-    /// before less the pairs of sisters that both failed. At 15% failures per cycle, lines without
-    /// stand-ins would end at 15% per generation (0.85^36 ≈ 0.3% of them reaching generation 40);
-    /// with stand-ins, at about 2%.
-    #[test]
-    fn stand_ins_keep_a_capped_population_at_its_cap_whatever_the_thread_count() {
-        let lives = run(1, 1);
-        assert_eq!(lives, run(3, 1), "the same cells, with the same ends, on 1 and 3 threads");
-        let sisters = sisters(&lives);
         let count = |g: u32, pick: &dyn Fn(&[End]) -> usize| {
             sisters.iter().filter(|((x, _), _)| *x == g).map(|(_, e)| pick(e)).sum::<usize>()
         };
+        let goes_on = |e: &[End]| e.iter().filter(|&&x| x == End::Divided || x == End::Survived).count();
         let both_failed = |e: &[End]| usize::from(e == [End::Failed, End::Failed]);
         let stood_in = |e: &[End]| usize::from(e.contains(&End::Failed) && e.iter().all(|&x| x != End::NotRun));
         let (mut promoted, mut lost, capped) = (0, 0, count(4, &goes_on));
@@ -373,38 +345,5 @@ mod tests {
         println!("lines at generation 4: {capped}; stand-ins run {promoted}, lines lost {lost}, left {last}");
         assert!(promoted >= 20, "the stand-ins were used: {promoted}");
         assert!(lost > 0 && last == capped - lost && last > 0, "{capped} lines, {lost} lost, {last} left");
-    }
-
-    /// With a reserve of two, the mother's sampled-out sister runs when both sisters fail, so a
-    /// line ends only when three relatives fail: every pair of failed sisters past the cap has
-    /// had its aunt run (unless the aunt was the one to divide, a refill herself), the population
-    /// holds its cap far better than with the sister alone, and a generation exceeds the cap by
-    /// no more than the aunts run in it.
-    #[test]
-    fn aunts_refill_the_lines_that_both_sisters_lose() {
-        let lives = run(1, 2);
-        assert_eq!(lives, run(3, 2), "the same cells, with the same ends, on 1 and 3 threads");
-        let (two, one) = (sisters(&lives), sisters(&run(1, 1)));
-        let count = |s: &HashMap<(u32, u64), Vec<End>>, g: u32| {
-            s.iter().filter(|((x, _), _)| *x == g).map(|(_, e)| goes_on(e)).sum::<usize>()
-        };
-        let mut aunts_run = vec![0; LAST as usize + 1];
-        for (&(g, parent), ends) in two.iter().filter(|((g, _), _)| *g >= 5) {
-            assert!(!(ends.contains(&End::Failed) && ends.contains(&End::NotRun)), "generation {g}: {ends:?}");
-            if ends == &[End::Failed, End::Failed] {
-                let grandparent = lives[&parent].1;
-                let aunt = (2 * grandparent + 1..=2 * grandparent + 2).find(|&a| a != parent).unwrap();
-                assert_ne!(lives[&aunt].2, End::NotRun, "generation {g}: sisters of {parent}'s line failed, aunt {aunt} not run");
-                aunts_run[g as usize - 1] += usize::from(lives[&aunt].2 != End::NotRun);
-            }
-        }
-        let (cap, totals) = (count(&two, 4), (5..=LAST).map(|g| (count(&two, g), count(&one, g))));
-        for (g, (with_aunts, without)) in (5..=LAST).zip(totals) {
-            assert!(with_aunts <= cap + aunts_run[g as usize], "generation {g}: {with_aunts} of a cap of {cap}");
-            assert!(with_aunts >= without, "generation {g}: {with_aunts} with aunts, {without} without");
-        }
-        let (last, last_one) = (count(&two, LAST), count(&one, LAST));
-        println!("generation {LAST}: {last} lines with aunts, {last_one} with sisters alone, of {cap}; aunts run {}", aunts_run.iter().sum::<usize>());
-        assert!(last > last_one, "aunts saved lines: {last} against {last_one}");
     }
 }

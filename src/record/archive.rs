@@ -20,11 +20,11 @@ use crate::cell::rows::{CellRecord, DivisionRow};
 use crate::error::Error;
 use crate::output::journal::Journal;
 
-/// A followed daughter's state at birth, and her reserves' ([`crate::population::Followed`]).
-pub type FollowedState = (CellState, Vec<CellState>);
+/// A followed daughter's state at birth, and its stand-in's ([`crate::population::Followed`]).
+pub type FollowedState = (CellState, Option<CellState>);
 
-/// One committed unit, as read back: a finished life, the records of the daughters and reserves
-/// not run, and the followed daughters' states at birth with their reserves'.
+/// One committed unit, as read back: a finished life, the records of the daughters and stand-ins
+/// not run, and the followed daughters' states at birth with their stand-ins'.
 #[derive(Debug, Deserialize)]
 struct Unit {
     #[serde(rename = "lives")]
@@ -42,7 +42,7 @@ struct UnitLives {
 #[derive(Serialize)]
 pub struct UnitRef<'a> {
     pub lives: Vec<(u64, &'a Life)>,
-    pub followed: Vec<(&'a CellState, Vec<&'a CellState>)>,
+    pub followed: Vec<(&'a CellState, Option<&'a CellState>)>,
 }
 
 /// Where a value is in the spill file: offset and length, bytes.
@@ -194,7 +194,7 @@ impl Archive {
     }
 
     /// The followed daughters that have no life of their own in the archive (they were running or
-    /// waiting when the run stopped), with their reserves, in the order of their units.
+    /// waiting when the run stopped), with their stand-ins, in the order of their units.
     pub fn waiting(&self) -> Result<Vec<FollowedState>, Error> {
         let done: HashSet<u64> = self.entries.iter().map(|e| e.id).collect();
         let mut waiting = Vec::new();

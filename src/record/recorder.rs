@@ -1,6 +1,6 @@
 //! Where finished lives go during a run: each one is committed to the journal as a unit (the life,
-//! the records of the daughters and reserves not run, and the states at birth of the followed
-//! daughters and of their reserves) before those
+//! the records of the daughters and stand-ins not run, and the states at birth of the followed
+//! daughters and of their stand-ins) before those
 //! daughters start, and the output files are rewritten from everything committed so far at most
 //! every checkpoint interval, read back from the journal (the recorder keeps only an index of it,
 //! an [`Archive`]). A run killed at any moment therefore leaves complete, readable files of
@@ -125,7 +125,7 @@ impl<'a> Sink<CellTask<'a>> for Recorder {
             lives: std::iter::once((id, &life)).chain(retired.iter().map(|(i, l)| (*i, l))).collect(),
             followed: followed
                 .iter()
-                .map(|f| (f.agent.cell.state(), f.reserves.iter().map(|s| s.cell.state()).collect()))
+                .map(|f| (f.agent.cell.state(), f.stand_in.as_ref().map(|s| s.cell.state())))
                 .collect(),
         };
         self.journal.commit(id, &unit)?;

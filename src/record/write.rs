@@ -28,7 +28,12 @@ const ROWS_PER_GROUP: usize = 1 << 14;
 /// Writes every output file for the lives in `archive` (sorted by id), reading them one at a time;
 /// run.mcap carries `manifest` as it will read once this write is done, and the snapshots of the
 /// first `snapshot_cells` cells (by founder, generation and id).
-pub fn write_outputs(out_dir: &Path, archive: &Archive, manifest: &Manifest, snapshot_cells: usize) -> Result<(), Error> {
+pub fn write_outputs(
+    out_dir: &Path,
+    archive: &Archive,
+    manifest: &Manifest,
+    snapshot_cells: usize,
+) -> Result<(), Error> {
     let entries = archive.entries();
     if let Some(w) = entries.windows(2).find(|w| w[0].id == w[1].id) {
         // Ids are hashes of the path from the founder (crate::population::identity): two cells share one with a
@@ -44,6 +49,12 @@ pub fn write_outputs(out_dir: &Path, archive: &Archive, manifest: &Manifest, sna
             fill(&mut |group| put(group.map_err(polars_error)?))
         })
     };
+    // The largest table first, before the sort orders of the others take memory.
+    let mut pictures = Vec::new();
+    table("timeseries.parquet", timeseries(&[]), &mut |put| {
+        pictures = timeseries_and_pictures(out_dir, archive, put)?;
+        Ok(())
+    })?;
     let mut by_order: Vec<usize> = (0..entries.len()).collect();
     by_order.sort_by_key(|&k| entries[k].order());
     table("cells.parquet", cells(&[]), &mut |put| {
@@ -62,11 +73,7 @@ pub fn write_outputs(out_dir: &Path, archive: &Archive, manifest: &Manifest, sna
             put(divisions(&rows.iter().collect::<Vec<_>>()))
         })
     })?;
-    let mut pictures = Vec::new();
-    table("timeseries.parquet", timeseries(&[]), &mut |put| {
-        pictures = timeseries_and_pictures(out_dir, archive, put)?;
-        Ok(())
-    })?;
+    drop(divided);
     // An earlier checkpoint's picture that this write does not replace (one cell then, several now).
     for stale in output_files(out_dir)?.into_iter().filter(|n| n.starts_with("final_fields") && !pictures.contains(n)) {
         let path = out_dir.join(&stale);
@@ -105,7 +112,7 @@ type Put<'a> = dyn FnMut(PolarsResult<DataFrame>) -> Result<(), Error> + 'a;
 fn timeseries_and_pictures(out_dir: &Path, archive: &Archive, put: &mut Put) -> Result<Vec<String>, Error> {
     let finals = archive.entries().iter().filter(|e| e.picture).count();
     let mut pictures = Vec::with_capacity(finals);
-    let mut rows: Vec<TimeseriesRow> = Vec::new();
+    let mut rows: Vec<TimeseriesRow> = Vec::with_capacity(ROWS_PER_GROUP);
     for k in (0..archive.entries().len()).filter(|&k| archive.entries()[k].has_content()) {
         let life = archive.life(k)?;
         if let Some(picture) = &life.final_picture {
@@ -115,10 +122,12 @@ fn timeseries_and_pictures(out_dir: &Path, archive: &Archive, put: &mut Put) -> 
             fields_picture(picture).save_png(&out_dir.join(&name))?;
             pictures.push(name);
         }
-        rows.extend(life.samples);
-        if rows.len() >= ROWS_PER_GROUP {
-            put(timeseries(&rows))?;
-            rows.clear();
+        for sample in life.samples {
+            rows.push(sample);
+            if rows.len() == ROWS_PER_GROUP {
+                put(timeseries(&rows))?;
+                rows.clear();
+            }
         }
     }
     if !rows.is_empty() {

@@ -217,10 +217,6 @@ section! {
         max_generations: u32 = 3; "-", Within(0.0, 1e9),
         /// Largest number of cells alive at once in capped mode.
         max_cells: u32 = 4096; "-", Within(1.0, 1e7),
-        /// Capped mode: how many sampled-out relatives each followed line keeps in reserve, run
-        /// in turn when its cell fails (1: her sister; 2: also her mother's sister; 0: none). Each
-        /// holds a cell's state at birth.
-        reserve_depth: u32 = 2; "-", Within(0.0, 16.0),
     }
 }
 

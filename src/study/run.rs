@@ -83,13 +83,7 @@ fn policy(s: &Scenario, seed: u64) -> Policy {
         PopulationMode::Tree => Policy::Tree { max_generation },
         PopulationMode::Lineage => Policy::Lineage { max_generation },
         PopulationMode::Capped => {
-            Policy::Capped {
-                max_generation,
-                max_cells: u64::from(p.max_cells),
-                founders: u64::from(p.founders),
-                seed,
-                reserve_depth: p.reserve_depth as usize,
-            }
+            Policy::Capped { max_generation, max_cells: u64::from(p.max_cells), founders: u64::from(p.founders), seed }
         }
     }
 }
@@ -223,10 +217,7 @@ fn execute(
         let mut agents: Vec<Followed<CellTask>> =
             founders.iter().map(|&k| Followed::alone(task(Protocell::founder(&physics, seed, k)))).collect();
         agents.extend(
-            waiting.into_iter().map(|(s, reserves)| Followed {
-                agent: restore(s),
-                reserves: reserves.into_iter().map(restore).collect(),
-            }),
+            waiting.into_iter().map(|(s, stand_in)| Followed { agent: restore(s), stand_in: stand_in.map(restore) }),
         );
         let checkpoints = scope.spawn(|| {
             // A checkpoint that cannot be written (a full disk) stops the run.

@@ -118,7 +118,8 @@ fn snapshots_go_to_the_first_cells_only_when_limited() {
     let (all, none_left_out, daughters) = topics("100");
     let (two, warnings, _) = topics("2");
     assert!(none_left_out.is_empty(), "{none_left_out:?}");
-    let with_fields = |t: &BTreeMap<String, usize>| t.keys().filter(|k| k.ends_with("/fields")).cloned().collect::<Vec<_>>();
+    let with_fields =
+        |t: &BTreeMap<String, usize>| t.keys().filter(|k| k.ends_with("/fields")).cloned().collect::<Vec<_>>();
     assert_eq!(with_fields(&all).len(), 3);
     let mut first_two = vec!["/cell/0/fields".to_owned(), format!("/cell/{}/fields", daughters[0])];
     first_two.sort();
@@ -126,5 +127,9 @@ fn snapshots_go_to_the_first_cells_only_when_limited() {
     assert_eq!(two["/events"], all["/events"], "every cell keeps its events");
     assert!(!two.contains_key(&format!("/cell/{}/membrane", daughters[1])));
     assert_eq!(warnings.len(), 1);
-    assert!(warnings[0].starts_with("snapshots of 1 cells left out") && warnings[0].contains("output.snapshot_cells"), "{}", warnings[0]);
+    assert!(
+        warnings[0].starts_with("snapshots of 1 cells left out") && warnings[0].contains("output.snapshot_cells"),
+        "{}",
+        warnings[0]
+    );
 }

@@ -162,8 +162,7 @@ fn capped_mode_holds_its_cap_generation_after_generation() {
 /// A failed cell's sampled-out sister stands in for it. The capped population of the test above, with
 /// a stall age of 1.03 Td (309 s) that about one cycle in ten outlasts: past the cap no stalled cell
 /// leaves its sister sampled out, the sister runs from its birth instead, and each generation goes on
-/// (divides) with as many cells as the one before divided, less the pairs of sisters that both stalled,
-/// plus the pairs that both divided (an aunt run for a line that lost both sisters below).
+/// (divides) with as many cells as the one before divided, less the pairs of sisters that both stalled.
 #[test]
 fn a_stalled_cells_sister_stands_in_for_it_on_any_number_of_threads() {
     let s = scenario(
@@ -194,8 +193,7 @@ fn a_stalled_cells_sister_stands_in_for_it_on_any_number_of_threads() {
             assert!(!(f.contains(&"stalled".into()) && f.contains(&"sampled_out".into())), "generation {g}: {f:?}");
         }
         let both = count(g, &|f| usize::from(stalled(f) == 2));
-        let refilled = count(g, &|f| usize::from(divided(f) == 2));
-        assert_eq!(count(g, &divided), count(g - 1, &divided) - both + refilled, "generation {g}");
+        assert_eq!(count(g, &divided), count(g - 1, &divided) - both, "generation {g}");
         stood_in += count(g, &|f| usize::from(stalled(f) == 1 && divided(f) == 1));
         lost += both;
     }
