@@ -49,14 +49,13 @@ pub fn write_outputs(
             fill(&mut |group| put(group.map_err(polars_error)?))
         })
     };
-    // The largest table first, before the sort orders of the others take memory.
-    let mut pictures = Vec::new();
-    table("timeseries.parquet", timeseries(&[]), &mut |put| {
-        pictures = timeseries_and_pictures(out_dir, archive, put)?;
-        Ok(())
-    })?;
-    let mut by_order: Vec<usize> = (0..entries.len()).collect();
-    by_order.sort_by_key(|&k| entries[k].order());
+    // The listing order, made where it is needed: no sort order is kept through the largest table.
+    let listing = || {
+        let mut by_order: Vec<usize> = (0..entries.len()).collect();
+        by_order.sort_by_key(|&k| entries[k].order());
+        by_order
+    };
+    let by_order = listing();
     table("cells.parquet", cells(&[]), &mut |put| {
         by_order.chunks(ROWS_PER_GROUP).try_for_each(|c| {
             let records = c.iter().map(|&k| archive.record(k)).collect::<Result<Vec<_>, _>>()?;
@@ -73,15 +72,19 @@ pub fn write_outputs(
             put(divisions(&rows.iter().collect::<Vec<_>>()))
         })
     })?;
-    drop(divided);
+    drop((by_order, divided));
+    let mut pictures = Vec::new();
+    table("timeseries.parquet", timeseries(&[]), &mut |put| {
+        pictures = timeseries_and_pictures(out_dir, archive, put)?;
+        Ok(())
+    })?;
     // An earlier checkpoint's picture that this write does not replace (one cell then, several now).
     for stale in output_files(out_dir)?.into_iter().filter(|n| n.starts_with("final_fields") && !pictures.contains(n)) {
         let path = out_dir.join(&stale);
         std::fs::remove_file(&path).map_err(|e| Error::Path { path, reason: format!("cannot remove: {e}") })?;
     }
     // The tree is dropped before run.mcap is written, so that the two do not take memory together.
-    let tree = Lineage::build(by_order.iter().map(|&k| (entries[k].id, entries[k].parent(), k)));
-    drop(by_order);
+    let tree = Lineage::build(listing().into_iter().map(|k| (entries[k].id, entries[k].parent(), k)));
     let text = |name: &str, write: &dyn Fn(&mut dyn std::io::Write, &Labels) -> std::io::Result<()>| {
         let path = out_dir.join(name);
         // A record that cannot be read back is reported as the spill file's error, not as a write error.
@@ -112,7 +115,7 @@ type Put<'a> = dyn FnMut(PolarsResult<DataFrame>) -> Result<(), Error> + 'a;
 fn timeseries_and_pictures(out_dir: &Path, archive: &Archive, put: &mut Put) -> Result<Vec<String>, Error> {
     let finals = archive.entries().iter().filter(|e| e.picture).count();
     let mut pictures = Vec::with_capacity(finals);
-    let mut rows: Vec<TimeseriesRow> = Vec::with_capacity(ROWS_PER_GROUP);
+    let mut rows: Vec<TimeseriesRow> = Vec::new();
     for k in (0..archive.entries().len()).filter(|&k| archive.entries()[k].has_content()) {
         let life = archive.life(k)?;
         if let Some(picture) = &life.final_picture {
