@@ -239,9 +239,10 @@ impl Archive {
         Ok(())
     }
 
-    /// Orders the index by cell id.
+    /// Orders the index by cell id, in place (a stable sort's scratch would be as large as the
+    /// index; ids are distinct, and the writer reports two that are not).
     pub fn sort(&mut self) {
-        self.entries.sort_by_key(|e| e.id);
+        self.entries.sort_unstable_by_key(|e| e.id);
     }
 
     /// The indexed lives, in the order of the last [`Archive::sort`] (by id), then as added.

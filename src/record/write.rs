@@ -50,9 +50,10 @@ pub fn write_outputs(
         })
     };
     // The listing order, made where it is needed: no sort order is kept through the largest table.
+    // Every sort here is in place (unstable): its keys are distinct.
     let listing = || {
         let mut by_order: Vec<usize> = (0..entries.len()).collect();
-        by_order.sort_by_key(|&k| entries[k].order());
+        by_order.sort_unstable_by_key(|&k| entries[k].order());
         by_order
     };
     let by_order = listing();
@@ -64,7 +65,7 @@ pub fn write_outputs(
     })?;
     let mut divided: Vec<(f64, u64, usize)> =
         entries.iter().enumerate().filter_map(|(k, e)| Some((e.division_s()?, e.id, k))).collect();
-    divided.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    divided.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     table("divisions.parquet", divisions(&[]), &mut |put| {
         divided.chunks(ROWS_PER_GROUP).try_for_each(|c| {
             let rows: Vec<DivisionRow> =
@@ -193,7 +194,7 @@ fn write_run_mcap(path: &Path, archive: &Archive, manifest: &Manifest, snapshot_
     let entries = archive.entries();
     let room = snapshot_cells.min(MCAP_SNAPSHOT_CELLS);
     let mut listed: Vec<u32> = (0..entries.len() as u32).filter(|&k| entries[k as usize].has_content()).collect();
-    listed.sort_by_key(|&k| entries[k as usize].order());
+    listed.sort_unstable_by_key(|&k| entries[k as usize].order());
     let omitted = listed.len().saturating_sub(room);
     let mut framed = vec![false; entries.len()];
     for &k in listed.iter().take(room) {
@@ -207,7 +208,7 @@ fn write_run_mcap(path: &Path, archive: &Archive, manifest: &Manifest, snapshot_
             .map_or(Stream { start_ns: 0, rank: u64::MAX }, |e| Stream { start_ns: ns(e.birth_s), rank: e.id })
     };
     let mut order: Vec<u32> = (0..=entries.len() as u32).collect();
-    order.sort_by_key(|&k| {
+    order.sort_unstable_by_key(|&k| {
         let s = start(k as usize);
         (s.start_ns, s.rank)
     });
