@@ -173,7 +173,21 @@ enum Command {
     },
 }
 
+/// glibc's malloc raises its mmap threshold to the size of every large block freed (up to 32 MB),
+/// after which large short-lived buffers (the output writer's row groups and sort orders, rewritten
+/// at every checkpoint) come from the heaps of the threads and stay resident once freed. A fixed
+/// threshold (the default's starting value) keeps them mapped only while they are used: a capped
+/// run of 1e3 recorded cells peaked at 36 MB with it and 43 MB without (BENCHMARKS.md, *Memory*).
+fn fix_mmap_threshold() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only sets a tuning parameter of the allocator, before any thread starts.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 128 * 1024);
+    }
+}
+
 fn main() -> ExitCode {
+    fix_mmap_threshold();
     let cli = Cli::parse();
     match execute(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
