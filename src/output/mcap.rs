@@ -81,6 +81,10 @@ pub struct McapContent {
     pub logs: Vec<(u64, Level, String)>,
 }
 
+/// The most cells with snapshots an MCAP file can hold: it has at most 2^16 channels, /events,
+/// /log and three per such cell.
+pub const MCAP_SNAPSHOT_CELLS: usize = ((1 << 16) - 2) / 3;
+
 /// Metadata records: name and key-value pairs.
 pub type Metadata = Vec<(String, BTreeMap<String, String>)>;
 

@@ -14,7 +14,7 @@ use crate::cell::rows::{DivisionRow, TimeseriesRow};
 use crate::error::Error;
 use crate::output::atomic::write_atomic;
 use crate::output::digest::digest;
-use crate::output::mcap::{write_mcap, EventRecord, Level, McapContent, Metadata, Stream};
+use crate::output::mcap::{write_mcap, EventRecord, Level, McapContent, Metadata, Stream, MCAP_SNAPSHOT_CELLS};
 use crate::output::pictures::fields_picture;
 use crate::output::table::write_parquet_groups;
 use crate::output::Manifest;
@@ -182,10 +182,6 @@ pub const OUTPUT_FILES: [&str; 7] = [
 fn ns(t: f64) -> u64 {
     (t * 1e9).round() as u64
 }
-
-/// The most cells with snapshots an MCAP file can hold: it has at most 2^16 channels, /events,
-/// /log and three per such cell.
-pub const MCAP_SNAPSHOT_CELLS: usize = ((1 << 16) - 2) / 3;
 
 /// run.mcap: every life's stream (events and log lines, and the snapshots of the first
 /// `snapshot_cells` in the listing order), read from the archive as the merge by time reaches its

@@ -230,7 +230,7 @@ section! {
         /// Cells whose snapshots go into run.mcap: the first by founder, generation and id (every
         /// cell keeps its events). The MCAP writer holds about 1.8 kB per such cell until the file
         /// is complete, and a file holds at most 21 844 of them (65 536 channels, three a cell).
-        snapshot_cells: u32 = 4096; "-", Within(0.0, 21844.0),
+        snapshot_cells: u32 = 4096; "-", Within(0.0, crate::output::mcap::MCAP_SNAPSHOT_CELLS as f64),
     }
 }
 
