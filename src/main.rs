@@ -528,7 +528,7 @@ fn print_summary(name: &str, s: &protocell::study::run::RunSummary) -> Result<()
         *fates.entry(c.fate.name()).or_default() += 1;
     }
     let generations = cells.iter().map(|c| c.generation).max().unwrap_or(0);
-    let divisions = cells.iter().filter(|c| c.division_s().is_some()).count();
+    let divisions = cells.iter().filter(|c| c.divided()).count();
     let fates: Vec<String> = fates.iter().map(|(f, n)| format!("{n} {f}")).collect();
     println!(
         "{name}: t = {:.0} s in {:.2} s wall; {} cells over {} generations, {} divisions ({}); output in {}",

@@ -1,6 +1,6 @@
 //! Every recorded life of a run, kept on disk: the journal (for a merge, the journals of its shares)
 //! holds the lives, a spill file their records and divisions, and the archive in memory only what
-//! orders them and where each one is (about 125 bytes a cell). The output files are then built one
+//! orders them and where each one is (48 bytes a cell). The output files are then built one
 //! life at a time ([`crate::record::write`]), so that a run's memory depends on the cells alive, not
 //! on its history.
 
@@ -49,32 +49,27 @@ pub struct UnitRef<'a> {
 #[derive(Debug, Clone, Copy)]
 struct Spilled(u64, u32);
 
-/// The `parent` of a founder's entry (ids stay below 2^63: [`crate::population::identity`]).
-const NO_PARENT: u64 = u64::MAX;
-
 /// A recorded life: what orders it among the others, and where the rest of it is. Kept small
-/// (80 bytes), since the index holds one for every cell the run has recorded.
+/// (48 bytes), since the index holds one for every cell the run has recorded: what the writer needs
+/// of a cell only once (its parent, its division's time) is read back from the spill file.
 #[derive(Debug, Clone)]
 pub struct Entry {
     pub id: u64,
-    parent: u64,
-    pub founder: u64,
     pub birth_s: f64,
-    /// Time of the division, s, or NaN for a cell that did not divide.
-    division_at_s: f64,
     /// The record's offset in the spill file (its division, if any, follows it there).
     record_at: u64,
-    unit: u64,
+    /// The founder's number (its id: [`crate::population::identity`]).
+    founder: u32,
     pub generation: u32,
     record_len: u32,
     /// The division's length in the spill file, 0 for none.
     division_len: u32,
     journal: u16,
-    slot: u16,
     pub fate: Fate,
     /// Whether the life ended with a picture of its fields (it was alive at the end of the run).
     pub picture: bool,
-    /// Whether the life has samples, snapshots or a picture (else its record is all of it).
+    /// Whether the life has samples, snapshots or a picture (else its record is all of it). Such a
+    /// life is the first of the unit committed under its own id ([`Archive::add`]).
     content: bool,
 }
 
@@ -84,18 +79,13 @@ impl Entry {
         self.content
     }
 
-    /// The parent's id, None for a founder.
-    pub fn parent(&self) -> Option<u64> {
-        (self.parent != NO_PARENT).then_some(self.parent)
-    }
-
-    /// Time of the division, s, for a cell that divided.
-    pub fn division_s(&self) -> Option<f64> {
-        (self.division_len > 0).then_some(self.division_at_s)
+    /// Whether the cell divided.
+    pub fn divided(&self) -> bool {
+        self.division_len > 0
     }
 
     /// The order of every cell listing ([`CellRecord::order`]).
-    pub fn order(&self) -> (u64, u32, u64) {
+    pub fn order(&self) -> (u32, u32, u64) {
         (self.founder, self.generation, self.id)
     }
 
@@ -104,7 +94,7 @@ impl Entry {
     }
 
     fn division(&self) -> Option<Spilled> {
-        (self.division_len > 0).then_some(Spilled(self.record_at + u64::from(self.record_len), self.division_len))
+        self.divided().then_some(Spilled(self.record_at + u64::from(self.record_len), self.division_len))
     }
 }
 
@@ -208,9 +198,19 @@ impl Archive {
     }
 
     /// Indexes the lives of the unit committed under `key` in journal `journal`, in their order there.
+    /// Only the first, the life of the cell whose id is `key`, may hold more than its record (the
+    /// others are daughters and stand-ins not run): [`Archive::life`] reads it from there.
     pub fn add<'a>(&mut self, journal: usize, key: u64, lives: impl Iterator<Item = &'a Life>) -> Result<(), Error> {
         for (slot, life) in lives.enumerate() {
             let r = &life.record;
+            let content = !(life.samples.is_empty() && life.snapshots.is_empty() && life.final_picture.is_none());
+            let founder = u32::try_from(r.founder_id).ok();
+            if (content && (slot > 0 || r.cell_id != key)) || founder.is_none() {
+                let what =
+                    format!("unit {key} of journal {journal}: life {slot} (cell {}) cannot be indexed", r.cell_id);
+                let why = "only a unit's first life, its own, has content, and founders are numbered by u32";
+                return Err(Error::Internal { what, source: why.into() });
+            }
             self.last_end_s = self.last_end_s.max(r.end.time_s);
             let (record_at, record_len, division_len) = self.spill.push(r, life.division.as_ref())?;
             self.output_bytes += output_bytes(life);
@@ -220,20 +220,16 @@ impl Archive {
             }
             self.entries.push(Entry {
                 id: r.cell_id,
-                parent: r.parent_id.unwrap_or(NO_PARENT),
-                founder: r.founder_id,
                 birth_s: r.birth.time_s,
-                division_at_s: life.division.as_ref().map_or(f64::NAN, |d| d.time_s),
                 record_at,
-                unit: key,
+                founder: founder.unwrap_or_default(),
                 generation: r.generation,
                 record_len,
                 division_len,
                 journal: journal as u16,
-                slot: slot as u16,
                 fate: r.fate,
                 picture: life.final_picture.is_some(),
-                content: !(life.samples.is_empty() && life.snapshots.is_empty() && life.final_picture.is_none()),
+                content,
             });
         }
         Ok(())
@@ -271,21 +267,22 @@ impl Archive {
         self.entries[k].division().map(|d| self.spill.get(d)).transpose()
     }
 
-    /// The life of entry `k`, read from its journal when it holds more than its record (a unit
-    /// holds one such life: the others are its unfollowed daughters).
+    /// The life of entry `k`, read from its journal when it holds more than its record (then it is
+    /// the first life of the unit committed under its id).
     pub fn life(&self, k: usize) -> Result<Life, Error> {
         let e = &self.entries[k];
         if !e.has_content() {
             let (record, division) = (self.record(k)?, self.division(k)?);
             return Ok(Life { record, division, samples: Vec::new(), final_picture: None, snapshots: Vec::new() });
         }
-        let mut unit: UnitLives = self.journals[usize::from(e.journal)].read(e.unit)?;
-        let slot = usize::from(e.slot);
-        if slot >= unit.lives.len() {
-            let what = format!("unit {} of journal {} holds no life {slot}", e.unit, e.journal);
-            return Err(Error::Internal { what, source: "the journal changed during the run".into() });
+        let unit: UnitLives = self.journals[usize::from(e.journal)].read(e.id)?;
+        match unit.lives.into_iter().next() {
+            Some((_, life)) if life.record.cell_id == e.id => Ok(life),
+            _ => {
+                let what = format!("unit {} of journal {} does not begin with its own life", e.id, e.journal);
+                Err(Error::Internal { what, source: "the journal changed during the run".into() })
+            }
         }
-        Ok(unit.lives.swap_remove(slot).1)
     }
 }
 
@@ -311,7 +308,7 @@ mod tests {
     /// The index holds an entry for every cell the run has recorded: its size is the run's memory
     /// per cell of history (BENCHMARKS.md, Memory).
     #[test]
-    fn an_index_entry_takes_80_bytes() {
-        assert_eq!(std::mem::size_of::<Entry>(), 80);
+    fn an_index_entry_takes_48_bytes() {
+        assert_eq!(std::mem::size_of::<Entry>(), 48);
     }
 }

@@ -30,16 +30,18 @@ pub struct Lineage {
 
 impl Lineage {
     /// Builds the tree from (id, parent id, key) of every cell, given in [`CellRecord::order`]
-    /// (the order of the exports); cells whose parent is missing become roots.
-    /// The graph is allocated at its final size, since it holds a node for every recorded cell.
-    pub fn build(cells: impl ExactSizeIterator<Item = (u64, Option<u64>, usize)>) -> Lineage {
+    /// (the order of the exports), or the first error met reading them; cells whose parent is
+    /// missing become roots. The graph is allocated at its final size, since it holds a node for
+    /// every recorded cell.
+    pub fn build<E>(cells: impl ExactSizeIterator<Item = Result<(u64, Option<u64>, usize), E>>) -> Result<Lineage, E> {
         let mut graph = DiGraph::with_capacity(cells.len(), cells.len());
         let parents: Vec<Option<u64>> = cells
-            .map(|(id, parent, key)| {
+            .map(|cell| {
+                let (id, parent, key) = cell?;
                 graph.add_node(Node { id, key });
-                parent
+                Ok(parent)
             })
-            .collect();
+            .collect::<Result<_, E>>()?;
         let index: HashMap<u64, NodeIndex> = graph.node_indices().map(|n| (graph[n].id, n)).collect();
         let mut roots = Vec::new();
         for (n, parent) in graph.node_indices().zip(parents) {
@@ -50,7 +52,7 @@ impl Lineage {
                 None => roots.push(n),
             }
         }
-        Lineage { graph, roots }
+        Ok(Lineage { graph, roots })
     }
 
     fn children(&self, n: NodeIndex) -> Vec<NodeIndex> {
@@ -175,7 +177,9 @@ mod tests {
     fn tree(cells: &[CellRecord]) -> Lineage {
         let mut order: Vec<usize> = (0..cells.len()).collect();
         order.sort_by_key(|&k| cells[k].order());
-        Lineage::build(order.into_iter().map(|k| (cells[k].cell_id, cells[k].parent_id, k)))
+        let listed =
+            order.into_iter().map(|k| Ok::<_, std::convert::Infallible>((cells[k].cell_id, cells[k].parent_id, k)));
+        Lineage::build(listed).unwrap_or_else(|never| match never {})
     }
 
     /// A lineage of `depth` divisions: at each one a followed daughter and an unfollowed sister.

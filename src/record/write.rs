@@ -52,24 +52,28 @@ pub fn write_outputs(
     // The listing order, made where it is needed: no sort order is kept through the largest table.
     // Every sort here is in place (unstable): its keys are distinct.
     let listing = || {
-        let mut by_order: Vec<usize> = (0..entries.len()).collect();
-        by_order.sort_unstable_by_key(|&k| entries[k].order());
+        let mut by_order: Vec<u32> = (0..entries.len() as u32).collect();
+        by_order.sort_unstable_by_key(|&k| entries[k as usize].order());
         by_order
     };
     let by_order = listing();
     table("cells.parquet", cells(&[]), &mut |put| {
         by_order.chunks(ROWS_PER_GROUP).try_for_each(|c| {
-            let records = c.iter().map(|&k| archive.record(k)).collect::<Result<Vec<_>, _>>()?;
+            let records = c.iter().map(|&k| archive.record(k as usize)).collect::<Result<Vec<_>, _>>()?;
             put(cells(&records.iter().collect::<Vec<_>>()))
         })
     })?;
-    let mut divided: Vec<(f64, u64, usize)> =
-        entries.iter().enumerate().filter_map(|(k, e)| Some((e.division_s()?, e.id, k))).collect();
-    divided.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    // By time of division, then id: the times are read back once, and the rows a group at a time.
+    let mut divided = Vec::with_capacity(entries.iter().filter(|e| e.divided()).count());
+    for k in (0..entries.len()).filter(|&k| entries[k].divided()) {
+        let at = archive.division(k)?.map_or(f64::NAN, |d| d.time_s);
+        divided.push((at, k as u32));
+    }
+    divided.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(entries[a.1 as usize].id.cmp(&entries[b.1 as usize].id)));
     table("divisions.parquet", divisions(&[]), &mut |put| {
         divided.chunks(ROWS_PER_GROUP).try_for_each(|c| {
             let rows: Vec<DivisionRow> =
-                c.iter().filter_map(|&(_, _, k)| archive.division(k).transpose()).collect::<Result<_, _>>()?;
+                c.iter().filter_map(|&(_, k)| archive.division(k as usize).transpose()).collect::<Result<_, _>>()?;
             put(divisions(&rows.iter().collect::<Vec<_>>()))
         })
     })?;
@@ -85,7 +89,12 @@ pub fn write_outputs(
         std::fs::remove_file(&path).map_err(|e| Error::Path { path, reason: format!("cannot remove: {e}") })?;
     }
     // The tree is dropped before run.mcap is written, so that the two do not take memory together.
-    let tree = Lineage::build(listing().into_iter().map(|k| (entries[k].id, entries[k].parent(), k)));
+    let listed = listing();
+    let tree = Lineage::build(listed.iter().map(|&k| {
+        let k = k as usize;
+        archive.record(k).map(|r| (entries[k].id, r.parent_id, k))
+    }))?;
+    drop(listed);
     let text = |name: &str, write: &dyn Fn(&mut dyn std::io::Write, &Labels) -> std::io::Result<()>| {
         let path = out_dir.join(name);
         // A record that cannot be read back is reported as the spill file's error, not as a write error.

@@ -183,10 +183,12 @@ fn execute(
     let start = Instant::now();
     let steps = |t: f64| ((t / physics.dt).round() as u64).max(1);
     let end_step = steps(scenario.meta.t_end_s);
-    let done: BTreeSet<u64> = archive.entries().iter().map(|e| e.id).collect();
+    // The founders not yet recorded (the founders' ids are their numbers).
     let mine = |k: &u32| opts.share.is_none_or(|s| s.takes(*k));
+    let recorded: BTreeSet<u64> = archive.entries().iter().filter(|e| e.generation == 0).map(|e| e.id).collect();
     let founders: Vec<u32> =
-        (0..scenario.population.founders).filter(mine).filter(|&k| !done.contains(&u64::from(k))).collect();
+        (0..scenario.population.founders).filter(mine).filter(|&k| !recorded.contains(&u64::from(k))).collect();
+    drop(recorded);
 
     let recorder = Recorder::new(
         out_dir,

@@ -169,7 +169,7 @@ pub fn population_throughput(threads: usize) -> Result<f64, crate::Error> {
     let r = run(&scenario, &opts);
     let _ = std::fs::remove_dir_all(&dir);
     let r = r?;
-    let divisions = r.archive.entries().iter().filter(|e| e.division_s().is_some()).count();
+    let divisions = r.archive.entries().iter().filter(|e| e.divided()).count();
     Ok(divisions as f64 / (r.wall_s / 60.0))
 }
 
