@@ -98,6 +98,29 @@ impl Entry {
     }
 }
 
+/// What the index takes of a life: its record and division, and what the rest of it amounts to.
+pub struct Indexed {
+    record: CellRecord,
+    division: Option<DivisionRow>,
+    /// Whether it has samples, snapshots or a picture.
+    content: bool,
+    picture: bool,
+    /// [`output_bytes`].
+    bytes: u64,
+}
+
+impl Indexed {
+    pub fn of(life: &Life) -> Indexed {
+        Indexed {
+            record: life.record.clone(),
+            division: life.division.clone(),
+            content: !(life.samples.is_empty() && life.snapshots.is_empty() && life.final_picture.is_none()),
+            picture: life.final_picture.is_some(),
+            bytes: output_bytes(life),
+        }
+    }
+}
+
 /// An append-only file of postcard-encoded values, removed when dropped.
 struct Spill {
     path: PathBuf,
@@ -176,7 +199,7 @@ impl Archive {
         for j in 0..archive.journals.len() {
             for key in archive.journals[j].keys()? {
                 let unit: UnitLives = archive.journals[j].read(key)?;
-                archive.add(j, key, unit.lives.iter().map(|(_, l)| l))?;
+                archive.add(j, key, unit.lives.iter().map(|(_, l)| Indexed::of(l)))?;
             }
         }
         archive.sort();
@@ -200,12 +223,11 @@ impl Archive {
     /// Indexes the lives of the unit committed under `key` in journal `journal`, in their order there.
     /// Only the first, the life of the cell whose id is `key`, may hold more than its record (the
     /// others are daughters and stand-ins not run): [`Archive::life`] reads it from there.
-    pub fn add<'a>(&mut self, journal: usize, key: u64, lives: impl Iterator<Item = &'a Life>) -> Result<(), Error> {
-        for (slot, life) in lives.enumerate() {
+    pub fn add(&mut self, journal: usize, key: u64, lives: impl IntoIterator<Item = Indexed>) -> Result<(), Error> {
+        for (slot, life) in lives.into_iter().enumerate() {
             let r = &life.record;
-            let content = !(life.samples.is_empty() && life.snapshots.is_empty() && life.final_picture.is_none());
             let founder = u32::try_from(r.founder_id).ok();
-            if (content && (slot > 0 || r.cell_id != key)) || founder.is_none() {
+            if (life.content && (slot > 0 || r.cell_id != key)) || founder.is_none() {
                 let what =
                     format!("unit {key} of journal {journal}: life {slot} (cell {}) cannot be indexed", r.cell_id);
                 let why = "only a unit's first life, its own, has content, and founders are numbered by u32";
@@ -213,7 +235,7 @@ impl Archive {
             }
             self.last_end_s = self.last_end_s.max(r.end.time_s);
             let (record_at, record_len, division_len) = self.spill.push(r, life.division.as_ref())?;
-            self.output_bytes += output_bytes(life);
+            self.output_bytes += life.bytes;
             if self.entries.len() == self.entries.capacity() {
                 // A quarter more, not twice as much: the index is what grows with the run's history.
                 self.entries.reserve_exact(self.entries.len() / 4 + 64);
@@ -228,8 +250,8 @@ impl Archive {
                 division_len,
                 journal: journal as u16,
                 fate: r.fate,
-                picture: life.final_picture.is_some(),
-                content,
+                picture: life.picture,
+                content: life.content,
             });
         }
         Ok(())

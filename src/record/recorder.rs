@@ -16,7 +16,7 @@ use crate::output::journal::Journal;
 use crate::output::manifest::RunStatus;
 use crate::output::{space, Manifest};
 use crate::population::{Followed, Sink};
-use crate::record::archive::{journal_dir, Archive, UnitRef};
+use crate::record::archive::{journal_dir, Archive, Indexed, UnitRef};
 use crate::record::write::{digests, write_outputs};
 
 /// The least ratio of a checkpoint interval to the duration of the rewrite before it.
@@ -30,6 +30,9 @@ pub struct Recorder {
     /// How many cells have snapshots in run.mcap ([`write_outputs`]).
     snapshot_cells: usize,
     archive: Mutex<Archive>,
+    /// Units committed while a write held the archive, indexed by whoever takes it next: a worker
+    /// that finishes a life during a write does not wait for the write.
+    backlog: Mutex<Vec<(u64, Vec<Indexed>)>>,
     every: Duration,
     /// Whether lives were committed since the last checkpoint, and whether the run is over.
     pending: Mutex<(bool, bool)>,
@@ -52,6 +55,7 @@ impl Recorder {
             manifest,
             snapshot_cells,
             archive: Mutex::new(archive),
+            backlog: Mutex::new(Vec::new()),
             every,
             pending: Mutex::new((false, false)),
             wake: Condvar::new(),
@@ -65,6 +69,7 @@ impl Recorder {
             manifest.finish(status);
         }
         let mut archive = self.archive.lock().expect("lock");
+        self.index_backlog(&mut archive)?;
         archive.sort();
         space::ensure(&self.out_dir, 2 * archive.output_bytes())?;
         write_outputs(&self.out_dir, &archive, &manifest, self.snapshot_cells)?;
@@ -75,10 +80,19 @@ impl Recorder {
     }
 
     /// The index of the lives committed, sorted by id.
-    pub fn into_archive(self) -> Archive {
+    pub fn into_archive(self) -> Result<Archive, Error> {
         let mut archive = self.archive.into_inner().expect("lock");
+        for (key, lives) in self.backlog.into_inner().expect("lock") {
+            archive.add(0, key, lives)?;
+        }
         archive.sort();
-        archive
+        Ok(archive)
+    }
+
+    /// Indexes the units in the backlog (the caller holds the archive).
+    fn index_backlog(&self, archive: &mut Archive) -> Result<(), Error> {
+        let units = std::mem::take(&mut *self.backlog.lock().expect("lock"));
+        units.into_iter().try_for_each(|(key, lives)| archive.add(0, key, lives))
     }
 
     /// Rewrites the output files whenever lives were committed and a checkpoint interval has
@@ -129,7 +143,11 @@ impl<'a> Sink<CellTask<'a>> for Recorder {
                 .collect(),
         };
         self.journal.commit(id, &unit)?;
-        self.archive.lock().expect("lock").add(0, id, unit.lives.iter().map(|(_, l)| *l))?;
+        let indexed = unit.lives.iter().map(|(_, l)| Indexed::of(l)).collect();
+        self.backlog.lock().expect("lock").push((id, indexed));
+        if let Ok(mut archive) = self.archive.try_lock() {
+            self.index_backlog(&mut archive)?;
+        }
         self.pending.lock().expect("lock").0 = true;
         self.wake.notify_all();
         Ok(())

@@ -243,7 +243,7 @@ fn execute(
     }
     Ok(RunSummary {
         out_dir: out_dir.to_owned(),
-        archive: recorder.into_archive(),
+        archive: recorder.into_archive()?,
         t_end_s: end_step as f64 * physics.dt,
         wall_s: start.elapsed().as_secs_f64(),
     })
