@@ -153,3 +153,45 @@ impl<'a> Sink<CellTask<'a>> for Recorder {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::sync::{mpsc, Arc};
+
+    use super::*;
+    use crate::cell::life::Settings;
+    use crate::cell::parameters::Physics;
+    use crate::cell::pipeline::Protocell;
+    use crate::population::{Agent, Retired};
+    use crate::record::archive::spill_path;
+    use crate::scenario::Scenario;
+
+    /// A life that ends while a write holds the archive is committed at once, without waiting for
+    /// the write, and indexed by the next one to take the archive.
+    #[test]
+    fn a_life_finished_during_a_write_does_not_wait_for_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let physics = Arc::new(Physics::from_scenario(&Scenario::embedded_default()));
+        let settings = Settings { end_step: 1, sample_every: 1, snapshot_every: 1, frames: None };
+        let life =
+            |k| CellTask { cell: Protocell::founder(&physics, 1, k), settings: &settings }.retire(Retired::SampledOut);
+        let archive = Archive::new(vec![Journal::open(&journal_dir(dir.path())).unwrap()], &spill_path(dir.path()));
+        let manifest = Manifest::new("test".into(), "test", "test.toml", "", 1, 1);
+        let recorder = Recorder::new(dir.path(), manifest, 0, archive.unwrap(), Duration::from_secs(30)).unwrap();
+        let none: &[Followed<CellTask>] = &[];
+        recorder.finished(0, life(0), Vec::new(), none).unwrap();
+        let held = recorder.archive.lock().unwrap();
+        let (done, finished) = mpsc::channel();
+        std::thread::scope(|s| {
+            s.spawn(|| done.send(recorder.finished(1, life(1), Vec::new(), none)).unwrap());
+            let waited = finished.recv_timeout(Duration::from_secs(20));
+            let indexed = held.entries().len();
+            drop(held);
+            assert!(matches!(waited, Ok(Ok(()))), "the second life waited for the archive: {waited:?}");
+            assert_eq!(indexed, 1, "the archive changed while it was held");
+        });
+        assert_eq!(recorder.journal.keys().unwrap(), [0, 1]);
+        let ids: Vec<u64> = recorder.into_archive().unwrap().entries().iter().map(|e| e.id).collect();
+        assert_eq!(ids, [0, 1]);
+    }
+}
