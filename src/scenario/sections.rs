@@ -229,8 +229,9 @@ section! {
         snapshot_interval_s: f64 = 50.0; "s", Positive,
         /// Cells whose snapshots go into run.mcap: the first by founder, generation and id (every
         /// cell keeps its events). The MCAP writer holds about 1.8 kB per such cell until the file
-        /// is complete, and a file holds at most 21 844 of them (65 536 channels, three a cell).
-        snapshot_cells: u32 = 4096; "-", Within(0.0, crate::output::mcap::MCAP_SNAPSHOT_CELLS as f64),
+        /// is complete (1.8 MB at the default), and a file holds at most 21 844 of them (65 536
+        /// channels, three a cell).
+        snapshot_cells: u32 = 1024; "-", Within(0.0, crate::output::mcap::MCAP_SNAPSHOT_CELLS as f64),
     }
 }
 
