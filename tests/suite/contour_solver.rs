@@ -2,6 +2,7 @@
 //! curve-shortening flow, a prescribed normal velocity field, and redistribution alone.
 
 use protocell::physics::contour::{norm, Contour};
+use protocell::physics::membrane::geometry::normals;
 use protocell::physics::membrane::motion::evolve;
 use protocell::physics::membrane::spline::spline_resample;
 
@@ -53,7 +54,7 @@ fn run(mut c: Contour, v: impl Fn(f64, f64) -> f64, tension: f64, t: f64, dt: f6
     let steps = (t / dt).round() as usize;
     for _ in 0..steps {
         let vel: Vec<f64> = (0..c.len()).map(|k| v(c.x[k], c.y[k])).collect();
-        c = evolve(&c, &vel, tension, 0.0, dt, spacing);
+        c = evolve(&c, &normals(&c), &vel, (tension, 0.0), dt, spacing);
     }
     c
 }

@@ -46,7 +46,11 @@ pub fn resample(c: &Contour, spacing: f64) -> Contour {
 /// curvature 2 sin(turning angle) / |chord| of the point and its neighbours (exactly 1/r for points on
 /// a circle of radius r).
 pub fn curvature(c: &Contour) -> Vec<f64> {
-    let seg = c.segment_lengths();
+    curvature_with(c, &c.segment_lengths())
+}
+
+/// [`curvature`] from the contour's segment lengths (`seg[k]` from point k to k + 1).
+pub fn curvature_with(c: &Contour, seg: &[f64]) -> Vec<f64> {
     (0..c.len())
         .map(|k| {
             let ((ax, ay), (bx, by)) = c.sides(k);
@@ -63,8 +67,11 @@ pub fn curvature(c: &Contour) -> Vec<f64> {
 /// is the normal of the chord between the neighbours; with unequal ones it is still exact on a
 /// circle (the chord normal is off by a quarter of the spacings' difference over the radius).
 pub fn normals(c: &Contour) -> Vec<(f64, f64)> {
-    // Each segment's length once, for the two points it joins.
-    let seg = c.segment_lengths();
+    normals_with(c, &c.segment_lengths())
+}
+
+/// [`normals`] from the contour's segment lengths (`seg[k]` from point k to k + 1).
+pub fn normals_with(c: &Contour, seg: &[f64]) -> Vec<(f64, f64)> {
     (0..c.len())
         .map(|k| {
             let ((ax, ay), (bx, by)) = c.sides(k);

@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 use rustfft::num_complex::Complex;
 use rustfft::FftPlanner;
 
-use super::geometry::{arclengths, curvature, normals, smooth};
+use super::geometry::{curvature_with, normals_with, smooth};
 use super::redistribution::equalise;
 use super::spline::spline_resample;
 use crate::physics::contour::Contour;
@@ -97,13 +97,17 @@ pub fn mechanical_pressure(kappa: &[f64], ds: f64, m: &Mechanics) -> Vec<f64> {
 /// Total pressure (osmotic plus mechanical) at the points of a uniformly sampled contour, smoothed
 /// along it, Pa. Points where the osmotic pressure could not be sampled take the mean of the others.
 pub fn total_pressure(contour: &Contour, p_osm: &[f64], m: &Mechanics) -> Vec<f64> {
-    let (_, l) = arclengths(contour);
-    let ds = l / contour.len() as f64;
+    let seg = contour.segment_lengths();
+    pressure_from(p_osm, &curvature_with(contour, &seg), seg.iter().sum::<f64>() / contour.len() as f64, m)
+}
+
+/// [`total_pressure`] from the curvature `kappa` at the points and their spacing `ds`.
+fn pressure_from(p_osm: &[f64], kappa: &[f64], ds: f64, m: &Mechanics) -> Vec<f64> {
     let finite: Vec<f64> = p_osm.iter().copied().filter(|p| p.is_finite()).collect();
     let fallback = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
     let total: Vec<f64> = p_osm
         .iter()
-        .zip(mechanical_pressure(&curvature(contour), ds, m))
+        .zip(mechanical_pressure(kappa, ds, m))
         .map(|(&p, mech)| if p.is_finite() { p } else { fallback } + mech)
         .collect();
     smooth(&total, ds, m.smoothing_um)
@@ -155,8 +159,9 @@ fn implicit_smoothing(c: &Contour, l: f64, tension: f64, nu: f64, dt: f64) -> Co
 /// left: second order in the step, and the implicit step's departure from the exact polygon).
 fn match_area(mut c: Contour, target: f64) -> Contour {
     for _ in 0..3 {
-        let shift = (target - c.area()) / c.length();
-        for (k, (nx, ny)) in normals(&c).into_iter().enumerate() {
+        let seg = c.segment_lengths();
+        let shift = (target - c.area()) / seg.iter().sum::<f64>();
+        for (k, (nx, ny)) in normals_with(&c, &seg).into_iter().enumerate() {
             c.x[k] += shift * nx;
             c.y[k] += shift * ny;
         }
@@ -183,12 +188,18 @@ pub fn respace(c: Contour, spacing: f64) -> Contour {
     }
 }
 
-/// The contour solver's step of `dt`: each point moves along its normal with velocity `v` (µm s⁻¹,
-/// outward positive), then the tension `tension` (µm² s⁻¹) and the bending `nu` (µm⁴ s⁻¹) act
+/// The contour solver's step of `dt`: each point moves along its normal (`normal`, [`super::geometry::normals`])
+/// with velocity `v` (µm s⁻¹, outward positive), then the tension `tension` (µm² s⁻¹) and the bending `nu` (µm⁴ s⁻¹) act
 /// implicitly, the points are moved along the curve to equal spacing ([`equalise`]), and the point
 /// count follows the length ([`respace`]).
-pub fn evolve(c: &Contour, v: &[f64], tension: f64, nu: f64, dt: f64, spacing: f64) -> Contour {
-    let normal = normals(c);
+pub fn evolve(
+    c: &Contour,
+    normal: &[(f64, f64)],
+    v: &[f64],
+    (tension, nu): (f64, f64),
+    dt: f64,
+    spacing: f64,
+) -> Contour {
     let moved = Contour {
         x: (0..c.len()).map(|k| c.x[k] + dt * v[k] * normal[k].0).collect(),
         y: (0..c.len()).map(|k| c.y[k] + dt * v[k] * normal[k].1).collect(),
@@ -222,9 +233,11 @@ pub fn advance(
     m: &Mechanics,
 ) -> Moved {
     let n = contour.len();
-    let l = contour.length();
-    let normal = normals(contour);
-    let pressure = total_pressure(contour, p_osm, m);
+    let seg = contour.segment_lengths();
+    let l: f64 = seg.iter().sum();
+    let normal = normals_with(contour, &seg);
+    let kappa = curvature_with(contour, &seg);
+    let pressure = pressure_from(p_osm, &kappa, l / n as f64, m);
     let mean = pressure.iter().sum::<f64>() / n as f64;
     let mut v: Vec<f64> = pressure.iter().map(|p| m.beta * (p - mean)).collect();
     if m.remove_translation {
@@ -243,8 +256,8 @@ pub fn advance(
     let lambda1 = (wanted - flux + std::f64::consts::TAU * tension) / weights.iter().sum::<f64>();
     v.iter_mut().for_each(|vk| *vk += lambda1);
 
-    let evolved = evolve(contour, &v, tension, m.numerical_bending, dt, m.marker_spacing);
-    let water_flux = v.iter().zip(curvature(contour)).map(|(vk, kk)| vk - tension * kk).collect();
+    let evolved = evolve(contour, &normal, &v, (tension, m.numerical_bending), dt, m.marker_spacing);
+    let water_flux = v.iter().zip(&kappa).map(|(vk, kk)| vk - tension * kk).collect();
     Moved { contour: match_area(evolved, area + dt * wanted), tension, water_flux, flux_at: None }
 }
 
@@ -301,6 +314,7 @@ pub enum AreaLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::physics::membrane::geometry::{curvature, normals};
 
     fn mech() -> Mechanics {
         Mechanics {

@@ -11,7 +11,7 @@
 //! net drift of the labels).
 
 use crate::physics::contour::Contour;
-use crate::physics::membrane::geometry::{curvature, normals};
+use crate::physics::membrane::geometry::{curvature_with, normals_with};
 
 /// Unit tangent at each point, along the counter-clockwise direction: the outward normal
 /// `(nx, ny)` turned anticlockwise.
@@ -21,12 +21,16 @@ fn tangents(normals: &[(f64, f64)]) -> Vec<(f64, f64)> {
 
 /// The shifts along the curve (µm, counter-clockwise positive) that equalise the spacing.
 pub fn equalising_shifts(c: &Contour) -> Vec<f64> {
-    let n = c.len();
-    let seg = c.segment_lengths();
+    shifts_from(&c.segment_lengths())
+}
+
+/// [`equalising_shifts`] from the segment lengths.
+fn shifts_from(seg: &[f64]) -> Vec<f64> {
+    let n = seg.len();
     let mean_spacing = seg.iter().sum::<f64>() / n as f64;
     let mut a = Vec::with_capacity(n);
     let mut acc = 0.0;
-    for s in &seg {
+    for s in seg {
         a.push(acc);
         acc += mean_spacing - s;
     }
@@ -44,11 +48,12 @@ pub fn equalise(c: &Contour) -> Contour {
     let mut c = c.clone();
     let spacing = c.length() / c.len() as f64;
     for _ in 0..64 {
-        let shifts = equalising_shifts(&c);
+        let seg = c.segment_lengths();
+        let shifts = shifts_from(&seg);
         let largest = shifts.iter().fold(0.0, |m: f64, a| m.max(a.abs()));
         let fraction = (MAX_PASS_SHIFT * spacing / largest.max(1e-300)).min(1.0);
         let step: Vec<f64> = shifts.iter().map(|a| fraction * a).collect();
-        c = slide(&c, &step, &normals(&c), &curvature(&c));
+        c = slide(&c, &step, &normals_with(&c, &seg), &curvature_with(&c, &seg));
         if fraction == 1.0 {
             break;
         }
