@@ -82,17 +82,14 @@ impl Recorder {
     /// The index of the lives committed, sorted by id.
     pub fn into_archive(self) -> Result<Archive, Error> {
         let mut archive = self.archive.into_inner().expect("lock");
-        for (key, lives) in self.backlog.into_inner().expect("lock") {
-            archive.add(0, key, lives)?;
-        }
+        index(&mut archive, self.backlog.into_inner().expect("lock"))?;
         archive.sort();
         Ok(archive)
     }
 
     /// Indexes the units in the backlog (the caller holds the archive).
     fn index_backlog(&self, archive: &mut Archive) -> Result<(), Error> {
-        let units = std::mem::take(&mut *self.backlog.lock().expect("lock"));
-        units.into_iter().try_for_each(|(key, lives)| archive.add(0, key, lives))
+        index(archive, std::mem::take(&mut *self.backlog.lock().expect("lock")))
     }
 
     /// Rewrites the output files whenever lives were committed and a checkpoint interval has
@@ -125,6 +122,11 @@ impl Recorder {
         self.pending.lock().expect("lock").1 = true;
         self.wake.notify_all();
     }
+}
+
+/// Indexes `units` of this run's journal (key and lives) in `archive`.
+fn index(archive: &mut Archive, units: Vec<(u64, Vec<Indexed>)>) -> Result<(), Error> {
+    units.into_iter().try_for_each(|(key, lives)| archive.add(0, key, lives))
 }
 
 impl<'a> Sink<CellTask<'a>> for Recorder {

@@ -188,10 +188,10 @@ pub fn respace(c: Contour, spacing: f64) -> Contour {
     }
 }
 
-/// The contour solver's step of `dt`: each point moves along its normal (`normal`, [`super::geometry::normals`])
-/// with velocity `v` (µm s⁻¹, outward positive), then the tension `tension` (µm² s⁻¹) and the bending `nu` (µm⁴ s⁻¹) act
-/// implicitly, the points are moved along the curve to equal spacing ([`equalise`]), and the point
-/// count follows the length ([`respace`]).
+/// The contour solver's step of `dt`: each point moves along its normal (`normal`, from
+/// [`super::geometry::normals`]) with velocity `v` (µm s⁻¹, outward positive), then the tension
+/// `tension` (µm² s⁻¹) and the bending `nu` (µm⁴ s⁻¹) act implicitly, the points are moved along
+/// the curve to equal spacing ([`equalise`]), and the point count follows the length ([`respace`]).
 pub fn evolve(
     c: &Contour,
     normal: &[(f64, f64)],
