@@ -374,7 +374,7 @@ impl Protocell {
             Err(v) => return Some(self.conclude(v)),
         };
         let flux_at = moved.flux_at.as_ref().unwrap_or(&before);
-        self.exchange = self.timed(Stage::Exchange, |c| c.membrane_exchange(flux_at, &moved.water_flux, area_rate));
+        self.timed(Stage::Exchange, |c| c.membrane_exchange(flux_at, &moved.water_flux, area_rate));
         self.judge(Checkpoint::Remapped(mv)).map(|v| self.conclude(v))
     }
 
@@ -399,17 +399,17 @@ impl Protocell {
         }
     }
 
-    /// The membrane sites' coefficients after a move of `contour` with `water_flux` at its points
-    /// that changed the area at `area_rate`.
-    fn membrane_exchange(&self, contour: &Contour, water_flux: &[f64], area_rate: f64) -> Exchange {
+    /// Sets the membrane sites' coefficients after a move of `contour` with `water_flux` at its
+    /// points that changed the area at `area_rate`.
+    fn membrane_exchange(&mut self, contour: &Contour, water_flux: &[f64], area_rate: f64) {
         let (p, s) = (&self.physics, &self.state);
         let h = &p.coefficients.permeation;
         match p.solute_flux {
             SoluteFlux::Patlak => {
                 let sigma = p.reflection.to_array();
-                Exchange::with_water(&s.lattice, &self.masks, h, &sigma, (contour, water_flux), area_rate)
+                self.exchange.set_water(&s.lattice, &self.masks, h, &sigma, (contour, water_flux), area_rate)
             }
-            SoluteFlux::Diffusive => Exchange::still(&self.masks, h),
+            SoluteFlux::Diffusive => self.exchange.set_still(&self.masks, h),
         }
     }
 

@@ -183,7 +183,8 @@ mod tests {
             (0..lattice.sites()).map(|i| 0.5 + 0.3 * ((i * 7 + z * 13) % 17) as f64 / 17.0).collect()
         });
         let jw: Vec<f64> = (0..disc.len()).map(|p| 0.05 * (p as f64).sin()).collect();
-        let ex = Exchange::with_water(&lattice, &masks, &k.permeation, &[0.0, 0.2, 1.0, 1.0, 0.0], (&disc, &jw), 0.1);
+        let mut ex = Exchange::still(&masks, &k.permeation);
+        ex.set_water(&lattice, &masks, &k.permeation, &[0.0, 0.2, 1.0, 1.0, 0.0], (&disc, &jw), 0.1);
         (lattice, masks, ex, k, Fields { c })
     }
 

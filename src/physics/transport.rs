@@ -81,52 +81,65 @@ impl Exchange {
 
     /// No water flow: eq. 13, (h/dx)·w at every site.
     pub fn still(masks: &Masks, h_over_dx: &[f64; 5]) -> Exchange {
-        Exchange {
-            exchange: std::array::from_fn(|z| masks.membrane.iter().map(|&w| h_over_dx[z] * w).collect()),
-            carried: std::array::from_fn(|_| vec![0.0; masks.membrane.len()]),
+        let mut ex = Exchange { exchange: Default::default(), carried: Default::default() };
+        ex.set_still(masks, h_over_dx);
+        ex
+    }
+
+    /// [`Exchange::still`] in place, reusing the buffers.
+    pub fn set_still(&mut self, masks: &Masks, h_over_dx: &[f64; 5]) {
+        let n = masks.membrane.len();
+        for (z, (e, c)) in self.exchange.iter_mut().zip(&mut self.carried).enumerate() {
+            e.resize(n, 0.0);
+            for (e, &w) in e.iter_mut().zip(&masks.membrane) {
+                *e = h_over_dx[z] * w;
+            }
+            c.resize(n, 0.0);
+            c.fill(0.0);
         }
     }
 
-    /// Water flux `jw` (µm/s, inwards) at the points of `contour`, each membrane site taking the
-    /// value of its nearest point, shifted uniformly so that the sites carry `area_rate` (µm²/s);
-    /// `reflection` the σ of each species.
-    pub fn with_water(
+    /// In place: water flux `jw` (µm/s, inwards) at the points of `contour`, each membrane site
+    /// taking the value of its nearest point, shifted uniformly so that the sites carry `area_rate`
+    /// (µm²/s); `reflection` the σ of each species.
+    pub fn set_water(
+        &mut self,
         lattice: &Lattice,
         masks: &Masks,
         h_over_dx: &[f64; 5],
         reflection: &[f64; 5],
         (contour, jw): (&Contour, &[f64]),
         area_rate: f64,
-    ) -> Exchange {
-        let mut ex = Exchange::still(masks, h_over_dx);
-        let sites: Vec<(usize, f64, f64)> = (masks.membrane.iter().enumerate())
-            .filter(|(_, &w)| w > 0.0)
-            .map(|(i, &w)| (i, w, jw[nearest_point(contour, lattice.centre(i))]))
-            .collect();
-        let (carried, length) = sites.iter().fold((0.0, 0.0), |(f, l), &(_, w, j)| (f + w * j, l + w));
+    ) {
+        self.set_still(masks, h_over_dx);
+        let mut d2 = Vec::with_capacity(contour.len());
+        let (mut carried, mut length) = (0.0, 0.0);
+        // carried[0] holds each site's nearest-point flux until the second pass.
+        for (i, &w) in masks.membrane.iter().enumerate().filter(|(_, &w)| w > 0.0) {
+            let j = jw[nearest_point(contour, lattice.centre(i), &mut d2)];
+            self.carried[0][i] = j;
+            (carried, length) = (carried + w * j, length + w);
+        }
         let shift = if length > 0.0 { (area_rate / lattice.dx - carried) / length } else { 0.0 };
-        for (i, w, j) in sites {
-            let q = (j + shift) / lattice.dx;
+        for (i, &w) in masks.membrane.iter().enumerate().filter(|(_, &w)| w > 0.0) {
+            let q = (self.carried[0][i] + shift) / lattice.dx;
             for z in 0..5 {
                 let u = q * (1.0 - reflection[z]);
-                ex.exchange[z][i] = w * exchange_coefficient(h_over_dx[z], u);
-                ex.carried[z][i] = w * u;
+                self.exchange[z][i] = w * exchange_coefficient(h_over_dx[z], u);
+                self.carried[z][i] = w * u;
             }
         }
-        ex
     }
 }
 
-/// Index of the point of `c` nearest to `p` (the first of equally near ones).
-fn nearest_point(c: &Contour, p: (f64, f64)) -> usize {
-    let (mut best, mut nearest) = (f64::INFINITY, 0);
-    for (k, (&x, &y)) in c.x.iter().zip(&c.y).enumerate() {
-        let d2 = (x - p.0) * (x - p.0) + (y - p.1) * (y - p.1);
-        if d2 < best {
-            (best, nearest) = (d2, k);
-        }
-    }
-    nearest
+/// Index of the point of `c` nearest to `p` (the first of equally near ones), with `d2` as scratch:
+/// all squared distances, their minimum, then its first position (branch-free passes, which
+/// vectorize, rather than a running comparison).
+fn nearest_point(c: &Contour, p: (f64, f64), d2: &mut Vec<f64>) -> usize {
+    d2.clear();
+    d2.extend(c.x.iter().zip(&c.y).map(|(&x, &y)| (x - p.0) * (x - p.0) + (y - p.1) * (y - p.1)));
+    let least = d2.iter().fold(f64::INFINITY, |m, &d| if d < m { d } else { m });
+    d2.iter().position(|&d| d == least).unwrap_or(0)
 }
 
 /// The solute flux through the membrane (MODEL.md §3).
@@ -155,7 +168,8 @@ mod tests {
         let masks = Masks::classify(&lat, &c);
         let h = [0.1, 0.1, 4e-5, 4e-5, 2.0];
         let flux = vec![jw; c.len()];
-        let ex = Exchange::with_water(&lat, &masks, &h, &[0.0; 5], (&c, &flux), jw * std::f64::consts::TAU * r);
+        let mut ex = Exchange::still(&masks, &h);
+        ex.set_water(&lat, &masks, &h, &[0.0; 5], (&c, &flux), jw * std::f64::consts::TAU * r);
         let total: f64 = ex.carried[0].iter().sum::<f64>() * lat.dx * lat.dx;
         assert!((total - jw * std::f64::consts::TAU * r).abs() < 1e-12);
         for (i, &w) in masks.membrane.iter().enumerate().filter(|(_, &w)| w > 0.0) {
