@@ -167,9 +167,13 @@ enum Command {
         /// run's lives, in a temporary directory) and measure its peak memory.
         #[arg(long, value_name = "N")]
         outputs: Option<usize>,
-        /// Instead, time only the default founder's first cycle, stage by stage.
+        /// Instead, time only the first founder's first cycle, stage by stage.
         #[arg(long)]
         cycle: bool,
+        /// The scenario whose founder's cycle and population are timed [default: the embedded
+        /// default]; the kernel is timed on the default's lattices.
+        #[arg(long, value_name = "FILE")]
+        scenario: Option<PathBuf>,
     },
 }
 
@@ -216,6 +220,10 @@ fn slurm_share(task: Option<usize>, tasks: Option<usize>) -> (Option<usize>, Opt
 
 fn load(path: &std::path::Path) -> anyhow::Result<Scenario> {
     Ok(Scenario::from_file(path).map_err(Error::from)?)
+}
+
+fn bench_scenario(path: Option<&std::path::Path>) -> anyhow::Result<Scenario> {
+    path.map_or_else(|| Ok(Scenario::embedded_default()), load)
 }
 
 fn execute(command: Command) -> anyhow::Result<()> {
@@ -418,8 +426,8 @@ fn execute(command: Command) -> anyhow::Result<()> {
                 );
             }
         }
-        Command::Bench { cycle: true, json, .. } => {
-            let c = bench::cycle_throughput();
+        Command::Bench { cycle: true, json, scenario, .. } => {
+            let c = bench::cycle_throughput(&bench_scenario(scenario.as_deref())?);
             if json {
                 println!(
                     "{}",
@@ -429,8 +437,8 @@ fn execute(command: Command) -> anyhow::Result<()> {
                 print_cycle(c.wall_s, c.model_s, &c.stages);
             }
         }
-        Command::Bench { json, .. } => {
-            let r = bench::run_all()?;
+        Command::Bench { json, scenario, .. } => {
+            let r = bench::run_all(&bench_scenario(scenario.as_deref())?)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
@@ -461,7 +469,7 @@ fn execute(command: Command) -> anyhow::Result<()> {
 }
 
 fn print_cycle(wall_s: f64, model_s: f64, stages: &[StageTime]) {
-    println!("cycle_wall_s               {wall_s:.3}  (default founder's first cycle, {model_s:.1} s of model time)");
+    println!("cycle_wall_s               {wall_s:.3}  (first founder's first cycle, {model_s:.1} s of model time)");
     for st in stages {
         let share = 100.0 * st.seconds / wall_s;
         println!("  stage {:<20} {:.3} s  {share:4.1}%  ({} runs)", st.stage, st.seconds, st.calls);

@@ -120,10 +120,10 @@ pub struct CycleBench {
     pub stages: Vec<StageTime>,
 }
 
-/// The default founder's first cycle, run in blocks of one membrane step's chemistry steps, its
-/// stages timed; before each block the kernel alone repeats the block's steps on a copy, timed apart.
-pub fn cycle_throughput() -> CycleBench {
-    let scenario = Scenario::embedded_default();
+/// The first cycle of `scenario`'s first founder, run in blocks of one membrane step's chemistry
+/// steps, its stages timed; before each block the kernel alone repeats the block's steps on a copy,
+/// timed apart.
+pub fn cycle_throughput(scenario: &Scenario) -> CycleBench {
     let physics = Arc::new(Physics::from_scenario(&scenario));
     let mut cell = Protocell::founder(&physics, scenario.meta.seed, 0);
     cell.enable_stage_clock();
@@ -157,10 +157,10 @@ pub fn cycle_throughput() -> CycleBench {
     }
 }
 
-/// Divisions per wall minute of a tree of the default cell (4 founders, 3 generations, 1200 s) on
+/// Divisions per wall minute of a tree of `scenario`'s cell (4 founders, 3 generations, 1200 s) on
 /// `threads` threads, written to a temporary directory.
-pub fn population_throughput(threads: usize) -> Result<f64, crate::Error> {
-    let mut scenario = Scenario::embedded_default();
+pub fn population_throughput(scenario: &Scenario, threads: usize) -> Result<f64, crate::Error> {
+    let mut scenario = scenario.clone();
     scenario.population.founders = 4;
     scenario.population.max_generations = 3;
     scenario.meta.t_end_s = 1200.0;
@@ -173,8 +173,10 @@ pub fn population_throughput(threads: usize) -> Result<f64, crate::Error> {
     Ok(divisions as f64 / (r.wall_s / 60.0))
 }
 
-pub fn run_all() -> Result<BenchReport, crate::Error> {
-    let cycle = cycle_throughput();
+/// Every measurement; the cycle and the population are `scenario`'s, the kernel's lattices the
+/// default's.
+pub fn run_all(scenario: &Scenario) -> Result<BenchReport, crate::Error> {
+    let cycle = cycle_throughput(scenario);
     Ok(BenchReport {
         rd_site_updates_per_s: rd_throughput(64, 2.0),
         rd_128_site_updates_per_s: rd_throughput(128, 2.0),
@@ -183,7 +185,7 @@ pub fn run_all() -> Result<BenchReport, crate::Error> {
         cycle_wall_s: cycle.wall_s,
         cycle_model_s: cycle.model_s,
         cycle_stages: cycle.stages,
-        population_cycles_per_min_1_thread: population_throughput(1)?,
-        population_cycles_per_min_2_threads: population_throughput(2)?,
+        population_cycles_per_min_1_thread: population_throughput(scenario, 1)?,
+        population_cycles_per_min_2_threads: population_throughput(scenario, 2)?,
     })
 }
