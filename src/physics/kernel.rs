@@ -26,12 +26,14 @@ pub struct Coefficients {
     pub kinetics: Kinetics,
 }
 
-/// Advances `cur` by `dt` into `next`. Both must have the lattice's size; the outer ring of `next`
-/// must already equal that of `cur` (it is never written).
+/// Advances `cur` by `dt` into `next`. Both must have the lattice's size.
 ///
-/// The sites from the second row's first to the second-to-last row's last are swept as one flat
-/// range (the ring sites inside it have all weights zero and keep their values exactly), in chunks
-/// of [`CHUNK`] sites. Each chunk is done in two vectorizable passes: the reaction rates of all
+/// The sites from the first interior one to the last ([`Masks::span`]) are swept as one flat range
+/// (the exterior sites inside it have all weights zero and keep their values exactly), in chunks
+/// of [`CHUNK`] sites; the sites outside it, all exterior, are copied. On the lattices of real
+/// cells, whose margin rows are a third or more of the sites, that skips as much work; the result
+/// is that of sweeping every site, except that a non-finite value no longer spreads (0 × ∞) into
+/// exterior sites outside the span. Each chunk is done in two vectorizable passes: the reaction rates of all
 /// five species into a chunk buffer, then per species the face sums, membrane inflow and Euler
 /// update. (One pass over all five species per site was measured 3× slower: too many streams to
 /// vectorize.) The update is written with fused multiply-adds (`mul_add`, one rounding each). On
@@ -81,10 +83,11 @@ fn sweep(
     rates: &mut Rates,
 ) {
     let nx = lattice.nx;
-    if lattice.ny < 3 {
-        return;
+    let (first, end) = (masks.span.start, masks.span.end);
+    for (to, from) in next.c.iter_mut().zip(&cur.c) {
+        to[..first].copy_from_slice(&from[..first]);
+        to[end..].copy_from_slice(&from[end..]);
     }
-    let (first, end) = (nx, (lattice.ny - 1) * nx);
     let mut b = first;
     while b < end {
         let m = CHUNK.min(end - b);
@@ -189,12 +192,14 @@ mod tests {
     }
 
     /// The chunked sweep equals the update written site by site from its four neighbours, bit for
-    /// bit, on every site off the outer ring (which it leaves alone).
+    /// bit, on every site off the outer ring, whatever `next` held before; the outer ring and the
+    /// margin rows outside the interior's span keep their values.
     #[test]
     fn the_chunked_sweep_equals_the_site_by_site_update() {
         let (l, m, ex, k, cur) = case();
+        assert!(m.span.start > 2 * l.nx && m.span.end < l.sites() - 2 * l.nx, "margin rows to skip");
         let dt = 0.01;
-        let mut swept = cur.clone();
+        let mut swept = Fields { c: cur.c.clone().map(|v| vec![f64::NAN; v.len()]) };
         step(&l, &m, &ex, &k, dt, &cur, &mut swept);
         let nx = l.nx;
         for z in 0..5 {

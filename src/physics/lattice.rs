@@ -83,6 +83,9 @@ pub struct Masks {
     pub membrane: Vec<f64>,
     /// Number of interior sites.
     pub interior: usize,
+    /// The sites from the first interior one to the last (empty without interior sites): every
+    /// site outside it is exterior, with all weights zero.
+    pub span: std::ops::Range<usize>,
 }
 
 impl Masks {
@@ -141,7 +144,11 @@ fn classify_sites(lattice: &Lattice, contour: &Contour) -> Masks {
         *m = sum;
     }
     let interior = inside.iter().filter(|&&v| v > 0.0).count();
-    Masks { inside, east, north, membrane, interior }
+    let span = match (inside.iter().position(|&v| v > 0.0), inside.iter().rposition(|&v| v > 0.0)) {
+        (Some(first), Some(last)) => first..last + 1,
+        _ => 0..0,
+    };
+    Masks { inside, east, north, membrane, interior, span }
 }
 
 /// Interior mask by scanlines: for each row, the crossings of the contour with the row's centre line,
