@@ -124,7 +124,7 @@ pub struct CycleBench {
 /// steps, its stages timed; before each block the kernel alone repeats the block's steps on a copy,
 /// timed apart.
 pub fn cycle_throughput(scenario: &Scenario) -> CycleBench {
-    let physics = Arc::new(Physics::from_scenario(&scenario));
+    let physics = Arc::new(Physics::from_scenario(scenario));
     let mut cell = Protocell::founder(&physics, scenario.meta.seed, 0);
     cell.enable_stage_clock();
     let block = physics.moving.map_or(12, |m| m.steps_per_update);
