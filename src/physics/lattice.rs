@@ -83,8 +83,8 @@ pub struct Masks {
     pub membrane: Vec<f64>,
     /// Number of interior sites.
     pub interior: usize,
-    /// The sites from the first interior one to the last (empty without interior sites): every
-    /// site outside it is exterior, with all weights zero.
+    /// The sites of the rows from the first with an interior site to the last (empty without
+    /// interior sites): every site outside it is exterior, with all weights zero.
     pub span: std::ops::Range<usize>,
 }
 
@@ -145,7 +145,7 @@ fn classify_sites(lattice: &Lattice, contour: &Contour) -> Masks {
     }
     let interior = inside.iter().filter(|&&v| v > 0.0).count();
     let span = match (inside.iter().position(|&v| v > 0.0), inside.iter().rposition(|&v| v > 0.0)) {
-        (Some(first), Some(last)) => first..last + 1,
+        (Some(first), Some(last)) => first - first % nx..last - last % nx + nx,
         _ => 0..0,
     };
     Masks { inside, east, north, membrane, interior, span }
