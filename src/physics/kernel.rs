@@ -30,12 +30,12 @@ pub struct Coefficients {
 ///
 /// The rows from the first with an interior site to the last ([`Masks::span`]) are swept as one
 /// flat range (the exterior sites inside it have all weights zero and keep their values exactly),
-/// in chunks of [`CHUNK`] sites; the sites outside it, all exterior, are copied. Whole rows, so
-/// that chunks start at a row's start as on the full lattice: starting at the first interior site
-/// instead measured 10-25% slower on the 64×64 and 128×128 benchmark lattices. On the lattices of real
-/// cells, whose margin rows are a third or more of the sites, that skips as much work; the result
-/// is that of sweeping every site, except that a non-finite value no longer spreads (0 × ∞) into
-/// exterior sites outside the span. Each chunk is done in two vectorizable passes: the reaction rates of all
+/// in chunks of [`CHUNK`] sites; the rows outside it, all exterior, are copied. On the lattices of
+/// real cells the margin rows are a third or more of the sites, so this skips as much work. The
+/// result is that of sweeping every row, except that a non-finite value no longer spreads (0 × ∞)
+/// into the margin rows. The span is whole rows so that chunks start at a row's start, as on the
+/// full lattice: starting at the first interior site measured 10-25% slower on the 64×64 and
+/// 128×128 benchmark lattices. Each chunk is done in two vectorizable passes: the reaction rates of all
 /// five species into a chunk buffer, then per species the face sums, membrane inflow and Euler
 /// update. (One pass over all five species per site was measured 3× slower: too many streams to
 /// vectorize.) The update is written with fused multiply-adds (`mul_add`, one rounding each). On
