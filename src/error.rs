@@ -1,11 +1,13 @@
 //! Typed errors of the library. The CLI maps [`Error::Input`] to exit code 2 and the rest to 1.
+//! An error with a cause returns it from `source()` and leaves it out of its own message, so that
+//! the CLI, which prints the whole chain, names it once.
 
 use std::path::PathBuf;
 
 /// A scenario that cannot be used, with the file, key and value at fault.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
-    #[error("{file}: cannot read the scenario: {source}")]
+    #[error("{file}: cannot read the scenario")]
     Read {
         file: String,
         #[source]
@@ -48,7 +50,7 @@ pub enum Error {
     #[error("{flag}: {reason}")]
     Usage { flag: String, reason: String },
     /// Writing an output file failed.
-    #[error("{path}: cannot write: {source}")]
+    #[error("{path}: cannot write")]
     Write {
         path: PathBuf,
         #[source]
@@ -71,7 +73,7 @@ pub enum Error {
     Numerical(String),
     /// A failure that is neither the input's nor the numerics': the thread pool, an encoder, a
     /// table library, two cells with one id. Exit code 1.
-    #[error("{what}: {source}")]
+    #[error("{what}")]
     Internal {
         what: String,
         #[source]

@@ -451,7 +451,7 @@ fn execute(command: Command) -> anyhow::Result<()> {
                     r.rd_128_site_updates_per_s
                 );
                 println!(
-                    "step_site_updates_per_s    {:.3e}  (default founder, moving membrane, one core)",
+                    "step_site_updates_per_s    {:.3e}  (first founder, moving membrane, one core)",
                     r.step_site_updates_per_s
                 );
                 println!(

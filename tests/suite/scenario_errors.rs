@@ -49,11 +49,16 @@ fn unstable_dt_message_carries_the_limit() {
     assert!(err.contains("0.02") && err.contains("0.010417"), "{err}");
 }
 
+/// A missing file, for every command that reads a scenario: exit 2, the path and the system's
+/// reason named once.
 #[test]
 fn missing_file_and_bad_flag_exit_2() {
-    let out = Command::new(BIN).args(["check", "/nonexistent/scenario.toml"]).output().unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/scenario.toml"));
+    for args in [&["check"][..], &["run"], &["bench", "--cycle", "--scenario"]] {
+        let out = Command::new(BIN).args(args).arg("/nonexistent/scenario.toml").output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("/nonexistent/scenario.toml") && err.matches("os error").count() == 1, "{args:?}: {err}");
+    }
     let out = Command::new(BIN).args(["run", "--seed", "minus-one"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
 }

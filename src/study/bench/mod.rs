@@ -24,20 +24,21 @@ pub struct BenchReport {
     pub rd_site_updates_per_s: f64,
     /// The same on 128×128 interior sites.
     pub rd_128_site_updates_per_s: f64,
-    /// Lattice site updates per second of the full step of the default scenario's founder (moving
-    /// membrane, remap, division checks), over its first cycle.
+    /// Lattice site updates per second of the full step of the benchmarked scenario's first founder
+    /// (the default's unless `--scenario`; moving membrane, remap, division checks), over its first
+    /// cycle.
     pub step_site_updates_per_s: f64,
     /// The kernel alone on the same lattices (copies of the founder's along its first cycle): the
     /// full step's overhead is the ratio of the two.
     pub rd_cell_site_updates_per_s: f64,
-    /// Wall time of the founder's first cell cycle in the default scenario, s.
+    /// Wall time of that founder's first cell cycle, s.
     pub cycle_wall_s: f64,
     /// Simulated length of that cycle, s.
     pub cycle_model_s: f64,
     /// Wall time of each stage of the step over that cycle ([`crate::cell::stages`]).
     pub cycle_stages: Vec<StageTime>,
-    /// Cell cycles (divisions) per wall minute of a default tree of 4 founders over 3 generations,
-    /// outputs included, with 1 thread and with 2.
+    /// Cell cycles (divisions) per wall minute of a tree of the benchmarked scenario's cell, 4
+    /// founders over 3 generations, outputs included, with 1 thread and with 2.
     pub population_cycles_per_min_1_thread: f64,
     pub population_cycles_per_min_2_threads: f64,
 }
@@ -104,7 +105,7 @@ pub fn rd_throughput(n: usize, min_seconds: f64) -> f64 {
     rates[2]
 }
 
-/// The default founder's first cycle, timed.
+/// A founder's first cycle, timed.
 #[derive(Debug, Clone)]
 pub struct CycleBench {
     /// Wall time of the full steps, s.
