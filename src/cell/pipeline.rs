@@ -427,13 +427,14 @@ impl Protocell {
             s.fields = transfer(&s.lattice, &s.fields, &bigger, &bath);
             s.lattice = bigger;
             self.masks = Masks::classify(&s.lattice, &s.contour);
-            self.scratch = s.fields.clone();
             self.counters.lattice_refits += 1;
         }
         let new = Masks::classify(&s.lattice, &contour);
         let stranded = reclassify(&s.lattice, &self.masks, &new, &mut s.fields, &bath);
         self.counters.stranded_sites += stranded as u64;
         self.masks = new;
+        // The kernel leaves the rows outside the interior's span alone in both buffers.
+        self.scratch.clone_from(&s.fields);
         Ok(std::mem::replace(&mut s.contour, contour))
     }
 

@@ -26,16 +26,18 @@ pub struct Coefficients {
     pub kinetics: Kinetics,
 }
 
-/// Advances `cur` by `dt` into `next`. Both must have the lattice's size.
+/// Advances `cur` by `dt` into `next`. Both must have the lattice's size, and `next` must already
+/// equal `cur` outside [`Masks::span`]: those rows are exterior and are neither written nor read
+/// for an update. (The pipeline keeps its two buffers equal there by copying after every
+/// re-classification, once per membrane step rather than once per chemistry step.)
 ///
 /// The rows from the first with an interior site to the last ([`Masks::span`]) are swept as one
 /// flat range (the exterior sites inside it have all weights zero and keep their values exactly),
-/// in chunks of [`CHUNK`] sites; the rows outside it, all exterior, are copied. On the lattices of
-/// real cells the margin rows are a third or more of the sites, so this skips as much work. The
-/// result is that of sweeping every row, except that a non-finite value no longer spreads (0 × ∞)
-/// into the margin rows. The span is whole rows so that chunks start at a row's start, as on the
-/// full lattice: starting at the first interior site measured 10-25% slower on the 64×64 and
-/// 128×128 benchmark lattices. Each chunk is done in two vectorizable passes: the reaction rates of all
+/// in chunks of [`CHUNK`] sites. On the lattices of real cells the margin rows are a third or more
+/// of the sites, so this skips as much work. The result is that of sweeping every row, except that
+/// a non-finite value no longer spreads (0 × ∞) into the margin rows. The span is whole rows so that
+/// chunks start at a row's start, as on the full lattice: starting at the first interior site
+/// measured 10-25% slower on the 64×64 and 128×128 benchmark lattices. Each chunk is done in two vectorizable passes: the reaction rates of all
 /// five species into a chunk buffer, then per species the face sums, membrane inflow and Euler
 /// update. (One pass over all five species per site was measured 3× slower: too many streams to
 /// vectorize.) The update is written with fused multiply-adds (`mul_add`, one rounding each). On
@@ -85,12 +87,7 @@ fn sweep(
     rates: &mut Rates,
 ) {
     let nx = lattice.nx;
-    let (first, end) = (masks.span.start, masks.span.end);
-    for (to, from) in next.c.iter_mut().zip(&cur.c) {
-        to[..first].copy_from_slice(&from[..first]);
-        to[end..].copy_from_slice(&from[end..]);
-    }
-    let mut b = first;
+    let (mut b, end) = (masks.span.start, masks.span.end);
     while b < end {
         let m = CHUNK.min(end - b);
         let span = |v, off| window(v, b, off, m);
@@ -194,14 +191,15 @@ mod tests {
     }
 
     /// The chunked sweep equals the update written site by site from its four neighbours, bit for
-    /// bit, on every site off the outer ring, whatever `next` held before; the outer ring and the
-    /// margin rows outside the interior's span keep their values.
+    /// bit, on every site off the outer ring, whatever `next` held inside the interior's span; the
+    /// outer ring and the margin rows outside the span keep their values.
     #[test]
     fn the_chunked_sweep_equals_the_site_by_site_update() {
         let (l, m, ex, k, cur) = case();
         assert!(m.span.start > 2 * l.nx && m.span.end < l.sites() - 2 * l.nx, "margin rows to skip");
         let dt = 0.01;
-        let mut swept = Fields { c: cur.c.clone().map(|v| vec![f64::NAN; v.len()]) };
+        let mut swept = cur.clone();
+        swept.c.iter_mut().for_each(|v| v[m.span.clone()].fill(f64::NAN));
         step(&l, &m, &ex, &k, dt, &cur, &mut swept);
         let nx = l.nx;
         for z in 0..5 {

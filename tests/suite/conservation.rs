@@ -2,6 +2,7 @@
 //! degradation; with a permeable one, also by the accounted membrane flux.
 
 use crate::common::{fig3, founder, run_for, scenario};
+use protocell::cell::pipeline::EndOfLife;
 
 fn check_budget(mut cell: protocell::Protocell, steps: u64) {
     cell.enable_budget();
@@ -75,4 +76,35 @@ fn the_sites_water_flux_integrates_to_the_area_rate() {
         worst = worst.max((flux - rate).abs() / local);
     }
     assert!(worst < 1e-9, "the sites' water flux misses dA/dt by {worst:.3e} of Σ|Jw| ds");
+}
+
+/// Exterior sites hold the bath at every chemistry step of a founder's cycle and its daughters'
+/// first 300 s, while the contours move, neck, round up after the cut and leave sites (the
+/// chemistry step leaves the rows outside the interior alone, in both of its buffers).
+#[test]
+fn exterior_sites_hold_the_bath_through_a_cycle() {
+    // The cell drifts (no translation removed), so rows and columns empty on one side.
+    let s = scenario("[scenario]\nseed = 3\n[membrane]\nremove_translation = false\n");
+    let founder = founder(&s, 3);
+    let bath = founder.physics().bath.to_array();
+    let mut checked = 0;
+    let mut follow = |mut cell: protocell::Protocell, until: f64| loop {
+        let end = cell.step();
+        let (f, m) = (cell.fields(), cell.masks());
+        for i in (0..cell.lattice().sites()).filter(|&i| m.inside[i] == 0.0) {
+            for z in 0..5 {
+                assert_eq!(f.c[z][i], bath[z], "species {z} at exterior site {i}, t = {}", cell.state().time_s);
+            }
+        }
+        checked += 1;
+        if end.is_some() || cell.state().time_s >= until {
+            return end;
+        }
+    };
+    let Some(EndOfLife::Divided(division)) = follow(founder, 600.0) else { panic!("the founder did not divide") };
+    let t = division.time_s;
+    for daughter in division.daughters {
+        follow(daughter, t + 300.0);
+    }
+    assert!(checked > 80_000, "{checked} steps checked");
 }
