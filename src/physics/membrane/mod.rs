@@ -5,6 +5,7 @@ pub mod geometry;
 pub mod growth;
 pub mod motion;
 pub mod redistribution;
+pub mod smoothing;
 pub mod spline;
 
 pub use growth::Growth;

@@ -16,11 +16,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use rustfft::num_complex::Complex;
-use rustfft::FftPlanner;
-
 use super::geometry::{curvature_with, normals_with, smooth};
 use super::redistribution::equalise;
+use super::smoothing::implicit_smoothing;
 use super::spline::spline_resample;
 use crate::physics::contour::Contour;
 
@@ -131,27 +129,6 @@ fn remove_translation(v: &mut [f64], n: &[(f64, f64)]) {
     for (vk, &(nx, ny)) in v.iter_mut().zip(n) {
         *vk -= ux * nx + uy * ny;
     }
-}
-
-thread_local! {
-    /// FFT plans by size, made once per thread (a plan is the same however often it is asked for;
-    /// making one costs more than using it on a contour of ~100 points).
-    static PLANNER: std::cell::RefCell<FftPlanner<f64>> = std::cell::RefCell::new(FftPlanner::new());
-}
-
-/// Implicit step of x_t = T x_ss − ν x_ssss on a uniformly sampled closed curve of length `l`.
-fn implicit_smoothing(c: &Contour, l: f64, tension: f64, nu: f64, dt: f64) -> Contour {
-    let n = c.len();
-    let mut z: Vec<Complex<f64>> = c.x.iter().zip(&c.y).map(|(&x, &y)| Complex::new(x, y)).collect();
-    let (forward, inverse) = PLANNER.with_borrow_mut(|p| (p.plan_fft_forward(n), p.plan_fft_inverse(n)));
-    forward.process(&mut z);
-    for (m, zm) in z.iter_mut().enumerate() {
-        let freq = if m <= n / 2 { m as f64 } else { m as f64 - n as f64 };
-        let k = std::f64::consts::TAU * freq / l;
-        *zm /= (1.0 + dt * (tension * k * k + nu * k.powi(4))) * n as f64;
-    }
-    inverse.process(&mut z);
-    Contour { x: z.iter().map(|v| v.re).collect(), y: z.iter().map(|v| v.im).collect() }
 }
 
 /// Shifts every point along its normal by the same distance so that the enclosed area is `target`:
@@ -438,17 +415,6 @@ mod tests {
         let moved = advance(&c, &vec![p; c.len()], 0.0, 0.0, l, dt, &m);
         let expected = a + dt * m.hydraulic_conductivity * p * l;
         assert!((moved.contour.area() - expected).abs() < 1e-9 * a, "{} vs {expected}", moved.contour.area());
-    }
-
-    #[test]
-    fn implicit_tension_shrinks_a_circle_at_rate_t_over_r() {
-        let r = 2.0;
-        let c = Contour::circle(0.0, 0.0, r, 0.25);
-        let (t, dt) = (0.5, 0.01);
-        let out = implicit_smoothing(&c, c.length(), t, 0.0, dt);
-        let r1 = out.x.iter().zip(&out.y).map(|(x, y)| x.hypot(*y)).sum::<f64>() / out.len() as f64;
-        // Mode 1 is damped by 1/(1 + dt T / r²): dr/dt = −T/r to first order.
-        assert!(((r - r1) / dt - t / r).abs() < 0.01 * t / r, "{} vs {}", (r - r1) / dt, t / r);
     }
 
     /// The largest distance from a point of `a` to the polygon `b`, µm.
