@@ -61,9 +61,13 @@ impl Lineage {
         c
     }
 
-    /// Newick with NHX attributes, one tree per founder and line; branch length = lifetime, s.
-    /// Written without recursion, so that a lineage of any depth fits the stack.
+    /// Newick with NHX attributes, one tree per founder and line; branch length = lifetime, s. A
+    /// lineage with no cell yet (an early checkpoint) is the empty tree, `;`. Written without
+    /// recursion, so that a lineage of any depth fits the stack.
     pub fn newick(&self, out: &mut dyn Write, label: &Labels) -> io::Result<()> {
+        if self.roots.is_empty() {
+            return writeln!(out, ";");
+        }
         enum Visit {
             Enter(NodeIndex),
             Text(char),
@@ -217,6 +221,13 @@ mod tests {
         assert_eq!(names.len(), 5);
         assert_eq!(names.last().copied(), Some(format!("c{f}").as_str()), "the founder closes the tree");
         assert!(newick.contains(&format!(")c{a}:")), "the generation-1 cell closes its daughters: {newick}");
+    }
+
+    /// A checkpoint taken before any life ended still writes a tree that Newick readers accept.
+    #[test]
+    fn an_empty_lineage_is_the_empty_newick_tree() {
+        let newick = text(|w| tree(&[]).newick(w, &|_| unreachable!("no cell to label")));
+        assert_eq!(newick, ";\n");
     }
 
     /// Far deeper than a recursive writer's stack allows on a 256 KiB thread.
