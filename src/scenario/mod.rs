@@ -5,6 +5,7 @@
 //! initial radius against the lattice spacing). Every error names the file, the key and the value.
 
 pub mod param;
+pub mod reference;
 pub mod sections;
 pub mod table_one;
 
@@ -166,13 +167,19 @@ impl Scenario {
     /// Every resolved key with its unit and documentation, in file order.
     pub fn entries(&self) -> Vec<Entry> {
         let species =
-            |key: &'static str, v: &PerSpecies<f64>, doc: &'static str| Entry { key, value: v.show(), unit: "M", doc };
+            |key: &'static str, v: &PerSpecies<f64>, doc: &'static str| Entry {
+                key,
+                value: v.show(),
+                unit: "M",
+                domain: <PerSpecies<f64> as Param>::domain(Rule::NonNegative),
+                doc,
+            };
         let mut out = self.meta.entries();
         out.extend(self.lattice.entries());
         out.extend(self.chemistry.entries());
         out.extend(self.membrane.entries());
         out.push(species("bath", &self.bath, "Concentrations of the well-mixed exterior."));
-        out.push(species("initial", &self.initial, "Interior concentrations at t = 0, before noise."));
+        out.push(species("initial", &self.initial, "Interior concentrations at t = 0, before noise; by default the homogeneous steady state of the scenario's chemistry (g0 = 0)."));
         out.extend(self.division.entries());
         out.extend(self.noise.entries());
         out.extend(self.population.entries());

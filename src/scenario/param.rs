@@ -21,6 +21,17 @@ pub enum Rule {
 }
 
 impl Rule {
+    /// The range in words, for the parameter reference.
+    pub fn describe(self) -> String {
+        use super::table_one::significant;
+        match self {
+            Rule::Any => "any".to_owned(),
+            Rule::Positive => "> 0".to_owned(),
+            Rule::NonNegative => "≥ 0".to_owned(),
+            Rule::Within(lo, hi) => format!("{} to {}", significant(lo), significant(hi)),
+        }
+    }
+
     pub fn check(self, key: &str, v: f64) -> Result<(), Invalid> {
         let fail = |why: String| Err(Invalid::new(key, v, why));
         if !v.is_finite() {
@@ -73,6 +84,10 @@ pub trait Param: Sized {
     type Raw: DeserializeOwned;
     fn resolve(raw: Option<Self::Raw>, default: Self, key: &str, rule: Rule) -> Result<Self, Invalid>;
     fn show(&self) -> String;
+    /// The values the key accepts under `rule`, in words.
+    fn domain(rule: Rule) -> String {
+        rule.describe()
+    }
 }
 
 impl Param for f64 {
@@ -100,6 +115,12 @@ macro_rules! integer_param {
             fn show(&self) -> String {
                 self.to_string()
             }
+            fn domain(rule: Rule) -> String {
+                match rule {
+                    Rule::Any => "an integer ≥ 0".to_owned(),
+                    rule => format!("an integer, {}", rule.describe()),
+                }
+            }
         }
     )*};
 }
@@ -112,6 +133,9 @@ impl Param for bool {
     }
     fn show(&self) -> String {
         self.to_string()
+    }
+    fn domain(_: Rule) -> String {
+        "true, false".to_owned()
     }
 }
 
@@ -128,6 +152,9 @@ impl Param for String {
     }
     fn show(&self) -> String {
         format!("{self:?}")
+    }
+    fn domain(_: Rule) -> String {
+        "a name of letters, digits, '-', '_', '.'".to_owned()
     }
 }
 
@@ -157,6 +184,9 @@ impl Param for PerSpecies<f64> {
         let parts: Vec<String> = Species::ALL.iter().map(|&s| format!("{} = {}", s.name(), self.get(s))).collect();
         format!("{{ {} }}", parts.join(", "))
     }
+    fn domain(rule: Rule) -> String {
+        format!("each {}", rule.describe())
+    }
 }
 
 /// One resolved key, as `protocell check` prints it.
@@ -165,6 +195,8 @@ pub struct Entry {
     pub key: &'static str,
     pub value: String,
     pub unit: &'static str,
+    /// The values the key accepts ([`Param::domain`]).
+    pub domain: String,
     pub doc: &'static str,
 }
 
@@ -214,11 +246,12 @@ macro_rules! section {
 
             /// The resolved keys with units and documentation.
             pub fn entries(&self) -> Vec<$crate::scenario::param::Entry> {
-                use $crate::scenario::param::Param;
+                use $crate::scenario::param::{Param, Rule::*};
                 vec![ $( $crate::scenario::param::Entry {
                     key: concat!($table, ".", stringify!($field)),
                     value: self.$field.show(),
                     unit: $unit,
+                    domain: <$ty as Param>::domain($rule),
                     doc: concat!($($doc),*).trim_ascii(),
                 }, )* ]
             }

@@ -160,14 +160,14 @@ macro_rules! choice {
             $($(#[$vdoc])* $variant),+
         }
 
-        choice_param!($name);
+        choice_param!($name { $($variant),+ });
     };
 }
 
 /// [`Param`] for an enum of named choices (serde's snake_case names), defined here or by the
 /// physics module that uses it.
 macro_rules! choice_param {
-    ($name:ident) => {
+    ($name:ident { $($variant:ident),+ }) => {
         impl Param for $name {
             type Raw = $name;
             fn resolve(raw: Option<Self>, default: Self, _: &str, _: Rule) -> Result<Self, Invalid> {
@@ -176,13 +176,16 @@ macro_rules! choice_param {
             fn show(&self) -> String {
                 serde_json::to_value(self).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default()
             }
+            fn domain(_: Rule) -> String {
+                [$($name::$variant),+].map(|v| v.show()).join(", ")
+            }
         }
     };
 }
 
-choice_param!(AreaLaw);
-choice_param!(SoluteFlux);
-choice_param!(DaughterLength);
+choice_param!(AreaLaw { Balanced, Water });
+choice_param!(SoluteFlux { Patlak, Diffusive });
+choice_param!(DaughterLength { Inherited, Contour });
 
 choice! {
     /// How the population follows daughters.
