@@ -1,4 +1,4 @@
-//! The output directory's files, built from the lives recorded so far (MODEL-free: records,
+//! The output directory's files, built from the lives recorded so far (free of physics: records,
 //! samples and snapshots only). Written at every checkpoint and at the end; each file atomically,
 //! and each in bounded memory: tables one row group at a time, run.mcap by a merge over the lives
 //! that overlap in time ([`Archive`]).
@@ -84,7 +84,8 @@ pub fn write_outputs(
         Ok(())
     })?;
     // An earlier checkpoint's picture that this write does not replace (one cell then, several now).
-    for stale in output_files(out_dir)?.into_iter().filter(|n| n.starts_with("final_fields") && !pictures.contains(n)) {
+    let stale = |n: &String| n.starts_with(PICTURES_DIR) && !pictures.contains(n);
+    for stale in output_files(out_dir)?.into_iter().filter(stale) {
         let path = out_dir.join(&stale);
         std::fs::remove_file(&path).map_err(|e| Error::Path { path, reason: format!("cannot remove: {e}") })?;
     }
@@ -125,13 +126,21 @@ type Put<'a> = dyn FnMut(PolarsResult<DataFrame>) -> Result<(), Error> + 'a;
 fn timeseries_and_pictures(out_dir: &Path, archive: &Archive, put: &mut Put) -> Result<Vec<String>, Error> {
     let finals = archive.entries().iter().filter(|e| e.picture).count();
     let mut pictures = Vec::with_capacity(finals);
+    if finals > 0 {
+        let dir = out_dir.join(PICTURES_DIR);
+        std::fs::create_dir_all(&dir)
+            .map_err(|e| Error::Path { path: dir.clone(), reason: format!("cannot create the directory: {e}") })?;
+    }
     let mut rows: Vec<TimeseriesRow> = Vec::new();
     for k in (0..archive.entries().len()).filter(|&k| archive.entries()[k].has_content()) {
         let life = archive.life(k)?;
         if let Some(picture) = &life.final_picture {
             let id = life.record.cell_id;
-            let name =
-                if finals == 1 { "final_fields.png".to_owned() } else { format!("final_fields_cell{id:06}.png") };
+            let name = if finals == 1 {
+                format!("{PICTURES_DIR}/final_fields.png")
+            } else {
+                format!("{PICTURES_DIR}/final_fields_cell{id:06}.png")
+            };
             fields_picture(picture).save_png(&out_dir.join(&name))?;
             pictures.push(name);
         }
@@ -158,10 +167,11 @@ pub fn output_files(dir: &Path) -> Result<Vec<String>, Error> {
         Ok(entries.filter_map(|e| e.ok()).map(|e| e.file_name().to_string_lossy().into_owned()).collect())
     };
     let mut files: Vec<String> = list(dir)?.into_iter().filter(|n| is_output(n)).collect();
-    if dir.join("frames").is_dir() {
-        files.extend(
-            list(&dir.join("frames"))?.into_iter().filter(|n| n.ends_with(".png")).map(|n| format!("frames/{n}")),
-        );
+    for folder in [PICTURES_DIR, FRAMES_DIR] {
+        if dir.join(folder).is_dir() {
+            let pngs = list(&dir.join(folder))?.into_iter().filter(|n| n.ends_with(".png"));
+            files.extend(pngs.map(|n| format!("{folder}/{n}")));
+        }
     }
     files.sort();
     Ok(files)
@@ -172,10 +182,17 @@ pub fn digests(dir: &Path) -> Result<BTreeMap<String, String>, Error> {
     output_files(dir)?.into_iter().map(|name| Ok((name.clone(), digest(&dir.join(&name))?))).collect()
 }
 
-/// Whether `name` is a file [`write_outputs`] writes (completed, not a temporary).
+/// Whether `name`, at the top of a run directory, is a file [`write_outputs`] writes (completed,
+/// not a temporary).
 pub fn is_output(name: &str) -> bool {
-    OUTPUT_FILES.contains(&name) || (name.starts_with("final_fields") && name.ends_with(".png"))
+    OUTPUT_FILES.contains(&name)
 }
+
+/// The folder of the pictures of the cells alive at the end of the run.
+pub const PICTURES_DIR: &str = "pictures";
+
+/// The folder of the PNG frames written at every snapshot interval, when asked for.
+pub const FRAMES_DIR: &str = "frames";
 
 /// The files every write of the outputs produces.
 pub const OUTPUT_FILES: [&str; 7] = [

@@ -11,7 +11,7 @@ use crate::output::manifest::{PriorRun, RunStatus};
 use crate::output::{DirLock, Manifest};
 use crate::population::share::Share;
 use crate::record::archive::{journal_dir, Archive};
-use crate::record::write::{digests, write_outputs};
+use crate::record::write::{digests, write_outputs, FRAMES_DIR};
 use crate::scenario::Scenario;
 
 /// What a merge joined.
@@ -88,9 +88,9 @@ pub fn merge(dir: &Path, command: String) -> Result<Merged, Error> {
 
 /// Copies the share's PNG frames into `dir/frames`.
 fn copy_frames(share: &Path, dir: &Path) -> Result<(), Error> {
-    let from = share.join("frames");
+    let from = share.join(FRAMES_DIR);
     let Ok(entries) = std::fs::read_dir(&from) else { return Ok(()) };
-    let to = dir.join("frames");
+    let to = dir.join(FRAMES_DIR);
     std::fs::create_dir_all(&to).map_err(|e| refuse(&to, e.to_string()))?;
     for e in entries.filter_map(|e| e.ok()) {
         let bytes = std::fs::read(e.path()).map_err(|err| refuse(&e.path(), err.to_string()))?;

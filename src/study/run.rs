@@ -24,7 +24,7 @@ use crate::population::share::Share;
 use crate::population::{schedule, Followed, Policy, Progress};
 use crate::record::archive::{journal_dir, spill_path, Archive, FollowedState};
 use crate::record::recorder::Recorder;
-use crate::record::write::is_output;
+use crate::record::write::{is_output, FRAMES_DIR, PICTURES_DIR};
 use crate::scenario::{PopulationMode, Scenario};
 
 /// Wall time between two rewrites of the output files during a run, by default.
@@ -110,7 +110,7 @@ fn prepare_out_dir(dir: &Path, force: bool) -> Result<(), Error> {
         for name in names {
             let p = dir.join(&name);
             let own = is_output(&name) || name == "manifest.json" || name.contains(".partial-");
-            let removed = if name == "frames" || name == "journal" {
+            let removed = if [FRAMES_DIR, PICTURES_DIR, "journal"].contains(&name.as_str()) {
                 std::fs::remove_dir_all(&p)
             } else if own {
                 std::fs::remove_file(&p)
@@ -173,7 +173,7 @@ fn execute(
     waiting: Vec<FollowedState>,
     opts: &RunOptions,
 ) -> Result<RunSummary, Error> {
-    let frames_dir = manifest.frames.then(|| out_dir.join("frames"));
+    let frames_dir = manifest.frames.then(|| out_dir.join(FRAMES_DIR));
     if let Some(d) = &frames_dir {
         std::fs::create_dir_all(d).map_err(|e| path_error(d, format!("cannot create the directory: {e}")))?;
     }

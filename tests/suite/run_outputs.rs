@@ -50,7 +50,7 @@ fn rigid_run_writes_timeseries_manifest_and_picture() {
     assert_eq!(sha.len(), 64);
     assert!(kv.iter().any(|e| e.key == "protocell.scenario_sha256" && e.value.as_deref() == Some(sha)), "{kv:?}");
 
-    let png = std::fs::read(tmp.path().join("final_fields.png")).unwrap();
+    let png = std::fs::read(tmp.path().join("pictures/final_fields.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
     let leftovers: Vec<_> = std::fs::read_dir(tmp.path())
         .unwrap()
