@@ -31,6 +31,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Run a scenario (the embedded default when no file is given).
+    #[command(after_help = "Examples:\n  protocell run                                   the embedded default, into runs/default\n  protocell run scenarios/fig5_growth_division.toml --out runs/fig5\n  protocell run --resume runs/fig5                finish an interrupted run")]
     Run {
         scenario: Option<PathBuf>,
         /// Output directory [default: runs/<scenario name>].
@@ -72,8 +73,10 @@ enum Command {
     },
     /// Join the complete shares DIR/task-I-of-N of a run split with `run --task I --tasks N` into
     /// DIR's output files (the same as the unsplit run's).
+    #[command(after_help = "Example:\n  protocell merge runs/big      after protocell run SCENARIO --task I --tasks N --out runs/big for every I")]
     Merge { dir: PathBuf },
     /// Run a parameter sweep (or this process's share of it: task I of N).
+    #[command(after_help = "Examples:\n  protocell sweep scenarios/sweep_td_k3.toml\n  protocell sweep scenarios/sweep_td_k3.toml --task 0 --tasks 2 --threads 1")]
     Sweep {
         sweep: PathBuf,
         /// Output directory [default: runs/<sweep name>].
@@ -90,8 +93,10 @@ enum Command {
         threads: Option<usize>,
     },
     /// Validate a scenario and print the resolved parameters.
+    #[command(after_help = "Example:\n  protocell check scenarios/default.toml")]
     Check { scenario: PathBuf },
     /// Linear stability of the homogeneous steady state inside the cell.
+    #[command(after_help = "Example:\n  protocell dispersion scenarios/fig3_rigid_disc.toml --json")]
     Dispersion {
         scenario: PathBuf,
         /// Machine-readable output.
@@ -99,6 +104,7 @@ enum Command {
         json: bool,
     },
     /// Lineage statistics of a run, from DIR's Parquet files.
+    #[command(after_help = "Examples:\n  protocell stats runs/default\n  protocell stats runs/default --json --from-generation 2")]
     Stats {
         dir: PathBuf,
         /// Machine-readable output.
@@ -121,6 +127,7 @@ enum Command {
         seed: u64,
     },
     /// Pictures of one cell over time, from DIR/run.mcap.
+    #[command(after_help = "Examples:\n  protocell render runs/default --cell 0                   runs/default/render/cell0.gif\n  protocell render runs/default --cell 0 --species g1 --out frames/")]
     Render {
         dir: PathBuf,
         /// The cell id (cells.parquet).
@@ -135,6 +142,7 @@ enum Command {
     },
     /// Re-run DIR's scenario and seed and compare every output's content with DIR's (exit 1 if
     /// any differs).
+    #[command(after_help = "Examples:\n  protocell reproduce runs/default\n  protocell reproduce runs/default --hashes-only")]
     Reproduce {
         dir: PathBuf,
         /// Compare with the digests recorded in DIR/manifest.json instead of DIR's files.
@@ -148,6 +156,7 @@ enum Command {
         keep: Option<PathBuf>,
     },
     /// Throughput measurements.
+    #[command(after_help = "Examples:\n  protocell bench\n  protocell bench --cycle --scenario benchmarks/dx025.toml")]
     Bench {
         #[arg(long)]
         json: bool,
@@ -181,7 +190,7 @@ enum Command {
 /// after which large short-lived buffers (the output writer's row groups and sort orders, rewritten
 /// at every checkpoint) come from the heaps of the threads and stay resident once freed. A fixed
 /// threshold (the default's starting value) keeps them mapped only while they are used: a capped
-/// run of 1e3 recorded cells peaked at 36 MB with it and 43 MB without (BENCHMARKS.md, *Memory*).
+/// run of 1e3 recorded cells peaked at 36 MB with it and 43 MB without (docs/appendix/performance-history.md, *Memory*).
 fn fix_mmap_threshold() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     // SAFETY: mallopt only sets a tuning parameter of the allocator, before any thread starts.
@@ -190,8 +199,20 @@ fn fix_mmap_threshold() {
     }
 }
 
+/// A closed pipe ends the program quietly, as it does other Unix tools (`protocell check … | head`):
+/// the default action of SIGPIPE, which Rust's runtime otherwise ignores, so that a write to a closed
+/// pipe panics.
+fn quiet_on_closed_pipe() {
+    #[cfg(unix)]
+    // SAFETY: restores the default disposition of one signal, before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
     fix_mmap_threshold();
+    quiet_on_closed_pipe();
     let cli = Cli::parse();
     match execute(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
@@ -489,7 +510,7 @@ fn print_check(s: &Scenario) {
         limit / s.lattice.dt_s,
         100.0 * s.lattice.dt_s / limit
     );
-    println!("\nTable I of the paper, converted (MODEL.md §1), against this scenario:");
+    println!("\nTable I of the paper, converted (docs/model.md §1), against this scenario:");
     use protocell::scenario::table_one::{significant, TABLE_ONE};
     for r in TABLE_ONE {
         let verdict =
@@ -548,8 +569,9 @@ fn print_summary(name: &str, s: &protocell::study::run::RunSummary) -> Result<()
         fates.join(", "),
         s.out_dir.display()
     );
-    let first = (0..cells.len()).filter_map(|k| s.archive.division(k).transpose()).take(20);
-    for d in first.collect::<Result<Vec<_>, _>>()? {
+    let mut first = s.divisions()?;
+    first.sort_by(|a, b| a.time_s.total_cmp(&b.time_s).then(a.parent_id.cmp(&b.parent_id)));
+    for d in first.iter().take(20) {
         println!(
             "  t = {:7.1} s: cell {} -> {} ({}) + {} ({}), area fraction {:.3}, neck {:.2} µm, mass balance {:.1e}",
             d.time_s,
