@@ -1,5 +1,5 @@
 //! The mass budget: the amount each process moves, accumulated step by step, so that conservation
-//! can be checked to round-off (MODEL.md §3). Interior amounts change only by supply, conversion,
+//! can be checked to round-off (docs/model.md §3). Interior amounts change only by supply, conversion,
 //! degradation and membrane flux; diffusion only moves material between interior sites.
 
 use crate::physics::fields::Fields;

@@ -1,6 +1,9 @@
-//! How a cell's life ends (MODEL.md §5), as the tables record it.
+//! How a cell's life ends (docs/model.md §5): the fate the tables record, and the typed ending of
+//! a failed life with the numbers that explain it.
 
 use serde::{Deserialize, Serialize};
+
+use crate::physics::species::Species;
 
 /// The fate of a cell: how a simulated life ended, or why a daughter was recorded at birth only.
 /// Written in the tables and JSON by its snake_case name.
@@ -75,9 +78,100 @@ impl std::fmt::Display for Fate {
     }
 }
 
+/// How a simulated life ended without dividing, with the numbers that explain it. The fate it
+/// implies is [`Ending::fate`]; its stable text, the `fate_detail` column of cells.parquet and the
+/// `why` of its `/events` message, is its [`Display`](std::fmt::Display) form.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Ending {
+    /// A value of `species` that is not finite, or negative beyond round-off, at the site centred at
+    /// `at_um`, found at chemistry step `step` (time `time_s`). `dt_e` is dt times the membrane
+    /// exchange rate of that species there, and `dt_e_max` its largest value on the membrane: the
+    /// explicit membrane term keeps concentrations non-negative only while dt·E < 1.
+    Unphysical { species: Species, value_m: f64, at_um: (f64, f64), step: u64, time_s: f64, dt_e: f64, dt_e_max: f64 },
+    /// The contour's length outgrew what its area can hold: 4πA/L² fell below 0.05.
+    Overstretched { length_um: f64, area_um2: f64, isoperimetric_ratio: f64 },
+    /// The contour crossed itself between points `first` and `second`.
+    SelfIntersection { first: usize, second: usize },
+    /// The lattice the contour needs (`sites`) exceeds `lattice.max_sites`, at `time_s`.
+    LatticeLimit { sites: usize, time_s: f64 },
+    /// No division after `age_s` (the stall age).
+    NoDivision { age_s: f64 },
+    /// g1 + g2 fell to `amount_m_um2`, below the extinction threshold.
+    Extinct { amount_m_um2: f64 },
+}
+
+impl Ending {
+    /// The fate this ending gives the cell.
+    pub fn fate(&self) -> Fate {
+        match self {
+            Ending::Unphysical { .. } => Fate::Quarantined,
+            Ending::Overstretched { .. } | Ending::SelfIntersection { .. } => Fate::Ruptured,
+            Ending::LatticeLimit { .. } | Ending::NoDivision { .. } => Fate::Stalled,
+            Ending::Extinct { .. } => Fate::Extinct,
+        }
+    }
+}
+
+impl std::fmt::Display for Ending {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            Ending::Unphysical { species, value_m, at_um: (x, y), step, time_s, dt_e, dt_e_max } => write!(
+                f,
+                "{} = {value_m:e} M at ({x:.2}, {y:.2}) µm, step {step}, t = {time_s:.4} s; dt·E = {dt_e:.3} there, at most {dt_e_max:.3} on the membrane",
+                species.name()
+            ),
+            Ending::Overstretched { length_um: l, area_um2: a, isoperimetric_ratio: r } => {
+                write!(f, "length {l:.2} µm outgrew area {a:.2} µm² (4πA/L² = {r:.3})")
+            }
+            Ending::SelfIntersection { first, second } => {
+                write!(f, "contour crosses itself between points {first} and {second}")
+            }
+            Ending::LatticeLimit { sites, time_s } => {
+                write!(f, "outgrew lattice.max_sites: {sites} sites needed at t = {time_s:.1} s")
+            }
+            Ending::NoDivision { age_s } => write!(f, "no division after {age_s:.0} s"),
+            Ending::Extinct { amount_m_um2 } => write!(f, "g1 + g2 = {amount_m_um2:.3e} M·µm²"),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The stable text of each ending, as cells.parquet records it.
+    #[test]
+    fn endings_name_their_fate_and_numbers() {
+        let cases = [
+            (Ending::NoDivision { age_s: 1500.4 }, Fate::Stalled, "no division after 1500 s"),
+            (Ending::Extinct { amount_m_um2: 1.5e-4 }, Fate::Extinct, "g1 + g2 = 1.500e-4 M·µm²"),
+            (Ending::SelfIntersection { first: 3, second: 17 }, Fate::Ruptured, "contour crosses itself between points 3 and 17"),
+            (
+                Ending::LatticeLimit { sites: 4_000_100, time_s: 812.25 },
+                Fate::Stalled,
+                "outgrew lattice.max_sites: 4000100 sites needed at t = 812.2 s",
+            ),
+            (
+                Ending::Overstretched { length_um: 40.0, area_um2: 5.0, isoperimetric_ratio: 0.0393 },
+                Fate::Ruptured,
+                "length 40.00 µm outgrew area 5.00 µm² (4πA/L² = 0.039)",
+            ),
+        ];
+        for (ending, fate, text) in cases {
+            assert_eq!((ending.fate(), ending.to_string().as_str()), (fate, text));
+        }
+        let nan = Ending::Unphysical {
+            species: Species::G2,
+            value_m: f64::NAN,
+            at_um: (1.0, -0.5),
+            step: 60,
+            time_s: 0.498,
+            dt_e: 0.5,
+            dt_e_max: 1.25,
+        };
+        assert_eq!(nan.fate(), Fate::Quarantined);
+        assert_eq!(nan.to_string(), "g2 = NaN M at (1.00, -0.50) µm, step 60, t = 0.4980 s; dt·E = 0.500 there, at most 1.250 on the membrane");
+    }
 
     #[test]
     fn names_parse_back_and_match_serde() {

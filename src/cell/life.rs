@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::cell::fate::Fate;
+use crate::cell::fate::{Ending, Fate};
 use crate::cell::pipeline::EndOfLife;
 use crate::cell::pipeline::Protocell;
 use crate::cell::rows::{CellRecord, DivisionRow, Moment, TimeseriesRow};
@@ -74,7 +74,7 @@ pub struct CellTask<'a> {
     pub settings: &'a Settings,
 }
 
-fn record(cell: &Protocell, birth: Moment, end: Moment, fate: Fate, detail: String) -> CellRecord {
+fn record(cell: &Protocell, birth: Moment, end: Moment, fate: Fate, ending: Option<Ending>) -> CellRecord {
     let identity = cell.state().identity;
     CellRecord {
         cell_id: identity.id,
@@ -84,7 +84,7 @@ fn record(cell: &Protocell, birth: Moment, end: Moment, fate: Fate, detail: Stri
         birth,
         end,
         fate,
-        fate_detail: detail,
+        ending,
         counters: cell.counters(),
     }
 }
@@ -111,7 +111,7 @@ impl<'a> Agent for CellTask<'a> {
             if now >= st.end_step {
                 let end = Moment::of(&samples.last().expect("a sample").sample);
                 let life = Life {
-                    record: record(&cell, birth, end, Fate::Alive, String::new()),
+                    record: record(&cell, birth, end, Fate::Alive, None),
                     samples,
                     division: None,
                     final_picture: Some(portrait(&cell)),
@@ -145,7 +145,7 @@ impl<'a> Agent for CellTask<'a> {
                     let end = Moment { time_s: d.time_s, ..Moment::of(&cell.sample()) };
                     let preferred = cell.rng().coin();
                     let life = Life {
-                        record: record(&cell, birth, end, Fate::Divided, String::new()),
+                        record: record(&cell, birth, end, Fate::Divided, None),
                         samples,
                         division: Some(row),
                         final_picture: None,
@@ -154,12 +154,12 @@ impl<'a> Agent for CellTask<'a> {
                     let daughters = d.daughters.into_iter().map(|c| CellTask { cell: c, settings: st }).collect();
                     return Ok((life, Outcome::Divided(Offspring { daughters, preferred })));
                 }
-                Some(EndOfLife::Ended(fate, why)) => {
+                Some(EndOfLife::Ended(ending)) => {
                     let last = cell.sample();
                     samples.push(TimeseriesRow { cell_id: cell.id(), sample: last.clone() });
                     snapshots.push(snapshot(&cell));
                     let life = Life {
-                        record: record(&cell, birth, Moment::of(&last), fate, why),
+                        record: record(&cell, birth, Moment::of(&last), ending.fate(), Some(ending)),
                         samples,
                         division: None,
                         final_picture: None,
@@ -178,7 +178,7 @@ impl<'a> Agent for CellTask<'a> {
             Retired::SampledOut => Fate::SampledOut,
         };
         Life {
-            record: record(&self.cell, birth, birth, fate, String::new()),
+            record: record(&self.cell, birth, birth, fate, None),
             samples: Vec::new(),
             division: None,
             final_picture: None,

@@ -27,7 +27,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::cell::budget::Budget;
-use crate::cell::fate::Fate;
+use crate::cell::fate::Ending;
 pub use crate::cell::parameters::{Moving, Physics};
 use crate::physics::contour::Contour;
 use crate::physics::division::{cut, find_neck, split, DaughterLength, Neck, Share};
@@ -300,28 +300,25 @@ impl Protocell {
                 let (z, i, v) = self.timed(Stage::Health, |c| c.state.fields.first_unphysical())?;
                 let s = &self.state;
                 let (x, y) = s.lattice.centre(i);
-                let species = Species::ALL[z].name();
                 // The explicit membrane term keeps c ≥ 0 only while dt·E < 1 at a membrane site (E grows
-                // with the outward water flux), so the message carries the largest dt·E of the species.
+                // with the outward water flux), so the ending carries the largest dt·E of the species.
                 let dt = self.physics.dt;
-                let largest = self.exchange.exchange[z].iter().fold(0.0f64, |m, &e| m.max(e * dt));
-                let why = format!(
-                    "{species} = {v:e} M at ({x:.2}, {y:.2}) µm, step {}, t = {:.4} s; dt·E = {:.3} there, at most {largest:.3} on the membrane",
-                    s.steps,
-                    s.time_s,
-                    self.exchange.exchange[z][i] * dt
-                );
-                Some(Verdict::End(Fate::Quarantined, why))
+                let dt_e_max = self.exchange.exchange[z].iter().fold(0.0f64, |m, &e| m.max(e * dt));
+                Some(Verdict::End(Ending::Unphysical {
+                    species: Species::ALL[z],
+                    value_m: v,
+                    at_um: (x, y),
+                    step: s.steps,
+                    time_s: s.time_s,
+                    dt_e: self.exchange.exchange[z][i] * dt,
+                    dt_e_max,
+                }))
             }
             Checkpoint::Moved(contour) => {
-                let why = self.timed(Stage::Shape, |_| rupture(contour))?;
-                Some(Verdict::End(Fate::Ruptured, why))
+                self.timed(Stage::Shape, |_| rupture(contour)).map(Verdict::End)
             }
-            Checkpoint::Refit(bigger) => (bigger.sites() > self.physics.max_sites).then(|| {
-                let t = self.state.time_s;
-                let why = format!("outgrew lattice.max_sites: {} sites needed at t = {t:.1} s", bigger.sites());
-                Verdict::End(Fate::Stalled, why)
-            }),
+            Checkpoint::Refit(bigger) => (bigger.sites() > self.physics.max_sites)
+                .then(|| Verdict::End(Ending::LatticeLimit { sites: bigger.sites(), time_s: self.state.time_s })),
             Checkpoint::Remapped(mv) => {
                 let age = self.state.time_s - self.state.birth_time_s;
                 if age >= mv.min_age_s {
@@ -332,9 +329,9 @@ impl Protocell {
                 }
                 let tot = self.timed(Stage::Survival, |c| c.totals());
                 if tot.g1 + tot.g2 < mv.extinct_amount {
-                    return Some(Verdict::End(Fate::Extinct, format!("g1 + g2 = {:.3e} M·µm²", tot.g1 + tot.g2)));
+                    return Some(Verdict::End(Ending::Extinct { amount_m_um2: tot.g1 + tot.g2 }));
                 }
-                (age > mv.stall_age_s).then(|| Verdict::End(Fate::Stalled, format!("no division after {age:.0} s")))
+                (age > mv.stall_age_s).then_some(Verdict::End(Ending::NoDivision { age_s: age }))
             }
         }
     }
@@ -342,7 +339,7 @@ impl Protocell {
     /// Carries out a verdict: the daughters of a division, or the fate of a life that ends.
     fn conclude(&mut self, verdict: Verdict) -> EndOfLife {
         match verdict {
-            Verdict::End(fate, why) => EndOfLife::Ended(fate, why),
+            Verdict::End(ending) => EndOfLife::Ended(ending),
             Verdict::Divide(neck) => {
                 let mv = self.physics.moving.expect("only a moving membrane divides");
                 EndOfLife::Divided(Box::new(self.timed(Stage::Division, |c| c.divide(&neck, &mv))))
@@ -517,13 +514,13 @@ impl Protocell {
 
 /// Why a moved contour is no longer a cell, if it is not: it crossed itself, or its length outgrew
 /// what its area can hold (isoperimetric ratio 4πA/L² below 0.05; a circle has 1).
-fn rupture(c: &Contour) -> Option<String> {
+fn rupture(c: &Contour) -> Option<Ending> {
     let (a, l) = (c.area(), c.length());
     let ratio = 4.0 * std::f64::consts::PI * a / (l * l);
     if ratio.is_nan() || ratio < 0.05 {
-        return Some(format!("length {l:.2} µm outgrew area {a:.2} µm² (4πA/L² = {ratio:.3})"));
+        return Some(Ending::Overstretched { length_um: l, area_um2: a, isoperimetric_ratio: ratio });
     }
-    self_intersection(c).map(|(i, j)| format!("contour crosses itself between points {i} and {j}"))
+    self_intersection(c).map(|(first, second)| Ending::SelfIntersection { first, second })
 }
 
 /// A division: the cut and the two daughters, ready to be scheduled as independent cells.
@@ -557,13 +554,13 @@ enum Checkpoint<'a> {
 /// What the judge decided.
 enum Verdict {
     Divide(Neck),
-    End(Fate, String),
+    End(Ending),
 }
 
 /// How a life ended, reported by the step that ended it.
 #[derive(Debug, Clone)]
 pub enum EndOfLife {
     Divided(Box<Division>),
-    /// A terminal fate other than division, with a reason.
-    Ended(Fate, String),
+    /// A terminal fate other than division, with the numbers that explain it.
+    Ended(Ending),
 }

@@ -1,11 +1,11 @@
-//! The rows a life leaves for the tables of the output contract (INTERFACE.md): its record, its
+//! The rows a life leaves for the tables of the output contract (docs/outputs.md): its record, its
 //! samples and its division.
 
 use std::borrow::Cow;
 
 use serde::{Deserialize, Serialize};
 
-use crate::cell::fate::Fate;
+use crate::cell::fate::{Ending, Fate};
 use crate::cell::pipeline::Division;
 use crate::cell::pipeline::{Counters, Sample};
 use crate::physics::observables::dominant;
@@ -70,13 +70,19 @@ pub struct CellRecord {
     pub birth: Moment,
     pub end: Moment,
     pub fate: Fate,
-    /// Why the life ended (for ruptured, stalled, extinct and quarantined cells), else empty.
-    pub fate_detail: String,
+    /// How a failed life ended (ruptured, stalled, extinct and quarantined cells): its fate is
+    /// `fate`, and its text the `fate_detail` column.
+    pub ending: Option<Ending>,
     /// Repairs and rare paths taken during the life.
     pub counters: Counters,
 }
 
 impl CellRecord {
+    /// The `fate_detail` column: why a failed life ended, empty for the others.
+    pub fn fate_detail(&self) -> String {
+        self.ending.as_ref().map(ToString::to_string).unwrap_or_default()
+    }
+
     /// The order of every cell listing: by founder, then generation (parents before daughters),
     /// then id.
     pub fn order(&self) -> (u64, u32, u64) {

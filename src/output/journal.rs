@@ -14,8 +14,9 @@ const EXTENSION: &str = "unit";
 
 /// The layout of the units this program writes and reads, kept in the journal's `FORMAT` file.
 /// A journal without one is format 1. Format 2: pictures as the data they show, contours
-/// without colours. Format 3: each followed daughter with its stand-in.
-const FORMAT: u32 = 3;
+/// without colours. Format 3: each followed daughter with its stand-in. Format 4: a failed life's
+/// ending as a typed value, not as text.
+const FORMAT: u32 = 4;
 const FORMAT_FILE: &str = "FORMAT";
 
 /// A directory of committed units, each named by a u64 key.

@@ -197,7 +197,7 @@ mod tests {
             birth: at(f64::from(c.generation)),
             end: at(f64::from(c.generation) + if fate == Fate::Divided { 1.0 } else { 0.0 }),
             fate,
-            fate_detail: String::new(),
+            ending: None,
             counters: Default::default(),
         };
         let (mut cell, mut out) = (Identity::founder(0), Vec::new());

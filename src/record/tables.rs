@@ -1,4 +1,4 @@
-//! The tables of the output contract (INTERFACE.md) as polars frames, built from the rows the
+//! The tables of the output contract (docs/outputs.md) as polars frames, built from the rows the
 //! lives left ([`crate::cell::rows`]).
 
 use polars::prelude::{Column, DataFrame, NamedFrom, PolarsResult, Series};
@@ -81,7 +81,7 @@ pub fn cells(rows: &[&CellRecord]) -> PolarsResult<DataFrame> {
             f("end_time_s", |r| r.end.time_s),
             column(&rows, "cycle_time_s", |r| (r.fate == Fate::Divided).then_some(r.end.time_s - r.birth.time_s)),
             column(&rows, "fate", |r| r.fate.name()),
-            column(&rows, "fate_detail", |r| r.fate_detail.as_str()),
+            column(&rows, "fate_detail", |r| r.fate_detail()),
             s("dominant_at_birth", |r| r.birth.dominant()),
             s("dominant_at_end", |r| r.end.dominant()),
             f("length_birth_um", |r| r.birth.length_um),

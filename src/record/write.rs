@@ -259,14 +259,14 @@ fn life_content(life: Life, frames: bool) -> McapContent {
     }
     let kind = if r.fate == Fate::Quarantined { "quarantine" } else { "fate" };
     let detail = serde_json::json!({
-        "fate": r.fate, "why": r.fate_detail, "lifetime_s": r.end.time_s - r.birth.time_s,
+        "fate": r.fate, "why": r.fate_detail(), "lifetime_s": r.end.time_s - r.birth.time_s,
         "lattice_refits": r.counters.lattice_refits, "stranded_sites": r.counters.stranded_sites });
     c.events.push(EventRecord { time_ns: ns(r.end.time_s), kind, cell_id: id, detail });
     if r.fate.is_ended() && r.fate != Fate::Divided {
         c.logs.push((
             ns(r.end.time_s),
             Level::Warning,
-            format!("cell {id} {} at t = {:.1} s: {}", r.fate, r.end.time_s, r.fate_detail),
+            format!("cell {id} {} at t = {:.1} s: {}", r.fate, r.end.time_s, r.fate_detail()),
         ));
     }
     if r.counters.stranded_sites > 0 {

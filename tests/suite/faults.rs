@@ -1,6 +1,6 @@
 //! Numerical faults: a cell that blows up is quarantined, recorded and logged; the others go on.
 
-use protocell::cell::fate::Fate;
+use protocell::cell::fate::{Ending, Fate};
 use protocell::study::run::{run, RunOptions};
 use protocell::Scenario;
 
@@ -15,11 +15,13 @@ fn a_cell_that_blows_up_is_quarantined_and_the_others_finish() {
         summary.cells().unwrap().into_iter().partition(|c| c.fate == Fate::Quarantined);
     assert!(!sick.is_empty() && !well.is_empty(), "{} quarantined, {} not", sick.len(), well.len());
     for c in &sick {
-        assert!(
-            c.fate_detail.contains("step") && c.fate_detail.contains(" M at ") && c.fate_detail.contains("dt·E = "),
-            "{}",
-            c.fate_detail
-        );
+        match c.ending {
+            Some(Ending::Unphysical { step, time_s, dt_e_max, .. }) => {
+                assert!(step > 0 && (time_s - step as f64 * s.lattice.dt_s).abs() < 1e-9, "{:?}", c.ending);
+                assert!(dt_e_max.is_finite(), "{:?}", c.ending);
+            }
+            ref other => panic!("cell {} quarantined with {other:?}", c.cell_id),
+        }
         assert!(c.end.time_s < s.meta.t_end_s, "stopped early");
     }
     for c in &well {
@@ -38,8 +40,10 @@ fn a_cell_that_blows_up_is_quarantined_and_the_others_finish() {
         if m.channel.topic == "/events" {
             let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
             if v["kind"] == "quarantine" {
-                logged.push(v["cell_id"].as_u64().unwrap());
-                assert!(v["detail"]["why"].as_str().unwrap().contains("step"), "{v}");
+                let id = v["cell_id"].as_u64().unwrap();
+                let cell = sick.iter().find(|c| c.cell_id == id).expect("a quarantined cell");
+                assert_eq!(v["detail"]["why"].as_str(), Some(cell.fate_detail().as_str()), "the table's text");
+                logged.push(id);
             }
         }
     }
@@ -58,7 +62,10 @@ fn a_cell_that_outgrows_the_lattice_limit_stalls_with_the_reason() {
     let summary = run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), ..Default::default() }).unwrap();
     let c = summary.cells().unwrap().into_iter().next().unwrap();
     assert_eq!(c.fate, Fate::Stalled);
-    assert!(c.fate_detail.contains("lattice.max_sites"), "{}", c.fate_detail);
+    match c.ending {
+        Some(Ending::LatticeLimit { sites, .. }) => assert!(sites > 200, "{sites} sites"),
+        ref other => panic!("stalled with {other:?}"),
+    }
 }
 
 /// A moving cell is checked before every membrane step, whatever the membrane step: a negative
@@ -72,8 +79,9 @@ fn a_moving_cell_is_checked_before_each_membrane_step() {
     let contour = cell.state().contour.clone();
     cell.set_interior(|_, _| [0.1, 0.1, -1.0, 0.1, 0.0]);
     match cell.advance(2) {
-        Some(protocell::cell::pipeline::EndOfLife::Ended(Fate::Quarantined, why)) => {
-            assert!(why.contains("step 5"), "{why}")
+        Some(protocell::cell::pipeline::EndOfLife::Ended(Ending::Unphysical { step, species, value_m, .. })) => {
+            assert_eq!((step, species), (5, protocell::Species::G1));
+            assert!(value_m < 0.0, "{value_m}")
         }
         other => panic!("no quarantine at the membrane step: {other:?}"),
     }
