@@ -2,7 +2,7 @@
 //!
 //! A simulator of the model of J. Maciá and R. V. Solé. Each protocell is a 2D square lattice holding
 //! five species (precursors R1, R2, morphogens g1, g2, waste g0) inside a closed membrane contour.
-//! Equation numbers in the documentation are the paper's; `MODEL.md` (shared with this repository)
+//! Equation numbers in the documentation are the paper's; `docs/model.md`
 //! fixes the choices the paper leaves open.
 //!
 //! Layers, each importing only from those before it: [`error`]; the generic scheduler
@@ -26,6 +26,8 @@ pub mod population;
 pub mod record;
 pub mod scenario;
 pub mod study;
+#[cfg(test)]
+mod testing;
 
 pub use cell::pipeline::Protocell;
 pub use error::{Error, ScenarioError};

@@ -29,10 +29,53 @@ pub fn interior(cell: &Protocell, z: usize) -> Vec<f64> {
     cell.fields().c[z].iter().zip(m).filter(|(_, &w)| w > 0.0).map(|(&c, _)| c).collect()
 }
 
-/// Runs a cell for `seconds` of simulated time.
+/// Runs a cell for `seconds` of simulated time, failing the test if its life ends on the way (a
+/// quarantine for a NaN, a division, a rupture).
 pub fn run_for(cell: &mut Protocell, seconds: f64) {
     let n = (seconds / cell.physics().dt).round() as u64;
-    cell.advance(n);
+    if let Some(end) = cell.advance(n) {
+        panic!("the life ended within {seconds} s: {end:?}");
+    }
+}
+
+/// The larger of two values, NaN when either is NaN: `f64::max` drops a NaN, so that a check of
+/// the largest error would pass on one.
+pub fn max_nan(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
+    }
+}
+
+/// The smaller of two values, NaN when either is NaN.
+pub fn min_nan(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.min(b)
+    }
+}
+
+/// The largest of `errors` (0 for none), NaN when any is NaN.
+pub fn worst(errors: impl IntoIterator<Item = f64>) -> f64 {
+    errors.into_iter().fold(0.0, max_nan)
+}
+
+#[test]
+fn the_extremes_of_errors_see_a_nan() {
+    assert_eq!(worst([1e-14, 3e-13, 2e-14]), 3e-13);
+    assert!(worst([1e-14, f64::NAN, 2e-14]).is_nan() && !(worst([f64::NAN]) <= 1e-12), "a NaN fails a bound");
+    assert!(min_nan(0.5, f64::NAN).is_nan() && max_nan(f64::NAN, 0.5).is_nan());
+    assert_eq!((min_nan(0.5, 0.25), max_nan(0.5, 0.25)), (0.25, 0.5));
+}
+
+#[test]
+#[should_panic(expected = "the life ended")]
+fn run_for_fails_on_a_nan() {
+    let mut cell = founder(&fig3(), 1);
+    cell.set_interior(|_, _| [0.1, 0.1, f64::NAN, 0.1, 0.0]);
+    run_for(&mut cell, 1.0);
 }
 
 /// (topic, log time, payload) of every message of DIR/run.mcap.

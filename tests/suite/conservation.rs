@@ -1,7 +1,7 @@
 //! Mass balance: with an impermeable membrane, amounts change exactly by supply, conversion and
 //! degradation; with a permeable one, also by the accounted membrane flux.
 
-use crate::common::{fig3, founder, run_for, scenario};
+use crate::common::{fig3, founder, run_for, scenario, worst};
 use protocell::cell::pipeline::EndOfLife;
 
 fn check_budget(mut cell: protocell::Protocell, steps: u64) {
@@ -11,20 +11,20 @@ fn check_budget(mut cell: protocell::Protocell, steps: u64) {
     let mut prev_net = [0.0; 5];
     let mut worst_step: f64 = 0.0;
     for _ in 0..steps {
-        cell.step();
+        assert!(cell.step().is_none(), "the cell's life ended during the budget");
         let now = cell.totals().to_array();
         let net = cell.budget().unwrap().net();
         for z in 0..5 {
             let change = now[z] - prev[z];
             let accounted = net[z] - prev_net[z];
-            worst_step = worst_step.max((change - accounted).abs() / now[z].abs().max(1e-300));
+            worst_step = worst([worst_step, (change - accounted).abs() / now[z].abs().max(1e-300)]);
         }
         prev = now;
         prev_net = net;
     }
     let net = cell.budget().unwrap().net();
     let end = cell.totals().to_array();
-    let total_err = (0..5).map(|z| (end[z] - start[z] - net[z]).abs() / end[z].abs()).fold(0.0, f64::max);
+    let total_err = worst((0..5).map(|z| (end[z] - start[z] - net[z]).abs() / end[z].abs()));
     println!("worst per-step relative error {worst_step:.2e}; over {steps} steps {total_err:.2e}");
     assert!(worst_step <= 1e-12, "per-step budget error {worst_step}");
     // Round-off accumulates over the steps; 1e-10 is tighter than steps × the per-step bound.
@@ -65,17 +65,17 @@ fn the_sites_water_flux_integrates_to_the_area_rate() {
     let mut cell = founder(&s, 3);
     run_for(&mut cell, 150.0);
     let dx = cell.lattice().dx;
-    let mut worst: f64 = 0.0;
+    let mut largest: f64 = 0.0;
     for _ in 0..20 {
         let a0 = cell.state().contour.area();
-        cell.advance(12);
+        assert!(cell.advance(12).is_none());
         let rate = (cell.state().contour.area() - a0) / (12.0 * cell.physics().dt);
         let flux: f64 = cell.exchange().carried[0].iter().sum::<f64>() * dx * dx;
         let local: f64 = cell.exchange().carried[0].iter().map(|c| c.abs()).sum::<f64>() * dx * dx;
         println!("dA/dt {rate:.4} µm²/s, Σ Jw ds {flux:.4}, Σ |Jw| ds {local:.4}");
-        worst = worst.max((flux - rate).abs() / local);
+        largest = worst([largest, (flux - rate).abs() / local]);
     }
-    assert!(worst < 1e-9, "the sites' water flux misses dA/dt by {worst:.3e} of Σ|Jw| ds");
+    assert!(largest < 1e-9, "the sites' water flux misses dA/dt by {largest:.3e} of Σ|Jw| ds");
 }
 
 /// Exterior sites hold the bath at every chemistry step of a founder's cycle and its daughters'
@@ -107,4 +107,14 @@ fn exterior_sites_hold_the_bath_through_a_cycle() {
         follow(daughter, t + 300.0);
     }
     assert!(checked > 80_000, "{checked} steps checked");
+}
+
+/// The budget check fails on a cell whose fields hold a NaN (the health check quarantines it, and
+/// the budget's errors are NaN).
+#[test]
+#[should_panic]
+fn the_budget_check_fails_on_a_nan() {
+    let mut cell = founder(&fig3(), 7);
+    cell.set_interior(|x, _| [0.2, 0.2, if x > 1.0 { f64::NAN } else { 0.5 }, 0.5, 0.0]);
+    check_budget(cell, 24);
 }

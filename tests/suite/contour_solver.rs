@@ -5,6 +5,7 @@ use protocell::physics::contour::{norm, Contour};
 use protocell::physics::membrane::geometry::normals;
 use protocell::physics::membrane::motion::evolve;
 use protocell::physics::membrane::spline::spline_resample;
+use crate::common::{max_nan, min_nan};
 
 /// An ellipse with semi-axes a, b as a polygon of n points at equal steps of the parametric angle
 /// (so unequally spaced in arclength when a ≠ b).
@@ -27,12 +28,12 @@ fn to_polygon(c: &Contour, px: f64, py: f64) -> f64 {
             let s = (((px - c.x[k]) * tx + (py - c.y[k]) * ty) / (tx * tx + ty * ty)).clamp(0.0, 1.0);
             norm(c.x[k] + s * tx - px, c.y[k] + s * ty - py)
         })
-        .fold(f64::INFINITY, f64::min)
+        .fold(f64::INFINITY, min_nan)
 }
 
 /// Symmetric Hausdorff distance between two polygons (over their vertices), µm.
 fn distance(a: &Contour, b: &Contour) -> f64 {
-    let one = |p: &Contour, q: &Contour| (0..p.len()).map(|k| to_polygon(q, p.x[k], p.y[k])).fold(0.0, f64::max);
+    let one = |p: &Contour, q: &Contour| (0..p.len()).map(|k| to_polygon(q, p.x[k], p.y[k])).fold(0.0, max_nan);
     one(a, b).max(one(b, a))
 }
 
@@ -40,13 +41,13 @@ fn distance(a: &Contour, b: &Contour) -> f64 {
 fn aspect(c: &Contour) -> f64 {
     let (cx, cy) = c.centroid();
     let r: Vec<f64> = (0..c.len()).map(|k| norm(c.x[k] - cx, c.y[k] - cy)).collect();
-    r.iter().cloned().fold(0.0, f64::max) / r.iter().cloned().fold(f64::INFINITY, f64::min)
+    r.iter().cloned().fold(0.0, max_nan) / r.iter().cloned().fold(f64::INFINITY, min_nan)
 }
 
 /// Largest over smallest segment length.
 fn spacing_ratio(c: &Contour) -> f64 {
     let s = c.segment_lengths();
-    s.iter().cloned().fold(0.0, f64::max) / s.iter().cloned().fold(f64::INFINITY, f64::min)
+    s.iter().cloned().fold(0.0, max_nan) / s.iter().cloned().fold(f64::INFINITY, min_nan)
 }
 
 /// Runs the solver for `t` s in steps of `dt` with normal velocity `v(x, y)`, tension `tension`.
@@ -149,7 +150,7 @@ fn redistribution_alone_evens_the_spacing_and_keeps_the_shape() {
         let after = spacing_ratio(&out);
         let off = (0..out.len())
             .map(|k| (((out.x[k] / a).powi(2) + (out.y[k] / b).powi(2)).sqrt() - 1.0).abs() * b)
-            .fold(0.0, f64::max);
+            .fold(0.0, max_nan);
         let sag = h * h / (8.0 * b * b / a);
         println!("redistribution, {n} points: spacing ratio {before:.2} → {after:.4}; off the ellipse {off:.1e} µm, chord sag {sag:.1e} µm");
         assert!(before > 2.0 && after < 1.02, "spacing ratio {before:.2} → {after:.4}");

@@ -3,7 +3,7 @@
 
 use protocell::dispersion::{analyse, steady_state};
 
-use crate::common::{fig3, founder, interior, run_for, scenario};
+use crate::common::{fig3, founder, interior, max_nan, min_nan, run_for, scenario};
 
 /// Below the Turing band the homogeneous steady state is stable: on a disc too small for any
 /// unstable mode (the dipole's wavelength, 2πr/1.84, under the band's 4 µm), a 1% perturbation
@@ -15,12 +15,12 @@ fn below_the_turing_band_a_perturbed_disc_returns_to_the_homogeneous_steady_stat
         "[lattice]\ndx_um = 0.125\ndt_s = 0.0005\n[membrane]\nrigid = true\ninitial_radius_um = {radius}\npermeability_um_s = {{ r1 = 0.0, r2 = 0.0, g1 = 0.0, g2 = 0.0, g0 = 0.0 }}\n"
     ));
     let d = analyse(&s.chemistry.kinetics(), &s.chemistry.d_um2_s, radius).unwrap();
-    let fastest = d.disc_modes.iter().map(|m| m.rate_per_s).fold(d.homogeneous_rate_per_s, f64::max);
+    let fastest = d.disc_modes.iter().map(|m| m.rate_per_s).fold(d.homogeneous_rate_per_s, max_nan);
     assert!(fastest < 0.0, "no unstable mode fits a disc of {radius} µm: fastest rate {fastest}");
     let ss = steady_state(&s.chemistry.kinetics()).unwrap().to_array();
     let mut cell = founder(&s, 1);
     let deviation = |cell: &protocell::Protocell| {
-        (0..4).flat_map(|z| interior(cell, z).into_iter().map(move |c| (c / ss[z] - 1.0).abs())).fold(0.0, f64::max)
+        (0..4).flat_map(|z| interior(cell, z).into_iter().map(move |c| (c / ss[z] - 1.0).abs())).fold(0.0, max_nan)
     };
     let start = deviation(&cell);
     assert!(start > 1e-3, "the perturbation: {start:.2e}");
@@ -55,12 +55,12 @@ fn mirror_symmetric_initial_data_stays_mirror_symmetric() {
         for j in 0..lat.ny {
             for i in 0..lat.nx {
                 let (a, b) = (c[j * lat.nx + i], c[j * lat.nx + lat.nx - 1 - i]);
-                worst = worst.max((a - b).abs() / a.abs().max(b.abs()).max(1e-300));
+                worst = max_nan(worst, (a - b).abs() / a.abs().max(b.abs()).max(1e-300));
             }
         }
     }
     let g1 = interior(&cell, 2);
-    let spread = g1.iter().cloned().fold(0.0, f64::max) - g1.iter().cloned().fold(f64::INFINITY, f64::min);
+    let spread = g1.iter().cloned().fold(0.0, max_nan) - g1.iter().cloned().fold(f64::INFINITY, min_nan);
     assert!(spread > 0.5, "a pattern formed (g1 spread {spread} M)");
     assert!(worst <= 1e-12, "mirror asymmetry {worst}");
 }

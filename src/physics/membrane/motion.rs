@@ -1,4 +1,4 @@
-//! Motion of the characteristic points along their normals (eq. 23; MODEL.md §4).
+//! Motion of the characteristic points along their normals (eq. 23; docs/model.md §4).
 //!
 //! Total pressure at point k: P_k = P_osm,k − γ0 κ_k + κ_b [κ_ss + ½ κ (κ² − c0²)] (eq. 22 with
 //! physical signs: osmotic excess pushes out, tension resists bulging, bending resists departure from
@@ -276,7 +276,7 @@ pub fn advance_limited(
 /// The most sub-steps a membrane step is split into.
 const MAX_SUBSTEPS: f64 = 4096.0;
 
-/// The law of the enclosed area (MODEL.md §4).
+/// The law of the enclosed area (docs/model.md §4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum AreaLaw {
@@ -291,6 +291,7 @@ pub enum AreaLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::testing::{max_nan, min_nan};
     use crate::physics::membrane::geometry::{curvature, normals};
 
     fn mech() -> Mechanics {
@@ -377,7 +378,7 @@ mod tests {
         );
         let spread = |c: &Contour| {
             let r: Vec<f64> = c.x.iter().zip(&c.y).map(|(x, y)| x.hypot(*y)).collect();
-            r.iter().cloned().fold(0.0, f64::max) - r.iter().cloned().fold(f64::INFINITY, f64::min)
+            r.iter().cloned().fold(0.0, max_nan) - r.iter().cloned().fold(f64::INFINITY, min_nan)
         };
         assert!(spread(&moved.contour) < 1e-12, "still a circle: spread {}", spread(&moved.contour));
     }
@@ -426,9 +427,9 @@ mod tests {
                     let s = (((px - x0) * tx + (py - y0) * ty) / (tx * tx + ty * ty)).clamp(0.0, 1.0);
                     (x0 + s * tx - px).hypot(y0 + s * ty - py)
                 })
-                .fold(f64::INFINITY, f64::min)
+                .fold(f64::INFINITY, min_nan)
         };
-        a.x.iter().zip(&a.y).map(|(&x, &y)| to_b(x, y)).fold(0.0, f64::max)
+        a.x.iter().zip(&a.y).map(|(&x, &y)| to_b(x, y)).fold(0.0, max_nan)
     }
 
     /// A newborn daughter as the cut leaves it: a disc of radius 0.8 µm closed by a chord of 0.9 µm
@@ -456,7 +457,7 @@ mod tests {
             advance_limited((&c, &p), &osmotic, &targets, 0.1, &Mechanics { max_displacement: limit, ..m })
         };
         let plain = step(f64::INFINITY);
-        let reach = plain.water_flux.iter().fold(0.0f64, |x, v| x.max(v.abs())) * 0.1;
+        let reach = plain.water_flux.iter().fold(0.0f64, |x, v| max_nan(x, v.abs())) * 0.1;
         let (split, fine) = (step(0.25 * 0.25), step(0.25 * 0.25 / 16.0));
         let (off_split, off_plain) = (distance(&split.contour, &fine.contour), distance(&plain.contour, &fine.contour));
         println!("reach {reach:.3} µm; off the fine step: split {off_split:.4} µm, unsplit {off_plain:.3} µm");

@@ -90,6 +90,7 @@ fn arc(kappa: f64, a: f64) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::testing::{max_nan, min_nan};
 
     #[test]
     fn a_uniform_circle_needs_no_redistribution() {
@@ -111,14 +112,14 @@ mod tests {
         let mut c = Contour::polygon(&pts);
         let spread = |c: &Contour| {
             let seg = c.segment_lengths();
-            seg.iter().cloned().fold(0.0, f64::max) / seg.iter().cloned().fold(f64::INFINITY, f64::min)
+            seg.iter().cloned().fold(0.0, max_nan) / seg.iter().cloned().fold(f64::INFINITY, min_nan)
         };
         let before = spread(&c);
         for _ in 0..5 {
             c = equalise(&c);
         }
         assert!(before > 2.0 && spread(&c) < 1.01, "max/min segment {before} → {}", spread(&c));
-        let off = c.x.iter().zip(&c.y).map(|(x, y)| (x.hypot(*y) - r).abs()).fold(0.0, f64::max);
+        let off = c.x.iter().zip(&c.y).map(|(x, y)| (x.hypot(*y) - r).abs()).fold(0.0, max_nan);
         assert!(off < 1e-9, "points left the circle by {off} µm");
     }
 }

@@ -82,6 +82,7 @@ pub fn spline_resample(c: &Contour, n: usize) -> Contour {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::testing::max_nan;
 
     fn radii(c: &Contour) -> impl Iterator<Item = f64> + '_ {
         c.x.iter().zip(&c.y).map(|(x, y)| x.hypot(*y))
@@ -109,7 +110,7 @@ mod tests {
         let error = |spacing: f64| {
             let c = Contour::circle(0.0, 0.0, r, spacing);
             let out = spline_resample(&c, c.len() + 3);
-            radii(&out).map(|q| (q - r).abs()).fold(0.0, f64::max)
+            radii(&out).map(|q| (q - r).abs()).fold(0.0, max_nan)
         };
         // 32 and 64 points.
         let (coarse, fine) = (error(0.5), error(0.2));
