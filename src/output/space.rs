@@ -1,12 +1,16 @@
-//! Free disk space, checked before large writes so that a run stops with a clear error, and its
-//! journal intact, instead of filling the disk.
+//! Free disk space, checked before each write so that a run stops with a clear error, and its
+//! journal intact, instead of filling the disk. What a write needs: a journal unit its compressed
+//! size; a rewrite of the outputs room for its largest file, since each file is written beside its
+//! old copy and replaces it before the next one starts (the caller's estimate, see
+//! [`crate::record::recorder::Recorder::write`]); either one [`RESERVE`] more.
 
 use std::path::Path;
 
 use crate::error::Error;
 
-/// Space kept free beyond what a write needs, bytes.
-pub const RESERVE: u64 = 64 << 20;
+/// Space kept free beyond what a write needs, bytes: room for the manifest and a journal unit
+/// after a refused write.
+pub const RESERVE: u64 = 1 << 20;
 
 /// Bytes available to this user on the file system holding `dir`, if the platform says.
 #[cfg(unix)]
@@ -36,7 +40,7 @@ fn judge(dir: &Path, needed: u64, free: Option<u64>) -> Result<(), Error> {
     match free {
         Some(free) if free < needed.saturating_add(RESERVE) => Err(Error::DiskSpace {
             path: dir.to_owned(),
-            needed_mb: needed.div_ceil(1 << 20) + (RESERVE >> 20),
+            needed_mb: needed.div_ceil(1 << 20) + RESERVE.div_ceil(1 << 20),
             available_mb: free >> 20,
         }),
         _ => Ok(()),
@@ -55,7 +59,7 @@ mod tests {
         assert!(judge(dir, needed, None).is_ok(), "unknown free space does not stop a run");
         match judge(dir, needed, Some(needed + RESERVE - 1)) {
             Err(Error::DiskSpace { needed_mb, available_mb, .. }) => {
-                assert_eq!((needed_mb, available_mb), (5 + (RESERVE >> 20), (needed + RESERVE - 1) >> 20));
+                assert_eq!((needed_mb, available_mb), (5 + RESERVE.div_ceil(1 << 20), (needed + RESERVE - 1) >> 20));
             }
             other => panic!("not refused: {other:?}"),
         }

@@ -17,7 +17,7 @@ use crate::output::manifest::RunStatus;
 use crate::output::{space, Manifest};
 use crate::population::{Followed, Sink};
 use crate::record::archive::{journal_dir, Archive, Indexed, UnitRef};
-use crate::record::write::{digests, write_outputs};
+use crate::record::write::{digests, output_files, write_outputs};
 
 /// The least ratio of a checkpoint interval to the duration of the rewrite before it.
 const CHECKPOINT_DUTY: f64 = 10.0;
@@ -71,7 +71,7 @@ impl Recorder {
         let mut archive = self.archive.lock().expect("lock");
         self.index_backlog(&mut archive)?;
         archive.sort();
-        space::ensure(&self.out_dir, 2 * archive.output_bytes())?;
+        space::ensure(&self.out_dir, largest_output(&self.out_dir)?.max(archive.output_bytes()))?;
         write_outputs(&self.out_dir, &archive, &manifest, self.snapshot_cells)?;
         if status == RunStatus::Complete {
             manifest.outputs = digests(&self.out_dir)?;
@@ -122,6 +122,14 @@ impl Recorder {
         self.pending.lock().expect("lock").1 = true;
         self.wake.notify_all();
     }
+}
+
+/// The size of the largest output file in `out_dir`, bytes (0 before the first write). A rewrite
+/// writes each file beside its old copy, so it needs room for the largest new file: at most this
+/// one, grown by what the lives since the last write add, which [`Archive::output_bytes`] bounds.
+fn largest_output(out_dir: &Path) -> Result<u64, Error> {
+    let sizes = output_files(out_dir)?.into_iter().filter_map(|n| std::fs::metadata(out_dir.join(n)).ok());
+    Ok(sizes.map(|m| m.len()).max().unwrap_or(0))
 }
 
 /// Indexes `units` of this run's journal (key and lives) in `archive`.

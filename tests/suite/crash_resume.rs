@@ -23,7 +23,7 @@ const STAND_INS: &str = "[scenario]\nname = \"stand-ins\"\nseed = 3\nt_end_s = 2
     [division]\nstall_doubling_times = 1.03\n[population]\nmode = \"capped\"\nfounders = 1\nmax_generations = 7\n\
     max_cells = 6\n[output]\nsample_interval_s = 50.0\n";
 
-fn scenario_file(dir: &Path) -> PathBuf {
+pub(crate) fn scenario_file(dir: &Path) -> PathBuf {
     written(dir, SCENARIO)
 }
 
@@ -33,7 +33,7 @@ fn written(dir: &Path, text: &str) -> PathBuf {
     p
 }
 
-fn start(scenario: &Path, out: &Path) -> Child {
+pub(crate) fn start(scenario: &Path, out: &Path) -> Child {
     Command::new(BIN)
         .args(["run", scenario.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--threads", "1"])
         .args(["--checkpoint", "0"])
@@ -42,14 +42,14 @@ fn start(scenario: &Path, out: &Path) -> Child {
         .unwrap()
 }
 
-fn units(out: &Path) -> usize {
+pub(crate) fn units(out: &Path) -> usize {
     std::fs::read_dir(out.join("journal")).map_or(0, |d| {
         d.filter(|e| e.as_ref().is_ok_and(|e| e.path().extension().is_some_and(|x| x == "unit"))).count()
     })
 }
 
 /// Waits until the journal of `out` holds `n` units (or the child ends).
-fn wait_for_units(child: &mut Child, out: &Path, n: usize) {
+pub(crate) fn wait_for_units(child: &mut Child, out: &Path, n: usize) {
     let deadline = Instant::now() + Duration::from_secs(120);
     while units(out) < n && child.try_wait().unwrap().is_none() {
         assert!(Instant::now() < deadline, "no progress");
@@ -61,14 +61,14 @@ fn table(dir: &Path, name: &str) -> DataFrame {
     ParquetReader::new(std::fs::File::open(dir.join(name)).unwrap()).finish().unwrap()
 }
 
-fn status(dir: &Path) -> String {
+pub(crate) fn status(dir: &Path) -> String {
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
     v["status"].as_str().unwrap().to_owned()
 }
 
 /// The files of a stopped run open, and every cell they hold is a whole cell of the complete run.
-fn readable(dir: &Path, whole: &Path) {
+pub(crate) fn readable(dir: &Path, whole: &Path) {
     table(dir, "divisions.parquet");
     table(dir, "timeseries.parquet");
     let _ = messages(dir);
@@ -82,17 +82,17 @@ fn readable(dir: &Path, whole: &Path) {
     }
 }
 
-fn resume(dir: &Path) {
+pub(crate) fn resume(dir: &Path) {
     let out = Command::new(BIN).args(["run", "--resume", dir.to_str().unwrap(), "--quiet"]).output().unwrap();
     assert!(out.status.success(), "resume: {}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(status(dir), "complete");
 }
 
-fn same_results(a: &Path, b: &Path) {
+pub(crate) fn same_results(a: &Path, b: &Path) {
     same_outputs(a, b, "resumed against whole");
 }
 
-fn reference(tmp: &Path, scenario: &Path) -> PathBuf {
+pub(crate) fn reference(tmp: &Path, scenario: &Path) -> PathBuf {
     let whole = tmp.join("whole");
     let status = start(scenario, &whole).wait().unwrap();
     assert!(status.success());

@@ -3,13 +3,16 @@
 // Per-species loops index several arrays with one `z`.
 #![allow(clippy::needless_range_loop)]
 
+mod cli;
 mod common;
 mod conservation;
 mod contour_solver;
 mod crash_resume;
 mod cycle;
 mod diffusion;
+mod disk_full;
 mod dispersion;
+mod docs;
 mod faults;
 mod langevin;
 mod linear_regime;
