@@ -1,4 +1,4 @@
-"""The calibration scan of the README: lineage runs of the default cell with one setting changed.
+"""The calibration scan (docs/departures.md): lineage runs of the default cell with one setting changed.
 
 Each row writes a scenario (the default plus the row's keys), runs `protocell run` on it and reports
 the divisions, the cycle times (generations ≥ 1), the birth areas of the followed cells, and how the
@@ -16,7 +16,7 @@ import polars as pl
 
 ROWS = {
     "default": {},
-    "daughter length = contour (MODEL §5 as written)": {"division": {"daughter_length": '"contour"'}},
+    "daughter length = contour (model §5 as written)": {"division": {"daughter_length": '"contour"'}},
     "tension gain 10 µm²/s": {"membrane": {"tension_gain_um2_s": 10.0}},
     "tension gain 30 µm²/s": {"membrane": {"tension_gain_um2_s": 30.0}},
     "tension gain 1000 µm²/s": {"membrane": {"tension_gain_um2_s": 1000.0}},

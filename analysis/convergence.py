@@ -1,4 +1,4 @@
-"""Convergence of the membrane numerics (README, *Convergence*).
+"""Convergence of the membrane numerics (docs/convergence.md).
 
 Each setting is the default cell with one numerical key changed, run as a tree of founders (every
 daughter followed) with `protocell run`. Per setting: ended cycles, reliability (divided / ended)

@@ -58,6 +58,7 @@ def reliability(report: dict, ax) -> None:
     ax.set_ylim(0, 1.05)
     ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
     ax.set_xlabel("generation")
+    ax.set_ylabel("fraction (of ended cycles, founders, divisions)")
     ax.set_title("Reliability by generation")
     ax.legend(loc="lower left", fontsize=8)
 

@@ -1,4 +1,4 @@
-//! Finite-volume diffusion on the lattice (MODEL.md §3).
+//! Finite-volume diffusion on the lattice (docs/model.md §3).
 //!
 //! An interior-interior face carries D (c_j − c_i)/dx² into site i; membrane faces carry no
 //! diffusive flux (they carry the transmembrane flux of [`crate::physics::transport`] instead). The kernel

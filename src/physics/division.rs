@@ -1,4 +1,4 @@
-//! Division (MODEL.md §5): a neck is detected, never scheduled; the contour is cut there into two
+//! Division (docs/model.md §5): a neck is detected, never scheduled; the contour is cut there into two
 //! closed contours and the lattice content is split between them, conserving amounts to round-off.
 
 use serde::{Deserialize, Serialize};
@@ -133,7 +133,7 @@ pub enum DaughterLength {
     /// From the membrane it inherits: its contour without the segment that closes the cut, so
     /// that the sisters' targets add up to the mother's membrane (lipid is conserved at the cut).
     Inherited,
-    /// From its whole contour, closing segment included (MODEL.md §5 as written).
+    /// From its whole contour, closing segment included (docs/model.md §5 as written).
     Contour,
 }
 

@@ -1,4 +1,4 @@
-//! The square lattice of one protocell and the classification of its sites (MODEL.md §3, Fig. 4).
+//! The square lattice of one protocell and the classification of its sites (docs/model.md §3, Fig. 4).
 //!
 //! A site is interior when its centre lies inside the membrane contour. The faces between interior
 //! and exterior sites are the paper's membrane elements. The outermost ring of the lattice is always

@@ -1,4 +1,4 @@
-//! Seeded randomness (MODEL.md §6): one stream per cell, derived from the run seed and the cell id.
+//! Seeded randomness (docs/model.md §6): one stream per cell, derived from the run seed and the cell id.
 //!
 //! The generator is ChaCha8 seeded from the run seed, with the cell id as its stream number, so a
 //! cell's draws do not depend on which thread runs it or on any other cell.
@@ -48,7 +48,7 @@ pub fn perturb(fields: &mut Fields, masks: &Masks, amplitude: f64, rng: &mut Cel
     }
 }
 
-/// One step of chemical Langevin noise (MODEL.md §6): at every interior site each reaction channel j
+/// One step of chemical Langevin noise (docs/model.md §6): at every interior site each reaction channel j
 /// ([`Kinetics::channels`]) adds
 /// √(r_j dt · w) N(0, 1) times its stoichiometry, with w = 1/Ω in M and r_j evaluated on `fields`.
 /// A site whose concentration would turn negative is clipped to zero. Returns the amounts added per

@@ -29,7 +29,7 @@ pub fn polarization(lattice: &Lattice, masks: &Masks, fields: &Fields, area: f64
     norm(a.0 - b.0, a.1 - b.1) / (area / std::f64::consts::PI).sqrt()
 }
 
-/// The morphogen holding more than 60% of g1 + g2, if any (MODEL.md §5).
+/// The morphogen holding more than 60% of g1 + g2, if any (docs/model.md §5).
 pub fn dominant(g1: f64, g2: f64) -> Option<Species> {
     let total = g1 + g2;
     if total <= 0.0 {

@@ -1,4 +1,4 @@
-//! Osmotic pressure at the membrane (paper, eq. 17 and eqs. 20-21; MODEL.md §4).
+//! Osmotic pressure at the membrane (paper, eq. 17 and eqs. 20-21; docs/model.md §4).
 //!
 //! P_osm = RT Σ_j w_j (c_j,in − c_j,out) at each characteristic point, with c_in the mean of the
 //! interior sites in the 3×3 block around the point and c_out the bath, plus an optional impermeant

@@ -1,4 +1,4 @@
-//! Lattice-membrane coupling when the contour moves (MODEL.md §3): re-classification of sites with
+//! Lattice-membrane coupling when the contour moves (docs/model.md §3): re-classification of sites with
 //! exact conservation of amounts, and re-fitting of the lattice to a growing contour.
 //!
 //! A site that becomes exterior hands its contents to its interior neighbours. A site that becomes

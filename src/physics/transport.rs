@@ -1,4 +1,4 @@
-//! Transport across the membrane (paper, eqs. 13 and 18-19; MODEL.md §3).
+//! Transport across the membrane (paper, eqs. 13 and 18-19; docs/model.md §3).
 //!
 //! Through a membrane of permeability h and reflection coefficient σ, crossed by the water flux Jw
 //! (volume per unit length and time, positive inwards), the solute flux into the cell is Patlak's
@@ -142,7 +142,7 @@ fn nearest_point(c: &Contour, p: (f64, f64), d2: &mut Vec<f64>) -> usize {
     d2.iter().position(|&d| d == least).unwrap_or(0)
 }
 
-/// The solute flux through the membrane (MODEL.md §3).
+/// The solute flux through the membrane (docs/model.md §3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SoluteFlux {

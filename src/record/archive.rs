@@ -328,7 +328,7 @@ mod tests {
     use super::*;
 
     /// The index holds an entry for every cell the run has recorded: its size is the run's memory
-    /// per cell of history (BENCHMARKS.md, Memory).
+    /// per cell of history (docs/appendix/performance-history.md, Memory).
     #[test]
     fn an_index_entry_takes_48_bytes() {
         assert_eq!(std::mem::size_of::<Entry>(), 48);

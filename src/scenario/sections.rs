@@ -1,5 +1,5 @@
 //! The tables of a scenario file. Defaults: Table I of the paper, converted to µm, s and M
-//! (MODEL.md §1), and the choices MODEL.md fixes where the paper is silent.
+//! (docs/model.md §1), and the choices docs/model.md fixes where the paper is silent.
 
 use serde::{Deserialize, Serialize};
 
@@ -24,7 +24,7 @@ section! {
 }
 
 section! {
-    /// `[lattice]`: the square lattice each protocell carries (MODEL.md §3).
+    /// `[lattice]`: the square lattice each protocell carries (docs/model.md §3).
     LatticeParams, RawLattice, "lattice" {
         /// Lattice spacing.
         dx_um: f64 = 0.5; "µm", Positive,
@@ -83,11 +83,11 @@ section! {
     MembraneParams, RawMembrane, "membrane" {
         /// A fixed circle (Fig. 3) instead of a growing, deforming membrane.
         rigid: bool = false; "-", Any,
-        /// Radius of the initial circle (a newborn daughter's size, MODEL.md §2).
+        /// Radius of the initial circle (a newborn daughter's size, docs/model.md §2).
         initial_radius_um: f64 = 1.75; "µm", Positive,
         /// Permeabilities h (Table I: 5e-6 cm/s for R1, R2, 2e-9 for g1, g2, 1e-4 for g0).
         permeability_um_s: PerSpecies<f64> = PerSpecies::new(0.05, 0.05, 2e-5, 2e-5, 1.0); "µm s⁻¹", NonNegative,
-        /// Reflection coefficients σ of eqs. 17-19 (not in Table I; MODEL.md §4).
+        /// Reflection coefficients σ of eqs. 17-19 (not in Table I; docs/model.md §4).
         reflection: PerSpecies<f64> = PerSpecies::new(0.0, 0.0, 1.0, 1.0, 0.0); "-", Within(0.0, 1.0),
         /// Solute flux through the membrane: patlak (eqs. 18-19, with the water flux) or diffusive
         /// (eq. 13, h·Δc alone).
@@ -140,7 +140,7 @@ section! {
 }
 
 section! {
-    /// `[noise]`: initial perturbation and chemical Langevin noise (MODEL.md §6).
+    /// `[noise]`: initial perturbation and chemical Langevin noise (docs/model.md §6).
     NoiseParams, RawNoise, "noise" {
         /// Relative amplitude of the Gaussian initial perturbation ξ(r, 0).
         initial_relative: f64 = 0.01; "-", NonNegative,
@@ -200,7 +200,7 @@ choice! {
 }
 
 choice! {
-    /// The species that make the osmotic pressure at the membrane (MODEL.md §4).
+    /// The species that make the osmotic pressure at the membrane (docs/model.md §4).
     OsmoticSum {
         /// Σ_j σ_j (c_in − c_out): each species as far as the membrane reflects it (eq. 17).
         Reflected,
@@ -239,7 +239,7 @@ section! {
 }
 
 section! {
-    /// `[division]`: neck detection and the fates of MODEL.md §5.
+    /// `[division]`: neck detection and the fates of docs/model.md §5.
     DivisionParams, RawDivision, "division" {
         /// Two contour points more than L/4 apart along it and closer than this form a neck.
         neck_threshold_um: f64 = 1.0; "µm", Positive,

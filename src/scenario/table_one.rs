@@ -1,4 +1,4 @@
-//! Table I of the paper, in its own units (cm, Pa, M, s), each row converted to ours (MODEL.md §1)
+//! Table I of the paper, in its own units (cm, Pa, M, s), each row converted to ours (docs/model.md §1)
 //! and compared with a scenario, so that `protocell check` shows where a scenario departs from it.
 
 use super::Scenario;

@@ -1,4 +1,4 @@
-//! The dispersion relation of Table I chemistry (MODEL.md §2).
+//! The dispersion relation of Table I chemistry (docs/model.md §2).
 
 use protocell::dispersion::{analyse, growth_rate};
 

@@ -1,6 +1,6 @@
 //! Growth laws. Length, eq. 15: dL/dt = (ln 2 / Td) L, lipid added from outside. Enclosed area: the
 //! target grows at `area_growth_factor` times the same relative rate; 1 is the "balanced" law of
-//! MODEL.md §4 (length and area double together).
+//! docs/model.md §4 (length and area double together).
 
 use serde::{Deserialize, Serialize};
 

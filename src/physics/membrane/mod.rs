@@ -1,5 +1,5 @@
 //! The moving membrane: mechanics (eqs. 20-23), growth laws (eqs. 15-16) and the stabilised motion
-//! of the contour's characteristic points (MODEL.md §4).
+//! of the contour's characteristic points (docs/model.md §4).
 
 pub mod geometry;
 pub mod growth;

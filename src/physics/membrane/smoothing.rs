@@ -1,4 +1,4 @@
-//! The implicit part of the membrane step (MODEL.md §4): tension and a small numerical bending,
+//! The implicit part of the membrane step (docs/model.md §4): tension and a small numerical bending,
 //! x_t = T x_ss − ν x_ssss, integrated by one backward-Euler step in Fourier space.
 
 use std::collections::HashMap;

@@ -17,7 +17,7 @@ use crate::study::run::{run, RunOptions};
 mod writing;
 pub use writing::{output_throughput, OutputBench};
 
-/// Measured figures; keys follow INTERFACE.md.
+/// Measured figures; keys follow docs/outputs.md.
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchReport {
     /// Site updates per second of the fused kernel on a rigid lattice of 64×64 interior sites, one core.
