@@ -15,7 +15,7 @@ use protocell::population::share::Share;
 use protocell::population::Progress;
 use protocell::study::bench;
 use protocell::study::run::{run, RunOptions};
-use protocell::{Error, Scenario, Species};
+use protocell::{Error, Scenario};
 
 #[derive(Parser)]
 #[command(
@@ -376,18 +376,12 @@ fn execute(command: Command) -> anyhow::Result<()> {
             }
         }
         Command::Render { dir, cell, out, species } => {
-            let species = match species.as_deref() {
-                None => None,
-                Some(name) => Some(Species::ALL.into_iter().find(|s| s.name() == name).ok_or_else(|| {
-                    Error::Usage { flag: name.into(), reason: "--species must be one of r1, r2, g1, g2, g0".into() }
-                })?),
-            };
             let out = out.unwrap_or_else(|| dir.join("render").join(format!("cell{cell}.gif")));
             if let Some(parent) = out.parent().filter(|_| out.extension().is_some_and(|e| e == "gif")) {
                 std::fs::create_dir_all(parent)
                     .map_err(|e| Error::Path { path: parent.to_owned(), reason: e.to_string() })?;
             }
-            let n = protocell::output::render::render(&dir, cell, &out, species)?;
+            let n = protocell::output::render::render(&dir, cell, &out, species.as_deref())?;
             println!("{n} frames of cell {cell} in {}", out.display());
         }
         Command::Check { scenario } if protocell::study::sweep::is_sweep_file(&scenario) => {

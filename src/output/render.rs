@@ -1,5 +1,6 @@
 //! `protocell render`: pictures of one cell over time from run.mcap: g1 red over g2 blue (or one
-//! chosen species), the membrane coloured by pressure, as PNG frames or an animated GIF.
+//! chosen field), the membrane coloured by pressure, as PNG frames or an animated GIF. The fields
+//! are known by the names the Grid messages give them, not from the physics.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -10,7 +11,6 @@ use serde_json::Value;
 use crate::error::Error;
 use crate::output::atomic::write_atomic;
 use crate::output::image::{composite, tint_ramp, Canvas};
-use crate::physics::species::Species;
 
 /// One decoded snapshot of a cell.
 #[derive(Debug, Clone)]
@@ -20,8 +20,10 @@ struct Frame {
     dx: f64,
     nx: usize,
     ny: usize,
-    /// Five species, row-major.
-    fields: Vec<[f32; 5]>,
+    /// The fields' names, in the order of their values at each site.
+    names: Vec<String>,
+    /// The values of every field at each site, row-major.
+    fields: Vec<Vec<f32>>,
     contour: Vec<(f64, f64, [f32; 4])>,
 }
 
@@ -68,13 +70,15 @@ fn read_frames(mcap: &Path, cell: u64) -> Result<Vec<Frame>, Error> {
 fn decode_grid(v: &Value, time_ns: u64) -> Option<Frame> {
     let nx = v["column_count"].as_u64()? as usize;
     let stride = v["cell_stride"].as_u64()? as usize;
+    let names: Vec<String> =
+        v["fields"].as_array()?.iter().map(|f| f["name"].as_str().map(str::to_owned)).collect::<Option<_>>()?;
     let data = base64::engine::general_purpose::STANDARD.decode(v["data"].as_str()?).ok()?;
-    if stride != 20 || nx == 0 || data.len() % (nx * stride) != 0 {
+    if stride != 4 * names.len() || nx == 0 || data.len() % (nx * stride) != 0 {
         return None;
     }
     let fields = data
         .chunks_exact(stride)
-        .map(|c| std::array::from_fn(|k| f32::from_le_bytes([c[4 * k], c[4 * k + 1], c[4 * k + 2], c[4 * k + 3]])))
+        .map(|c| c.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect())
         .collect();
     let p = &v["pose"]["position"];
     Some(Frame {
@@ -83,23 +87,31 @@ fn decode_grid(v: &Value, time_ns: u64) -> Option<Frame> {
         dx: v["cell_size"]["x"].as_f64()?,
         nx,
         ny: data.len() / (nx * stride),
+        names,
         fields,
         contour: Vec::new(),
     })
 }
 
+/// What a picture shows: one field in a yellow ramp, or one field in red over another in blue.
+#[derive(Debug, Clone, Copy)]
+enum Shown {
+    One(usize),
+    RedOverBlue(usize, usize),
+}
+
 /// Draws all frames on canvases of one size and one colour scale.
-fn draw(frames: &[Frame], species: Option<Species>) -> Vec<Canvas> {
+fn draw(frames: &[Frame], shown: Shown) -> Vec<Canvas> {
     let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
-    let mut peak = [0f32; 5];
+    let mut peak = vec![0f32; frames[0].names.len()];
     for f in frames {
         x0 = x0.min(f.origin.0);
         y0 = y0.min(f.origin.1);
         x1 = x1.max(f.origin.0 + f.nx as f64 * f.dx);
         y1 = y1.max(f.origin.1 + f.ny as f64 * f.dx);
         for c in &f.fields {
-            for k in 0..5 {
-                peak[k] = peak[k].max(c[k]);
+            for (p, &v) in peak.iter_mut().zip(c) {
+                *p = p.max(v);
             }
         }
     }
@@ -112,12 +124,10 @@ fn draw(frames: &[Frame], species: Option<Species>) -> Vec<Canvas> {
             let mut canvas = Canvas::new(w, h, [20, 20, 24]);
             for (k, c) in f.fields.iter().enumerate() {
                 let (i, j) = (k % f.nx, k / f.nx);
-                let rgb = match species {
-                    Some(s) => tint_ramp([240, 200, 60], f64::from(c[s.index()] / peak[s.index()].max(1e-30))),
-                    None => {
-                        let (a, b) = (c[2] / peak[2].max(1e-30), c[3] / peak[3].max(1e-30));
-                        composite(f64::from(a), f64::from(b))
-                    }
+                let scaled = |k: usize| f64::from(c[k] / peak[k].max(1e-30));
+                let rgb = match shown {
+                    Shown::One(k) => tint_ramp([240, 200, 60], scaled(k)),
+                    Shown::RedOverBlue(a, b) => composite(scaled(a), scaled(b)),
                 };
                 let (ax, ay) = to_px(f.origin.0 + i as f64 * f.dx, f.origin.1 + (j + 1) as f64 * f.dx);
                 let side = (f.dx * px_per_um).ceil() as usize;
@@ -138,14 +148,27 @@ fn draw(frames: &[Frame], species: Option<Species>) -> Vec<Canvas> {
         .collect()
 }
 
-/// Renders `cell` of the run in `dir`. `out` ending in `.gif` gives an animated GIF; otherwise `out`
-/// is a directory of PNG frames. Returns the number of frames.
-pub fn render(dir: &Path, cell: u64, out: &Path, species: Option<Species>) -> Result<usize, Error> {
-    let frames = read_frames(&dir.join("run.mcap"), cell)?;
+/// Renders `cell` of the run in `dir`: the field named `field` alone, or by default g1 in red over
+/// g2 in blue. `out` ending in `.gif` gives an animated GIF; otherwise `out` is a directory of PNG
+/// frames. Returns the number of frames.
+pub fn render(dir: &Path, cell: u64, out: &Path, field: Option<&str>) -> Result<usize, Error> {
+    let mcap = dir.join("run.mcap");
+    let frames = read_frames(&mcap, cell)?;
     if frames.is_empty() {
-        return Err(Error::Path { path: dir.join("run.mcap"), reason: format!("no snapshots of cell {cell}") });
+        return Err(Error::Path { path: mcap, reason: format!("no snapshots of cell {cell}") });
     }
-    let pictures = draw(&frames, species);
+    let names = &frames[0].names;
+    let index = |name: &str| {
+        names.iter().position(|n| n == name).ok_or_else(|| Error::Usage {
+            flag: "--species".into(),
+            reason: format!("{name:?} is not a recorded field; run.mcap records {}", names.join(", ")),
+        })
+    };
+    let shown = match field {
+        Some(name) => Shown::One(index(name)?),
+        None => Shown::RedOverBlue(index("g1")?, index("g2")?),
+    };
+    let pictures = draw(&frames, shown);
     if out.extension().is_some_and(|e| e == "gif") {
         write_gif(out, &pictures)?;
     } else {

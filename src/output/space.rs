@@ -2,7 +2,7 @@
 //! journal intact, instead of filling the disk. What a write needs: a journal unit its compressed
 //! size; a rewrite of the outputs room for its largest file, since each file is written beside its
 //! old copy and replaces it before the next one starts (the caller's estimate, see
-//! [`crate::record::recorder::Recorder::write`]); either one [`RESERVE`] more.
+//! the recorder's estimate); either one [`RESERVE`] more.
 
 use std::path::Path;
 

@@ -83,11 +83,15 @@ fn mcap_round_trip() {
     let daughter = summary.cells().unwrap().into_iter().find(|c| c.generation == 1).unwrap().cell_id;
     let topic = format!("/cell/{daughter}/fields");
     assert_eq!(
-        protocell::output::render::render(tmp.path(), daughter, &frames, Some(protocell::Species::G0)).unwrap(),
+        protocell::output::render::render(tmp.path(), daughter, &frames, Some("g0")).unwrap(),
         per_topic[&topic]
     );
     assert_eq!(std::fs::read_dir(&frames).unwrap().count(), per_topic[&topic]);
     assert!(protocell::output::render::render(tmp.path(), 99, &gif, None).is_err(), "an unknown cell is an error");
+    match protocell::output::render::render(tmp.path(), 0, &gif, Some("g7")) {
+        Err(protocell::Error::Usage { reason, .. }) => assert!(reason.contains("r1, r2, g1, g2, g0"), "{reason}"),
+        other => panic!("an unrecorded field is a usage error naming the recorded ones: {other:?}"),
+    }
 }
 
 /// `output.snapshot_cells` bounds the cells with fields and membranes in run.mcap (the writer holds
