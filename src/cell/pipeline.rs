@@ -36,6 +36,7 @@ use crate::physics::kernel;
 use crate::physics::lattice::{Lattice, Masks};
 use crate::physics::membrane::geometry::self_intersection;
 use crate::physics::membrane::motion::{self, Targets};
+use crate::physics::membrane::pressure;
 use crate::physics::membrane::Growth;
 use crate::physics::noise::{langevin_step, perturb, CellRng};
 use crate::physics::observables::polarization;
@@ -391,7 +392,7 @@ impl Protocell {
     pub fn pressure(&self) -> Vec<f64> {
         let p = self.osmotic();
         match self.physics.moving {
-            Some(mv) => motion::total_pressure(&self.state.contour, &p, &mv.mechanics),
+            Some(mv) => pressure::total_pressure(&self.state.contour, &p, &mv.mechanics),
             None => p,
         }
     }

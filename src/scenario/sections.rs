@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::param::{section, Param, Rule};
 use crate::error::Invalid;
 use crate::physics::division::DaughterLength;
-use crate::physics::membrane::motion::AreaLaw;
+use crate::physics::membrane::area::AreaLaw;
 use crate::physics::reactions::Kinetics;
 use crate::physics::species::PerSpecies;
 use crate::physics::transport::SoluteFlux;

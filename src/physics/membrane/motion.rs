@@ -1,25 +1,23 @@
 //! Motion of the characteristic points along their normals (eq. 23; docs/model.md §4).
 //!
-//! Total pressure at point k: P_k = P_osm,k − γ0 κ_k + κ_b [κ_ss + ½ κ (κ² − c0²)] (eq. 22 with
-//! physical signs: osmotic excess pushes out, tension resists bulging, bending resists departure from
-//! the spontaneous curvature c0 = 1/r0). The normal velocity is
-//! v_k = β (P̃_k − ⟨P̃⟩) − U·n_k + λ1 − T κ_k,
-//! with P̃ the pressure smoothed along the contour, U the rigid translation removed, λ1 the multiplier
-//! that makes the enclosed area follow its law, and T the tension that holds the length to eq. 15
-//! (negative, a bounded stretch, when the length lags).
-//! The tension and a small numerical bending term (k⁴) are integrated implicitly in Fourier space.
+//! The normal velocity is v_k = β (P̃_k − ⟨P̃⟩) − U·n_k + λ1 − T κ_k, with P̃ the total pressure
+//! smoothed along the contour ([`super::pressure`]), U the rigid translation removed, λ1 the
+//! multiplier that makes the enclosed area follow its law ([`super::area`]), and T the tension that
+//! holds the length to eq. 15 (negative, a bounded stretch, when the length lags). The tension and
+//! a small numerical bending term (k⁴) are integrated implicitly in Fourier space
+//! ([`super::smoothing`]).
 //!
 //! The points are kept equally spaced by moves along the curve ([`super::redistribution`]), not by
 //! resampling: every operation of a step has an effect per unit of model time that vanishes as the
-//! step shrinks, so the motion converges in the membrane step. The number of points changes (by
-//! periodic spline, [`super::spline`]) only when the mean spacing leaves a band around its target.
+//! step shrinks, so the motion converges in the membrane step. The number of points changes
+//! ([`super::respace`]) only when the mean spacing leaves a band around its target.
 
-use serde::{Deserialize, Serialize};
-
-use super::geometry::{curvature_with, normals_with, smooth};
+use super::area::{area_weights, match_area, AreaLaw};
+use super::geometry::{curvature_with, normals_with};
+use super::pressure::pressure_from;
+use super::respace::respace;
 use super::redistribution::equalise;
 use super::smoothing::implicit_smoothing;
-use super::spline::spline_resample;
 use crate::physics::contour::Contour;
 
 /// Read-only parameters of the membrane motion.
@@ -79,38 +77,6 @@ pub struct Targets {
     pub length: f64,
 }
 
-/// Mechanical pressure (tension and bending) at each point of a uniformly sampled contour, Pa.
-pub fn mechanical_pressure(kappa: &[f64], ds: f64, m: &Mechanics) -> Vec<f64> {
-    let n = kappa.len();
-    let c0 = m.spontaneous_curvature;
-    (0..n)
-        .map(|k| {
-            let (a, b, c) = (kappa[(k + n - 1) % n], kappa[k], kappa[(k + 1) % n]);
-            let kss = (a - 2.0 * b + c) / (ds * ds);
-            -m.surface_tension * b + m.bending * (kss + 0.5 * b * (b * b - c0 * c0))
-        })
-        .collect()
-}
-
-/// Total pressure (osmotic plus mechanical) at the points of a uniformly sampled contour, smoothed
-/// along it, Pa. Points where the osmotic pressure could not be sampled take the mean of the others.
-pub fn total_pressure(contour: &Contour, p_osm: &[f64], m: &Mechanics) -> Vec<f64> {
-    let seg = contour.segment_lengths();
-    pressure_from(p_osm, &curvature_with(contour, &seg), seg.iter().sum::<f64>() / contour.len() as f64, m)
-}
-
-/// [`total_pressure`] from the curvature `kappa` at the points and their spacing `ds`.
-fn pressure_from(p_osm: &[f64], kappa: &[f64], ds: f64, m: &Mechanics) -> Vec<f64> {
-    let finite: Vec<f64> = p_osm.iter().copied().filter(|p| p.is_finite()).collect();
-    let fallback = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
-    let total: Vec<f64> = p_osm
-        .iter()
-        .zip(mechanical_pressure(kappa, ds, m))
-        .map(|(&p, mech)| if p.is_finite() { p } else { fallback } + mech)
-        .collect();
-    smooth(&total, ds, m.smoothing_um)
-}
-
 /// Removes from `v` its least-squares fit by a rigid translation, U·n.
 fn remove_translation(v: &mut [f64], n: &[(f64, f64)]) {
     let (mut a, mut b, mut c, mut rx, mut ry) = (0.0, 0.0, 0.0, 0.0, 0.0);
@@ -128,40 +94,6 @@ fn remove_translation(v: &mut [f64], n: &[(f64, f64)]) {
     let (ux, uy) = ((c * rx - b * ry) / det, (a * ry - b * rx) / det);
     for (vk, &(nx, ny)) in v.iter_mut().zip(n) {
         *vk -= ux * nx + uy * ny;
-    }
-}
-
-/// Shifts every point along its normal by the same distance so that the enclosed area is `target`:
-/// the area multiplier λ1 applied exactly, after the implicit step has taken its share (what is
-/// left: second order in the step, and the implicit step's departure from the exact polygon).
-fn match_area(mut c: Contour, target: f64) -> Contour {
-    for _ in 0..3 {
-        let seg = c.segment_lengths();
-        let shift = (target - c.area()) / seg.iter().sum::<f64>();
-        for (k, (nx, ny)) in normals_with(&c, &seg).into_iter().enumerate() {
-            c.x[k] += shift * nx;
-            c.y[k] += shift * ny;
-        }
-    }
-    c
-}
-
-/// Largest ratio between the mean spacing of the points and its target (either way) before the
-/// contour is resampled to the target spacing.
-pub const SPACING_TOLERANCE: f64 = 1.2;
-
-/// The contour with its number of points changed so that the mean spacing is `spacing`, by periodic
-/// spline, when the mean spacing has left [spacing / [`SPACING_TOLERANCE`], spacing ×
-/// [`SPACING_TOLERANCE`]]; otherwise unchanged.
-pub fn respace(c: Contour, spacing: f64) -> Contour {
-    let l = c.length();
-    let n = ((l / spacing).round() as usize).max(16);
-    let mean = l / c.len() as f64;
-    let outside = mean > SPACING_TOLERANCE * spacing || mean * SPACING_TOLERANCE < spacing;
-    if outside && n != c.len() {
-        spline_resample(&c, n)
-    } else {
-        c
     }
 }
 
@@ -183,18 +115,6 @@ pub fn evolve(
     };
     let l = moved.length();
     respace(equalise(&implicit_smoothing(&moved, l, tension, nu, dt)), spacing)
-}
-
-/// The weight of each point's normal velocity in the rate of change of the polygon's area,
-/// dA/dt = Σ v_k w_k exactly to first order: half the chord from its predecessor to its successor,
-/// projected on its normal, µm.
-fn area_weights(c: &Contour, normal: &[(f64, f64)]) -> Vec<f64> {
-    (0..c.len())
-        .map(|k| {
-            let (p, q) = (c.prev(k), c.next(k));
-            0.5 * ((c.y[q] - c.y[p]) * normal[k].0 - (c.x[q] - c.x[p]) * normal[k].1)
-        })
-        .collect()
 }
 
 /// One membrane step of `dt`: `contour` has nearly equally spaced points, `p_osm` the osmotic
@@ -276,25 +196,13 @@ pub fn advance_limited(
 /// The most sub-steps a membrane step is split into.
 const MAX_SUBSTEPS: f64 = 4096.0;
 
-/// The law of the enclosed area (docs/model.md §4).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum AreaLaw {
-    /// The area target grows as the length does, `area_growth_factor` times as fast; the
-    /// multiplier λ1 holds the area to it.
-    Balanced,
-    /// Water flux of eq. 17: dA/dt = ∮ Lp P ds, with P the total pressure (osmotic minus
-    /// mechanical) at the membrane.
-    Water,
-}
-
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::testing::{max_nan, min_nan};
-    use crate::physics::membrane::geometry::{curvature, normals};
+    use crate::physics::membrane::geometry::normals;
 
-    fn mech() -> Mechanics {
+    pub(crate) fn mech() -> Mechanics {
         Mechanics {
             beta: 1.9e-7,
             smoothing_um: 0.4,
@@ -311,46 +219,6 @@ mod tests {
             marker_spacing: 0.25,
             max_displacement: f64::INFINITY,
         }
-    }
-
-    #[test]
-    fn tension_pulls_in_and_bending_pushes_a_small_circle_out() {
-        let r = 2.0;
-        let c = Contour::circle(0.0, 0.0, r, 0.25);
-        let m = mech();
-        let p = mechanical_pressure(&curvature(&c), c.length() / c.len() as f64, &m);
-        let c0 = m.spontaneous_curvature;
-        let expected = -m.surface_tension / r + m.bending * 0.5 / r * (1.0 / (r * r) - c0 * c0);
-        assert!(p.iter().all(|&v| (v - expected).abs() < 1e-9 * expected.abs()), "{} vs {expected}", p[0]);
-        let bend_only = Mechanics { surface_tension: 0.0, ..m };
-        assert!(mechanical_pressure(&curvature(&c), 0.25, &bend_only)[0] > 0.0, "r < r0: bending favours growth");
-        let at_r0 = Contour::circle(0.0, 0.0, 6.0, 0.25);
-        assert!(mechanical_pressure(&curvature(&at_r0), 0.25, &bend_only)[0].abs() < 1e-12, "no bending stress at r0");
-    }
-
-    /// Σ v_k w_k is the polygon's rate of change of area when each point moves along its normal
-    /// with velocity v_k: against a finite difference on an unequally spaced, non-convex polygon.
-    #[test]
-    fn area_weights_give_the_first_order_area_change() {
-        let pts: Vec<(f64, f64)> = (0..60)
-            .map(|k| {
-                let u = std::f64::consts::TAU * k as f64 / 60.0;
-                let r = 2.0 + 0.5 * (3.0 * u).cos();
-                let a = u + 0.2 * u.sin();
-                (r * a.cos(), r * a.sin())
-            })
-            .collect();
-        let c = Contour::polygon(&pts);
-        let normal = normals(&c);
-        let v: Vec<f64> = (0..c.len()).map(|k| 0.3 + (0.7 * k as f64).sin()).collect();
-        let rate: f64 = v.iter().zip(area_weights(&c, &normal)).map(|(vk, wk)| vk * wk).sum();
-        let eps = 1e-6;
-        let moved = Contour {
-            x: (0..c.len()).map(|k| c.x[k] + eps * v[k] * normal[k].0).collect(),
-            y: (0..c.len()).map(|k| c.y[k] + eps * v[k] * normal[k].1).collect(),
-        };
-        let fd = (moved.area() - c.area()) / eps;
-        assert!((fd - rate).abs() < 1e-5 * rate.abs(), "finite difference {fd} vs Σ v w {rate}");
     }
 
     #[test]
