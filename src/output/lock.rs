@@ -10,9 +10,7 @@ use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
 use crate::error::Error;
-
-/// The lock file's name inside an output directory.
-pub const LOCK_FILE: &str = ".lock";
+use crate::output::layout::RunDir;
 
 /// An output directory locked by this process; unlocked (and its lock file removed) when dropped.
 #[derive(Debug)]
@@ -26,7 +24,7 @@ impl DirLock {
     pub fn acquire(dir: &Path) -> Result<DirLock, Error> {
         let fail = |reason: String| Error::Path { path: dir.to_owned(), reason };
         std::fs::create_dir_all(dir).map_err(|e| fail(format!("cannot create the directory: {e}")))?;
-        let path = dir.join(LOCK_FILE);
+        let path = RunDir::new(dir).lock();
         loop {
             let file = lock_file(&path).map_err(fail)?;
             if still_named(&file, &path) {
@@ -97,7 +95,7 @@ mod tests {
         let second = DirLock::acquire(dir.path()).unwrap_err().to_string();
         assert!(second.contains(&format!("pid {}", std::process::id())), "{second}");
         drop(first);
-        assert!(!dir.path().join(LOCK_FILE).exists(), "a writer that ends removes its lock file");
+        assert!(!RunDir::new(dir.path()).lock().exists(), "a writer that ends removes its lock file");
         DirLock::acquire(dir.path()).unwrap();
     }
 }

@@ -10,6 +10,7 @@ use sha2::{Digest, Sha256};
 use super::atomic::write_bytes;
 use crate::error::Error;
 use crate::population::share::Share;
+use crate::output::layout::RunDir;
 
 /// The run's identity; its key fields also go into every Parquet file.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -138,7 +139,7 @@ pub struct PriorRun {
 impl PriorRun {
     /// Reads DIR/manifest.json; an error names the file.
     pub fn read(dir: &Path) -> Result<PriorRun, Error> {
-        let path = dir.join("manifest.json");
+        let path = RunDir::new(dir).manifest();
         let fail = |reason: String| Error::Path { path: path.clone(), reason };
         let text = std::fs::read_to_string(&path).map_err(|e| fail(format!("not a run directory: {e}")))?;
         serde_json::from_str(&text).map_err(|e| fail(format!("unreadable manifest: {e}")))

@@ -7,6 +7,7 @@ pub mod digest;
 pub mod frames;
 pub mod image;
 pub mod journal;
+pub mod layout;
 pub mod lock;
 pub mod manifest;
 pub mod mcap;

@@ -11,6 +11,7 @@ use serde_json::Value;
 use crate::error::Error;
 use crate::output::atomic::write_atomic;
 use crate::output::image::{composite, tint_ramp, Canvas};
+use crate::output::layout::RunDir;
 
 /// One decoded snapshot of a cell.
 #[derive(Debug, Clone)]
@@ -152,7 +153,7 @@ fn draw(frames: &[Frame], shown: Shown) -> Vec<Canvas> {
 /// g2 in blue. `out` ending in `.gif` gives an animated GIF; otherwise `out` is a directory of PNG
 /// frames. Returns the number of frames.
 pub fn render(dir: &Path, cell: u64, out: &Path, field: Option<&str>) -> Result<usize, Error> {
-    let mcap = dir.join("run.mcap");
+    let mcap = RunDir::open(dir)?.file(RunDir::MCAP);
     let frames = read_frames(&mcap, cell)?;
     if frames.is_empty() {
         return Err(Error::Path { path: mcap, reason: format!("no snapshots of cell {cell}") });

@@ -5,6 +5,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::Error;
+
 /// This process's share of the founders.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Share {
@@ -13,9 +15,38 @@ pub struct Share {
 }
 
 impl Share {
+    /// The share asked for: `--task` and `--tasks` when given, or else the Slurm array's task index
+    /// (counted from `SLURM_ARRAY_TASK_MIN`) and `SLURM_ARRAY_TASK_COUNT`, read through `env`; none
+    /// when neither is set. A missing task is 0 and a missing count 1; a task not below the count
+    /// is refused, naming `--task`.
+    pub fn requested(
+        task: Option<usize>,
+        tasks: Option<usize>,
+        env: impl Fn(&str) -> Option<String>,
+    ) -> Result<Option<Share>, Error> {
+        let number = |k: &str| env(k).and_then(|v| v.parse::<usize>().ok());
+        let slurm_task =
+            || Some(number("SLURM_ARRAY_TASK_ID")?.wrapping_sub(number("SLURM_ARRAY_TASK_MIN").unwrap_or(0)));
+        let (task, tasks) = (task.or_else(slurm_task), tasks.or_else(|| number("SLURM_ARRAY_TASK_COUNT")));
+        if task.is_none() && tasks.is_none() {
+            return Ok(None);
+        }
+        let share = Share { task: task.unwrap_or(0), tasks: tasks.unwrap_or(1) };
+        if share.task >= share.tasks {
+            let reason = format!("--task {} must be below --tasks {}", share.task as isize, share.tasks);
+            return Err(Error::Usage { flag: "--task".into(), reason });
+        }
+        Ok(Some(share))
+    }
+
     /// Whether founder number `k` (0-based) is this share's.
     pub fn takes(&self, k: u32) -> bool {
-        k as usize % self.tasks == self.task
+        self.takes_index(k as usize)
+    }
+
+    /// Whether the task with index `k` (0-based) of a list divided among the shares is this one's.
+    pub fn takes_index(&self, k: usize) -> bool {
+        k % self.tasks == self.task
     }
 
     /// The share's directory under the run's directory.
@@ -31,20 +62,6 @@ impl Share {
     }
 }
 
-/// The task and task count asked for: `--task` and `--tasks` when given, or else the Slurm array's
-/// task index (counted from `SLURM_ARRAY_TASK_MIN`; one below it wraps to a task the caller refuses
-/// as out of range) and `SLURM_ARRAY_TASK_COUNT`, read through `env`.
-pub fn requested(
-    task: Option<usize>,
-    tasks: Option<usize>,
-    env: impl Fn(&str) -> Option<String>,
-) -> (Option<usize>, Option<usize>) {
-    let number = |k: &str| env(k).and_then(|v| v.parse::<usize>().ok());
-    let task =
-        task.or_else(|| Some(number("SLURM_ARRAY_TASK_ID")?.wrapping_sub(number("SLURM_ARRAY_TASK_MIN").unwrap_or(0))));
-    (task, tasks.or_else(|| number("SLURM_ARRAY_TASK_COUNT")))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -54,13 +71,20 @@ mod tests {
         let slurm = |k: &str| match k {
             "SLURM_ARRAY_TASK_ID" => Some("7".to_owned()),
             "SLURM_ARRAY_TASK_MIN" => Some("4".to_owned()),
-            "SLURM_ARRAY_TASK_COUNT" => Some("3".to_owned()),
+            "SLURM_ARRAY_TASK_COUNT" => Some("4".to_owned()),
             _ => None,
         };
-        assert_eq!(requested(None, None, slurm), (Some(3), Some(3)));
-        assert_eq!(requested(Some(0), Some(2), slurm), (Some(0), Some(2)));
-        assert_eq!(requested(None, None, |_| None), (None, None));
-        assert_eq!(requested(None, None, |k| (k == "SLURM_ARRAY_TASK_ID").then(|| "2".to_owned())), (Some(2), None));
+        let share = |task, tasks| Some(Share { task, tasks });
+        assert_eq!(Share::requested(None, None, slurm).unwrap(), share(3, 4));
+        assert_eq!(Share::requested(Some(0), Some(2), slurm).unwrap(), share(0, 2));
+        assert_eq!(Share::requested(None, None, |_| None).unwrap(), None);
+        assert!(Share::requested(Some(1), None, |_| None).unwrap_err().to_string().contains("--task"));
+        let below_min = |k: &str| match k {
+            "SLURM_ARRAY_TASK_ID" => Some("3".to_owned()),
+            "SLURM_ARRAY_TASK_MIN" => Some("4".to_owned()),
+            _ => None,
+        };
+        assert!(Share::requested(None, Some(3), below_min).is_err(), "an id below the minimum is refused");
     }
 
     #[test]

@@ -313,16 +313,6 @@ fn output_bytes(l: &Life) -> u64 {
     (grids + 160 * l.samples.len() + 1024) as u64
 }
 
-/// The journal of the run in `out_dir`.
-pub fn journal_dir(out_dir: &Path) -> PathBuf {
-    out_dir.join("journal")
-}
-
-/// The spill file of the run in `out_dir` (inside its journal: removed with it, rebuilt on resume).
-pub fn spill_path(out_dir: &Path) -> PathBuf {
-    journal_dir(out_dir).join("records.spill")
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

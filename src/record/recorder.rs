@@ -16,8 +16,9 @@ use crate::output::journal::Journal;
 use crate::output::manifest::RunStatus;
 use crate::output::{space, Manifest};
 use crate::population::{Followed, Sink};
-use crate::record::archive::{journal_dir, Archive, Indexed, UnitRef};
-use crate::record::write::{digests, output_files, write_outputs};
+use crate::output::layout::RunDir;
+use crate::record::archive::{Archive, Indexed, UnitRef};
+use crate::record::write::{digests, write_outputs};
 
 /// The least ratio of a checkpoint interval to the duration of the rewrite before it.
 const CHECKPOINT_DUTY: f64 = 10.0;
@@ -50,7 +51,7 @@ impl Recorder {
         every: Duration,
     ) -> Result<Self, Error> {
         Ok(Recorder {
-            journal: Journal::open(&journal_dir(out_dir))?,
+            journal: Journal::open(&RunDir::new(out_dir).journal())?,
             out_dir: out_dir.to_owned(),
             manifest,
             snapshot_cells,
@@ -76,7 +77,7 @@ impl Recorder {
         if status == RunStatus::Complete {
             manifest.outputs = digests(&self.out_dir)?;
         }
-        manifest.write(&self.out_dir.join("manifest.json"))
+        manifest.write(&RunDir::new(&self.out_dir).manifest())
     }
 
     /// The index of the lives committed, sorted by id.
@@ -128,7 +129,7 @@ impl Recorder {
 /// writes each file beside its old copy, so it needs room for the largest new file: at most this
 /// one, grown by what the lives since the last write add, which [`Archive::output_bytes`] bounds.
 fn largest_output(out_dir: &Path) -> Result<u64, Error> {
-    let sizes = output_files(out_dir)?.into_iter().filter_map(|n| std::fs::metadata(out_dir.join(n)).ok());
+    let sizes = RunDir::new(out_dir).output_files()?.into_iter().filter_map(|n| std::fs::metadata(out_dir.join(n)).ok());
     Ok(sizes.map(|m| m.len()).max().unwrap_or(0))
 }
 
@@ -173,7 +174,6 @@ mod tests {
     use crate::cell::parameters::Physics;
     use crate::cell::pipeline::Protocell;
     use crate::population::{Agent, Retired};
-    use crate::record::archive::spill_path;
     use crate::scenario::Scenario;
 
     /// A life that ends while a write holds the archive is committed at once, without waiting for
@@ -185,7 +185,7 @@ mod tests {
         let settings = Settings { end_step: 1, sample_every: 1, snapshot_every: 1, frames: None };
         let life =
             |k| CellTask { cell: Protocell::founder(&physics, 1, k), settings: &settings }.retire(Retired::SampledOut);
-        let archive = Archive::new(vec![Journal::open(&journal_dir(dir.path())).unwrap()], &spill_path(dir.path()));
+        let archive = Archive::new(vec![Journal::open(&RunDir::new(dir.path()).journal()).unwrap()], &RunDir::new(dir.path()).spill());
         let manifest = Manifest::new("test".into(), "test", "test.toml", "", 1, 1);
         let recorder = Recorder::new(dir.path(), manifest, 0, archive.unwrap(), Duration::from_secs(30)).unwrap();
         let none: &[Followed<CellTask>] = &[];

@@ -14,6 +14,7 @@ use crate::cell::rows::{DivisionRow, TimeseriesRow};
 use crate::error::Error;
 use crate::output::atomic::write_atomic;
 use crate::output::digest::digest;
+use crate::output::layout::RunDir;
 use crate::output::mcap::{write_mcap, EventRecord, Level, McapContent, Metadata, Stream, MCAP_SNAPSHOT_CELLS};
 use crate::output::pictures::fields_picture;
 use crate::output::table::write_parquet_groups;
@@ -57,7 +58,7 @@ pub fn write_outputs(
         by_order
     };
     let by_order = listing();
-    table("cells.parquet", cells(&[]), &mut |put| {
+    table(RunDir::CELLS, cells(&[]), &mut |put| {
         by_order.chunks(ROWS_PER_GROUP).try_for_each(|c| {
             let records = c.iter().map(|&k| archive.record(k as usize)).collect::<Result<Vec<_>, _>>()?;
             put(cells(&records.iter().collect::<Vec<_>>()))
@@ -70,7 +71,7 @@ pub fn write_outputs(
         divided.push((at, k as u32));
     }
     divided.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(entries[a.1 as usize].id.cmp(&entries[b.1 as usize].id)));
-    table("divisions.parquet", divisions(&[]), &mut |put| {
+    table(RunDir::DIVISIONS, divisions(&[]), &mut |put| {
         divided.chunks(ROWS_PER_GROUP).try_for_each(|c| {
             let rows: Vec<DivisionRow> =
                 c.iter().filter_map(|&(_, k)| archive.division(k as usize).transpose()).collect::<Result<_, _>>()?;
@@ -79,13 +80,13 @@ pub fn write_outputs(
     })?;
     drop((by_order, divided));
     let mut pictures = Vec::new();
-    table("timeseries.parquet", timeseries(&[]), &mut |put| {
+    table(RunDir::TIMESERIES, timeseries(&[]), &mut |put| {
         pictures = timeseries_and_pictures(out_dir, archive, put)?;
         Ok(())
     })?;
     // An earlier checkpoint's picture that this write does not replace (one cell then, several now).
-    let stale = |n: &String| n.starts_with(PICTURES_DIR) && !pictures.contains(n);
-    for stale in output_files(out_dir)?.into_iter().filter(stale) {
+    let stale = |n: &String| n.starts_with(RunDir::PICTURES) && !pictures.contains(n);
+    for stale in RunDir::new(out_dir).output_files()?.into_iter().filter(stale) {
         let path = out_dir.join(&stale);
         std::fs::remove_file(&path).map_err(|e| Error::Path { path, reason: format!("cannot remove: {e}") })?;
     }
@@ -115,7 +116,7 @@ pub fn write_outputs(
     text("lineage_alife.csv", &|w, label| tree.alife_csv(w, label))?;
     drop(tree);
     // run.mcap is written last (before manifest.json), with the manifest the run is about to write.
-    write_run_mcap(&out_dir.join("run.mcap"), archive, manifest, snapshot_cells)
+    write_run_mcap(&out_dir.join(RunDir::MCAP), archive, manifest, snapshot_cells)
 }
 
 /// Writes one row group of a table.
@@ -127,7 +128,7 @@ fn timeseries_and_pictures(out_dir: &Path, archive: &Archive, put: &mut Put) -> 
     let finals = archive.entries().iter().filter(|e| e.picture).count();
     let mut pictures = Vec::with_capacity(finals);
     if finals > 0 {
-        let dir = out_dir.join(PICTURES_DIR);
+        let dir = out_dir.join(RunDir::PICTURES);
         std::fs::create_dir_all(&dir)
             .map_err(|e| Error::Path { path: dir.clone(), reason: format!("cannot create the directory: {e}") })?;
     }
@@ -137,9 +138,9 @@ fn timeseries_and_pictures(out_dir: &Path, archive: &Archive, put: &mut Put) -> 
         if let Some(picture) = &life.final_picture {
             let id = life.record.cell_id;
             let name = if finals == 1 {
-                format!("{PICTURES_DIR}/final_fields.png")
+                format!("{}/final_fields.png", RunDir::PICTURES)
             } else {
-                format!("{PICTURES_DIR}/final_fields_cell{id:06}.png")
+                format!("{}/final_fields_cell{id:06}.png", RunDir::PICTURES)
             };
             fields_picture(picture).save_png(&out_dir.join(&name))?;
             pictures.push(name);
@@ -158,52 +159,10 @@ fn timeseries_and_pictures(out_dir: &Path, archive: &Archive, put: &mut Put) -> 
     Ok(pictures)
 }
 
-/// The output files in `dir` (tables, MCAP, lineage files, final pictures and frames), by path
-/// relative to it, sorted: what a complete run's manifest holds digests of. Not the manifest itself,
-/// the journal or the lock.
-pub fn output_files(dir: &Path) -> Result<Vec<String>, Error> {
-    let list = |d: &Path| -> Result<Vec<String>, Error> {
-        let entries = std::fs::read_dir(d).map_err(|e| Error::Path { path: d.to_owned(), reason: e.to_string() })?;
-        Ok(entries.filter_map(|e| e.ok()).map(|e| e.file_name().to_string_lossy().into_owned()).collect())
-    };
-    let mut files: Vec<String> = list(dir)?.into_iter().filter(|n| is_output(n)).collect();
-    for folder in [PICTURES_DIR, FRAMES_DIR] {
-        if dir.join(folder).is_dir() {
-            let pngs = list(&dir.join(folder))?.into_iter().filter(|n| n.ends_with(".png"));
-            files.extend(pngs.map(|n| format!("{folder}/{n}")));
-        }
-    }
-    files.sort();
-    Ok(files)
-}
-
 /// The content digest ([`crate::output::digest`]) of every output file in `dir`, by relative path.
 pub fn digests(dir: &Path) -> Result<BTreeMap<String, String>, Error> {
-    output_files(dir)?.into_iter().map(|name| Ok((name.clone(), digest(&dir.join(&name))?))).collect()
+    RunDir::new(dir).output_files()?.into_iter().map(|name| Ok((name.clone(), digest(&dir.join(&name))?))).collect()
 }
-
-/// Whether `name`, at the top of a run directory, is a file [`write_outputs`] writes (completed,
-/// not a temporary).
-pub fn is_output(name: &str) -> bool {
-    OUTPUT_FILES.contains(&name)
-}
-
-/// The folder of the pictures of the cells alive at the end of the run.
-pub const PICTURES_DIR: &str = "pictures";
-
-/// The folder of the PNG frames written at every snapshot interval, when asked for.
-pub const FRAMES_DIR: &str = "frames";
-
-/// The files every write of the outputs produces.
-pub const OUTPUT_FILES: [&str; 7] = [
-    "cells.parquet",
-    "divisions.parquet",
-    "timeseries.parquet",
-    "run.mcap",
-    "lineage.nwk",
-    "lineage.dot",
-    "lineage_alife.csv",
-];
 
 fn ns(t: f64) -> u64 {
     (t * 1e9).round() as u64

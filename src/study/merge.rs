@@ -10,8 +10,9 @@ use crate::output::atomic::write_bytes;
 use crate::output::manifest::{PriorRun, RunStatus};
 use crate::output::{DirLock, Manifest};
 use crate::population::share::Share;
-use crate::record::archive::{journal_dir, Archive};
-use crate::record::write::{digests, write_outputs, FRAMES_DIR};
+use crate::output::layout::RunDir;
+use crate::record::archive::Archive;
+use crate::record::write::{digests, write_outputs};
 use crate::scenario::Scenario;
 
 /// What a merge joined.
@@ -69,7 +70,7 @@ pub fn merge(dir: &Path, command: String) -> Result<Merged, Error> {
         first.get_or_insert(r);
     }
     let r = first.expect("at least one share");
-    let journals: Vec<PathBuf> = found.iter().map(|(_, path)| journal_dir(path)).collect();
+    let journals: Vec<PathBuf> = found.iter().map(|(_, path)| RunDir::new(path).journal()).collect();
     let archive = Archive::read(&journals, &dir.join(format!(".merge.spill.partial-{}", std::process::id())))?;
     let ids = |w: &[crate::record::archive::Entry]| (w[0].id, w[1].id);
     if let Some((id, _)) = archive.entries().windows(2).map(ids).find(|(a, b)| a == b) {
@@ -82,15 +83,15 @@ pub fn merge(dir: &Path, command: String) -> Result<Merged, Error> {
     manifest.finish(RunStatus::Complete);
     write_outputs(dir, &archive, &manifest, scenario.output.snapshot_cells as usize)?;
     manifest.outputs = digests(dir)?;
-    manifest.write(&dir.join("manifest.json"))?;
+    manifest.write(&RunDir::new(dir).manifest())?;
     Ok(Merged { tasks: found.len(), cells: archive.entries().len() })
 }
 
 /// Copies the share's PNG frames into `dir/frames`.
 fn copy_frames(share: &Path, dir: &Path) -> Result<(), Error> {
-    let from = share.join(FRAMES_DIR);
+    let from = RunDir::new(share).frames();
     let Ok(entries) = std::fs::read_dir(&from) else { return Ok(()) };
-    let to = dir.join(FRAMES_DIR);
+    let to = RunDir::new(dir).frames();
     std::fs::create_dir_all(&to).map_err(|e| refuse(&to, e.to_string()))?;
     for e in entries.filter_map(|e| e.ok()) {
         let bytes = std::fs::read(e.path()).map_err(|err| refuse(&e.path(), err.to_string()))?;

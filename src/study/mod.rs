@@ -4,6 +4,7 @@
 pub mod bench;
 pub mod merge;
 pub mod reproduce;
+pub mod request;
 pub mod run;
 pub mod stats;
 pub mod sweep;

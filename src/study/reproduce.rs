@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use crate::error::Error;
 use crate::output::digest::{difference, digest};
 use crate::output::manifest::{PriorRun, RunStatus};
-use crate::record::write::output_files;
+use crate::output::layout::RunDir;
 use crate::scenario::Scenario;
 use crate::study::run::{run, RunOptions};
 
@@ -94,8 +94,8 @@ pub fn reproduce(dir: &Path, opts: &Options) -> Result<Report, Error> {
     run(&scenario, &options)?;
 
     let theirs: Vec<String> =
-        if opts.hashes_only { recorded.outputs.keys().cloned().collect() } else { output_files(dir)? };
-    let ours = output_files(&rerun)?;
+        if opts.hashes_only { recorded.outputs.keys().cloned().collect() } else { RunDir::new(dir).output_files()? };
+    let ours = RunDir::new(&rerun).output_files()?;
     let mut names: Vec<&String> = theirs.iter().chain(&ours).collect();
     names.sort();
     names.dedup();

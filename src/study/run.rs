@@ -17,14 +17,13 @@ use crate::cell::rows::{CellRecord, DivisionRow};
 use crate::error::Error;
 use crate::output::frames::{draw, FrameQueue};
 use crate::output::journal::Journal;
-use crate::output::lock::LOCK_FILE;
 use crate::output::manifest::{PriorRun, RunStatus};
 use crate::output::{DirLock, Manifest};
 use crate::population::share::Share;
 use crate::population::{schedule, Followed, Policy, Progress};
-use crate::record::archive::{journal_dir, spill_path, Archive, FollowedState};
+use crate::output::layout::RunDir;
+use crate::record::archive::{Archive, FollowedState};
 use crate::record::recorder::Recorder;
-use crate::record::write::{is_output, FRAMES_DIR, PICTURES_DIR};
 use crate::scenario::{PopulationMode, Scenario};
 
 /// Wall time between two rewrites of the output files during a run, by default.
@@ -99,7 +98,7 @@ fn prepare_out_dir(dir: &Path, force: bool) -> Result<(), Error> {
         let names: Vec<String> = entries
             .filter_map(|e| e.ok())
             .map(|e| e.file_name().to_string_lossy().into())
-            .filter(|n| n != LOCK_FILE)
+            .filter(|n| n != RunDir::LOCK)
             .collect();
         if !names.is_empty() && !force {
             return Err(path_error(
@@ -109,13 +108,12 @@ fn prepare_out_dir(dir: &Path, force: bool) -> Result<(), Error> {
         }
         for name in names {
             let p = dir.join(&name);
-            let own = is_output(&name) || name == "manifest.json" || name.contains(".partial-");
-            let removed = if [FRAMES_DIR, PICTURES_DIR, "journal"].contains(&name.as_str()) {
-                std::fs::remove_dir_all(&p)
-            } else if own {
-                std::fs::remove_file(&p)
-            } else {
+            let removed = if !RunDir::is_run_entry(&name) {
                 Ok(())
+            } else if p.is_dir() {
+                std::fs::remove_dir_all(&p)
+            } else {
+                std::fs::remove_file(&p)
             };
             removed.map_err(|e| path_error(&p, format!("cannot remove the earlier run's file: {e}")))?;
         }
@@ -138,7 +136,7 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, Error> 
     let threads = opts.threads.max(1);
     let mut manifest = Manifest::new(opts.command.clone(), &scenario.meta.name, &src.file, &src.text, seed, threads);
     manifest.frames = opts.frames.unwrap_or(scenario.population.mode == PopulationMode::Lineage);
-    let archive = Archive::new(vec![Journal::open(&journal_dir(&out_dir))?], &spill_path(&out_dir))?;
+    let archive = Archive::new(vec![Journal::open(&RunDir::new(&out_dir).journal())?], &RunDir::new(&out_dir).spill())?;
     execute(scenario, &out_dir, manifest, archive, Vec::new(), opts)
 }
 
@@ -150,10 +148,10 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<RunSummary, Error> {
     let _lock = DirLock::acquire(dir)?;
     let (file, scenario_text, seed) = (old.scenario_file, old.scenario_text, old.seed);
     let scenario = Scenario::from_toml(&scenario_text, &file).map_err(Error::from)?;
-    if !journal_dir(dir).is_dir() {
+    if !RunDir::new(dir).journal().is_dir() {
         return Err(path_error(dir, "has no journal to resume from"));
     }
-    let archive = Archive::read(&[journal_dir(dir)], &spill_path(dir))?;
+    let archive = Archive::read(&[RunDir::new(dir).journal()], &RunDir::new(dir).spill())?;
     let waiting = archive.waiting()?;
     let done = archive.entries().len();
     let threads = opts.threads.max(1);
@@ -173,7 +171,7 @@ fn execute(
     waiting: Vec<FollowedState>,
     opts: &RunOptions,
 ) -> Result<RunSummary, Error> {
-    let frames_dir = manifest.frames.then(|| out_dir.join(FRAMES_DIR));
+    let frames_dir = manifest.frames.then(|| RunDir::new(out_dir).frames());
     if let Some(d) = &frames_dir {
         std::fs::create_dir_all(d).map_err(|e| path_error(d, format!("cannot create the directory: {e}")))?;
     }

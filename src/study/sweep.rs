@@ -7,38 +7,34 @@
 
 use std::path::{Path, PathBuf};
 
-use serde::Serialize;
-
 use crate::error::{Error, Invalid, ScenarioError};
-use crate::output::atomic::write_bytes;
+use crate::output::layout::{AxisListing, RunDir, SweepDir, SweepHeader, SweepListing, TaskListing};
 use crate::output::manifest::{PriorRun, RunStatus};
+use crate::population::share::Share;
 use crate::population::splitmix::mix;
 use crate::scenario::{Scenario, DEFAULT_FILE, DEFAULT_TOML};
 use crate::study::run::{resume, run, RunOptions};
 
 /// One axis: a scenario key (`table.key`) and its values, in the order given. Axes are taken in the
 /// order of their keys (sorted).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Axis {
     pub key: String,
     /// The partition column: the key's last part.
     pub column: String,
     pub values: Vec<String>,
-    #[serde(skip)]
     raw: Vec<toml::Value>,
 }
 
 /// A validated sweep file.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Sweep {
     pub name: String,
     pub file: String,
     pub seed: u64,
     pub replicates: u32,
     pub axes: Vec<Axis>,
-    #[serde(skip)]
     base: toml::Table,
-    #[serde(skip)]
     base_file: String,
 }
 
@@ -240,32 +236,30 @@ fn status(dir: &Path) -> Option<RunStatus> {
 }
 
 /// Runs task `task` modulo `tasks` of `sweep` into `out`.
-pub fn run_share(sweep: &Sweep, out: &Path, task: usize, tasks: usize, threads: usize) -> Result<SweepSummary, Error> {
-    if tasks == 0 || task >= tasks {
-        return Err(Error::Usage {
-            flag: "--task".into(),
-            reason: format!("task {task} of {tasks}: need 0 <= task < tasks"),
-        });
-    }
-    std::fs::create_dir_all(out).map_err(|e| Error::Path { path: out.to_owned(), reason: e.to_string() })?;
+pub fn run_share(sweep: &Sweep, out: &Path, share: Share, threads: usize) -> Result<SweepSummary, Error> {
     let all = sweep.tasks()?;
-    let listing = serde_json::json!({
-        "sweep": sweep,
-        "tasks": all.iter().map(|t| serde_json::json!({
-            "index": t.index, "dir": t.dir, "replicate": t.replicate, "seed": t.seed,
-            "point": t.point.iter().map(|(k, v)| (k.clone(), serde_json::Value::String(v.clone())))
-                .collect::<serde_json::Map<_, _>>(),
-        })).collect::<Vec<_>>(),
-    });
-    write_bytes(&out.join("sweep.json"), serde_json::to_string_pretty(&listing).expect("json").as_bytes())?;
+    let listing = SweepListing {
+        sweep: SweepHeader {
+            axes: sweep.axes.iter().map(|a| AxisListing { column: a.column.clone(), key: a.key.clone(), values: a.values.clone() }).collect(),
+            file: sweep.file.clone(),
+            name: sweep.name.clone(),
+            replicates: sweep.replicates,
+            seed: sweep.seed,
+        },
+        tasks: all
+            .iter()
+            .map(|t| TaskListing { dir: t.dir.clone(), index: t.index, point: t.point.iter().cloned().collect(), replicate: t.replicate, seed: t.seed })
+            .collect(),
+    };
+    let sweep_dir = SweepDir::create(out, &listing)?;
     let mut summary = SweepSummary { total: all.len(), ..Default::default() };
-    for t in all.into_iter().filter(|t| t.index % tasks == task) {
+    for (t, entry) in all.into_iter().zip(&listing.tasks).filter(|(t, _)| share.takes_index(t.index)) {
         summary.mine += 1;
-        let dir = out.join(&t.dir);
+        let dir = sweep_dir.task(entry).root().to_owned();
         let opts = RunOptions { out_dir: Some(dir.clone()), seed: Some(t.seed), threads, ..Default::default() };
         match status(&dir) {
             Some(RunStatus::Complete) => summary.skipped += 1,
-            Some(_) if dir.join("journal").is_dir() => {
+            Some(_) if RunDir::new(&dir).journal().is_dir() => {
                 resume(&dir, &opts)?;
                 summary.resumed += 1;
             }

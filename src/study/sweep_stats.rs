@@ -2,47 +2,32 @@
 //! with polars. Reliability is the fraction of ended cycles (cells that divided, ruptured, stalled,
 //! went extinct or were quarantined) that ended in a division.
 
-use std::path::{Path, PathBuf};
+use std::collections::BTreeMap;
+use std::path::Path;
 
 use polars::prelude::*;
 
 use crate::cell::fate::Fate;
 use crate::error::Error;
+use crate::output::layout::{RunDir, SweepDir, TaskListing};
 use crate::output::manifest::{PriorRun, RunStatus};
-use crate::study::stats::{from_tables, polars_error, read, Options};
+use crate::study::stats::{from_tables, polars_error, read, Options, Stats};
 
-/// Whether `dir` holds a sweep (its `sweep.json`).
-pub fn is_sweep(dir: &Path) -> bool {
-    dir.join("sweep.json").is_file()
-}
+/// A sweep's point: partition column → value.
+pub type Point = BTreeMap<String, String>;
 
-/// A complete task of the sweep: its point (axis key → value), replicate and directory.
-struct Task {
-    point: Vec<(String, String)>,
-    replicate: u32,
-    dir: PathBuf,
-}
-
-/// The complete tasks of the sweep in `dir`, in sweep order.
-fn tasks(dir: &Path) -> Result<Vec<Task>, Error> {
-    let path = dir.join("sweep.json");
-    let text = std::fs::read_to_string(&path).map_err(|e| Error::Path { path: path.clone(), reason: e.to_string() })?;
-    let v: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| Error::Path { path: path.clone(), reason: e.to_string() })?;
-    let tasks = v["tasks"].as_array().ok_or_else(|| Error::Path { path: path.clone(), reason: "no tasks".into() })?;
-    let out: Vec<Task> = tasks
-        .iter()
-        .map(|t| Task {
-            point: t["point"]
-                .as_object()
-                .into_iter()
-                .flatten()
-                .map(|(k, value)| (k.clone(), value.as_str().unwrap_or_default().to_owned()))
-                .collect(),
-            replicate: t["replicate"].as_u64().unwrap_or(0) as u32,
-            dir: dir.join(t["dir"].as_str().unwrap_or_default()),
+/// The complete tasks of the sweep in `dir`, in sweep order, with their run directories.
+fn tasks(dir: &Path) -> Result<Vec<(TaskListing, RunDir)>, Error> {
+    let sweep = SweepDir::open(dir)?;
+    let out: Vec<(TaskListing, RunDir)> = sweep
+        .listing()?
+        .tasks
+        .into_iter()
+        .map(|t| {
+            let run = sweep.task(&t);
+            (t, run)
         })
-        .filter(|t| t.dir.join("cells.parquet").is_file() && complete(&t.dir))
+        .filter(|(_, run)| run.file(RunDir::CELLS).is_file() && complete(run))
         .collect();
     if out.is_empty() {
         return Err(Error::Path { path: dir.to_owned(), reason: "no complete task yet".into() });
@@ -51,7 +36,7 @@ fn tasks(dir: &Path) -> Result<Vec<Task>, Error> {
 }
 
 /// Literal columns naming a point (numbers as f64) and `replicate`.
-fn point_columns(lf: LazyFrame, point: &[(String, String)], replicate: Option<u32>) -> LazyFrame {
+fn point_columns(lf: LazyFrame, point: &Point, replicate: Option<u32>) -> LazyFrame {
     let mut lf = lf;
     for (k, s) in point {
         lf = lf.with_column(match s.parse::<f64>() {
@@ -66,12 +51,13 @@ fn point_columns(lf: LazyFrame, point: &[(String, String)], replicate: Option<u3
 }
 
 /// Table `name` of the given tasks, concatenated, with `replicate` and (optionally) the axis columns.
-fn merged(tasks: &[&Task], name: &str, with_point: bool) -> Result<DataFrame, Error> {
+fn merged(tasks: &[&(TaskListing, RunDir)], name: &str, with_point: bool) -> Result<DataFrame, Error> {
+    let none = Point::new();
     let frames = tasks
         .iter()
-        .map(|t| {
-            let point: &[(String, String)] = if with_point { &t.point } else { &[] };
-            Ok(point_columns(read(&t.dir, name)?.lazy(), point, Some(t.replicate)))
+        .map(|(t, run)| {
+            let point = if with_point { &t.point } else { &none };
+            Ok(point_columns(read(run.root(), name)?.lazy(), point, Some(t.replicate)))
         })
         .collect::<Result<Vec<_>, Error>>()?;
     concat(frames, UnionArgs::default()).and_then(|lf| lf.collect()).map_err(polars_error)
@@ -79,26 +65,35 @@ fn merged(tasks: &[&Task], name: &str, with_point: bool) -> Result<DataFrame, Er
 
 /// The cells of every complete task, with one column per axis (numbers as f64) and `replicate`.
 pub fn merged_cells(dir: &Path) -> Result<DataFrame, Error> {
-    merged(&tasks(dir)?.iter().collect::<Vec<_>>(), "cells.parquet", true)
+    merged(&tasks(dir)?.iter().collect::<Vec<_>>(), RunDir::CELLS, true)
 }
 
-/// Every figure of [`crate::study::stats`] per point (replicates' founder trees pooled), as a tidy table:
-/// the axis columns, then key, estimate, lo, hi, n, method.
-pub fn measures(dir: &Path, options: Options) -> Result<DataFrame, Error> {
+/// Every figure of [`crate::study::stats`] per point, the replicates' founder trees pooled, in sweep
+/// order.
+pub fn point_stats(dir: &Path, options: Options) -> Result<Vec<(Point, Stats)>, Error> {
     let tasks = tasks(dir)?;
-    let mut points: Vec<&Vec<(String, String)>> = Vec::new();
-    for t in &tasks {
+    let mut points: Vec<&Point> = Vec::new();
+    for (t, _) in &tasks {
         if !points.contains(&&t.point) {
             points.push(&t.point);
         }
     }
+    points
+        .into_iter()
+        .map(|point| {
+            let of: Vec<&(TaskListing, RunDir)> = tasks.iter().filter(|(t, _)| &t.point == point).collect();
+            let (cells, divisions) = (merged(&of, RunDir::CELLS, false)?, merged(&of, RunDir::DIVISIONS, false)?);
+            Ok((point.clone(), from_tables(&cells, &divisions, options)?))
+        })
+        .collect()
+}
+
+/// [`point_stats`] as a tidy table: the axis columns, then key, estimate, lo, hi, n, method.
+pub fn measures(dir: &Path, options: Options) -> Result<DataFrame, Error> {
     let mut frames = Vec::new();
-    for point in points {
-        let of: Vec<&Task> = tasks.iter().filter(|t| &t.point == point).collect();
-        let st =
-            from_tables(&merged(&of, "cells.parquet", false)?, &merged(&of, "divisions.parquet", false)?, options)?;
+    for (point, st) in point_stats(dir, options)? {
         let (_, measures) = st.frames().map_err(polars_error)?.swap_remove(0);
-        frames.push(point_columns(measures.lazy(), point, None));
+        frames.push(point_columns(measures.lazy(), &point, None));
     }
     concat(frames, UnionArgs::default()).and_then(|lf| lf.collect()).map_err(polars_error)
 }
@@ -112,23 +107,13 @@ pub fn tables(dir: &Path, options: Options) -> Result<Vec<(&'static str, DataFra
     ])
 }
 
-fn complete(dir: &Path) -> bool {
-    PriorRun::read(dir).is_ok_and(|r| r.status == RunStatus::Complete)
+fn complete(run: &RunDir) -> bool {
+    PriorRun::read(run.root()).is_ok_and(|r| r.status == RunStatus::Complete)
 }
 
 /// The axis columns of a sweep, in order.
 fn axes(dir: &Path) -> Result<Vec<String>, Error> {
-    let path = dir.join("sweep.json");
-    let unreadable =
-        |e: &dyn std::fmt::Display| Error::Path { path: path.clone(), reason: format!("cannot read: {e}") };
-    let text = std::fs::read_to_string(&path).map_err(|e| unreadable(&e))?;
-    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| unreadable(&e))?;
-    Ok(v["sweep"]["axes"]
-        .as_array()
-        .into_iter()
-        .flatten()
-        .filter_map(|a| a["column"].as_str().map(str::to_owned))
-        .collect())
+    Ok(SweepDir::open(dir)?.listing()?.sweep.axes.into_iter().map(|a| a.column).collect())
 }
 
 /// Lineage survival per point and generation: the fraction of founders (over all replicates) with a

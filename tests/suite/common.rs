@@ -1,6 +1,7 @@
 //! Helpers shared by the tests.
 
 use protocell::cell::pipeline::{Physics, Protocell};
+use protocell::output::layout::RunDir;
 use protocell::Scenario;
 
 /// The Fig. 3 scenario file, with extra TOML appended (later keys of a table must not repeat).
@@ -65,7 +66,8 @@ pub fn worst(errors: impl IntoIterator<Item = f64>) -> f64 {
 #[test]
 fn the_extremes_of_errors_see_a_nan() {
     assert_eq!(worst([1e-14, 3e-13, 2e-14]), 3e-13);
-    assert!(worst([1e-14, f64::NAN, 2e-14]).is_nan() && !(worst([f64::NAN]) <= 1e-12), "a NaN fails a bound");
+    let within = |x: f64| matches!(x.partial_cmp(&1e-12), Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal));
+    assert!(worst([1e-14, f64::NAN, 2e-14]).is_nan() && !within(worst([f64::NAN])), "a NaN fails a bound");
     assert!(min_nan(0.5, f64::NAN).is_nan() && max_nan(f64::NAN, 0.5).is_nan());
     assert_eq!((min_nan(0.5, 0.25), max_nan(0.5, 0.25)), (0.25, 0.5));
 }
@@ -94,8 +96,8 @@ pub fn messages(dir: &std::path::Path) -> Vec<(String, u64, Vec<u8>)> {
 /// messages, lineage files, pictures), as `protocell reproduce` compares them.
 pub fn same_outputs(a: &std::path::Path, b: &std::path::Path, what: &str) {
     use protocell::output::digest::difference;
-    let files = protocell::record::write::output_files(a).unwrap();
-    assert_eq!(files, protocell::record::write::output_files(b).unwrap(), "{what}: the same files");
+    let files = RunDir::new(a).output_files().unwrap();
+    assert_eq!(files, RunDir::new(b).output_files().unwrap(), "{what}: the same files");
     for f in files {
         assert_eq!(difference(&a.join(&f), &b.join(&f)).unwrap(), None, "{what}: {f} differs");
     }

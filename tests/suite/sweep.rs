@@ -1,5 +1,6 @@
 //! Sweeps: the same sweep run as one task and as four gives the same merged results; complete tasks
-//! are skipped on rerun; a bad axis names the file and key.
+//! are skipped on rerun; `stats --json` gives every point's statistics; a bad axis names the file
+//! and key.
 
 use std::path::Path;
 use std::process::Command;
@@ -52,6 +53,18 @@ fn one_task_and_four_tasks_give_the_same_merged_results() {
     for name in ["cells.parquet", "divisions.parquet", "timeseries.parquet"] {
         assert!(parquet(&one.join(&task).join(name)).equals_missing(&parquet(&four.join(&task).join(name))), "{name}");
     }
+    // `--json`: every point's statistics, their divisions summing to the reliability table's.
+    let out = Command::new(BIN).args(["stats", one.to_str().unwrap(), "--json", "--resamples", "20"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let points = json["points"].as_array().unwrap();
+    assert_eq!(points.len(), 4, "{json}");
+    assert!(points.iter().all(|p| p["point"]["k3"].is_string() && p["point"]["doubling_time_s"].is_string()));
+    let divisions: u64 = points.iter().map(|p| p["stats"]["divisions"].as_u64().unwrap()).sum();
+    let table = a.column("divided").unwrap().cast(&polars::prelude::DataType::UInt64).unwrap();
+    let counts = table.u64().unwrap();
+    let in_table: u64 = (0..counts.len()).filter_map(|k| counts.get(k)).sum();
+    assert_eq!(divisions, in_table, "JSON and reliability.parquet count the same divisions");
     let again = sweep(&[f, "--out", one.to_str().unwrap()]);
     assert!(String::from_utf8_lossy(&again.stdout).contains("8 already complete"), "{:?}", again);
 }

@@ -106,7 +106,7 @@ pub fn rd_throughput(n: usize, min_seconds: f64) -> f64 {
 }
 
 /// A founder's first cycle, timed.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize)]
 pub struct CycleBench {
     /// Wall time of the full steps, s.
     pub wall_s: f64,

@@ -13,7 +13,8 @@ use crate::error::Error;
 use crate::output::journal::Journal;
 use crate::output::Manifest;
 use crate::population::splitmix::mix;
-use crate::record::archive::{journal_dir, spill_path, Archive, UnitRef};
+use crate::output::layout::RunDir;
+use crate::record::archive::{Archive, UnitRef};
 use crate::record::write::write_outputs;
 use crate::scenario::Scenario;
 use crate::study::run::{run, RunOptions};
@@ -65,7 +66,7 @@ pub fn output_throughput(recorded: usize, dir: &Path) -> Result<OutputBench, Err
     let source = run(&scenario, &opts)?;
     let lives = (0..source.archive.entries().len()).map(|k| source.archive.life(k)).collect::<Result<Vec<_>, _>>()?;
     let out = dir.join("copies");
-    let journal = Journal::open(&journal_dir(&out))?;
+    let journal = Journal::open(&RunDir::new(&out).journal())?;
     for (k, life) in lives.iter().cycle().take(recorded).enumerate() {
         let copy = relabel(life, (k / lives.len()) as u64, source.t_end_s);
         let id = copy.record.cell_id;
@@ -74,7 +75,7 @@ pub fn output_throughput(recorded: usize, dir: &Path) -> Result<OutputBench, Err
     drop(lives);
     let rss_before_bytes = memory::reset_peak();
     let start = Instant::now();
-    let archive = Archive::read(&[journal_dir(&out)], &spill_path(&out))?;
+    let archive = Archive::read(&[RunDir::new(&out).journal()], &RunDir::new(&out).spill())?;
     let manifest = Manifest::new("bench --outputs".into(), "bench_outputs", "", "", 0, 1);
     write_outputs(&out, &archive, &manifest, scenario.output.snapshot_cells as usize)?;
     let write_s = start.elapsed().as_secs_f64();
@@ -86,7 +87,7 @@ pub fn output_throughput(recorded: usize, dir: &Path) -> Result<OutputBench, Err
     Ok(OutputBench {
         recorded: archive.entries().len(),
         write_s,
-        journal_bytes: size(&journal_dir(&out)),
+        journal_bytes: size(&RunDir::new(&out).journal()),
         output_bytes: size(&out),
         rss_before_bytes,
         rss_peak_bytes,

@@ -26,6 +26,7 @@ use serde::{Serialize, Serializer};
 
 use crate::cell::fate::Fate;
 use crate::error::Error;
+use crate::output::layout::RunDir;
 use interval::{draws, percentile, wilson, Interval};
 use measures::{counts, values, ENDED};
 use survival::{curves, extinction, Curve, Extinction};
@@ -154,7 +155,8 @@ pub(crate) fn polars_error(e: PolarsError) -> Error {
 
 /// The statistics of the run in `dir`.
 pub fn compute(dir: &Path, options: Options) -> Result<Stats, Error> {
-    from_tables(&read(dir, "cells.parquet")?, &read(dir, "divisions.parquet")?, options)
+    let run = RunDir::open(dir)?;
+    from_tables(&read(run.root(), RunDir::CELLS)?, &read(run.root(), RunDir::DIVISIONS)?, options)
 }
 
 /// The statistics of `cells` and `divisions` tables (a `replicate` column separates runs).
