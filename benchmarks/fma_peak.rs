@@ -1,7 +1,7 @@
-//! The machine's vector FMA throughput on one core, for the bound in docs/performance.md.
-//! `rustc -O benchmarks/fma_peak.rs -o /tmp/fma_peak && taskset -c 1 /tmp/fma_peak` (x86-64 with FMA:
-//! 512-bit FMAs where the core has AVX-512F, 256-bit ones where it has AVX2, the widths the kernel
-//! is compiled for).
+//! The machine's vector FMA throughput on one core, for the bound in docs/performance.md. `rustc -O
+//! benchmarks/fma_peak.rs -o /tmp/fma_peak && taskset -c 1 /tmp/fma_peak` (x86-64 with FMA: 512-bit
+//! FMAs where the core has AVX-512F, 256-bit ones where it has AVX2, the widths the kernel is
+//! compiled for).
 use std::arch::x86_64::*;
 use std::time::Instant;
 

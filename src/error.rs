@@ -33,7 +33,12 @@ impl Invalid {
     }
 
     pub fn in_file(self, file: &str) -> ScenarioError {
-        ScenarioError::Invalid { file: file.to_owned(), key: self.key, value: self.value, reason: self.reason }
+        ScenarioError::Invalid {
+            file: file.to_owned(),
+            key: self.key,
+            value: self.value,
+            reason: self.reason,
+        }
     }
 }
 
@@ -59,7 +64,8 @@ pub enum Error {
     /// The Parquet encoder failed.
     #[error("{path}: cannot encode Parquet: {message}")]
     Parquet { path: PathBuf, message: String },
-    /// The scenario's chemistry has no positive homogeneous steady state (`dispersion`). Exit code 2.
+    /// The scenario's chemistry has no positive homogeneous steady state (`dispersion`). Exit code
+    /// 2.
     #[error("{file}: the chemistry has no homogeneous steady state with both morphogens positive")]
     NoSteadyState { file: String },
     /// Not enough free disk space for the next write. Exit code 1; the journal is intact.
@@ -84,6 +90,12 @@ pub enum Error {
 impl Error {
     /// Whether the error is the user's input (exit code 2) rather than an internal failure (1).
     pub fn is_input(&self) -> bool {
-        matches!(self, Error::Input(_) | Error::Path { .. } | Error::Usage { .. } | Error::NoSteadyState { .. })
+        matches!(
+            self,
+            Error::Input(_)
+                | Error::Path { .. }
+                | Error::Usage { .. }
+                | Error::NoSteadyState { .. }
+        )
     }
 }

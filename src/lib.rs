@@ -1,9 +1,9 @@
 //! Turing protocells: vesicle self-reproduction through symmetry-breaking instabilities.
 //!
-//! A simulator of the model of J. Maciá and R. V. Solé. Each protocell is a 2D square lattice holding
-//! five species (precursors R1, R2, morphogens g1, g2, waste g0) inside a closed membrane contour.
-//! Equation numbers in the documentation are the paper's; `docs/model.md`
-//! fixes the choices the paper leaves open.
+//! A simulator of the model of J. Maciá and R. V. Solé. Each protocell is a 2D square lattice
+//! holding five species (precursors R1, R2, morphogens g1, g2, waste g0) inside a closed membrane
+//! contour. Equation numbers in the documentation are the paper's; `docs/model.md` fixes the
+//! choices the paper leaves open.
 //!
 //! Layers, each importing only from those before it: [`error`]; the generic scheduler
 //! ([`population`]); one module per physical process ([`physics`]); files and formats, which know

@@ -1,14 +1,14 @@
 //! The mass budget: the amount each process moves, accumulated step by step, so that conservation
-//! can be checked to round-off (docs/model.md §3). Interior amounts change only by supply, conversion,
-//! degradation and membrane flux; diffusion only moves material between interior sites.
+//! can be checked to round-off (docs/model.md §3). Interior amounts change only by supply,
+//! conversion, degradation and membrane flux; diffusion only moves material between interior sites.
 
 use crate::physics::fields::Fields;
 use crate::physics::kernel::Coefficients;
 use crate::physics::lattice::{Lattice, Masks};
 use crate::physics::transport::Exchange;
 
-/// A running sum with Neumaier compensation: adding many small step totals to a large total must not
-/// bias the budget by the accumulator's rounding.
+/// A running sum with Neumaier compensation: adding many small step totals to a large total must
+/// not bias the budget by the accumulator's rounding.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Sum {
     sum: f64,
@@ -18,7 +18,8 @@ pub struct Sum {
 impl Sum {
     pub fn add(&mut self, x: f64) {
         let t = self.sum + x;
-        self.compensation += if self.sum.abs() >= x.abs() { (self.sum - t) + x } else { (x - t) + self.sum };
+        self.compensation +=
+            if self.sum.abs() >= x.abs() { (self.sum - t) + x } else { (x - t) + self.sum };
         self.sum = t;
     }
 
@@ -43,14 +44,17 @@ impl Budget {
     pub fn net(&self) -> [f64; 5] {
         std::array::from_fn(|z| {
             let mut s = Sum::default();
-            for part in [&self.supply, &self.conversion, &self.degradation, &self.membrane, &self.noise] {
+            for part in
+                [&self.supply, &self.conversion, &self.degradation, &self.membrane, &self.noise]
+            {
                 s.add(part[z].value());
             }
             s.value()
         })
     }
 
-    /// Adds the amounts the kernel will move in one step of `dt` from `fields`, with the same terms.
+    /// Adds the amounts the kernel will move in one step of `dt` from `fields`, with the same
+    /// terms.
     pub fn record_step(
         &mut self,
         lattice: &Lattice,
@@ -73,7 +77,9 @@ impl Budget {
         }
         let w = dt * lattice.dx * lattice.dx;
         for (part, sums) in
-            [&mut self.supply, &mut self.conversion, &mut self.degradation, &mut self.membrane].into_iter().zip(step)
+            [&mut self.supply, &mut self.conversion, &mut self.degradation, &mut self.membrane]
+                .into_iter()
+                .zip(step)
         {
             for (acc, s) in part.iter_mut().zip(sums) {
                 acc.add(w * s);

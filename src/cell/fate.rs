@@ -41,8 +41,14 @@ impl Fate {
     ];
 
     /// The fates of simulated cells.
-    pub const SIMULATED: [Fate; 6] =
-        [Fate::Divided, Fate::Ruptured, Fate::Stalled, Fate::Extinct, Fate::Quarantined, Fate::Alive];
+    pub const SIMULATED: [Fate; 6] = [
+        Fate::Divided,
+        Fate::Ruptured,
+        Fate::Stalled,
+        Fate::Extinct,
+        Fate::Quarantined,
+        Fate::Alive,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -83,11 +89,19 @@ impl std::fmt::Display for Fate {
 /// `why` of its `/events` message, is its [`Display`](std::fmt::Display) form.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Ending {
-    /// A value of `species` that is not finite, or negative beyond round-off, at the site centred at
-    /// `at_um`, found at chemistry step `step` (time `time_s`). `dt_e` is dt times the membrane
+    /// A value of `species` that is not finite, or negative beyond round-off, at the site centred
+    /// at `at_um`, found at chemistry step `step` (time `time_s`). `dt_e` is dt times the membrane
     /// exchange rate of that species there, and `dt_e_max` its largest value on the membrane: the
     /// explicit membrane term keeps concentrations non-negative only while dt·E < 1.
-    Unphysical { species: Species, value_m: f64, at_um: (f64, f64), step: u64, time_s: f64, dt_e: f64, dt_e_max: f64 },
+    Unphysical {
+        species: Species,
+        value_m: f64,
+        at_um: (f64, f64),
+        step: u64,
+        time_s: f64,
+        dt_e: f64,
+        dt_e_max: f64,
+    },
     /// The contour's length outgrew what its area can hold: 4πA/L² fell below 0.05.
     Overstretched { length_um: f64, area_um2: f64, isoperimetric_ratio: f64 },
     /// The contour crossed itself between points `first` and `second`.
@@ -145,14 +159,22 @@ mod tests {
         let cases = [
             (Ending::NoDivision { age_s: 1500.4 }, Fate::Stalled, "no division after 1500 s"),
             (Ending::Extinct { amount_m_um2: 1.5e-4 }, Fate::Extinct, "g1 + g2 = 1.500e-4 M·µm²"),
-            (Ending::SelfIntersection { first: 3, second: 17 }, Fate::Ruptured, "contour crosses itself between points 3 and 17"),
+            (
+                Ending::SelfIntersection { first: 3, second: 17 },
+                Fate::Ruptured,
+                "contour crosses itself between points 3 and 17",
+            ),
             (
                 Ending::LatticeLimit { sites: 4_000_100, time_s: 812.25 },
                 Fate::Stalled,
                 "outgrew lattice.max_sites: 4000100 sites needed at t = 812.2 s",
             ),
             (
-                Ending::Overstretched { length_um: 40.0, area_um2: 5.0, isoperimetric_ratio: 0.0393 },
+                Ending::Overstretched {
+                    length_um: 40.0,
+                    area_um2: 5.0,
+                    isoperimetric_ratio: 0.0393,
+                },
                 Fate::Ruptured,
                 "length 40.00 µm outgrew area 5.00 µm² (4πA/L² = 0.039)",
             ),
@@ -181,7 +203,13 @@ mod tests {
         }
         assert_eq!(Fate::parse("sampled out"), None);
         let ended: Vec<Fate> = Fate::ALL.into_iter().filter(|f| f.is_ended()).collect();
-        assert_eq!(ended, [Fate::Divided, Fate::Ruptured, Fate::Stalled, Fate::Extinct, Fate::Quarantined]);
-        assert_eq!(Fate::SIMULATED.to_vec(), Fate::ALL.into_iter().filter(|f| f.is_simulated()).collect::<Vec<_>>());
+        assert_eq!(
+            ended,
+            [Fate::Divided, Fate::Ruptured, Fate::Stalled, Fate::Extinct, Fate::Quarantined]
+        );
+        assert_eq!(
+            Fate::SIMULATED.to_vec(),
+            Fate::ALL.into_iter().filter(|f| f.is_simulated()).collect::<Vec<_>>()
+        );
     }
 }

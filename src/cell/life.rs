@@ -21,7 +21,8 @@ pub struct Settings {
     pub end_step: u64,
     pub sample_every: u64,
     pub snapshot_every: u64,
-    /// Where to send a PNG frame at each snapshot interval, if anywhere ([`crate::output::frames`]).
+    /// Where to send a PNG frame at each snapshot interval, if anywhere
+    /// ([`crate::output::frames`]).
     pub frames: Option<FrameQueue>,
 }
 
@@ -43,10 +44,19 @@ pub fn snapshot(cell: &Protocell) -> (GridFrame, ContourFrame) {
     let l = cell.lattice();
     let fields = Species::ALL
         .iter()
-        .map(|&s| (s.name().to_owned(), cell.fields().species(s).iter().map(|&v| v as f32).collect()))
+        .map(|&s| {
+            (s.name().to_owned(), cell.fields().species(s).iter().map(|&v| v as f32).collect())
+        })
         .collect();
-    let grid =
-        GridFrame { time_ns, cell_id: cell.id(), origin: (l.x0, l.y0), cell_size: l.dx, nx: l.nx, ny: l.ny, fields };
+    let grid = GridFrame {
+        time_ns,
+        cell_id: cell.id(),
+        origin: (l.x0, l.y0),
+        cell_size: l.dx,
+        nx: l.nx,
+        ny: l.ny,
+        fields,
+    };
     let points = cell.state().contour.points().collect();
     (grid, ContourFrame { time_ns, cell_id: cell.id(), points, pressure_pa: cell.pressure() })
 }
@@ -74,7 +84,13 @@ pub struct CellTask<'a> {
     pub settings: &'a Settings,
 }
 
-fn record(cell: &Protocell, birth: Moment, end: Moment, fate: Fate, ending: Option<Ending>) -> CellRecord {
+fn record(
+    cell: &Protocell,
+    birth: Moment,
+    end: Moment,
+    fate: Fate,
+    ending: Option<Ending>,
+) -> CellRecord {
     let identity = cell.state().identity;
     CellRecord {
         cell_id: identity.id,
@@ -135,7 +151,8 @@ impl<'a> Agent for CellTask<'a> {
                     if now % st.snapshot_every == 0 {
                         snapshots.push(snapshot(&cell));
                         if let Some(frames) = &st.frames {
-                            let name = format!("cell{:06}_t{:08.1}.png", cell.id(), cell.state().time_s);
+                            let name =
+                                format!("cell{:06}_t{:08.1}.png", cell.id(), cell.state().time_s);
                             frames.send(name, portrait(&cell))?;
                         }
                     }
@@ -151,7 +168,11 @@ impl<'a> Agent for CellTask<'a> {
                         final_picture: None,
                         snapshots,
                     };
-                    let daughters = d.daughters.into_iter().map(|c| CellTask { cell: c, settings: st }).collect();
+                    let daughters = d
+                        .daughters
+                        .into_iter()
+                        .map(|c| CellTask { cell: c, settings: st })
+                        .collect();
                     return Ok((life, Outcome::Divided(Offspring { daughters, preferred })));
                 }
                 Some(EndOfLife::Ended(ending)) => {
@@ -159,7 +180,13 @@ impl<'a> Agent for CellTask<'a> {
                     samples.push(TimeseriesRow { cell_id: cell.id(), sample: last.clone() });
                     snapshots.push(snapshot(&cell));
                     let life = Life {
-                        record: record(&cell, birth, Moment::of(&last), ending.fate(), Some(ending)),
+                        record: record(
+                            &cell,
+                            birth,
+                            Moment::of(&last),
+                            ending.fate(),
+                            Some(ending),
+                        ),
                         samples,
                         division: None,
                         final_picture: None,

@@ -144,14 +144,28 @@ mod tests {
         let c = crate::physics::contour::Contour::circle(0.0, 0.0, 2.0, 0.25);
         let lat = Lattice::around(&c, 0.5, 1.0);
         let masks = Masks::classify(&lat, &c);
-        for (sum, expected) in [("all", 0.2 + 0.3 + 0.5 + 0.4 + 0.6 - 0.1 - 0.2 - 0.3), ("reflected", 0.5 + 0.4 - 0.3)]
+        for (sum, expected) in
+            [("all", 0.2 + 0.3 + 0.5 + 0.4 + 0.6 - 0.1 - 0.2 - 0.3), ("reflected", 0.5 + 0.4 - 0.3)]
         {
-            let s = Scenario::from_toml(&format!("{bath}osmotic_sum = \"{sum}\"\n"), "t.toml").unwrap();
+            let s =
+                Scenario::from_toml(&format!("{bath}osmotic_sum = \"{sum}\"\n"), "t.toml").unwrap();
             let p = Physics::from_scenario(&s);
             let fields = Fields::filled(&masks, &inner, &s.bath);
-            let pressure = osmotic_pressure(&lat, &masks, &fields, &c, &p.osmotic_weights, p.outside_osmolarity, p.rt);
+            let pressure = osmotic_pressure(
+                &lat,
+                &masks,
+                &fields,
+                &c,
+                &p.osmotic_weights,
+                p.outside_osmolarity,
+                p.rt,
+            );
             for v in pressure {
-                assert!((v / (p.rt * expected) - 1.0).abs() < 1e-12, "{sum}: {v} Pa against {}", p.rt * expected);
+                assert!(
+                    (v / (p.rt * expected) - 1.0).abs() < 1e-12,
+                    "{sum}: {v} Pa against {}",
+                    p.rt * expected
+                );
             }
         }
     }

@@ -7,19 +7,22 @@
 //!    ([`kernel`]);
 //! 3. `noise` (when enabled): chemical Langevin kicks from the cell's stream;
 //!
-//! and then the clock advances. With a moving membrane, every `steps_per_update` steps also (a rigid
-//! cell runs only the health check, every 12 steps):
+//! and then the clock advances. With a moving membrane, every `steps_per_update` steps also (a
+//! rigid cell runs only the health check, every 12 steps):
 //! 4. `health`: a non-finite or negative value quarantines the cell;
 //! 5. `osmosis`: the osmotic pressure at the contour points ([`crate::physics::osmosis`]);
-//! 6. `motion`: the contour moves under its pressure and growth laws ([`crate::physics::membrane`]);
+//! 6. `motion`: the contour moves under its pressure and growth laws
+//!    ([`crate::physics::membrane`]);
 //! 7. `shape`: a contour that crosses itself or outgrows its area ruptures;
 //! 8. `remap`: the lattice is re-fitted if needed and sites re-classified, conserving amounts
 //!    ([`crate::physics::remap`]);
-//! 9. `exchange`: the membrane sites take the water flux of the move ([`crate::physics::transport`]);
-//! 10. `neck`, `division`, `survival`: division at a neck ([`crate::physics::division`]), extinction, stall.
+//! 9. `exchange`: the membrane sites take the water flux of the move
+//!    ([`crate::physics::transport`]);
+//! 10. `neck`, `division`, `survival`: division at a neck ([`crate::physics::division`]),
+//!     extinction, stall.
 //!
-//! Every rule that ends a life is in one method, `judge`, asked at each point where a stage can
-//! end it. Each stage can be timed ([`Protocell::enable_stage_clock`]).
+//! Every rule that ends a life is in one method, `judge`, asked at each point where a stage can end
+//! it. Each stage can be timed ([`Protocell::enable_stage_clock`]).
 
 use std::sync::Arc;
 use std::time::Instant;
@@ -117,7 +120,12 @@ impl Protocell {
     }
 
     /// A cell with the given contour, at the initial concentrations with noise.
-    pub fn with_contour(physics: &Arc<Physics>, run_seed: u64, identity: Identity, contour: Contour) -> Protocell {
+    pub fn with_contour(
+        physics: &Arc<Physics>,
+        run_seed: u64,
+        identity: Identity,
+        contour: Contour,
+    ) -> Protocell {
         let lattice = Lattice::around(&contour, physics.dx, physics.margin);
         let masks = Masks::classify(&lattice, &contour);
         let mut fields = Fields::filled(&masks, &physics.initial, &physics.bath);
@@ -126,7 +134,16 @@ impl Protocell {
         let td = physics.moving.map_or(f64::INFINITY, |m| m.doubling_time_s);
         let af = physics.moving.map_or(1.0, |m| m.area_growth_factor);
         let growth = Growth::new(0.0, contour.length(), contour.area(), td, af);
-        let state = CellState { identity, birth_time_s: 0.0, time_s: 0.0, steps: 0, lattice, contour, fields, growth };
+        let state = CellState {
+            identity,
+            birth_time_s: 0.0,
+            time_s: 0.0,
+            steps: 0,
+            lattice,
+            contour,
+            fields,
+            growth,
+        };
         Protocell::from_state(physics, run_seed, state, masks, rng)
     }
 
@@ -138,7 +155,13 @@ impl Protocell {
         Protocell::from_state(physics, seed, state, masks, rng)
     }
 
-    fn from_state(physics: &Arc<Physics>, seed: u64, state: CellState, masks: Masks, rng: CellRng) -> Protocell {
+    fn from_state(
+        physics: &Arc<Physics>,
+        seed: u64,
+        state: CellState,
+        masks: Masks,
+        rng: CellRng,
+    ) -> Protocell {
         Protocell {
             scratch: state.fields.clone(),
             state,
@@ -181,7 +204,8 @@ impl Protocell {
         &mut self.rng
     }
 
-    /// Sets the interior concentrations of every species from `f(x, y)`; exterior sites keep the bath.
+    /// Sets the interior concentrations of every species from `f(x, y)`; exterior sites keep the
+    /// bath.
     pub fn set_interior(&mut self, f: impl Fn(f64, f64) -> [f64; 5]) {
         for i in 0..self.state.lattice.sites() {
             if self.masks.inside[i] > 0.0 {
@@ -262,7 +286,15 @@ impl Protocell {
     fn chemistry_stage(&mut self) {
         self.timed(Stage::Chemistry, |c| {
             let (s, p) = (&mut c.state, &c.physics);
-            kernel::step(&s.lattice, &c.masks, &c.exchange, &p.coefficients, p.dt, &s.fields, &mut c.scratch);
+            kernel::step(
+                &s.lattice,
+                &c.masks,
+                &c.exchange,
+                &p.coefficients,
+                p.dt,
+                &s.fields,
+                &mut c.scratch,
+            );
             std::mem::swap(&mut s.fields, &mut c.scratch);
         })
     }
@@ -274,7 +306,8 @@ impl Protocell {
         self.timed(Stage::Noise, |c| {
             let (s, p) = (&mut c.state, &c.physics);
             let k = &p.coefficients.kinetics;
-            let added = langevin_step(&s.lattice, &mut s.fields, &c.masks, k, p.dt, p.langevin, &mut c.rng);
+            let added =
+                langevin_step(&s.lattice, &mut s.fields, &c.masks, k, p.dt, p.langevin, &mut c.rng);
             if let Some(b) = c.budget.as_mut() {
                 b.record_noise(added);
             }
@@ -301,8 +334,9 @@ impl Protocell {
                 let (z, i, v) = self.timed(Stage::Health, |c| c.state.fields.first_unphysical())?;
                 let s = &self.state;
                 let (x, y) = s.lattice.centre(i);
-                // The explicit membrane term keeps c ≥ 0 only while dt·E < 1 at a membrane site (E grows
-                // with the outward water flux), so the ending carries the largest dt·E of the species.
+                // The explicit membrane term keeps c ≥ 0 only while dt·E < 1 at a membrane site (E
+                // grows with the outward water flux), so the ending carries the largest dt·E of the
+                // species.
                 let dt = self.physics.dt;
                 let dt_e_max = self.exchange.exchange[z].iter().fold(0.0f64, |m, &e| m.max(e * dt));
                 Some(Verdict::End(Ending::Unphysical {
@@ -318,12 +352,17 @@ impl Protocell {
             Checkpoint::Moved(contour) => {
                 self.timed(Stage::Shape, |_| rupture(contour)).map(Verdict::End)
             }
-            Checkpoint::Refit(bigger) => (bigger.sites() > self.physics.max_sites)
-                .then(|| Verdict::End(Ending::LatticeLimit { sites: bigger.sites(), time_s: self.state.time_s })),
+            Checkpoint::Refit(bigger) => (bigger.sites() > self.physics.max_sites).then(|| {
+                Verdict::End(Ending::LatticeLimit {
+                    sites: bigger.sites(),
+                    time_s: self.state.time_s,
+                })
+            }),
             Checkpoint::Remapped(mv) => {
                 let age = self.state.time_s - self.state.birth_time_s;
                 if age >= mv.min_age_s {
-                    let neck = self.timed(Stage::Neck, |c| find_neck(&c.state.contour, mv.neck_threshold_um));
+                    let neck = self
+                        .timed(Stage::Neck, |c| find_neck(&c.state.contour, mv.neck_threshold_um));
                     if let Some(neck) = neck {
                         return Some(Verdict::Divide(neck));
                     }
@@ -359,9 +398,19 @@ impl Protocell {
             let osmotic = |contour: &Contour| c.osmotic_at(contour);
             let targets = |since: f64| {
                 let area = g.area_target(t + since);
-                Targets { area, area_rate: g.area_rate_per_s * area, length: g.length_target(t + since) }
+                Targets {
+                    area,
+                    area_rate: g.area_rate_per_s * area,
+                    length: g.length_target(t + since),
+                }
             };
-            motion::advance_limited((&c.state.contour, &p_osm), &osmotic, &targets, dt, &mv.mechanics)
+            motion::advance_limited(
+                (&c.state.contour, &p_osm),
+                &osmotic,
+                &targets,
+                dt,
+                &mv.mechanics,
+            )
         });
         if let Some(v) = self.judge(Checkpoint::Moved(&moved.contour)) {
             return Some(self.conclude(v));
@@ -384,7 +433,15 @@ impl Protocell {
     /// Osmotic pressure at the points of `contour` from the cell's fields, Pa.
     fn osmotic_at(&self, contour: &Contour) -> Vec<f64> {
         let (s, p) = (&self.state, &self.physics);
-        osmotic_pressure(&s.lattice, &self.masks, &s.fields, contour, &p.osmotic_weights, p.outside_osmolarity, p.rt)
+        osmotic_pressure(
+            &s.lattice,
+            &self.masks,
+            &s.fields,
+            contour,
+            &p.osmotic_weights,
+            p.outside_osmolarity,
+            p.rt,
+        )
     }
 
     /// Total pressure at each contour point, Pa: osmotic alone for a rigid membrane; osmotic plus
@@ -405,15 +462,22 @@ impl Protocell {
         match p.solute_flux {
             SoluteFlux::Patlak => {
                 let sigma = p.reflection.to_array();
-                self.exchange.set_water(&s.lattice, &self.masks, h, &sigma, (contour, water_flux), area_rate)
+                self.exchange.set_water(
+                    &s.lattice,
+                    &self.masks,
+                    h,
+                    &sigma,
+                    (contour, water_flux),
+                    area_rate,
+                )
             }
             SoluteFlux::Diffusive => self.exchange.set_still(&self.masks, h),
         }
     }
 
     /// Moves the cell's lattice content onto the new contour, re-fitting the lattice when the
-    /// contour needs a larger one, and returns the old contour; the judge's verdict instead when the
-    /// larger lattice ends the life.
+    /// contour needs a larger one, and returns the old contour; the judge's verdict instead when
+    /// the larger lattice ends the life.
     fn remap(&mut self, contour: Contour) -> Result<Contour, Verdict> {
         let bigger = refit(&self.state.lattice, &contour, self.physics.margin);
         if let Some(v) = bigger.as_ref().and_then(|b| self.judge(Checkpoint::Refit(b))) {
@@ -448,7 +512,8 @@ impl Protocell {
             &self.physics.bath,
         );
         let parent_totals = self.totals();
-        let sums: Vec<[f64; 5]> = shares.iter().map(|sh| sh.fields.totals(&sh.lattice, &sh.masks).to_array()).collect();
+        let sums: Vec<[f64; 5]> =
+            shares.iter().map(|sh| sh.fields.totals(&sh.lattice, &sh.masks).to_array()).collect();
         let error = (0..5)
             .map(|z| {
                 let p = parent_totals.to_array()[z];
@@ -472,14 +537,27 @@ impl Protocell {
     }
 
     /// Daughter `side` (0 or 1) of this cell, with its lineage id and its own stream.
-    fn daughter(&self, side: u64, share: Share, contour: Contour, neck: &Neck, mv: &Moving) -> Protocell {
+    fn daughter(
+        &self,
+        side: u64,
+        share: Share,
+        contour: Contour,
+        neck: &Neck,
+        mv: &Moving,
+    ) -> Protocell {
         let s = &self.state;
         let identity = s.identity.daughter(side);
         let length = match mv.daughter_length {
             DaughterLength::Inherited => contour.length() - neck.width_um,
             DaughterLength::Contour => contour.length(),
         };
-        let growth = Growth::new(s.time_s, length, contour.area(), mv.doubling_time_s, mv.area_growth_factor);
+        let growth = Growth::new(
+            s.time_s,
+            length,
+            contour.area(),
+            mv.doubling_time_s,
+            mv.area_growth_factor,
+        );
         let state = CellState {
             identity,
             birth_time_s: s.time_s,
@@ -490,7 +568,13 @@ impl Protocell {
             fields: share.fields,
             growth,
         };
-        Protocell::from_state(&self.physics, self.seed, state, share.masks, CellRng::new(self.seed, identity.id))
+        Protocell::from_state(
+            &self.physics,
+            self.seed,
+            state,
+            share.masks,
+            CellRng::new(self.seed, identity.id),
+        )
     }
 
     /// Measures the cell now.
@@ -499,11 +583,17 @@ impl Protocell {
         let area = s.contour.area();
         let length = s.contour.length();
         let p = self.pressure();
-        let fold = |f: fn(f64, f64) -> f64, init| p.iter().copied().filter(|v| v.is_finite()).fold(init, f);
+        let fold = |f: fn(f64, f64) -> f64, init| {
+            p.iter().copied().filter(|v| v.is_finite()).fold(init, f)
+        };
         Sample {
             time_s: s.time_s,
             length_um: length,
-            length_target_um: if self.physics.moving.is_some() { s.growth.length_target(s.time_s) } else { length },
+            length_target_um: if self.physics.moving.is_some() {
+                s.growth.length_target(s.time_s)
+            } else {
+                length
+            },
             area_um2: area,
             totals: self.totals(),
             polarization: polarization(&s.lattice, &self.masks, &s.fields, area),
@@ -519,7 +609,11 @@ fn rupture(c: &Contour) -> Option<Ending> {
     let (a, l) = (c.area(), c.length());
     let ratio = 4.0 * std::f64::consts::PI * a / (l * l);
     if ratio.is_nan() || ratio < 0.05 {
-        return Some(Ending::Overstretched { length_um: l, area_um2: a, isoperimetric_ratio: ratio });
+        return Some(Ending::Overstretched {
+            length_um: l,
+            area_um2: a,
+            isoperimetric_ratio: ratio,
+        });
     }
     self_intersection(c).map(|(first, second)| Ending::SelfIntersection { first, second })
 }

@@ -1,5 +1,5 @@
-//! The named stages of a protocell's step ([`crate::cell::pipeline`]) and a wall-time counter per stage,
-//! which `protocell bench` reports.
+//! The named stages of a protocell's step ([`crate::cell::pipeline`]) and a wall-time counter per
+//! stage, which `protocell bench` reports.
 
 use std::time::Duration;
 

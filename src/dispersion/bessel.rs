@@ -2,7 +2,8 @@
 //! disc with zero-flux boundary: J_n(q r) cos(nθ) with J_n'(q R) = 0.
 
 /// J_n(x) from Bessel's integral (1/2π) ∫₀^{2π} cos(nτ − x sin τ) dτ. The trapezoidal rule is
-/// exponentially accurate for this periodic integrand; 256 nodes give round-off accuracy for x < 60.
+/// exponentially accurate for this periodic integrand; 256 nodes give round-off accuracy for x <
+/// 60.
 pub fn bessel_j(n: i32, x: f64) -> f64 {
     const NODES: usize = 256;
     let h = std::f64::consts::TAU / NODES as f64;

@@ -24,13 +24,16 @@ pub fn steady_state(p: &Kinetics) -> Option<PerSpecies<f64>> {
     let g2_of = |g1: f64| (s1 / g1 - p.rho1) / p.k3;
     let residual = |g1: f64| g2_of(g1) * (p.k3 * g1 + p.rho2) - s2;
     let hi = if p.rho1 > 0.0 { s1 / p.rho1 } else { 1e6 };
-    let grid: Vec<f64> =
-        (0..=4000).map(|k| hi * 10f64.powf(-9.0 * (1.0 - k as f64 / 4000.0)) * (1.0 - 1e-12)).collect();
+    let grid: Vec<f64> = (0..=4000)
+        .map(|k| hi * 10f64.powf(-9.0 * (1.0 - k as f64 / 4000.0)) * (1.0 - 1e-12))
+        .collect();
     let roots = grid
         .windows(2)
         .filter(|w| residual(w[0]) * residual(w[1]) < 0.0)
         .map(|w| bisect(|g| (residual(g) > 0.0) == (residual(w[0]) > 0.0), w[0], w[1]));
-    let g1 = roots.filter(|&g| g2_of(g) > 0.0).max_by(|&a, &b| a.min(g2_of(a)).total_cmp(&b.min(g2_of(b))))?;
+    let g1 = roots
+        .filter(|&g| g2_of(g) > 0.0)
+        .max_by(|&a, &b| a.min(g2_of(a)).total_cmp(&b.min(g2_of(b))))?;
     let g2 = g2_of(g1);
     Some(PerSpecies::new(s1 / (p.k1 * g1), s2 / (p.k2 * g2), g1, g2, 2.0 * p.k3 * g1 * g2 / p.rho3))
 }
@@ -76,8 +79,8 @@ pub struct Dispersion {
 const MAX_N: u32 = 8;
 const MODES_PER_ORDER: usize = 3;
 
-/// Linear stability of the steady state of `p` with diffusion coefficients `d` (µm²/s), and the modes
-/// of a disc of radius `radius` (µm). `None` when there is no positive steady state.
+/// Linear stability of the steady state of `p` with diffusion coefficients `d` (µm²/s), and the
+/// modes of a disc of radius `radius` (µm). `None` when there is no positive steady state.
 pub fn analyse(p: &Kinetics, d: &PerSpecies<f64>, radius: f64) -> Option<Dispersion> {
     let state = steady_state(p)?;
     let jac = p.jacobian(state.to_array());
@@ -85,9 +88,12 @@ pub fn analyse(p: &Kinetics, d: &PerSpecies<f64>, radius: f64) -> Option<Dispers
     let rate = |q: f64| growth_rate(&jac, &d, q);
 
     // Scan wavelengths 0.1 µm to 10 mm on a log grid, then refine the band edges and the maximum.
-    let qs: Vec<f64> = (0..=3000).map(|k| std::f64::consts::TAU / 10f64.powf(-1.0 + 5.0 * k as f64 / 3000.0)).collect();
+    let qs: Vec<f64> = (0..=3000)
+        .map(|k| std::f64::consts::TAU / 10f64.powf(-1.0 + 5.0 * k as f64 / 3000.0))
+        .collect();
     let rates: Vec<f64> = qs.iter().map(|&q| rate(q)).collect();
-    let best = (0..qs.len()).max_by(|&a, &b| rates[a].total_cmp(&rates[b])).expect("non-empty grid");
+    let best =
+        (0..qs.len()).max_by(|&a, &b| rates[a].total_cmp(&rates[b])).expect("non-empty grid");
     let q_fast = golden_max(&rate, qs[(best + 1).min(qs.len() - 1)], qs[best.saturating_sub(1)]);
     let edge = |a: f64, b: f64| bisect(|q| rate(q) > 0.0, a, b);
     let band_um = (rate(q_fast) > 0.0).then(|| {
@@ -100,11 +106,20 @@ pub fn analyse(p: &Kinetics, d: &PerSpecies<f64>, radius: f64) -> Option<Dispers
 
     let disc_modes: Vec<DiscMode> = (0..=MAX_N)
         .flat_map(|n| {
-            bessel::derivative_zeros(n as i32, MODES_PER_ORDER).into_iter().enumerate().map(move |(m, z)| (n, m, z))
+            bessel::derivative_zeros(n as i32, MODES_PER_ORDER)
+                .into_iter()
+                .enumerate()
+                .map(move |(m, z)| (n, m, z))
         })
-        .map(|(n, m, z)| DiscMode { n, m: m as u32 + 1, q_per_um: z / radius, rate_per_s: rate(z / radius) })
+        .map(|(n, m, z)| DiscMode {
+            n,
+            m: m as u32 + 1,
+            q_per_um: z / radius,
+            rate_per_s: rate(z / radius),
+        })
         .collect();
-    let top = disc_modes.iter().max_by(|a, b| a.rate_per_s.total_cmp(&b.rate_per_s)).expect("modes");
+    let top =
+        disc_modes.iter().max_by(|a, b| a.rate_per_s.total_cmp(&b.rate_per_s)).expect("modes");
     Some(Dispersion {
         steady_state: state,
         homogeneous_rate_per_s: rate(0.0),

@@ -8,7 +8,10 @@ use crate::error::Error;
 
 /// Writes `dest` through `fill`: the content goes to a hidden temporary file in the same directory,
 /// which is synced and renamed over `dest` only when `fill` succeeds. On failure nothing is left.
-pub fn write_atomic<T>(dest: &Path, fill: impl FnOnce(&mut BufWriter<File>) -> Result<T, Error>) -> Result<T, Error> {
+pub fn write_atomic<T>(
+    dest: &Path,
+    fill: impl FnOnce(&mut BufWriter<File>) -> Result<T, Error>,
+) -> Result<T, Error> {
     let tmp = temporary_name(dest);
     let fail = |source| Error::Write { path: dest.to_owned(), source };
     let result = (|| {
@@ -27,7 +30,9 @@ pub fn write_atomic<T>(dest: &Path, fill: impl FnOnce(&mut BufWriter<File>) -> R
 
 /// Writes bytes atomically.
 pub fn write_bytes(dest: &Path, bytes: &[u8]) -> Result<(), Error> {
-    write_atomic(dest, |w| w.write_all(bytes).map_err(|source| Error::Write { path: dest.to_owned(), source }))
+    write_atomic(dest, |w| {
+        w.write_all(bytes).map_err(|source| Error::Write { path: dest.to_owned(), source })
+    })
 }
 
 fn temporary_name(dest: &Path) -> PathBuf {

@@ -31,7 +31,9 @@ fn read(path: &Path) -> Result<Content, Error> {
     let bytes = std::fs::read(path).map_err(|e| unreadable(path, e))?;
     match path.extension().and_then(|e| e.to_str()) {
         Some("parquet") => {
-            let df = ParquetReader::new(std::io::Cursor::new(bytes)).finish().map_err(|e| unreadable(path, e))?;
+            let df = ParquetReader::new(std::io::Cursor::new(bytes))
+                .finish()
+                .map_err(|e| unreadable(path, e))?;
             Ok(Content::Table(df))
         }
         Some("mcap") => {
@@ -39,8 +41,15 @@ fn read(path: &Path) -> Result<Content, Error> {
                 .map_err(|e| unreadable(path, e))?
                 .map(|m| {
                     let m = m.map_err(|e| unreadable(path, e))?;
-                    let schema = m.channel.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default();
-                    Ok((m.channel.topic.clone(), schema, m.log_time, m.publish_time, m.data.into_owned()))
+                    let schema =
+                        m.channel.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default();
+                    Ok((
+                        m.channel.topic.clone(),
+                        schema,
+                        m.log_time,
+                        m.publish_time,
+                        m.data.into_owned(),
+                    ))
                 })
                 .collect::<Result<_, Error>>()?;
             Ok(Content::Messages(messages))
@@ -113,9 +122,11 @@ pub fn digest(path: &Path) -> Result<String, Error> {
 /// A table's column names, types and values as text, column by column.
 fn hash_table(path: &Path, h: &mut Fields) -> Result<(), Error> {
     let fail = |e: polars::error::PolarsError| unreadable(path, e);
-    let reader = || std::fs::File::open(path).map(ParquetReader::new).map_err(|e| unreadable(path, e));
+    let reader =
+        || std::fs::File::open(path).map(ParquetReader::new).map_err(|e| unreadable(path, e));
     let mut first = reader()?;
-    let names: Vec<String> = first.schema().map_err(fail)?.iter_names().map(|n| n.to_string()).collect();
+    let names: Vec<String> =
+        first.schema().map_err(fail)?.iter_names().map(|n| n.to_string()).collect();
     let rows = first.num_rows().map_err(fail)?;
     for name in names {
         let mut offset = 0;
@@ -125,8 +136,10 @@ fn hash_table(path: &Path, h: &mut Fields) -> Result<(), Error> {
                 .with_slice(Some((offset, ROWS_PER_SLICE)))
                 .finish()
                 .map_err(fail)?;
-            let [(name, dtype, values)] = <[ColumnText; 1]>::try_from(table_text(&slice).map_err(fail)?)
-                .map_err(|_| unreadable(path, format!("column {name} did not read as one column")))?;
+            let [(name, dtype, values)] =
+                <[ColumnText; 1]>::try_from(table_text(&slice).map_err(fail)?).map_err(|_| {
+                    unreadable(path, format!("column {name} did not read as one column"))
+                })?;
             if offset == 0 {
                 h.field(name.as_bytes());
                 h.field(dtype.as_bytes());
@@ -150,7 +163,9 @@ pub fn difference(a: &Path, b: &Path) -> Result<Option<String>, Error> {
     }
     let (ca, cb) = (read(a)?, read(b)?);
     Ok(Some(match (&ca, &cb) {
-        (Content::Table(x), Content::Table(y)) => table_difference(x, y).map_err(|e| unreadable(a, e))?,
+        (Content::Table(x), Content::Table(y)) => {
+            table_difference(x, y).map_err(|e| unreadable(a, e))?
+        }
         (Content::Messages(x), Content::Messages(y)) => {
             first_difference(x, y, "message", |m| format!("{} at log time {} ns", m.0, m.2))
         }
@@ -164,7 +179,12 @@ pub fn difference(a: &Path, b: &Path) -> Result<Option<String>, Error> {
 }
 
 /// The first `unit` (counted from 1) at which `x` and `y` differ, with `describe` of it in `x`.
-fn first_difference<T: PartialEq>(x: &[T], y: &[T], unit: &str, describe: impl Fn(&T) -> String) -> String {
+fn first_difference<T: PartialEq>(
+    x: &[T],
+    y: &[T],
+    unit: &str,
+    describe: impl Fn(&T) -> String,
+) -> String {
     match x.iter().zip(y).position(|(p, q)| p != q) {
         Some(k) => format!("{unit} {} differs: {}", k + 1, describe(&x[k])),
         None => format!("{} {unit}s against {}", x.len(), y.len()),
@@ -173,8 +193,9 @@ fn first_difference<T: PartialEq>(x: &[T], y: &[T], unit: &str, describe: impl F
 
 fn table_difference(x: &DataFrame, y: &DataFrame) -> Result<String, polars::error::PolarsError> {
     let (tx, ty) = (table_text(x)?, table_text(y)?);
-    let names =
-        |t: &[(String, String, Vec<Option<String>>)]| t.iter().map(|c| (c.0.clone(), c.1.clone())).collect::<Vec<_>>();
+    let names = |t: &[(String, String, Vec<Option<String>>)]| {
+        t.iter().map(|c| (c.0.clone(), c.1.clone())).collect::<Vec<_>>()
+    };
     if names(&tx) != names(&ty) {
         return Ok(format!("columns {:?} against {:?}", names(&tx), names(&ty)));
     }
@@ -185,7 +206,12 @@ fn table_difference(x: &DataFrame, y: &DataFrame) -> Result<String, polars::erro
         for (cx, cy) in tx.iter().zip(&ty) {
             if cx.2[row] != cy.2[row] {
                 let show = |v: &Option<String>| v.clone().unwrap_or_else(|| "null".to_owned());
-                return Ok(format!("row {row}, column {}: {} against {}", cx.0, show(&cx.2[row]), show(&cy.2[row])));
+                return Ok(format!(
+                    "row {row}, column {}: {} against {}",
+                    cx.0,
+                    show(&cx.2[row]),
+                    show(&cy.2[row])
+                ));
             }
         }
     }
@@ -201,7 +227,12 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("t.parquet");
         let mut df = df!("x" => values, "k" => [1u64, 2]).unwrap();
-        crate::output::table::write_parquet(&path, &mut df, &[("protocell.seed".into(), seed.into())]).unwrap();
+        crate::output::table::write_parquet(
+            &path,
+            &mut df,
+            &[("protocell.seed".into(), seed.into())],
+        )
+        .unwrap();
         digest(&path).unwrap()
     }
 
@@ -223,13 +254,20 @@ mod tests {
                 whole.field(v.as_deref().map_or(b"\0null".as_slice(), str::as_bytes));
             }
         }
-        assert_eq!(digest(&path).unwrap(), format!("sha256:{}", crate::output::manifest::hex(&whole.0.finalize())));
+        assert_eq!(
+            digest(&path).unwrap(),
+            format!("sha256:{}", crate::output::manifest::hex(&whole.0.finalize()))
+        );
     }
 
     #[test]
     fn a_table_digest_sees_one_ulp_and_not_the_metadata() {
         let x = 0.1 + 0.2;
-        assert_ne!(table_digest(&[x, 1.0], "1"), table_digest(&[0.3, 1.0], "1"), "0.30000000000000004 is not 0.3");
+        assert_ne!(
+            table_digest(&[x, 1.0], "1"),
+            table_digest(&[0.3, 1.0], "1"),
+            "0.30000000000000004 is not 0.3"
+        );
         assert_ne!(table_digest(&[1.0, 1.0], "1"), table_digest(&[1.0, 1.0 + f64::EPSILON], "1"));
         assert_eq!(table_digest(&[x, 1.0], "1"), table_digest(&[x, 1.0], "2"));
     }

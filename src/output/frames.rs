@@ -1,5 +1,5 @@
-//! PNG frames of the cells at each snapshot interval, drawn on a thread of their own: the simulation
-//! threads only copy what a frame shows ([`Portrait`]) into a bounded queue.
+//! PNG frames of the cells at each snapshot interval, drawn on a thread of their own: the
+//! simulation threads only copy what a frame shows ([`Portrait`]) into a bounded queue.
 
 use std::path::Path;
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
@@ -34,5 +34,7 @@ impl FrameQueue {
 /// Draws every frame received as a PNG file in `dir` (each written atomically), until every
 /// [`FrameQueue`] is dropped or a write fails.
 pub fn draw(dir: &Path, frames: Receiver<(String, Portrait)>) -> Result<(), Error> {
-    frames.into_iter().try_for_each(|(name, portrait)| fields_picture(&portrait).save_png(&dir.join(name)))
+    frames
+        .into_iter()
+        .try_for_each(|(name, portrait)| fields_picture(&portrait).save_png(&dir.join(name)))
 }

@@ -87,7 +87,11 @@ impl Canvas {
 
 /// g1 red over g2 blue, from their levels `a` and `b` in [0, 1]: purple where both are high.
 pub fn composite(a: f64, b: f64) -> [u8; 3] {
-    [(255.0 * a.clamp(0.0, 1.0)) as u8, (60.0 * a.min(b).clamp(0.0, 1.0)) as u8, (255.0 * b.clamp(0.0, 1.0)) as u8]
+    [
+        (255.0 * a.clamp(0.0, 1.0)) as u8,
+        (60.0 * a.min(b).clamp(0.0, 1.0)) as u8,
+        (255.0 * b.clamp(0.0, 1.0)) as u8,
+    ]
 }
 
 /// Linear blend from black through `tint` to white as `t` goes 0 → 0.75 → 1.

@@ -1,6 +1,6 @@
-//! The journal: one file per completed unit of work, written atomically, so that a run killed at any
-//! moment can be resumed from what it had finished. Units are serialized with postcard (compact,
-//! exact for every f64, NaN included) and compressed with zstd.
+//! The journal: one file per completed unit of work, written atomically, so that a run killed at
+//! any moment can be resumed from what it had finished. Units are serialized with postcard
+//! (compact, exact for every f64, NaN included) and compressed with zstd.
 
 use std::path::{Path, PathBuf};
 
@@ -28,14 +28,17 @@ pub struct Journal {
 impl Journal {
     /// The journal in `dir`, created if missing; one written in another format is refused.
     pub fn open(dir: &Path) -> Result<Journal, Error> {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| Error::Path { path: dir.to_owned(), reason: format!("cannot create the journal: {e}") })?;
+        std::fs::create_dir_all(dir).map_err(|e| Error::Path {
+            path: dir.to_owned(),
+            reason: format!("cannot create the journal: {e}"),
+        })?;
         let journal = Journal { dir: dir.to_owned() };
         let marker = dir.join(FORMAT_FILE);
         let found = match std::fs::read_to_string(&marker) {
-            Ok(text) => {
-                text.trim().parse::<u32>().map_err(|_| unreadable(&marker, format!("not a format: {text:?}")))?
-            }
+            Ok(text) => text
+                .trim()
+                .parse::<u32>()
+                .map_err(|_| unreadable(&marker, format!("not a format: {text:?}")))?,
             Err(_) if journal.keys()?.is_empty() => {
                 write_bytes(&marker, format!("{FORMAT}\n").as_bytes())?;
                 FORMAT
@@ -58,7 +61,8 @@ impl Journal {
             what: format!("{}: cannot encode a unit", path.display()),
             source: e.into(),
         })?;
-        let packed = zstd::encode_all(&encoded[..], 3).map_err(|source| Error::Write { path: path.clone(), source })?;
+        let packed = zstd::encode_all(&encoded[..], 3)
+            .map_err(|source| Error::Write { path: path.clone(), source })?;
         super::space::ensure(&self.dir, packed.len() as u64)?;
         write_bytes(&path, &packed)
     }
@@ -66,7 +70,8 @@ impl Journal {
     /// The keys of every committed unit, in order. Temporary files of an interrupted commit are
     /// ignored.
     pub fn keys(&self) -> Result<Vec<u64>, Error> {
-        let entries = std::fs::read_dir(&self.dir).map_err(|e| unreadable(&self.dir, e.to_string()))?;
+        let entries =
+            std::fs::read_dir(&self.dir).map_err(|e| unreadable(&self.dir, e.to_string()))?;
         let mut keys: Vec<u64> = entries
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| p.extension().is_some_and(|x| x == EXTENSION))
@@ -80,7 +85,8 @@ impl Journal {
     pub fn read<T: DeserializeOwned>(&self, key: u64) -> Result<T, Error> {
         let p = self.path(key);
         let packed = std::fs::read(&p).map_err(|e| unreadable(&p, e.to_string()))?;
-        let bytes = zstd::decode_all(&packed[..]).map_err(|e| unreadable(&p, format!("corrupt unit: {e}")))?;
+        let bytes = zstd::decode_all(&packed[..])
+            .map_err(|e| unreadable(&p, format!("corrupt unit: {e}")))?;
         postcard::from_bytes(&bytes).map_err(|e| unreadable(&p, format!("corrupt unit: {e}")))
     }
 
@@ -115,13 +121,17 @@ mod tests {
 
     #[test]
     fn a_journal_of_another_format_is_refused_with_both_formats_named() {
-        let dir = std::env::temp_dir().join(format!("protocell-journal-format-{}", std::process::id()));
+        let dir =
+            std::env::temp_dir().join(format!("protocell-journal-format-{}", std::process::id()));
         let j = Journal::open(&dir).unwrap();
         j.commit(1, &1u64).unwrap();
         assert!(Journal::open(&dir).is_ok(), "this program reopens its own journal");
         std::fs::remove_file(dir.join(FORMAT_FILE)).unwrap();
         let e = Journal::open(&dir).unwrap_err().to_string();
-        assert!(e.contains("journal format 1") && e.contains(&format!("reads format {FORMAT}")), "{e}");
+        assert!(
+            e.contains("journal format 1") && e.contains(&format!("reads format {FORMAT}")),
+            "{e}"
+        );
         std::fs::write(dir.join(FORMAT_FILE), "2\n").unwrap();
         assert!(Journal::open(&dir).unwrap_err().to_string().contains("journal format 2"));
         std::fs::remove_dir_all(&dir).unwrap();

@@ -94,8 +94,9 @@ impl RunDir {
         Self::OUTPUT_FILES.contains(&name)
     }
 
-    /// Whether `name`, at the top of a run directory, belongs to a run (and `--force` may remove it):
-    /// an output, the manifest, a folder of the run or a temporary file of an interrupted write.
+    /// Whether `name`, at the top of a run directory, belongs to a run (and `--force` may remove
+    /// it): an output, the manifest, a folder of the run or a temporary file of an interrupted
+    /// write.
     pub fn is_run_entry(name: &str) -> bool {
         Self::is_output(name)
             || [Self::MANIFEST, Self::JOURNAL, Self::PICTURES, Self::FRAMES].contains(&name)
@@ -107,11 +108,15 @@ impl RunDir {
     /// manifest itself, the journal or the lock.
     pub fn output_files(&self) -> Result<Vec<String>, Error> {
         let list = |d: &Path| -> Result<Vec<String>, Error> {
-            let entries =
-                std::fs::read_dir(d).map_err(|e| Error::Path { path: d.to_owned(), reason: e.to_string() })?;
-            Ok(entries.filter_map(|e| e.ok()).map(|e| e.file_name().to_string_lossy().into_owned()).collect())
+            let entries = std::fs::read_dir(d)
+                .map_err(|e| Error::Path { path: d.to_owned(), reason: e.to_string() })?;
+            Ok(entries
+                .filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect())
         };
-        let mut files: Vec<String> = list(&self.0)?.into_iter().filter(|n| Self::is_output(n)).collect();
+        let mut files: Vec<String> =
+            list(&self.0)?.into_iter().filter(|n| Self::is_output(n)).collect();
         for folder in [Self::PICTURES, Self::FRAMES] {
             if self.file(folder).is_dir() {
                 let pngs = list(&self.file(folder))?.into_iter().filter(|n| n.ends_with(".png"));
@@ -147,7 +152,8 @@ impl SweepDir {
 
     /// Creates (or keeps) the directory and writes its listing.
     pub fn create(root: &Path, listing: &SweepListing) -> Result<SweepDir, Error> {
-        std::fs::create_dir_all(root).map_err(|e| Error::Path { path: root.to_owned(), reason: e.to_string() })?;
+        std::fs::create_dir_all(root)
+            .map_err(|e| Error::Path { path: root.to_owned(), reason: e.to_string() })?;
         let text = serde_json::to_string_pretty(listing).expect("a listing is plain data");
         write_bytes(&root.join(Self::LISTING), text.as_bytes())?;
         Ok(SweepDir(root.to_owned()))
@@ -160,7 +166,10 @@ impl SweepDir {
     /// The listing, as the sweep wrote it; an error names the file.
     pub fn listing(&self) -> Result<SweepListing, Error> {
         let path = self.0.join(Self::LISTING);
-        let unreadable = |e: &dyn std::fmt::Display| Error::Path { path: path.clone(), reason: format!("cannot read: {e}") };
+        let unreadable = |e: &dyn std::fmt::Display| Error::Path {
+            path: path.clone(),
+            reason: format!("cannot read: {e}"),
+        };
         let text = std::fs::read_to_string(&path).map_err(|e| unreadable(&e))?;
         serde_json::from_str(&text).map_err(|e| unreadable(&e))
     }
@@ -217,7 +226,11 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let listing = SweepListing {
             sweep: SweepHeader {
-                axes: vec![AxisListing { column: "k3".into(), key: "chemistry.k3".into(), values: vec!["1".into()] }],
+                axes: vec![AxisListing {
+                    column: "k3".into(),
+                    key: "chemistry.k3".into(),
+                    values: vec!["1".into()],
+                }],
                 file: "s.toml".into(),
                 name: "s".into(),
                 replicates: 1,

@@ -1,9 +1,9 @@
 //! One writer per output directory: an exclusive OS lock on `DIR/.lock`, held for as long as the
 //! writer lives and released by the operating system when it exits or is killed, so that a crash
 //! never leaves a stale lock (a killed writer's file stays, unlocked, and is taken over). The file
-//! holds the holder's pid, for the message a second writer gets. A writer that ends normally removes
-//! the file while it still holds the lock; a writer that locked a file removed meanwhile (it opened
-//! it just before) sees that the path no longer names its file and tries again.
+//! holds the holder's pid, for the message a second writer gets. A writer that ends normally
+//! removes the file while it still holds the lock; a writer that locked a file removed meanwhile
+//! (it opened it just before) sees that the path no longer names its file and tries again.
 
 use std::fs::{File, OpenOptions, TryLockError};
 use std::io::{Read, Seek, SeekFrom, Write};
@@ -23,7 +23,8 @@ impl DirLock {
     /// Locks `dir` (created if missing), or fails naming the directory and the holder's pid.
     pub fn acquire(dir: &Path) -> Result<DirLock, Error> {
         let fail = |reason: String| Error::Path { path: dir.to_owned(), reason };
-        std::fs::create_dir_all(dir).map_err(|e| fail(format!("cannot create the directory: {e}")))?;
+        std::fs::create_dir_all(dir)
+            .map_err(|e| fail(format!("cannot create the directory: {e}")))?;
         let path = RunDir::new(dir).lock();
         loop {
             let file = lock_file(&path).map_err(fail)?;
@@ -72,14 +73,20 @@ fn lock_file(path: &Path) -> Result<File, String> {
             let mut holder = String::new();
             let _ = file.read_to_string(&mut holder);
             let holder = holder.trim();
-            let who = if holder.is_empty() { "another process".to_owned() } else { format!("pid {holder}") };
+            let who = if holder.is_empty() {
+                "another process".to_owned()
+            } else {
+                format!("pid {holder}")
+            };
             return Err(format!("another protocell ({who}) is writing this directory"));
         }
         Err(TryLockError::Error(e)) => return Err(format!("cannot lock it: {e}")),
     }
     let pid = std::process::id().to_string();
-    let written =
-        file.set_len(0).and_then(|_| file.seek(SeekFrom::Start(0))).and_then(|_| file.write_all(pid.as_bytes()));
+    let written = file
+        .set_len(0)
+        .and_then(|_| file.seek(SeekFrom::Start(0)))
+        .and_then(|_| file.write_all(pid.as_bytes()));
     written.map_err(|e| format!("cannot write its lock file: {e}"))?;
     Ok(file)
 }
@@ -95,7 +102,10 @@ mod tests {
         let second = DirLock::acquire(dir.path()).unwrap_err().to_string();
         assert!(second.contains(&format!("pid {}", std::process::id())), "{second}");
         drop(first);
-        assert!(!RunDir::new(dir.path()).lock().exists(), "a writer that ends removes its lock file");
+        assert!(
+            !RunDir::new(dir.path()).lock().exists(),
+            "a writer that ends removes its lock file"
+        );
         DirLock::acquire(dir.path()).unwrap();
     }
 }

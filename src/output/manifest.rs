@@ -9,16 +9,16 @@ use sha2::{Digest, Sha256};
 
 use super::atomic::write_bytes;
 use crate::error::Error;
-use crate::population::share::Share;
 use crate::output::layout::RunDir;
+use crate::population::share::Share;
 
 /// The run's identity; its key fields also go into every Parquet file.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Manifest {
     pub program: &'static str,
     pub version: &'static str,
-    /// The commit the binary was built from (`git describe --always --dirty`), when it was built in a
-    /// git checkout.
+    /// The commit the binary was built from (`git describe --always --dirty`), when it was built in
+    /// a git checkout.
     pub git_commit: Option<&'static str>,
     pub command: String,
     pub scenario_name: String,
@@ -69,7 +69,14 @@ impl std::fmt::Display for RunStatus {
 }
 
 impl Manifest {
-    pub fn new(command: String, name: &str, file: &str, text: &str, seed: u64, threads: usize) -> Manifest {
+    pub fn new(
+        command: String,
+        name: &str,
+        file: &str,
+        text: &str,
+        seed: u64,
+        threads: usize,
+    ) -> Manifest {
         Manifest {
             program: env!("CARGO_PKG_NAME"),
             version: env!("CARGO_PKG_VERSION"),
@@ -141,7 +148,8 @@ impl PriorRun {
     pub fn read(dir: &Path) -> Result<PriorRun, Error> {
         let path = RunDir::new(dir).manifest();
         let fail = |reason: String| Error::Path { path: path.clone(), reason };
-        let text = std::fs::read_to_string(&path).map_err(|e| fail(format!("not a run directory: {e}")))?;
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| fail(format!("not a run directory: {e}")))?;
         serde_json::from_str(&text).map_err(|e| fail(format!("unreadable manifest: {e}")))
     }
 }

@@ -1,11 +1,12 @@
 //! `run.mcap`: time-stamped fields, membranes, events and log lines for Foxglove and `render`.
 //!
 //! Messages are JSON with JSON Schema schemas. Topics: `/cell/<id>/fields`, `/cell/<id>/membrane`,
-//! `/cell/<id>/pressure` (the pressure values along the contour), `/events`, `/log`. `foxglove.Grid`,
-//! `foxglove.SceneUpdate` and `foxglove.Log` carry Foxglove's published schemas verbatim, and every
-//! message fills every field they require (the Grid's `data` is base64 of little-endian FLOAT32 cells,
-//! row-major; a membrane entity has one line strip and empty lists of the other primitives);
-//! `/events` and `/cell/<id>/pressure` have schemas of their own. Log time is simulated time in nanoseconds. The writer knows nothing of physics.
+//! `/cell/<id>/pressure` (the pressure values along the contour), `/events`, `/log`.
+//! `foxglove.Grid`, `foxglove.SceneUpdate` and `foxglove.Log` carry Foxglove's published schemas
+//! verbatim, and every message fills every field they require (the Grid's `data` is base64 of
+//! little-endian FLOAT32 cells, row-major; a membrane entity has one line strip and empty lists of
+//! the other primitives); `/events` and `/cell/<id>/pressure` have schemas of their own. Log time
+//! is simulated time in nanoseconds. The writer knows nothing of physics.
 
 use serde::{Deserialize, Serialize};
 use std::cmp::Reverse;
@@ -42,7 +43,8 @@ pub struct ContourFrame {
 
 /// A colour per value: blue (lowest) through white to red (highest), RGBA.
 fn diverging_colours(values: &[f64]) -> Vec<[f32; 4]> {
-    let (lo, hi) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    let (lo, hi) =
+        values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
     values
         .iter()
         .map(|&v| {
@@ -151,8 +153,12 @@ fn grid_message(g: &GridFrame) -> Value {
             data.extend_from_slice(&v[i].to_le_bytes());
         }
     }
-    let fields: Vec<Value> =
-        g.fields.iter().enumerate().map(|(k, (name, _))| json!({ "name": name, "offset": 4 * k, "type": 7 })).collect();
+    let fields: Vec<Value> = g
+        .fields
+        .iter()
+        .enumerate()
+        .map(|(k, (name, _))| json!({ "name": name, "offset": 4 * k, "type": 7 }))
+        .collect();
     json!({
         "timestamp": time(g.time_ns), "frame_id": format!("cell{}", g.cell_id), "pose": identity_pose(g.origin.0, g.origin.1),
         "column_count": g.nx, "cell_size": { "x": g.cell_size, "y": g.cell_size },
@@ -162,10 +168,12 @@ fn grid_message(g: &GridFrame) -> Value {
 }
 
 fn contour_message(c: &ContourFrame) -> Value {
-    let points: Vec<Value> = c.points.iter().map(|&(x, y)| json!({ "x": x, "y": y, "z": 0.0 })).collect();
+    let points: Vec<Value> =
+        c.points.iter().map(|&(x, y)| json!({ "x": x, "y": y, "z": 0.0 })).collect();
     // The membrane coloured by its pressure.
     let colours = diverging_colours(&c.pressure_pa);
-    let colors: Vec<Value> = colours.iter().map(|k| json!({ "r": k[0], "g": k[1], "b": k[2], "a": k[3] })).collect();
+    let colors: Vec<Value> =
+        colours.iter().map(|k| json!({ "r": k[0], "g": k[1], "b": k[2], "a": k[3] })).collect();
     json!({
         "deletions": [],
         "entities": [{
@@ -221,8 +229,15 @@ impl McapContent {
             order.push((c.time_ns, format!("/cell/{}/membrane", c.cell_id), Source::Membrane(k)));
             order.push((c.time_ns, format!("/cell/{}/pressure", c.cell_id), Source::Pressure(k)));
         }
-        order.extend(self.events.iter().enumerate().map(|(k, e)| (e.time_ns, "/events".to_owned(), Source::Event(k))));
-        order.extend(self.logs.iter().enumerate().map(|(k, l)| (l.0, "/log".to_owned(), Source::Log(k))));
+        order.extend(
+            self.events
+                .iter()
+                .enumerate()
+                .map(|(k, e)| (e.time_ns, "/events".to_owned(), Source::Event(k))),
+        );
+        order.extend(
+            self.logs.iter().enumerate().map(|(k, l)| (l.0, "/log".to_owned(), Source::Log(k))),
+        );
         order.sort_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
         order
     }
@@ -248,11 +263,14 @@ pub fn write_mcap(
     mut load: impl FnMut(usize) -> Result<McapContent, Error>,
     metadata: &Metadata,
 ) -> Result<(), Error> {
-    let fail = |e: mcap::McapError| Error::Write { path: path.to_owned(), source: std::io::Error::other(e) };
+    let fail = |e: mcap::McapError| Error::Write {
+        path: path.to_owned(),
+        source: std::io::Error::other(e),
+    };
     write_atomic(path, |w| {
-        // Chunks are compressed on this thread: the writer's default, a zstd worker per physical core,
-        // would compete with the simulation's threads at every checkpoint, make the bytes depend on
-        // the machine, and hold some 50 MB of compression buffers.
+        // Chunks are compressed on this thread: the writer's default, a zstd worker per physical
+        // core, would compete with the simulation's threads at every checkpoint, make the bytes
+        // depend on the machine, and hold some 50 MB of compression buffers.
         let mut out = mcap::WriteOptions::new().compression_threads(0).create(w).map_err(fail)?;
         let mut ids = [0u16; 3];
         for (id, (name, text)) in ids.iter_mut().zip(FOXGLOVE_SCHEMAS) {
@@ -269,7 +287,8 @@ pub fn write_mcap(
         let events = out.add_channel(event, "/events", "json", &none).map_err(fail)?;
         let logs = out.add_channel(log, "/log", "json", &none).map_err(fail)?;
         // The next message of every open stream, smallest first; each message is encoded only as it
-        // is written, so that encoded messages (several times the size of the frames) never pile up.
+        // is written, so that encoded messages (several times the size of the frames) never pile
+        // up.
         let mut next: BinaryHeap<Reverse<(u64, String, u64, usize)>> = BinaryHeap::new();
         let mut open: HashMap<usize, Open> = HashMap::new();
         let (mut opened, mut sequence) = (0, 1u32);
@@ -310,8 +329,14 @@ pub fn write_mcap(
                     }
                 },
             };
-            let header = mcap::records::MessageHeader { channel_id: channel, sequence, log_time: t, publish_time: t };
-            out.write_to_known_channel(&header, source.encode(&o.content).to_string().as_bytes()).map_err(fail)?;
+            let header = mcap::records::MessageHeader {
+                channel_id: channel,
+                sequence,
+                log_time: t,
+                publish_time: t,
+            };
+            out.write_to_known_channel(&header, source.encode(&o.content).to_string().as_bytes())
+                .map_err(fail)?;
             sequence += 1;
             if o.rest.is_empty() {
                 open.remove(&k);
@@ -320,7 +345,11 @@ pub fn write_mcap(
             }
         }
         for (name, kv) in metadata {
-            out.write_metadata(&mcap::records::Metadata { name: name.clone(), metadata: kv.clone() }).map_err(fail)?;
+            out.write_metadata(&mcap::records::Metadata {
+                name: name.clone(),
+                metadata: kv.clone(),
+            })
+            .map_err(fail)?;
         }
         out.finish().map_err(fail)?;
         Ok(())
@@ -332,7 +361,8 @@ mod tests {
     use super::*;
 
     /// Cell k's stream: a grid and a contour every 3 s from its birth at 2k s, an event at each
-    /// grid, and log lines at the next multiple of 6 s, so that many messages tie on time and topic.
+    /// grid, and log lines at the next multiple of 6 s, so that many messages tie on time and
+    /// topic.
     fn stream(k: u64) -> McapContent {
         let grid = |t: u64| GridFrame {
             time_ns: t,
@@ -343,8 +373,12 @@ mod tests {
             ny: 1,
             fields: vec![("g1".into(), vec![k as f32])],
         };
-        let contour =
-            |t: u64| ContourFrame { time_ns: t, cell_id: k, points: vec![(0.0, 0.0)], pressure_pa: vec![0.0] };
+        let contour = |t: u64| ContourFrame {
+            time_ns: t,
+            cell_id: k,
+            points: vec![(0.0, 0.0)],
+            pressure_pa: vec![0.0],
+        };
         let times: Vec<u64> = (0..4).map(|i| (2 * k + 3 * i) * 1_000_000_000).collect();
         McapContent {
             grids: times.iter().map(|&t| grid(t)).collect(),
@@ -385,14 +419,19 @@ mod tests {
         let (whole, merged) = (dir.path().join("one.mcap"), dir.path().join("merged.mcap"));
         let whole_stream = (1, |_| Stream { start_ns: 0, rank: 0 });
         write_mcap(&whole, whole_stream, |_| Ok(std::mem::take(&mut one)), &Vec::new()).unwrap();
-        let streams = (6, |k: usize| Stream { start_ns: 2 * k as u64 * 1_000_000_000, rank: 5 - k as u64 });
+        let streams =
+            (6, |k: usize| Stream { start_ns: 2 * k as u64 * 1_000_000_000, rank: 5 - k as u64 });
         let mut loaded = Vec::new();
         let load = |k: usize| {
             loaded.push(k);
             Ok(stream(k as u64))
         };
         write_mcap(&merged, streams, load, &Vec::new()).unwrap();
-        assert_eq!(loaded, (0..6).collect::<Vec<_>>(), "each stream is loaded once, in order of start");
+        assert_eq!(
+            loaded,
+            (0..6).collect::<Vec<_>>(),
+            "each stream is loaded once, in order of start"
+        );
         let (a, b) = (messages(&whole), messages(&merged));
         assert_eq!(a.len(), 6 * 4 * 5);
         assert!(a == b, "the merge reorders messages");

@@ -47,7 +47,9 @@ pub fn fields_picture(cell: &Portrait) -> Canvas {
             .fold((f64::INFINITY, 0.0f64), |(lo, hi), (&c, _)| (lo.min(c), hi.max(c)));
         (lo, (hi - lo).max(1e-300))
     };
-    for (k, (f, tint)) in [(&cell.g1, RED), (&cell.g2, BLUE), (&cell.g0, GREEN)].into_iter().enumerate() {
+    for (k, (f, tint)) in
+        [(&cell.g1, RED), (&cell.g2, BLUE), (&cell.g0, GREEN)].into_iter().enumerate()
+    {
         let (lo, span) = range(f);
         canvas.blit(k * (pw + GAP), 0, scale, nx, ny, |i| {
             Some(if inside(i) { tint_ramp(tint, (f[i] - lo) / span) } else { EXTERIOR })
@@ -67,7 +69,9 @@ pub fn fields_picture(cell: &Portrait) -> Canvas {
         let pts: Vec<(f64, f64)> = cell
             .contour
             .iter()
-            .map(|&(x, y)| (left + (x - x0) / dx * scale as f64, ph as f64 - (y - y0) / dx * scale as f64))
+            .map(|&(x, y)| {
+                (left + (x - x0) / dx * scale as f64, ph as f64 - (y - y0) / dx * scale as f64)
+            })
             .collect();
         canvas.polyline(&pts, [255, 255, 255]);
     }

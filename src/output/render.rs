@@ -34,8 +34,10 @@ fn bad(path: &Path, why: impl std::fmt::Display) -> Error {
 
 /// Reads the snapshots of `cell` from `mcap`, in time order.
 fn read_frames(mcap: &Path, cell: u64) -> Result<Vec<Frame>, Error> {
-    let bytes = std::fs::read(mcap).map_err(|e| Error::Path { path: mcap.to_owned(), reason: e.to_string() })?;
-    let (fields_topic, membrane_topic) = (format!("/cell/{cell}/fields"), format!("/cell/{cell}/membrane"));
+    let bytes = std::fs::read(mcap)
+        .map_err(|e| Error::Path { path: mcap.to_owned(), reason: e.to_string() })?;
+    let (fields_topic, membrane_topic) =
+        (format!("/cell/{cell}/fields"), format!("/cell/{cell}/membrane"));
     let mut grids: BTreeMap<u64, Frame> = BTreeMap::new();
     let mut contours: BTreeMap<u64, Vec<(f64, f64, [f32; 4])>> = BTreeMap::new();
     for m in mcap::MessageStream::new(&bytes).map_err(|e| bad(mcap, e))? {
@@ -46,7 +48,10 @@ fn read_frames(mcap: &Path, cell: u64) -> Result<Vec<Frame>, Error> {
         }
         let v: Value = serde_json::from_slice(&m.data).map_err(|e| bad(mcap, e))?;
         if topic == fields_topic {
-            grids.insert(m.log_time, decode_grid(&v, m.log_time).ok_or_else(|| bad(mcap, "malformed foxglove.Grid"))?);
+            grids.insert(
+                m.log_time,
+                decode_grid(&v, m.log_time).ok_or_else(|| bad(mcap, "malformed foxglove.Grid"))?,
+            );
         } else {
             let line = &v["entities"][0]["lines"][0];
             let pts = line["points"].as_array().into_iter().flatten();
@@ -54,7 +59,13 @@ fn read_frames(mcap: &Path, cell: u64) -> Result<Vec<Frame>, Error> {
             let f = |v: &Value| v.as_f64().unwrap_or(0.0);
             let c = pts
                 .zip(cols)
-                .map(|(p, c)| (f(&p["x"]), f(&p["y"]), [f(&c["r"]) as f32, f(&c["g"]) as f32, f(&c["b"]) as f32, 1.0]))
+                .map(|(p, c)| {
+                    (
+                        f(&p["x"]),
+                        f(&p["y"]),
+                        [f(&c["r"]) as f32, f(&c["g"]) as f32, f(&c["b"]) as f32, 1.0],
+                    )
+                })
                 .collect();
             contours.insert(m.log_time, c);
         }
@@ -71,8 +82,11 @@ fn read_frames(mcap: &Path, cell: u64) -> Result<Vec<Frame>, Error> {
 fn decode_grid(v: &Value, time_ns: u64) -> Option<Frame> {
     let nx = v["column_count"].as_u64()? as usize;
     let stride = v["cell_stride"].as_u64()? as usize;
-    let names: Vec<String> =
-        v["fields"].as_array()?.iter().map(|f| f["name"].as_str().map(str::to_owned)).collect::<Option<_>>()?;
+    let names: Vec<String> = v["fields"]
+        .as_array()?
+        .iter()
+        .map(|f| f["name"].as_str().map(str::to_owned))
+        .collect::<Option<_>>()?;
     let data = base64::engine::general_purpose::STANDARD.decode(v["data"].as_str()?).ok()?;
     if stride != 4 * names.len() || nx == 0 || data.len() % (nx * stride) != 0 {
         return None;
@@ -103,7 +117,8 @@ enum Shown {
 
 /// Draws all frames on canvases of one size and one colour scale.
 fn draw(frames: &[Frame], shown: Shown) -> Vec<Canvas> {
-    let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+    let (mut x0, mut y0, mut x1, mut y1) =
+        (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
     let mut peak = vec![0f32; frames[0].names.len()];
     for f in frames {
         x0 = x0.min(f.origin.0);
@@ -130,7 +145,8 @@ fn draw(frames: &[Frame], shown: Shown) -> Vec<Canvas> {
                     Shown::One(k) => tint_ramp([240, 200, 60], scaled(k)),
                     Shown::RedOverBlue(a, b) => composite(scaled(a), scaled(b)),
                 };
-                let (ax, ay) = to_px(f.origin.0 + i as f64 * f.dx, f.origin.1 + (j + 1) as f64 * f.dx);
+                let (ax, ay) =
+                    to_px(f.origin.0 + i as f64 * f.dx, f.origin.1 + (j + 1) as f64 * f.dx);
                 let side = (f.dx * px_per_um).ceil() as usize;
                 for dy in 0..side {
                     for dx in 0..side {
@@ -138,11 +154,15 @@ fn draw(frames: &[Frame], shown: Shown) -> Vec<Canvas> {
                     }
                 }
             }
-            // Only interior sites hold chemistry; the membrane outline separates them from the bath.
+            // Only interior sites hold chemistry; the membrane outline separates them from the
+            // bath.
             for pair in 0..f.contour.len() {
                 let (a, b) = (f.contour[pair], f.contour[(pair + 1) % f.contour.len()]);
                 let colour = a.2.map(|v| (255.0 * v.clamp(0.0, 1.0)) as u8);
-                canvas.polyline(&[to_px(a.0, a.1), to_px(b.0, b.1)], [colour[0], colour[1], colour[2]]);
+                canvas.polyline(
+                    &[to_px(a.0, a.1), to_px(b.0, b.1)],
+                    [colour[0], colour[1], colour[2]],
+                );
             }
             canvas
         })
@@ -162,7 +182,10 @@ pub fn render(dir: &Path, cell: u64, out: &Path, field: Option<&str>) -> Result<
     let index = |name: &str| {
         names.iter().position(|n| n == name).ok_or_else(|| Error::Usage {
             flag: "--species".into(),
-            reason: format!("{name:?} is not a recorded field; run.mcap records {}", names.join(", ")),
+            reason: format!(
+                "{name:?} is not a recorded field; run.mcap records {}",
+                names.join(", ")
+            ),
         })
     };
     let shown = match field {
@@ -173,9 +196,11 @@ pub fn render(dir: &Path, cell: u64, out: &Path, field: Option<&str>) -> Result<
     if out.extension().is_some_and(|e| e == "gif") {
         write_gif(out, &pictures)?;
     } else {
-        std::fs::create_dir_all(out).map_err(|e| Error::Path { path: out.to_owned(), reason: e.to_string() })?;
+        std::fs::create_dir_all(out)
+            .map_err(|e| Error::Path { path: out.to_owned(), reason: e.to_string() })?;
         for (f, p) in frames.iter().zip(&pictures) {
-            let name: PathBuf = out.join(format!("cell{cell:06}_t{:08.1}.png", f.time_ns as f64 / 1e9));
+            let name: PathBuf =
+                out.join(format!("cell{cell:06}_t{:08.1}.png", f.time_ns as f64 / 1e9));
             p.save_png(&name)?;
         }
     }
@@ -183,7 +208,10 @@ pub fn render(dir: &Path, cell: u64, out: &Path, field: Option<&str>) -> Result<
 }
 
 fn write_gif(path: &Path, pictures: &[Canvas]) -> Result<(), Error> {
-    let fail = |e: gif::EncodingError| Error::Write { path: path.to_owned(), source: std::io::Error::other(e) };
+    let fail = |e: gif::EncodingError| Error::Write {
+        path: path.to_owned(),
+        source: std::io::Error::other(e),
+    };
     write_atomic(path, |w| {
         let (width, height) = (pictures[0].width as u16, pictures[0].height as u16);
         let mut enc = gif::Encoder::new(w, width, height, &[]).map_err(fail)?;

@@ -59,7 +59,10 @@ mod tests {
         assert!(judge(dir, needed, None).is_ok(), "unknown free space does not stop a run");
         match judge(dir, needed, Some(needed + RESERVE - 1)) {
             Err(Error::DiskSpace { needed_mb, available_mb, .. }) => {
-                assert_eq!((needed_mb, available_mb), (5 + RESERVE.div_ceil(1 << 20), (needed + RESERVE - 1) >> 20));
+                assert_eq!(
+                    (needed_mb, available_mb),
+                    (5 + RESERVE.div_ceil(1 << 20), (needed + RESERVE - 1) >> 20)
+                );
             }
             other => panic!("not refused: {other:?}"),
         }
@@ -71,7 +74,11 @@ mod tests {
     fn available_space_agrees_with_df() {
         let dir = std::env::temp_dir();
         let ours = available(&dir).expect("statvfs works here") as f64;
-        let out = std::process::Command::new("df").args(["-B1", "--output=avail"]).arg(&dir).output().unwrap();
+        let out = std::process::Command::new("df")
+            .args(["-B1", "--output=avail"])
+            .arg(&dir)
+            .output()
+            .unwrap();
         let text = String::from_utf8(out.stdout).unwrap();
         let df: f64 = text.lines().nth(1).unwrap().trim().parse().unwrap();
         assert!((ours - df).abs() <= 0.01 * df + (64 << 20) as f64, "statvfs {ours} B, df {df} B");

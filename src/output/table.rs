@@ -8,7 +8,11 @@ use super::atomic::write_atomic;
 use crate::error::Error;
 
 /// Writes `df` to `path` atomically, with `metadata` as Parquet key-value metadata.
-pub fn write_parquet(path: &Path, df: &mut DataFrame, metadata: &[(String, String)]) -> Result<(), Error> {
+pub fn write_parquet(
+    path: &Path,
+    df: &mut DataFrame,
+    metadata: &[(String, String)],
+) -> Result<(), Error> {
     write_atomic(path, |w| {
         ParquetWriter::new(w)
             .with_key_value_metadata(Some(KeyValueMetadata::from_static(metadata.to_vec())))

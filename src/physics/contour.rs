@@ -21,9 +21,9 @@ pub fn norm(dx: f64, dy: f64) -> f64 {
 }
 
 impl Contour {
-    /// A circle of radius `r` centred at (`cx`, `cy`), with points about `spacing` apart. The number of
-    /// points is a multiple of 8 (at least 16) and the first octant is reflected into the others, so
-    /// the polygon has the exact mirror symmetries of the square lattice.
+    /// A circle of radius `r` centred at (`cx`, `cy`), with points about `spacing` apart. The
+    /// number of points is a multiple of 8 (at least 16) and the first octant is reflected into the
+    /// others, so the polygon has the exact mirror symmetries of the square lattice.
     pub fn circle(cx: f64, cy: f64, r: f64, spacing: f64) -> Contour {
         let n = ((std::f64::consts::TAU * r / spacing).ceil() as usize).max(16).next_multiple_of(8);
         let octant = n / 8;
@@ -43,7 +43,9 @@ impl Contour {
         let rotations = [(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0)];
         let (x, y) = rotations
             .iter()
-            .flat_map(|&(rc, rs)| quadrant.iter().map(move |&(c, s)| (rc * c - rs * s, rs * c + rc * s)))
+            .flat_map(|&(rc, rs)| {
+                quadrant.iter().map(move |&(c, s)| (rc * c - rs * s, rs * c + rc * s))
+            })
             .map(|(c, s)| (cx + r * c, cy + r * s))
             .unzip();
         Contour { x, y }
@@ -89,7 +91,10 @@ impl Contour {
     /// The segments into and out of point `k`: Q_k − Q_{k−1} and Q_{k+1} − Q_k, µm.
     pub(crate) fn sides(&self, k: usize) -> ((f64, f64), (f64, f64)) {
         let (p, q) = (self.prev(k), self.next(k));
-        ((self.x[k] - self.x[p], self.y[k] - self.y[p]), (self.x[q] - self.x[k], self.y[q] - self.y[k]))
+        (
+            (self.x[k] - self.x[p], self.y[k] - self.y[p]),
+            (self.x[q] - self.x[k], self.y[q] - self.y[k]),
+        )
     }
 
     /// Segments (start, end) in order.
@@ -100,8 +105,8 @@ impl Contour {
         })
     }
 
-    /// Enclosed area (shoelace formula), positive for a counter-clockwise contour. In 2D this is the
-    /// cell "volume" V of eq. 16.
+    /// Enclosed area (shoelace formula), positive for a counter-clockwise contour. In 2D this is
+    /// the cell "volume" V of eq. 16.
     pub fn area(&self) -> f64 {
         0.5 * self.segments().map(|((x0, y0), (x1, y1))| x0 * y1 - x1 * y0).sum::<f64>()
     }
@@ -130,7 +135,9 @@ impl Contour {
 
     /// Axis-aligned bounding box (xmin, ymin, xmax, ymax).
     pub fn bounds(&self) -> (f64, f64, f64, f64) {
-        let fold = |v: &[f64]| v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &a| (lo.min(a), hi.max(a)));
+        let fold = |v: &[f64]| {
+            v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &a| (lo.min(a), hi.max(a)))
+        };
         let ((x0, x1), (y0, y1)) = (fold(&self.x), fold(&self.y));
         (x0, y0, x1, y1)
     }
@@ -150,7 +157,8 @@ impl Contour {
     pub fn segment_table(&self) -> SegmentTable {
         let n = self.len();
         let column = || Vec::with_capacity(n);
-        let mut t = SegmentTable { x0: column(), y0: column(), tx: column(), ty: column(), l2: column() };
+        let mut t =
+            SegmentTable { x0: column(), y0: column(), tx: column(), ty: column(), l2: column() };
         for ((x0, y0), (x1, y1)) in self.segments() {
             let (tx, ty) = (x1 - x0, y1 - y0);
             t.x0.push(x0);
@@ -180,8 +188,8 @@ impl SegmentTable {
     ///
     /// Every segment's squared distance is computed without branches, a block at a time, and the
     /// least is kept per vector lane, so both loops vectorize (when inlined into a caller compiled
-    /// for wide vectors, as [`crate::physics::lattice::Masks::classify`] is); that is faster than pruning by
-    /// bounding boxes on contours of ~100 points.
+    /// for wide vectors, as [`crate::physics::lattice::Masks::classify`] is); that is faster than
+    /// pruning by bounding boxes on contours of ~100 points.
     #[inline(always)]
     pub fn nearest_normal(&self, px: f64, py: f64) -> (f64, f64) {
         const BLOCK: usize = 64;
@@ -193,7 +201,12 @@ impl SegmentTable {
         for start in (0..self.x0.len()).step_by(BLOCK) {
             let m = BLOCK.min(self.x0.len() - start);
             let r = start..start + m;
-            let (x0, y0, tx, ty) = (&self.x0[r.clone()], &self.y0[r.clone()], &self.tx[r.clone()], &self.ty[r.clone()]);
+            let (x0, y0, tx, ty) = (
+                &self.x0[r.clone()],
+                &self.y0[r.clone()],
+                &self.tx[r.clone()],
+                &self.ty[r.clone()],
+            );
             let l2 = &self.l2[r];
             for i in 0..m {
                 // A zero-length segment gives 0/0: NaN, which is never less than the best.
@@ -263,7 +276,11 @@ mod tests {
             (4.5 * (k as f64 / 400.0) * a.cos(), 4.5 * (k as f64 / 400.0) * a.sin())
         });
         for (px, py) in queries.chain(points.iter().copied()) {
-            assert_eq!(table.nearest_normal(px, py), first_nearest(&star, px, py), "at ({px}, {py})");
+            assert_eq!(
+                table.nearest_normal(px, py),
+                first_nearest(&star, px, py),
+                "at ({px}, {py})"
+            );
         }
     }
 }

@@ -1,5 +1,6 @@
-//! Division (docs/model.md §5): a neck is detected, never scheduled; the contour is cut there into two
-//! closed contours and the lattice content is split between them, conserving amounts to round-off.
+//! Division (docs/model.md §5): a neck is detected, never scheduled; the contour is cut there into
+//! two closed contours and the lattice content is split between them, conserving amounts to
+//! round-off.
 
 use serde::{Deserialize, Serialize};
 
@@ -36,7 +37,8 @@ pub fn find_neck(c: &Contour, threshold: f64) -> Option<Neck> {
             return;
         }
         let d = norm(dx, dy);
-        let narrower = best.is_none_or(|b| d < b.width_um || (d == b.width_um && (i, j) < (b.i, b.j)));
+        let narrower =
+            best.is_none_or(|b| d < b.width_um || (d == b.width_um && (i, j) < (b.i, b.j)));
         if d < threshold && narrower {
             best = Some(Neck { i, j, width_um: d });
         }
@@ -65,9 +67,9 @@ pub struct Share {
 }
 
 /// Splits the parent's interior content between the two contours. Each parent interior site goes to
-/// the contour that contains its centre (or the nearer one, for sites in the cut); on the daughter's
-/// own lattice it lands on the same site if that site is interior, else on the nearest interior
-/// sites. Every amount goes to exactly one daughter.
+/// the contour that contains its centre (or the nearer one, for sites in the cut); on the
+/// daughter's own lattice it lands on the same site if that site is interior, else on the nearest
+/// interior sites. Every amount goes to exactly one daughter.
 pub fn split(
     lattice: &Lattice,
     masks: &Masks,
@@ -183,7 +185,10 @@ mod tests {
             let d = dumbbell(w);
             let (sin, cos) = f64::sin_cos(angle);
             let pts: Vec<(f64, f64)> =
-                d.x.iter().zip(&d.y).map(|(&x, &y)| (cos * x - sin * y, sin * x + cos * y)).collect();
+                d.x.iter()
+                    .zip(&d.y)
+                    .map(|(&x, &y)| (cos * x - sin * y, sin * x + cos * y))
+                    .collect();
             let c = Contour::polygon(&pts);
             for threshold in [0.5, 1.0, 2.0] {
                 assert_eq!(
@@ -200,7 +205,11 @@ mod tests {
         let c = dumbbell(0.02);
         let lat = Lattice::around(&c, 0.5, 1.0);
         let masks = Masks::classify(&lat, &c);
-        let mut fields = Fields::filled(&masks, &PerSpecies::new(0.2, 0.2, 0.5, 0.5, 1.0), &PerSpecies::default());
+        let mut fields = Fields::filled(
+            &masks,
+            &PerSpecies::new(0.2, 0.2, 0.5, 0.5, 1.0),
+            &PerSpecies::default(),
+        );
         for (i, v) in fields.c[2].iter_mut().enumerate() {
             *v *= 1.0 + lat.centre(i).0;
         }
@@ -208,10 +217,18 @@ mod tests {
         let neck = find_neck(&c, 1.0).unwrap();
         let parts = cut(&c, &neck, 0.25);
         let shares = split(&lat, &masks, &fields, &parts, 1.0, &PerSpecies::default());
-        let after: Vec<f64> =
-            (0..5).map(|z| shares.iter().map(|s| s.fields.totals(&s.lattice, &s.masks).to_array()[z]).sum()).collect();
+        let after: Vec<f64> = (0..5)
+            .map(|z| {
+                shares.iter().map(|s| s.fields.totals(&s.lattice, &s.masks).to_array()[z]).sum()
+            })
+            .collect();
         for z in 0..5 {
-            assert!((after[z] - before[z]).abs() <= 1e-12 * before[z], "species {z}: {} vs {}", after[z], before[z]);
+            assert!(
+                (after[z] - before[z]).abs() <= 1e-12 * before[z],
+                "species {z}: {} vs {}",
+                after[z],
+                before[z]
+            );
         }
         let (a0, a1) = (parts[0].area(), parts[1].area());
         assert!((a0 / a1 - 1.0).abs() < 0.05, "symmetric halves: {a0} {a1}");

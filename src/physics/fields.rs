@@ -33,7 +33,9 @@ impl Fields {
     pub fn totals(&self, lattice: &Lattice, masks: &Masks) -> PerSpecies<f64> {
         let a = lattice.dx * lattice.dx;
         PerSpecies::from_array(
-            self.c.each_ref().map(|v| v.iter().zip(&masks.inside).map(|(c, m)| c * m).sum::<f64>() * a),
+            self.c
+                .each_ref()
+                .map(|v| v.iter().zip(&masks.inside).map(|(c, m)| c * m).sum::<f64>() * a),
         )
     }
 

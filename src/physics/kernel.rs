@@ -1,9 +1,10 @@
-//! The fused reaction-diffusion-transport kernel: one explicit Euler step of eqs. 8-14 over a lattice.
+//! The fused reaction-diffusion-transport kernel: one explicit Euler step of eqs. 8-14 over a
+//! lattice.
 //!
-//! For every site, in one pass over structure-of-arrays storage:
-//! c' = c + dt [ D/dx² Σ_faces w (c_nb − c) + E (c_bath − c) + C c_bath + inside · rates(c) ],
-//! with E and C the membrane site's exchange and convective coefficients (eqs. 13 and 18,
-//! [`crate::physics::transport::Exchange`]). Exterior sites have all weights zero, so they keep their (bath) values without a branch. The
+//! For every site, in one pass over structure-of-arrays storage: c' = c + dt [ D/dx² Σ_faces w
+//! (c_nb − c) + E (c_bath − c) + C c_bath + inside · rates(c) ], with E and C the membrane site's
+//! exchange and convective coefficients (eqs. 13 and 18, [`crate::physics::transport::Exchange`]).
+//! Exterior sites have all weights zero, so they keep their (bath) values without a branch. The
 //! lattice is swept as flat chunks of equal-length slices, so that the inner loops have no bounds
 //! checks and vectorize.
 
@@ -35,15 +36,16 @@ pub struct Coefficients {
 /// flat range (the exterior sites inside it have all weights zero and keep their values exactly),
 /// in chunks of [`CHUNK`] sites. On the lattices of real cells the margin rows are a third or more
 /// of the sites, so this skips as much work. The result is that of sweeping every row, except that
-/// a non-finite value no longer spreads (0 × ∞) into the margin rows. The span is whole rows so that
-/// chunks start at a row's start, as on the full lattice: starting at the first interior site
-/// measured 10-25% slower on the 64×64 and 128×128 benchmark lattices. Each chunk is done in two vectorizable passes: the reaction rates of all
-/// five species into a chunk buffer, then per species the face sums, membrane inflow and Euler
-/// update. (One pass over all five species per site was measured 3× slower: too many streams to
-/// vectorize.) The update is written with fused multiply-adds (`mul_add`, one rounding each). On
-/// x86-64 CPUs with AVX-512 or AVX2 and FMA the same code is compiled for wider vectors and chosen
-/// at run time; elsewhere `mul_add` is still a fused operation (in software on x86-64 CPUs without
-/// FMA, which are slow but rare), so results are bitwise identical on every CPU.
+/// a non-finite value no longer spreads (0 × ∞) into the margin rows. The span is whole rows so
+/// that chunks start at a row's start, as on the full lattice: starting at the first interior site
+/// measured 10-25% slower on the 64×64 and 128×128 benchmark lattices. Each chunk is done in two
+/// vectorizable passes: the reaction rates of all five species into a chunk buffer, then per
+/// species the face sums, membrane inflow and Euler update. (One pass over all five species per
+/// site was measured 3× slower: too many streams to vectorize.) The update is written with fused
+/// multiply-adds (`mul_add`, one rounding each). On x86-64 CPUs with AVX-512 or AVX2 and FMA the
+/// same code is compiled for wider vectors and chosen at run time; elsewhere `mul_add` is still a
+/// fused operation (in software on x86-64 CPUs without FMA, which are slow but rare), so results
+/// are bitwise identical on every CPU.
 pub fn step(
     lattice: &Lattice,
     masks: &Masks,
@@ -91,9 +93,18 @@ fn sweep(
     while b < end {
         let m = CHUNK.min(end - b);
         let span = |v, off| window(v, b, off, m);
-        reaction_chunk(&k.kinetics, cur.c.each_ref().map(|v| span(v, 0)), span(&masks.inside, 0), rates);
-        let faces =
-            [span(&masks.east, 0), span(&masks.east, -1), span(&masks.north, 0), span(&masks.north, -(nx as isize))];
+        reaction_chunk(
+            &k.kinetics,
+            cur.c.each_ref().map(|v| span(v, 0)),
+            span(&masks.inside, 0),
+            rates,
+        );
+        let faces = [
+            span(&masks.east, 0),
+            span(&masks.east, -1),
+            span(&masks.north, 0),
+            span(&masks.north, -(nx as isize)),
+        ];
         for z in 0..5 {
             let v = &cur.c[z];
             let nb = [span(v, 1), span(v, -1), span(v, nx as isize), span(v, -(nx as isize))];
@@ -149,7 +160,8 @@ impl Update {
             let x = c[i];
             let lap = face_sum(x, [e[i], w[i], n[i], s[i]], [fe[i], fw[i], fn_[i], fs[i]]);
             // D lap + membrane inflow (eq. 18) + rate, fused.
-            let src = self.d.mul_add(lap, membrane_inflow(ex[i], carried[i], self.bath, x, rate[i]));
+            let src =
+                self.d.mul_add(lap, membrane_inflow(ex[i], carried[i], self.bath, x, rate[i]));
             out[i] = self.dt.mul_add(src, x);
         }
     }
@@ -174,7 +186,16 @@ mod tests {
         let lattice = Lattice::around(&disc, 0.25, 1.0);
         assert!(lattice.sites() > 3 * CHUNK, "{} sites", lattice.sites());
         let masks = Masks::classify(&lattice, &disc);
-        let kinetics = Kinetics { k1: 1.0, k2: 1.2, k3: 0.5, rho1: 0.1, rho2: 0.1, rho3: 0.05, s1: 0.3, s2: 0.3 };
+        let kinetics = Kinetics {
+            k1: 1.0,
+            k2: 1.2,
+            k3: 0.5,
+            rho1: 0.1,
+            rho2: 0.1,
+            rho3: 0.05,
+            s1: 0.3,
+            s2: 0.3,
+        };
         let k = Coefficients {
             diffusion: [8.0, 8.0, 0.4, 0.4, 4.0],
             permeation: [1.0, 1.0, 0.0, 0.0, 2.0],
@@ -182,11 +203,20 @@ mod tests {
             kinetics,
         };
         let c = std::array::from_fn(|z| {
-            (0..lattice.sites()).map(|i| 0.5 + 0.3 * ((i * 7 + z * 13) % 17) as f64 / 17.0).collect()
+            (0..lattice.sites())
+                .map(|i| 0.5 + 0.3 * ((i * 7 + z * 13) % 17) as f64 / 17.0)
+                .collect()
         });
         let jw: Vec<f64> = (0..disc.len()).map(|p| 0.05 * (p as f64).sin()).collect();
         let mut ex = Exchange::still(&masks, &k.permeation);
-        ex.set_water(&lattice, &masks, &k.permeation, &[0.0, 0.2, 1.0, 1.0, 0.0], (&disc, &jw), 0.1);
+        ex.set_water(
+            &lattice,
+            &masks,
+            &k.permeation,
+            &[0.0, 0.2, 1.0, 1.0, 0.0],
+            (&disc, &jw),
+            0.1,
+        );
         (lattice, masks, ex, k, Fields { c })
     }
 
@@ -196,7 +226,10 @@ mod tests {
     #[test]
     fn the_chunked_sweep_equals_the_site_by_site_update() {
         let (l, m, ex, k, cur) = case();
-        assert!(m.span.start > 2 * l.nx && m.span.end < l.sites() - 2 * l.nx, "margin rows to skip");
+        assert!(
+            m.span.start > 2 * l.nx && m.span.end < l.sites() - 2 * l.nx,
+            "margin rows to skip"
+        );
         let dt = 0.01;
         let mut swept = cur.clone();
         swept.c.iter_mut().for_each(|v| v[m.span.clone()].fill(f64::NAN));
@@ -218,7 +251,11 @@ mod tests {
                     );
                     dt.mul_add(src, c[i])
                 };
-                assert_eq!(swept.c[z][i].to_bits(), expected.to_bits(), "species {z} at site ({x}, {y})");
+                assert_eq!(
+                    swept.c[z][i].to_bits(),
+                    expected.to_bits(),
+                    "species {z} at site ({x}, {y})"
+                );
             }
         }
         assert_ne!(swept, cur);
@@ -234,19 +271,24 @@ mod tests {
             f(&mut out);
             out
         };
-        let portable = run(&|o| step_portable(&l, &m, &ex, &k, 0.01, &cur, o, &mut [[0.0; CHUNK]; 5]));
+        let portable =
+            run(&|o| step_portable(&l, &m, &ex, &k, 0.01, &cur, o, &mut [[0.0; CHUNK]; 5]));
         assert_eq!(run(&|o| step(&l, &m, &ex, &k, 0.01, &cur, o)), portable, "the dispatched step");
         #[cfg(target_arch = "x86_64")]
         {
             let (avx2, avx512) = crate::physics::simd::wide_support();
             if avx2 {
                 // SAFETY: the CPU supports AVX2 and FMA (wide_support).
-                let wide = run(&|o| unsafe { step_avx2(&l, &m, &ex, &k, 0.01, &cur, o, &mut [[0.0; CHUNK]; 5]) });
+                let wide = run(&|o| unsafe {
+                    step_avx2(&l, &m, &ex, &k, 0.01, &cur, o, &mut [[0.0; CHUNK]; 5])
+                });
                 assert_eq!(wide, portable, "AVX2");
             }
             if avx512 {
                 // SAFETY: the CPU supports AVX-512F and FMA (wide_support).
-                let wide = run(&|o| unsafe { step_avx512(&l, &m, &ex, &k, 0.01, &cur, o, &mut [[0.0; CHUNK]; 5]) });
+                let wide = run(&|o| unsafe {
+                    step_avx512(&l, &m, &ex, &k, 0.01, &cur, o, &mut [[0.0; CHUNK]; 5])
+                });
                 assert_eq!(wide, portable, "AVX-512");
             }
             println!("compared with the portable step: AVX2 {avx2}, AVX-512 {avx512}");

@@ -1,8 +1,9 @@
-//! The square lattice of one protocell and the classification of its sites (docs/model.md §3, Fig. 4).
+//! The square lattice of one protocell and the classification of its sites (docs/model.md §3, Fig.
+//! 4).
 //!
 //! A site is interior when its centre lies inside the membrane contour. The faces between interior
-//! and exterior sites are the paper's membrane elements. The outermost ring of the lattice is always
-//! exterior, so that every interior site has four neighbours.
+//! and exterior sites are the paper's membrane elements. The outermost ring of the lattice is
+//! always exterior, so that every interior site has four neighbours.
 
 use serde::{Deserialize, Serialize};
 
@@ -21,15 +22,21 @@ pub struct Lattice {
 }
 
 impl Lattice {
-    /// The smallest lattice aligned to multiples of `dx` that holds the contour with `margin` to spare
-    /// on each side (at least one exterior ring).
+    /// The smallest lattice aligned to multiples of `dx` that holds the contour with `margin` to
+    /// spare on each side (at least one exterior ring).
     pub fn around(contour: &Contour, dx: f64, margin: f64) -> Lattice {
         let (xmin, ymin, xmax, ymax) = contour.bounds();
         let margin = margin.max(dx);
         let lo = |v: f64| ((v - margin) / dx).floor();
         let hi = |v: f64| ((v + margin) / dx).ceil();
         let (i0, j0) = (lo(xmin), lo(ymin));
-        Lattice { nx: (hi(xmax) - i0) as usize, ny: (hi(ymax) - j0) as usize, dx, x0: i0 * dx, y0: j0 * dx }
+        Lattice {
+            nx: (hi(xmax) - i0) as usize,
+            ny: (hi(ymax) - j0) as usize,
+            dx,
+            x0: i0 * dx,
+            y0: j0 * dx,
+        }
     }
 
     pub fn sites(&self) -> usize {
@@ -50,7 +57,8 @@ impl Lattice {
         inside.then(|| j as usize * self.nx + i as usize)
     }
 
-    /// Global integer coordinates of site `idx` on the infinite lattice of spacing dx anchored at 0.
+    /// Global integer coordinates of site `idx` on the infinite lattice of spacing dx anchored at
+    /// 0.
     pub fn global(&self, idx: usize) -> (i64, i64) {
         let (i0, j0) = ((self.x0 / self.dx).round() as i64, (self.y0 / self.dx).round() as i64);
         (i0 + (idx % self.nx) as i64, j0 + (idx / self.nx) as i64)
@@ -134,7 +142,8 @@ fn classify_sites(lattice: &Lattice, contour: &Contour) -> Masks {
             continue;
         }
         let mut sum = -0.0;
-        for (j, ox, oy) in [(i + 1, h, 0.0), (i - 1, -h, 0.0), (i + nx, 0.0, h), (i - nx, 0.0, -h)] {
+        for (j, ox, oy) in [(i + 1, h, 0.0), (i - 1, -h, 0.0), (i + nx, 0.0, h), (i - nx, 0.0, -h)]
+        {
             if inside[j] == 0.0 {
                 let (x, y) = lattice.centre(i);
                 let (mx, my) = segments.nearest_normal(x + ox, y + oy);
@@ -151,9 +160,9 @@ fn classify_sites(lattice: &Lattice, contour: &Contour) -> Masks {
     Masks { inside, east, north, membrane, interior, span }
 }
 
-/// Interior mask by scanlines: for each row, the crossings of the contour with the row's centre line,
-/// and the even-odd rule from them (the result of `Contour::contains` at every site centre, in
-/// O(points + crossings log crossings + sites)). The outer ring is always exterior.
+/// Interior mask by scanlines: for each row, the crossings of the contour with the row's centre
+/// line, and the even-odd rule from them (the result of `Contour::contains` at every site centre,
+/// in O(points + crossings log crossings + sites)). The outer ring is always exterior.
 fn scanline_inside(lattice: &Lattice, contour: &Contour) -> Vec<f64> {
     let (nx, ny) = (lattice.nx, lattice.ny);
     let mut inside = vec![0.0; nx * ny];
@@ -199,8 +208,8 @@ fn scanline_inside(lattice: &Lattice, contour: &Contour) -> Vec<f64> {
 mod tests {
     use super::*;
 
-    /// The scanline classification is the even-odd rule at every site centre off the outer ring,
-    /// on a star (many crossings per row), a disc and a rectangle with vertices on row centre lines.
+    /// The scanline classification is the even-odd rule at every site centre off the outer ring, on
+    /// a star (many crossings per row), a disc and a rectangle with vertices on row centre lines.
     #[test]
     fn scanlines_agree_with_the_point_in_contour_test() {
         let star: Vec<(f64, f64)> = (0..120)

@@ -1,4 +1,5 @@
-//! Seeded randomness (docs/model.md §6): one stream per cell, derived from the run seed and the cell id.
+//! Seeded randomness (docs/model.md §6): one stream per cell, derived from the run seed and the
+//! cell id.
 //!
 //! The generator is ChaCha8 seeded from the run seed, with the cell id as its stream number, so a
 //! cell's draws do not depend on which thread runs it or on any other cell.
@@ -33,8 +34,9 @@ impl CellRng {
     }
 }
 
-/// Initial perturbation C(r, 0) = C⁰ (1 + ξ), ξ ~ N(0, amplitude²) independent per interior site and
-/// species, clipped at zero concentration. Species-major, site order: the draw sequence is fixed.
+/// Initial perturbation C(r, 0) = C⁰ (1 + ξ), ξ ~ N(0, amplitude²) independent per interior site
+/// and species, clipped at zero concentration. Species-major, site order: the draw sequence is
+/// fixed.
 pub fn perturb(fields: &mut Fields, masks: &Masks, amplitude: f64, rng: &mut CellRng) {
     if amplitude == 0.0 {
         return;
@@ -48,11 +50,11 @@ pub fn perturb(fields: &mut Fields, masks: &Masks, amplitude: f64, rng: &mut Cel
     }
 }
 
-/// One step of chemical Langevin noise (docs/model.md §6): at every interior site each reaction channel j
-/// ([`Kinetics::channels`]) adds
-/// √(r_j dt · w) N(0, 1) times its stoichiometry, with w = 1/Ω in M and r_j evaluated on `fields`.
-/// A site whose concentration would turn negative is clipped to zero. Returns the amounts added per
-/// species (M·µm²), clipping included. Draws are in site order, eight per site.
+/// One step of chemical Langevin noise (docs/model.md §6): at every interior site each reaction
+/// channel j ([`Kinetics::channels`]) adds √(r_j dt · w) N(0, 1) times its stoichiometry, with w =
+/// 1/Ω in M and r_j evaluated on `fields`. A site whose concentration would turn negative is
+/// clipped to zero. Returns the amounts added per species (M·µm²), clipping included. Draws are in
+/// site order, eight per site.
 pub fn langevin_step(
     lattice: &Lattice,
     fields: &mut Fields,

@@ -25,7 +25,10 @@ pub fn centroid(lattice: &Lattice, masks: &Masks, fields: &Fields, s: Species) -
 
 /// Distance between the g1 and g2 centroids divided by the equivalent radius √(area/π).
 pub fn polarization(lattice: &Lattice, masks: &Masks, fields: &Fields, area: f64) -> f64 {
-    let (a, b) = (centroid(lattice, masks, fields, Species::G1), centroid(lattice, masks, fields, Species::G2));
+    let (a, b) = (
+        centroid(lattice, masks, fields, Species::G1),
+        centroid(lattice, masks, fields, Species::G2),
+    );
     norm(a.0 - b.0, a.1 - b.1) / (area / std::f64::consts::PI).sqrt()
 }
 
@@ -43,8 +46,8 @@ pub fn dominant(g1: f64, g2: f64) -> Option<Species> {
     }
 }
 
-/// Number of connected patches (4-neighbour) of interior sites where g1 > g2, plus those where g2 > g1.
-/// Two halves give 2; stripes give more.
+/// Number of connected patches (4-neighbour) of interior sites where g1 > g2, plus those where g2 >
+/// g1. Two halves give 2; stripes give more.
 pub fn domains(lattice: &Lattice, masks: &Masks, fields: &Fields) -> usize {
     let (g1, g2) = (fields.species(Species::G1), fields.species(Species::G2));
     let label = |i: usize| (masks.inside[i] > 0.0).then(|| g1[i] > g2[i]);

@@ -36,7 +36,13 @@ impl Kinetics {
         let a1 = self.k1 * r1 * g1;
         let a2 = self.k2 * r2 * g2;
         let ann = self.k3 * g1 * g2;
-        [self.s1 - a1, self.s2 - a2, a1 - ann - self.rho1 * g1, a2 - ann - self.rho2 * g2, 2.0 * ann - self.rho3 * g0]
+        [
+            self.s1 - a1,
+            self.s2 - a2,
+            a1 - ann - self.rho1 * g1,
+            a2 - ann - self.rho2 * g2,
+            2.0 * ann - self.rho3 * g0,
+        ]
     }
 
     /// The same rates, split into supply, conversion and degradation.
@@ -52,9 +58,10 @@ impl Kinetics {
         }
     }
 
-    /// The eight reaction channels at `c`: (propensity, M/s; stoichiometry on [R1, R2, g1, g2, g0]):
-    /// supply of R1 and R2, the two autocatalyses, annihilation, three degradations. Σ_j ν_j r_j is
-    /// [`Kinetics::rates`] (tested); the chemical Langevin noise kicks each channel separately.
+    /// The eight reaction channels at `c`: (propensity, M/s; stoichiometry on [R1, R2, g1, g2,
+    /// g0]): supply of R1 and R2, the two autocatalyses, annihilation, three degradations. Σ_j ν_j
+    /// r_j is [`Kinetics::rates`] (tested); the chemical Langevin noise kicks each channel
+    /// separately.
     pub fn channels(&self, c: [f64; 5]) -> [(f64, [f64; 5]); 8] {
         let [r1, r2, g1, g2, g0] = c;
         [
@@ -124,7 +131,9 @@ mod tests {
     #[test]
     fn the_channels_drift_is_the_deterministic_rates() {
         let k = table_one();
-        for c in [[0.2, 0.15, 0.6, 0.4, 2.0], [0.0, 1.0, 0.3, 0.0, 0.5], [0.19, 0.19, 0.54, 0.54, 2.92]] {
+        for c in
+            [[0.2, 0.15, 0.6, 0.4, 2.0], [0.0, 1.0, 0.3, 0.0, 0.5], [0.19, 0.19, 0.54, 0.54, 2.92]]
+        {
             let mut drift = [0.0; 5];
             for (rate, nu) in k.channels(c) {
                 for z in 0..5 {
@@ -132,7 +141,11 @@ mod tests {
                 }
             }
             for (z, r) in k.rates(c).iter().enumerate() {
-                assert!((drift[z] - r).abs() <= 1e-15 * r.abs().max(1.0), "species {z} at {c:?}: {} vs {r}", drift[z]);
+                assert!(
+                    (drift[z] - r).abs() <= 1e-15 * r.abs().max(1.0),
+                    "species {z} at {c:?}: {} vs {r}",
+                    drift[z]
+                );
             }
         }
     }

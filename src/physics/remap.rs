@@ -1,5 +1,5 @@
-//! Lattice-membrane coupling when the contour moves (docs/model.md §3): re-classification of sites with
-//! exact conservation of amounts, and re-fitting of the lattice to a growing contour.
+//! Lattice-membrane coupling when the contour moves (docs/model.md §3): re-classification of sites
+//! with exact conservation of amounts, and re-fitting of the lattice to a growing contour.
 //!
 //! A site that becomes exterior hands its contents to its interior neighbours. A site that becomes
 //! interior takes an equal share with its interior neighbours: with S the neighbours' sum it gets
@@ -30,14 +30,15 @@ fn neighbours(lattice: &Lattice, i: usize, keep: impl Fn(usize) -> bool) -> Vec<
     }
 }
 
-/// The interior sites nearest to `i` (by breadth-first search on the lattice), for contents that have
-/// no interior neighbour.
+/// The interior sites nearest to `i` (by breadth-first search on the lattice), for contents that
+/// have no interior neighbour.
 pub fn nearest_interior(lattice: &Lattice, masks: &Masks, i: usize) -> Vec<usize> {
     let mut seen = vec![false; lattice.sites()];
     let mut front = vec![i];
     seen[i] = true;
     while !front.is_empty() {
-        let found: Vec<usize> = front.iter().copied().filter(|&j| masks.inside[j] > 0.0 && j != i).collect();
+        let found: Vec<usize> =
+            front.iter().copied().filter(|&j| masks.inside[j] > 0.0 && j != i).collect();
         if !found.is_empty() {
             return found;
         }
@@ -58,7 +59,13 @@ pub fn nearest_interior(lattice: &Lattice, masks: &Masks, i: usize) -> Vec<usize
 /// Moves the contents of `fields` from the classification `old` to `new` on the same lattice.
 /// Returns the number of stranded sites: sites that left the interior with no interior site left
 /// to take their contents (their amounts are dropped).
-pub fn reclassify(lattice: &Lattice, old: &Masks, new: &Masks, fields: &mut Fields, bath: &PerSpecies<f64>) -> usize {
+pub fn reclassify(
+    lattice: &Lattice,
+    old: &Masks,
+    new: &Masks,
+    fields: &mut Fields,
+    bath: &PerSpecies<f64>,
+) -> usize {
     let stable = |j: usize| old.inside[j] > 0.0 && new.inside[j] > 0.0;
     let mut stranded = 0;
     for i in 0..lattice.sites() {
@@ -103,7 +110,10 @@ pub fn refit(lattice: &Lattice, contour: &Contour, margin: f64) -> Option<Lattic
     let dx = lattice.dx;
     let (x1, y1) = (lattice.x0 + lattice.nx as f64 * dx, lattice.y0 + lattice.ny as f64 * dx);
     let close = 0.5 * margin.max(2.0 * dx);
-    let near = xmin - lattice.x0 < close || ymin - lattice.y0 < close || x1 - xmax < close || y1 - ymax < close;
+    let near = xmin - lattice.x0 < close
+        || ymin - lattice.y0 < close
+        || x1 - xmax < close
+        || y1 - ymax < close;
     near.then(|| Lattice::around(contour, dx, 2.0 * margin))
 }
 

@@ -55,5 +55,8 @@ pub(crate) use multiversion;
 #[cfg(target_arch = "x86_64")]
 pub(crate) fn wide_support() -> (bool, bool) {
     let fma = std::arch::is_x86_feature_detected!("fma");
-    (fma && std::arch::is_x86_feature_detected!("avx2"), fma && std::arch::is_x86_feature_detected!("avx512f"))
+    (
+        fma && std::arch::is_x86_feature_detected!("avx2"),
+        fma && std::arch::is_x86_feature_detected!("avx512f"),
+    )
 }

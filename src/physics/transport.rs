@@ -11,12 +11,12 @@
 //! the convective term carrying c_in when Jw < 0. At Jw = 0 it is eq. 13's h·(c_out − c_in).
 //!
 //! On the lattice, an interior site i whose membrane faces have summed weight w_i
-//! ([`crate::physics::lattice::Masks::membrane`]) gains (w_i/dx)·J_in per unit time. The water flux at a site
-//! is the outward normal velocity of the nearest contour point in the last membrane step, plus a
-//! uniform correction (a few % of the local values) that makes the lattice's membrane carry exactly
-//! the step's area change: the enclosed area changes only by water crossing the membrane (eq. 16),
-//! so Σ_i w_i dx Jw_i = dV/dt. A cell's first membrane step starts from Jw = 0. The exterior is a well-mixed bath at fixed
-//! concentrations.
+//! ([`crate::physics::lattice::Masks::membrane`]) gains (w_i/dx)·J_in per unit time. The water flux
+//! at a site is the outward normal velocity of the nearest contour point in the last membrane step,
+//! plus a uniform correction (a few % of the local values) that makes the lattice's membrane carry
+//! exactly the step's area change: the enclosed area changes only by water crossing the membrane
+//! (eq. 16), so Σ_i w_i dx Jw_i = dV/dt. A cell's first membrane step starts from Jw = 0. The
+//! exterior is a well-mixed bath at fixed concentrations.
 
 use serde::{Deserialize, Serialize};
 
@@ -185,9 +185,16 @@ mod tests {
         assert_eq!(peclet_factor(0.0), 1.0);
         for pe in [1e-9_f64, -1e-9, 1e-7, -1e-7, 2e-6, -2e-6, 1e-3, -1e-3] {
             let exact = pe / pe.exp_m1();
-            assert!((peclet_factor(pe) - exact).abs() < 1e-15, "Pe = {pe}: {} vs {exact}", peclet_factor(pe));
+            assert!(
+                (peclet_factor(pe) - exact).abs() < 1e-15,
+                "Pe = {pe}: {} vs {exact}",
+                peclet_factor(pe)
+            );
         }
-        assert!((peclet_factor(1e-6 * (1.0 + 1e-12)) - peclet_factor(1e-6 * (1.0 - 1e-12))).abs() < 1e-15);
+        assert!(
+            (peclet_factor(1e-6 * (1.0 + 1e-12)) - peclet_factor(1e-6 * (1.0 - 1e-12))).abs()
+                < 1e-15
+        );
         assert_eq!(peclet_factor(800.0), 0.0);
         assert!((peclet_factor(-800.0) - 800.0).abs() < 1e-12);
         assert!((peclet_factor(1.0) - 1.0 / (std::f64::consts::E - 1.0)).abs() < 1e-15);
@@ -228,7 +235,11 @@ mod tests {
         for u in [-60.0, -5.0, 5.0, 60.0] {
             let n = 4000;
             let dz = delta / n as f64;
-            let (a, b, cc) = (d / (dz * dz) - u / (2.0 * dz), -2.0 * d / (dz * dz), d / (dz * dz) + u / (2.0 * dz));
+            let (a, b, cc) = (
+                d / (dz * dz) - u / (2.0 * dz),
+                -2.0 * d / (dz * dz),
+                d / (dz * dz) + u / (2.0 * dz),
+            );
             let m = n - 1;
             let mut rhs = vec![0.0; m];
             rhs[0] -= a * cin;
@@ -250,7 +261,10 @@ mod tests {
             let k = m / 2;
             let flux = d * (c[k + 1] - c[k]) / dz + u * 0.5 * (c[k] + c[k + 1]);
             let eq18 = solute_inflow(h, 0.0, u, cout, cin);
-            assert!((flux - eq18).abs() < 1e-5 * eq18.abs(), "u = {u}: finite differences {flux}, eq. 18 {eq18}");
+            assert!(
+                (flux - eq18).abs() < 1e-5 * eq18.abs(),
+                "u = {u}: finite differences {flux}, eq. 18 {eq18}"
+            );
         }
     }
 }

@@ -4,8 +4,8 @@
 //! Founder number k has id k. A daughter's id is a 63-bit hash of (parent id, side), so that it
 //! depends only on the path from the founder. No fixed-width id computed from the path alone can be
 //! unique over every possible cell (generation g alone has 2^g of them), so the writer checks that
-//! recorded ids are distinct ([`crate::record::write::write_outputs`]): the chance of a collision among n
-//! recorded cells is about n² / 2^64, 5e-8 for a million. The parent, founder and
+//! recorded ids are distinct ([`crate::record::write::write_outputs`]): the chance of a collision
+//! among n recorded cells is about n² / 2^64, 5e-8 for a million. The parent, founder and
 //! generation travel with the id in [`Identity`], and every output table carries them.
 
 use serde::{Deserialize, Serialize};
@@ -38,7 +38,12 @@ impl Identity {
     /// with id < 2^63, and the SplitMix64 finalizer is a bijection, so sisters never share an id.
     pub fn daughter(&self, side: u64) -> Identity {
         let id = finalize(self.id.wrapping_mul(2).wrapping_add(1 + side)) & ID_MASK;
-        Identity { id, parent: Some(self.id), founder: self.founder, generation: self.generation + 1 }
+        Identity {
+            id,
+            parent: Some(self.id),
+            founder: self.founder,
+            generation: self.generation + 1,
+        }
     }
 }
 
@@ -53,7 +58,10 @@ mod tests {
         let f = Identity::founder(3);
         let (a, b) = (f.daughter(0), f.daughter(1));
         let c = a.daughter(1);
-        assert_eq!((f.id, f.parent, c.parent, c.founder, c.generation), (3, None, Some(a.id), 3, 2));
+        assert_eq!(
+            (f.id, f.parent, c.parent, c.founder, c.generation),
+            (3, None, Some(a.id), 3, 2)
+        );
         assert_ne!(a.id, b.id);
         assert_eq!(a, f.daughter(0), "ids are a function of the path");
     }
@@ -65,7 +73,10 @@ mod tests {
             let mut cell = Identity::founder(k);
             for g in 0..5000 {
                 let (a, b) = (cell.daughter(0), cell.daughter(1));
-                assert!(seen.insert(a.id) && seen.insert(b.id), "founder {k}, generation {g}: id repeated");
+                assert!(
+                    seen.insert(a.id) && seen.insert(b.id),
+                    "founder {k}, generation {g}: id repeated"
+                );
                 assert!(a.id <= ID_MASK && b.id <= ID_MASK);
                 cell = if g % 3 == 0 { b } else { a };
             }

@@ -1,8 +1,8 @@
 //! The population scheduler. It knows nothing of chemistry: an [`Agent`] lives until its life ends
 //! and may leave daughters, which become new tasks. Tasks run on a rayon pool with work stealing;
-//! which daughters are followed depends only on their ids and generations (and the parent's choice in
-//! lineage mode), and on how their sisters' lives ended (a capped population's stand-ins), never on
-//! timing, and results are sorted by id, so the outcome is the same for any number of threads.
+//! which daughters are followed depends only on their ids and generations (and the parent's choice
+//! in lineage mode), and on how their sisters' lives ended (a capped population's stand-ins), never
+//! on timing, and results are sorted by id, so the outcome is the same for any number of threads.
 
 pub mod identity;
 pub mod share;
@@ -23,7 +23,8 @@ pub struct Offspring<A> {
 /// How a life ended.
 pub enum Outcome<A> {
     Divided(Offspring<A>),
-    /// It ended without dividing before the end of the run (a rupture, a quarantine, extinction, a stall).
+    /// It ended without dividing before the end of the run (a rupture, a quarantine, extinction, a
+    /// stall).
     Failed,
     /// It reached the end of the run.
     Survived,
@@ -70,32 +71,38 @@ pub enum Policy {
     Tree { max_generation: u32 },
     /// The preferred daughter only.
     Lineage { max_generation: u32 },
-    /// Every daughter up to `max_generation`, thinned so that each generation holds about `max_cells`
-    /// cells: a daughter of generation g is kept with p(g) / p(g − 1), p(g) = max_cells /
-    /// (founders · 2^g) capped at 1, by a hash of (seed, id), the two sisters' draws coupled (see
+    /// Every daughter up to `max_generation`, thinned so that each generation holds about
+    /// `max_cells` cells: a daughter of generation g is kept with p(g) / p(g − 1), p(g) = max_cells
+    /// / (founders · 2^g) capped at 1, by a hash of (seed, id), the two sisters' draws coupled (see
     /// [`Policy::follow`]); a sampled-out daughter stands in for a kept sister whose life fails
     /// ([`Followed`]).
     Capped { max_generation: u32, max_cells: u64, founders: u64, seed: u64 },
 }
 
 impl Policy {
-    fn follow(&self, id: u64, generation: u32, side: usize, preferred: usize) -> Result<(), Retired> {
+    fn follow(
+        &self,
+        id: u64,
+        generation: u32,
+        side: usize,
+        preferred: usize,
+    ) -> Result<(), Retired> {
         let within = |max: u32| if generation <= max { Ok(()) } else { Err(Retired::Unfollowed) };
         match *self {
             Policy::Tree { max_generation } => within(max_generation),
-            Policy::Lineage { max_generation } => {
-                within(max_generation).and(if side == preferred { Ok(()) } else { Err(Retired::Unfollowed) })
-            }
+            Policy::Lineage { max_generation } => within(max_generation)
+                .and(if side == preferred { Ok(()) } else { Err(Retired::Unfollowed) }),
             Policy::Capped { max_generation, max_cells, founders, seed } => {
                 within(max_generation)?;
-                // p(g): the share of generation g's 2^g · founders cells that max_cells allows. Only
-                // daughters of kept parents are asked, so each is kept with ρ = p(g) / p(g − 1), in
-                // [1/2, 1] for g ≥ 1. The sisters' draws are coupled: the preferred one is always
-                // kept, the other with 2ρ − 1. Past the cap (ρ = 1/2) every division then passes on
-                // exactly one followed daughter, and the count holds instead of drifting as a
-                // critical branching process would. (ρ is 1/2 exactly once p(g − 1) < 1, written so
-                // that no generation, however deep, divides 0 by 0.)
-                let share = |g: u32| (max_cells as f64 / (founders as f64 * 2f64.powi(g as i32))).min(1.0);
+                // p(g): the share of generation g's 2^g · founders cells that max_cells allows.
+                // Only daughters of kept parents are asked, so each is kept with ρ = p(g) / p(g −
+                // 1), in [1/2, 1] for g ≥ 1. The sisters' draws are coupled: the preferred one is
+                // always kept, the other with 2ρ − 1. Past the cap (ρ = 1/2) every division then
+                // passes on exactly one followed daughter, and the count holds instead of drifting
+                // as a critical branching process would. (ρ is 1/2 exactly once p(g − 1) < 1,
+                // written so that no generation, however deep, divides 0 by 0.)
+                let share =
+                    |g: u32| (max_cells as f64 / (founders as f64 * 2f64.powi(g as i32))).min(1.0);
                 let keep = match generation {
                     0 => share(0),
                     _ if side == preferred => 1.0,
@@ -141,7 +148,13 @@ pub type Retirements<A> = Vec<(u64, <A as Agent>::Life)>;
 /// Where finished lives go, one unit at a time: the life of an agent that ended, the records of the
 /// daughters (and stand-ins) that are not run, and the agents that are, before they start.
 pub trait Sink<A: Agent>: Sync {
-    fn finished(&self, id: u64, life: A::Life, retired: Retirements<A>, followed: &[Followed<A>]) -> Result<(), Error>;
+    fn finished(
+        &self,
+        id: u64,
+        life: A::Life,
+        retired: Retirements<A>,
+        followed: &[Followed<A>],
+    ) -> Result<(), Error>;
 }
 
 /// Runs `agents` and every followed descendant on `threads` threads, handing each finished life to
@@ -154,10 +167,10 @@ pub fn schedule<A: Agent>(
     sink: &dyn Sink<A>,
 ) -> Result<(), Error> {
     let errors = Mutex::new(Vec::new());
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.max(1))
-        .build()
-        .map_err(|e| Error::Internal { what: "cannot start the thread pool".into(), source: e.into() })?;
+    let pool =
+        rayon::ThreadPoolBuilder::new().num_threads(threads.max(1)).build().map_err(|e| {
+            Error::Internal { what: "cannot start the thread pool".into(), source: e.into() }
+        })?;
     let ctx = Context { policy: &policy, errors: &errors, progress, sink };
     pool.scope(|s| {
         for a in agents {
@@ -186,7 +199,11 @@ impl<A: Agent> Copy for Context<'_, A> {}
 
 impl<A: Agent> Context<'_, A> {
     /// What follows a life: the agents to run next, and the records of those that are not run.
-    fn next(&self, outcome: Outcome<A>, mut stand_in: Option<A>) -> (Retirements<A>, Vec<Followed<A>>) {
+    fn next(
+        &self,
+        outcome: Outcome<A>,
+        mut stand_in: Option<A>,
+    ) -> (Retirements<A>, Vec<Followed<A>>) {
         let retire = |a: A, why| (a.id(), a.retire(why));
         let (mut retired, mut followed) = (Vec::new(), Vec::new());
         match outcome {
@@ -276,10 +293,15 @@ mod tests {
                 return Ok(((self.generation, parent, End::Failed), Outcome::Failed));
             }
             let g = self.generation + 1;
-            let daughters =
-                vec![Mock { id: 2 * self.id + 1, generation: g }, Mock { id: 2 * self.id + 2, generation: g }];
+            let daughters = vec![
+                Mock { id: 2 * self.id + 1, generation: g },
+                Mock { id: 2 * self.id + 2, generation: g },
+            ];
             let preferred = (unit_hash(7, self.id) < 0.5) as usize;
-            Ok(((self.generation, parent, End::Divided), Outcome::Divided(Offspring { daughters, preferred })))
+            Ok((
+                (self.generation, parent, End::Divided),
+                Outcome::Divided(Offspring { daughters, preferred }),
+            ))
         }
         fn retire(self, _: Retired) -> Self::Life {
             (self.generation, (self.id - 1) / 2, End::NotRun)
@@ -315,9 +337,9 @@ mod tests {
 
     /// Past the cap (16 cells from generation 4), a failed cell's sampled-out sister runs in its
     /// place, so a line ends only when both sisters fail: the cells of each generation that go on
-    /// (divide or survive) number those of the generation before less the pairs of sisters that both
-    /// failed. At 15% failures per cycle, lines without stand-ins would end at 15% per generation
-    /// (0.85^36 ≈ 0.3% of them reaching generation 40); with stand-ins, at about 2%.
+    /// (divide or survive) number those of the generation before less the pairs of sisters that
+    /// both failed. At 15% failures per cycle, lines without stand-ins would end at 15% per
+    /// generation (0.85^36 ≈ 0.3% of them reaching generation 40); with stand-ins, at about 2%.
     #[test]
     fn stand_ins_keep_a_capped_population_at_its_cap_whatever_the_thread_count() {
         let lives = run(1);
@@ -329,21 +351,34 @@ mod tests {
         let count = |g: u32, pick: &dyn Fn(&[End]) -> usize| {
             sisters.iter().filter(|((x, _), _)| *x == g).map(|(_, e)| pick(e)).sum::<usize>()
         };
-        let goes_on = |e: &[End]| e.iter().filter(|&&x| x == End::Divided || x == End::Survived).count();
+        let goes_on =
+            |e: &[End]| e.iter().filter(|&&x| x == End::Divided || x == End::Survived).count();
         let both_failed = |e: &[End]| usize::from(e == [End::Failed, End::Failed]);
-        let stood_in = |e: &[End]| usize::from(e.contains(&End::Failed) && e.iter().all(|&x| x != End::NotRun));
+        let stood_in = |e: &[End]| {
+            usize::from(e.contains(&End::Failed) && e.iter().all(|&x| x != End::NotRun))
+        };
         let (mut promoted, mut lost, capped) = (0, 0, count(4, &goes_on));
         for g in 5..=LAST {
             for ends in sisters.iter().filter(|((x, _), _)| *x == g).map(|(_, e)| e) {
-                assert!(!(ends.contains(&End::Failed) && ends.contains(&End::NotRun)), "generation {g}: {ends:?}");
+                assert!(
+                    !(ends.contains(&End::Failed) && ends.contains(&End::NotRun)),
+                    "generation {g}: {ends:?}"
+                );
             }
-            assert_eq!(count(g, &goes_on), count(g - 1, &goes_on) - count(g, &both_failed), "generation {g}");
+            assert_eq!(
+                count(g, &goes_on),
+                count(g - 1, &goes_on) - count(g, &both_failed),
+                "generation {g}"
+            );
             promoted += count(g, &stood_in);
             lost += count(g, &both_failed);
         }
         let last = count(LAST, &goes_on);
         println!("lines at generation 4: {capped}; stand-ins run {promoted}, lines lost {lost}, left {last}");
         assert!(promoted >= 20, "the stand-ins were used: {promoted}");
-        assert!(lost > 0 && last == capped - lost && last > 0, "{capped} lines, {lost} lost, {last} left");
+        assert!(
+            lost > 0 && last == capped - lost && last > 0,
+            "{capped} lines, {lost} lost, {last} left"
+        );
     }
 }

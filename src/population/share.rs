@@ -1,6 +1,6 @@
-//! One population across many processes: task `task` of `tasks` runs the founders k with
-//! k mod tasks = task, into its own complete run directory `task-<I>-of-<N>` under the run's
-//! directory; [`crate::study::merge`] joins them. Every cell's id and random stream derive from the run seed
+//! One population across many processes: task `task` of `tasks` runs the founders k with k mod
+//! tasks = task, into its own complete run directory `task-<I>-of-<N>` under the run's directory;
+//! [`crate::study::merge`] joins them. Every cell's id and random stream derive from the run seed
 //! and its lineage alone, so the split does not change any cell.
 
 use serde::{Deserialize, Serialize};
@@ -25,15 +25,21 @@ impl Share {
         env: impl Fn(&str) -> Option<String>,
     ) -> Result<Option<Share>, Error> {
         let number = |k: &str| env(k).and_then(|v| v.parse::<usize>().ok());
-        let slurm_task =
-            || Some(number("SLURM_ARRAY_TASK_ID")?.wrapping_sub(number("SLURM_ARRAY_TASK_MIN").unwrap_or(0)));
-        let (task, tasks) = (task.or_else(slurm_task), tasks.or_else(|| number("SLURM_ARRAY_TASK_COUNT")));
+        let slurm_task = || {
+            Some(
+                number("SLURM_ARRAY_TASK_ID")?
+                    .wrapping_sub(number("SLURM_ARRAY_TASK_MIN").unwrap_or(0)),
+            )
+        };
+        let (task, tasks) =
+            (task.or_else(slurm_task), tasks.or_else(|| number("SLURM_ARRAY_TASK_COUNT")));
         if task.is_none() && tasks.is_none() {
             return Ok(None);
         }
         let share = Share { task: task.unwrap_or(0), tasks: tasks.unwrap_or(1) };
         if share.task >= share.tasks {
-            let reason = format!("--task {} must be below --tasks {}", share.task as isize, share.tasks);
+            let reason =
+                format!("--task {} must be below --tasks {}", share.task as isize, share.tasks);
             return Err(Error::Usage { flag: "--task".into(), reason });
         }
         Ok(Some(share))
@@ -78,13 +84,19 @@ mod tests {
         assert_eq!(Share::requested(None, None, slurm).unwrap(), share(3, 4));
         assert_eq!(Share::requested(Some(0), Some(2), slurm).unwrap(), share(0, 2));
         assert_eq!(Share::requested(None, None, |_| None).unwrap(), None);
-        assert!(Share::requested(Some(1), None, |_| None).unwrap_err().to_string().contains("--task"));
+        assert!(Share::requested(Some(1), None, |_| None)
+            .unwrap_err()
+            .to_string()
+            .contains("--task"));
         let below_min = |k: &str| match k {
             "SLURM_ARRAY_TASK_ID" => Some("3".to_owned()),
             "SLURM_ARRAY_TASK_MIN" => Some("4".to_owned()),
             _ => None,
         };
-        assert!(Share::requested(None, Some(3), below_min).is_err(), "an id below the minimum is refused");
+        assert!(
+            Share::requested(None, Some(3), below_min).is_err(),
+            "an id below the minimum is refused"
+        );
     }
 
     #[test]

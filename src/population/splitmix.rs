@@ -1,5 +1,5 @@
-//! SplitMix64 (Steele, Lea and Flood 2014): the hash behind every seed derived from (seed, id), and a
-//! tiny sequential generator that Python can reproduce bit for bit (the stats bootstrap).
+//! SplitMix64 (Steele, Lea and Flood 2014): the hash behind every seed derived from (seed, id), and
+//! a tiny sequential generator that Python can reproduce bit for bit (the stats bootstrap).
 
 const GOLDEN: u64 = 0x9E37_79B9_7F4A_7C15;
 

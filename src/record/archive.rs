@@ -1,8 +1,8 @@
-//! Every recorded life of a run, kept on disk: the journal (for a merge, the journals of its shares)
-//! holds the lives, a spill file their records and divisions, and the archive in memory only what
-//! orders them and where each one is (48 bytes a cell). The output files are then built one
-//! life at a time ([`crate::record::write`]), so that a run's memory depends on the cells alive, not
-//! on its history.
+//! Every recorded life of a run, kept on disk: the journal (for a merge, the journals of its
+//! shares) holds the lives, a spill file their records and divisions, and the archive in memory
+//! only what orders them and where each one is (48 bytes a cell). The output files are then built
+//! one life at a time ([`crate::record::write`]), so that a run's memory depends on the cells
+//! alive, not on its history.
 
 use std::collections::HashSet;
 use std::fs::File;
@@ -94,7 +94,8 @@ impl Entry {
     }
 
     fn division(&self) -> Option<Spilled> {
-        self.divided().then_some(Spilled(self.record_at + u64::from(self.record_len), self.division_len))
+        self.divided()
+            .then_some(Spilled(self.record_at + u64::from(self.record_len), self.division_len))
     }
 }
 
@@ -114,7 +115,9 @@ impl Indexed {
         Indexed {
             record: life.record.clone(),
             division: life.division.clone(),
-            content: !(life.samples.is_empty() && life.snapshots.is_empty() && life.final_picture.is_none()),
+            content: !(life.samples.is_empty()
+                && life.snapshots.is_empty()
+                && life.final_picture.is_none()),
             picture: life.final_picture.is_some(),
             bytes: output_bytes(life),
         }
@@ -135,7 +138,11 @@ impl Spill {
     }
 
     /// Appends `first` and, right after it, `then`: their offset and lengths (0 for no `then`).
-    fn push<A: Serialize, B: Serialize>(&self, first: &A, then: Option<&B>) -> Result<(u64, u32, u32), Error> {
+    fn push<A: Serialize, B: Serialize>(
+        &self,
+        first: &A,
+        then: Option<&B>,
+    ) -> Result<(u64, u32, u32), Error> {
         let encode = |bytes: postcard::Result<Vec<u8>>| {
             bytes.map_err(|e| Error::Internal {
                 what: format!("{}: cannot encode a record", self.path.display()),
@@ -189,7 +196,13 @@ pub struct Archive {
 impl Archive {
     /// An empty index over `journals`, its records spilled to a new file at `spill`.
     pub fn new(journals: Vec<Journal>, spill: &Path) -> Result<Archive, Error> {
-        Ok(Archive { journals, spill: Spill::create(spill)?, entries: Vec::new(), last_end_s: 0.0, output_bytes: 0 })
+        Ok(Archive {
+            journals,
+            spill: Spill::create(spill)?,
+            entries: Vec::new(),
+            last_end_s: 0.0,
+            output_bytes: 0,
+        })
     }
 
     /// The index of every unit committed in the journals at `dirs`.
@@ -214,30 +227,41 @@ impl Archive {
         for journal in &self.journals {
             for key in journal.keys()? {
                 let unit: Unit = journal.read(key)?;
-                waiting.extend(unit.followed.into_iter().filter(|(s, _)| !done.contains(&s.identity.id)));
+                waiting.extend(
+                    unit.followed.into_iter().filter(|(s, _)| !done.contains(&s.identity.id)),
+                );
             }
         }
         Ok(waiting)
     }
 
-    /// Indexes the lives of the unit committed under `key` in journal `journal`, in their order there.
-    /// Only the first, the life of the cell whose id is `key`, may hold more than its record (the
-    /// others are daughters and stand-ins not run): [`Archive::life`] reads it from there.
-    pub fn add(&mut self, journal: usize, key: u64, lives: impl IntoIterator<Item = Indexed>) -> Result<(), Error> {
+    /// Indexes the lives of the unit committed under `key` in journal `journal`, in their order
+    /// there. Only the first, the life of the cell whose id is `key`, may hold more than its record
+    /// (the others are daughters and stand-ins not run): [`Archive::life`] reads it from there.
+    pub fn add(
+        &mut self,
+        journal: usize,
+        key: u64,
+        lives: impl IntoIterator<Item = Indexed>,
+    ) -> Result<(), Error> {
         for (slot, life) in lives.into_iter().enumerate() {
             let r = &life.record;
             let founder = u32::try_from(r.founder_id).ok();
             if (life.content && (slot > 0 || r.cell_id != key)) || founder.is_none() {
-                let what =
-                    format!("unit {key} of journal {journal}: life {slot} (cell {}) cannot be indexed", r.cell_id);
+                let what = format!(
+                    "unit {key} of journal {journal}: life {slot} (cell {}) cannot be indexed",
+                    r.cell_id
+                );
                 let why = "only a unit's first life, its own, has content, and founders are numbered by u32";
                 return Err(Error::Internal { what, source: why.into() });
             }
             self.last_end_s = self.last_end_s.max(r.end.time_s);
-            let (record_at, record_len, division_len) = self.spill.push(r, life.division.as_ref())?;
+            let (record_at, record_len, division_len) =
+                self.spill.push(r, life.division.as_ref())?;
             self.output_bytes += life.bytes;
             if self.entries.len() == self.entries.capacity() {
-                // A quarter more, not twice as much: the index is what grows with the run's history.
+                // A quarter more, not twice as much: the index is what grows with the run's
+                // history.
                 self.entries.reserve_exact(self.entries.len() / 4 + 64);
             }
             self.entries.push(Entry {
@@ -295,13 +319,22 @@ impl Archive {
         let e = &self.entries[k];
         if !e.has_content() {
             let (record, division) = (self.record(k)?, self.division(k)?);
-            return Ok(Life { record, division, samples: Vec::new(), final_picture: None, snapshots: Vec::new() });
+            return Ok(Life {
+                record,
+                division,
+                samples: Vec::new(),
+                final_picture: None,
+                snapshots: Vec::new(),
+            });
         }
         let unit: UnitLives = self.journals[usize::from(e.journal)].read(e.id)?;
         match unit.lives.into_iter().next() {
             Some((_, life)) if life.record.cell_id == e.id => Ok(life),
             _ => {
-                let what = format!("unit {} of journal {} does not begin with its own life", e.id, e.journal);
+                let what = format!(
+                    "unit {} of journal {} does not begin with its own life",
+                    e.id, e.journal
+                );
                 Err(Error::Internal { what, source: "the journal changed during the run".into() })
             }
         }
@@ -309,7 +342,11 @@ impl Archive {
 }
 
 fn output_bytes(l: &Life) -> u64 {
-    let grids: usize = l.snapshots.iter().map(|(g, c)| 4 * g.nx * g.ny * g.fields.len() + 40 * c.points.len()).sum();
+    let grids: usize = l
+        .snapshots
+        .iter()
+        .map(|(g, c)| 4 * g.nx * g.ny * g.fields.len() + 40 * c.points.len())
+        .sum();
     (grids + 160 * l.samples.len() + 1024) as u64
 }
 

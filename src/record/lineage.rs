@@ -33,7 +33,9 @@ impl Lineage {
     /// (the order of the exports), or the first error met reading them; cells whose parent is
     /// missing become roots. The graph is allocated at its final size, since it holds a node for
     /// every recorded cell.
-    pub fn build<E>(cells: impl ExactSizeIterator<Item = Result<(u64, Option<u64>, usize), E>>) -> Result<Lineage, E> {
+    pub fn build<E>(
+        cells: impl ExactSizeIterator<Item = Result<(u64, Option<u64>, usize), E>>,
+    ) -> Result<Lineage, E> {
         let mut graph = DiGraph::with_capacity(cells.len(), cells.len());
         let parents: Vec<Option<u64>> = cells
             .map(|cell| {
@@ -42,7 +44,8 @@ impl Lineage {
                 Ok(parent)
             })
             .collect::<Result<_, E>>()?;
-        let index: HashMap<u64, NodeIndex> = graph.node_indices().map(|n| (graph[n].id, n)).collect();
+        let index: HashMap<u64, NodeIndex> =
+            graph.node_indices().map(|n| (graph[n].id, n)).collect();
         let mut roots = Vec::new();
         for (n, parent) in graph.node_indices().zip(parents) {
             match parent.and_then(|p| index.get(&p)) {
@@ -56,7 +59,8 @@ impl Lineage {
     }
 
     fn children(&self, n: NodeIndex) -> Vec<NodeIndex> {
-        let mut c: Vec<NodeIndex> = self.graph.edges_directed(n, Direction::Outgoing).map(|e| e.target()).collect();
+        let mut c: Vec<NodeIndex> =
+            self.graph.edges_directed(n, Direction::Outgoing).map(|e| e.target()).collect();
         c.sort_by_key(|&k| self.graph[k].id);
         c
     }
@@ -100,8 +104,9 @@ impl Lineage {
         Ok(())
     }
 
-    /// ALife standard phylogeny CSV, one row per cell in [`CellRecord::order`] (ancestors first); `ancestor_list` is `[parent]`, or
-    /// `[none]` for a founder; times in s, areas in µm², `cycle_time_s` empty unless the cell divided.
+    /// ALife standard phylogeny CSV, one row per cell in [`CellRecord::order`] (ancestors first);
+    /// `ancestor_list` is `[parent]`, or `[none]` for a founder; times in s, areas in µm²,
+    /// `cycle_time_s` empty unless the cell divided.
     pub fn alife_csv(&self, out: &mut dyn Write, label: &Labels) -> io::Result<()> {
         writeln!(
             out,
@@ -110,8 +115,11 @@ impl Lineage {
         for node in self.graph.node_weights() {
             let r = label(node.key)?;
             let ancestor = r.parent_id.map_or("none".to_owned(), |p| p.to_string());
-            let cycle =
-                if r.fate == Fate::Divided { (r.end.time_s - r.birth.time_s).to_string() } else { String::new() };
+            let cycle = if r.fate == Fate::Divided {
+                (r.end.time_s - r.birth.time_s).to_string()
+            } else {
+                String::new()
+            };
             writeln!(
                 out,
                 "{},[{ancestor}],{},{},{},{},{},{},{},{cycle}",
@@ -181,8 +189,9 @@ mod tests {
     fn tree(cells: &[CellRecord]) -> Lineage {
         let mut order: Vec<usize> = (0..cells.len()).collect();
         order.sort_by_key(|&k| cells[k].order());
-        let listed =
-            order.into_iter().map(|k| Ok::<_, std::convert::Infallible>((cells[k].cell_id, cells[k].parent_id, k)));
+        let listed = order
+            .into_iter()
+            .map(|k| Ok::<_, std::convert::Infallible>((cells[k].cell_id, cells[k].parent_id, k)));
         Lineage::build(listed).unwrap_or_else(|never| match never {})
     }
 
@@ -215,12 +224,22 @@ mod tests {
         let cells = lineage(2);
         let [f, _, a, _, _] = [0, 1, 2, 3, 4].map(|k| cells[k].cell_id);
         let newick = text(|w| tree(&cells).newick(w, &|k| Ok(cells[k].clone())));
-        let names: Vec<&str> =
-            newick.split(['(', ')', ',']).filter(|s| !s.is_empty()).map(|s| &s[..s.find(':').unwrap()]).collect();
+        let names: Vec<&str> = newick
+            .split(['(', ')', ','])
+            .filter(|s| !s.is_empty())
+            .map(|s| &s[..s.find(':').unwrap()])
+            .collect();
         assert!(newick.starts_with("((") && newick.ends_with(";\n"), "{newick}");
         assert_eq!(names.len(), 5);
-        assert_eq!(names.last().copied(), Some(format!("c{f}").as_str()), "the founder closes the tree");
-        assert!(newick.contains(&format!(")c{a}:")), "the generation-1 cell closes its daughters: {newick}");
+        assert_eq!(
+            names.last().copied(),
+            Some(format!("c{f}").as_str()),
+            "the founder closes the tree"
+        );
+        assert!(
+            newick.contains(&format!(")c{a}:")),
+            "the generation-1 cell closes its daughters: {newick}"
+        );
     }
 
     /// A checkpoint taken before any life ended still writes a tree that Newick readers accept.

@@ -13,10 +13,10 @@ use std::time::{Duration, Instant};
 use crate::cell::life::{CellTask, Life};
 use crate::error::Error;
 use crate::output::journal::Journal;
+use crate::output::layout::RunDir;
 use crate::output::manifest::RunStatus;
 use crate::output::{space, Manifest};
 use crate::population::{Followed, Sink};
-use crate::output::layout::RunDir;
 use crate::record::archive::{Archive, Indexed, UnitRef};
 use crate::record::write::{digests, write_outputs};
 
@@ -129,7 +129,10 @@ impl Recorder {
 /// writes each file beside its old copy, so it needs room for the largest new file: at most this
 /// one, grown by what the lives since the last write add, which [`Archive::output_bytes`] bounds.
 fn largest_output(out_dir: &Path) -> Result<u64, Error> {
-    let sizes = RunDir::new(out_dir).output_files()?.into_iter().filter_map(|n| std::fs::metadata(out_dir.join(n)).ok());
+    let sizes = RunDir::new(out_dir)
+        .output_files()?
+        .into_iter()
+        .filter_map(|n| std::fs::metadata(out_dir.join(n)).ok());
     Ok(sizes.map(|m| m.len()).max().unwrap_or(0))
 }
 
@@ -147,7 +150,9 @@ impl<'a> Sink<CellTask<'a>> for Recorder {
         followed: &[Followed<CellTask<'a>>],
     ) -> Result<(), Error> {
         let unit = UnitRef {
-            lives: std::iter::once((id, &life)).chain(retired.iter().map(|(i, l)| (*i, l))).collect(),
+            lives: std::iter::once((id, &life))
+                .chain(retired.iter().map(|(i, l)| (*i, l)))
+                .collect(),
             followed: followed
                 .iter()
                 .map(|f| (f.agent.cell.state(), f.stand_in.as_ref().map(|s| s.cell.state())))
@@ -183,11 +188,18 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let physics = Arc::new(Physics::from_scenario(&Scenario::embedded_default()));
         let settings = Settings { end_step: 1, sample_every: 1, snapshot_every: 1, frames: None };
-        let life =
-            |k| CellTask { cell: Protocell::founder(&physics, 1, k), settings: &settings }.retire(Retired::SampledOut);
-        let archive = Archive::new(vec![Journal::open(&RunDir::new(dir.path()).journal()).unwrap()], &RunDir::new(dir.path()).spill());
+        let life = |k| {
+            CellTask { cell: Protocell::founder(&physics, 1, k), settings: &settings }
+                .retire(Retired::SampledOut)
+        };
+        let archive = Archive::new(
+            vec![Journal::open(&RunDir::new(dir.path()).journal()).unwrap()],
+            &RunDir::new(dir.path()).spill(),
+        );
         let manifest = Manifest::new("test".into(), "test", "test.toml", "", 1, 1);
-        let recorder = Recorder::new(dir.path(), manifest, 0, archive.unwrap(), Duration::from_secs(30)).unwrap();
+        let recorder =
+            Recorder::new(dir.path(), manifest, 0, archive.unwrap(), Duration::from_secs(30))
+                .unwrap();
         let none: &[Followed<CellTask>] = &[];
         recorder.finished(0, life(0), Vec::new(), none).unwrap();
         let held = recorder.archive.lock().unwrap();
@@ -197,11 +209,15 @@ mod tests {
             let waited = finished.recv_timeout(Duration::from_secs(20));
             let indexed = held.entries().len();
             drop(held);
-            assert!(matches!(waited, Ok(Ok(()))), "the second life waited for the archive: {waited:?}");
+            assert!(
+                matches!(waited, Ok(Ok(()))),
+                "the second life waited for the archive: {waited:?}"
+            );
             assert_eq!(indexed, 1, "the archive changed while it was held");
         });
         assert_eq!(recorder.journal.keys().unwrap(), [0, 1]);
-        let ids: Vec<u64> = recorder.into_archive().unwrap().entries().iter().map(|e| e.id).collect();
+        let ids: Vec<u64> =
+            recorder.into_archive().unwrap().entries().iter().map(|e| e.id).collect();
         assert_eq!(ids, [0, 1]);
     }
 }

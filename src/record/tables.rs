@@ -17,7 +17,9 @@ where
 /// timeseries.parquet: one row per cell per sampling interval, sorted by cell and time.
 pub fn timeseries(rows: &[TimeseriesRow]) -> PolarsResult<DataFrame> {
     let mut rows: Vec<&TimeseriesRow> = rows.iter().collect();
-    rows.sort_by(|a, b| a.cell_id.cmp(&b.cell_id).then(a.sample.time_s.total_cmp(&b.sample.time_s)));
+    rows.sort_by(|a, b| {
+        a.cell_id.cmp(&b.cell_id).then(a.sample.time_s.total_cmp(&b.sample.time_s))
+    });
     let f = |name: &str, get: fn(&TimeseriesRow) -> f64| column(&rows, name, get);
     DataFrame::new(
         rows.len(),
@@ -79,7 +81,9 @@ pub fn cells(rows: &[&CellRecord]) -> PolarsResult<DataFrame> {
             column(&rows, "generation", |r| r.generation),
             f("birth_time_s", |r| r.birth.time_s),
             f("end_time_s", |r| r.end.time_s),
-            column(&rows, "cycle_time_s", |r| (r.fate == Fate::Divided).then_some(r.end.time_s - r.birth.time_s)),
+            column(&rows, "cycle_time_s", |r| {
+                (r.fate == Fate::Divided).then_some(r.end.time_s - r.birth.time_s)
+            }),
             column(&rows, "fate", |r| r.fate.name()),
             column(&rows, "fate_detail", |r| r.fate_detail()),
             s("dominant_at_birth", |r| r.birth.dominant()),

@@ -15,7 +15,9 @@ use crate::error::Error;
 use crate::output::atomic::write_atomic;
 use crate::output::digest::digest;
 use crate::output::layout::RunDir;
-use crate::output::mcap::{write_mcap, EventRecord, Level, McapContent, Metadata, Stream, MCAP_SNAPSHOT_CELLS};
+use crate::output::mcap::{
+    write_mcap, EventRecord, Level, McapContent, Metadata, Stream, MCAP_SNAPSHOT_CELLS,
+};
 use crate::output::pictures::fields_picture;
 use crate::output::table::write_parquet_groups;
 use crate::output::Manifest;
@@ -37,15 +39,21 @@ pub fn write_outputs(
 ) -> Result<(), Error> {
     let entries = archive.entries();
     if let Some(w) = entries.windows(2).find(|w| w[0].id == w[1].id) {
-        // Ids are hashes of the path from the founder (crate::population::identity): two cells share one with a
-        // chance of about n² / 2^64.
+        // Ids are hashes of the path from the founder (crate::population::identity): two cells
+        // share one with a chance of about n² / 2^64.
         let what = format!("two recorded cells share the id {}", w[0].id);
-        return Err(Error::Internal { what, source: "a collision of lineage hashes: run with another seed".into() });
+        return Err(Error::Internal {
+            what,
+            source: "a collision of lineage hashes: run with another seed".into(),
+        });
     }
     let meta = manifest.key_fields();
-    let table = |name: &str, empty: PolarsResult<DataFrame>, fill: &mut dyn FnMut(&mut Put) -> Result<(), Error>| {
+    let table = |name: &str,
+                 empty: PolarsResult<DataFrame>,
+                 fill: &mut dyn FnMut(&mut Put) -> Result<(), Error>| {
         let path = out_dir.join(name);
-        let polars_error = |e: PolarsError| Error::Parquet { path: path.clone(), message: e.to_string() };
+        let polars_error =
+            |e: PolarsError| Error::Parquet { path: path.clone(), message: e.to_string() };
         write_parquet_groups(&path, empty.map_err(polars_error)?, &meta, |put| {
             fill(&mut |group| put(group.map_err(polars_error)?))
         })
@@ -60,7 +68,8 @@ pub fn write_outputs(
     let by_order = listing();
     table(RunDir::CELLS, cells(&[]), &mut |put| {
         by_order.chunks(ROWS_PER_GROUP).try_for_each(|c| {
-            let records = c.iter().map(|&k| archive.record(k as usize)).collect::<Result<Vec<_>, _>>()?;
+            let records =
+                c.iter().map(|&k| archive.record(k as usize)).collect::<Result<Vec<_>, _>>()?;
             put(cells(&records.iter().collect::<Vec<_>>()))
         })
     })?;
@@ -70,11 +79,15 @@ pub fn write_outputs(
         let at = archive.division(k)?.map_or(f64::NAN, |d| d.time_s);
         divided.push((at, k as u32));
     }
-    divided.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(entries[a.1 as usize].id.cmp(&entries[b.1 as usize].id)));
+    divided.sort_unstable_by(|a, b| {
+        a.0.total_cmp(&b.0).then(entries[a.1 as usize].id.cmp(&entries[b.1 as usize].id))
+    });
     table(RunDir::DIVISIONS, divisions(&[]), &mut |put| {
         divided.chunks(ROWS_PER_GROUP).try_for_each(|c| {
-            let rows: Vec<DivisionRow> =
-                c.iter().filter_map(|&(_, k)| archive.division(k as usize).transpose()).collect::<Result<_, _>>()?;
+            let rows: Vec<DivisionRow> = c
+                .iter()
+                .filter_map(|&(_, k)| archive.division(k as usize).transpose())
+                .collect::<Result<_, _>>()?;
             put(divisions(&rows.iter().collect::<Vec<_>>()))
         })
     })?;
@@ -84,11 +97,13 @@ pub fn write_outputs(
         pictures = timeseries_and_pictures(out_dir, archive, put)?;
         Ok(())
     })?;
-    // An earlier checkpoint's picture that this write does not replace (one cell then, several now).
+    // An earlier checkpoint's picture that this write does not replace (one cell then, several
+    // now).
     let stale = |n: &String| n.starts_with(RunDir::PICTURES) && !pictures.contains(n);
     for stale in RunDir::new(out_dir).output_files()?.into_iter().filter(stale) {
         let path = out_dir.join(&stale);
-        std::fs::remove_file(&path).map_err(|e| Error::Path { path, reason: format!("cannot remove: {e}") })?;
+        std::fs::remove_file(&path)
+            .map_err(|e| Error::Path { path, reason: format!("cannot remove: {e}") })?;
     }
     // The tree is dropped before run.mcap is written, so that the two do not take memory together.
     let listed = listing();
@@ -97,20 +112,23 @@ pub fn write_outputs(
         archive.record(k).map(|r| (entries[k].id, r.parent_id, k))
     }))?;
     drop(listed);
-    let text = |name: &str, write: &dyn Fn(&mut dyn std::io::Write, &Labels) -> std::io::Result<()>| {
-        let path = out_dir.join(name);
-        // A record that cannot be read back is reported as the spill file's error, not as a write error.
-        let failed = std::cell::RefCell::new(None);
-        let label = |k: usize| {
-            archive.record(k).map_err(|e| {
-                failed.replace(Some(e));
-                std::io::Error::other("a record could not be read")
-            })
+    let text =
+        |name: &str, write: &dyn Fn(&mut dyn std::io::Write, &Labels) -> std::io::Result<()>| {
+            let path = out_dir.join(name);
+            // A record that cannot be read back is reported as the spill file's error, not as a
+            // write error.
+            let failed = std::cell::RefCell::new(None);
+            let label = |k: usize| {
+                archive.record(k).map_err(|e| {
+                    failed.replace(Some(e));
+                    std::io::Error::other("a record could not be read")
+                })
+            };
+            let written = write_atomic(&path, |w| {
+                write(w, &label).map_err(|source| Error::Write { path: path.clone(), source })
+            });
+            failed.into_inner().map_or(written, Err)
         };
-        let written =
-            write_atomic(&path, |w| write(w, &label).map_err(|source| Error::Write { path: path.clone(), source }));
-        failed.into_inner().map_or(written, Err)
-    };
     text("lineage.nwk", &|w, label| tree.newick(w, label))?;
     text("lineage.dot", &|w, label| tree.dot(w, label))?;
     text("lineage_alife.csv", &|w, label| tree.alife_csv(w, label))?;
@@ -124,13 +142,19 @@ type Put<'a> = dyn FnMut(PolarsResult<DataFrame>) -> Result<(), Error> + 'a;
 
 /// The row groups of timeseries.parquet (through `put`) and the final pictures, in one pass over
 /// the lives by id, one life in memory at a time; the names of the pictures written.
-fn timeseries_and_pictures(out_dir: &Path, archive: &Archive, put: &mut Put) -> Result<Vec<String>, Error> {
+fn timeseries_and_pictures(
+    out_dir: &Path,
+    archive: &Archive,
+    put: &mut Put,
+) -> Result<Vec<String>, Error> {
     let finals = archive.entries().iter().filter(|e| e.picture).count();
     let mut pictures = Vec::with_capacity(finals);
     if finals > 0 {
         let dir = out_dir.join(RunDir::PICTURES);
-        std::fs::create_dir_all(&dir)
-            .map_err(|e| Error::Path { path: dir.clone(), reason: format!("cannot create the directory: {e}") })?;
+        std::fs::create_dir_all(&dir).map_err(|e| Error::Path {
+            path: dir.clone(),
+            reason: format!("cannot create the directory: {e}"),
+        })?;
     }
     let mut rows: Vec<TimeseriesRow> = Vec::new();
     for k in (0..archive.entries().len()).filter(|&k| archive.entries()[k].has_content()) {
@@ -161,7 +185,11 @@ fn timeseries_and_pictures(out_dir: &Path, archive: &Archive, put: &mut Put) -> 
 
 /// The content digest ([`crate::output::digest`]) of every output file in `dir`, by relative path.
 pub fn digests(dir: &Path) -> Result<BTreeMap<String, String>, Error> {
-    RunDir::new(dir).output_files()?.into_iter().map(|name| Ok((name.clone(), digest(&dir.join(&name))?))).collect()
+    RunDir::new(dir)
+        .output_files()?
+        .into_iter()
+        .map(|name| Ok((name.clone(), digest(&dir.join(&name))?)))
+        .collect()
 }
 
 fn ns(t: f64) -> u64 {
@@ -171,10 +199,16 @@ fn ns(t: f64) -> u64 {
 /// run.mcap: every life's stream (events and log lines, and the snapshots of the first
 /// `snapshot_cells` in the listing order), read from the archive as the merge by time reaches its
 /// birth, and the run's own log lines and metadata.
-fn write_run_mcap(path: &Path, archive: &Archive, manifest: &Manifest, snapshot_cells: usize) -> Result<(), Error> {
+fn write_run_mcap(
+    path: &Path,
+    archive: &Archive,
+    manifest: &Manifest,
+    snapshot_cells: usize,
+) -> Result<(), Error> {
     let entries = archive.entries();
     let room = snapshot_cells.min(MCAP_SNAPSHOT_CELLS);
-    let mut listed: Vec<u32> = (0..entries.len() as u32).filter(|&k| entries[k as usize].has_content()).collect();
+    let mut listed: Vec<u32> =
+        (0..entries.len() as u32).filter(|&k| entries[k as usize].has_content()).collect();
     listed.sort_unstable_by_key(|&k| entries[k as usize].order());
     let omitted = listed.len().saturating_sub(room);
     let mut framed = vec![false; entries.len()];
@@ -184,9 +218,10 @@ fn write_run_mcap(path: &Path, archive: &Archive, manifest: &Manifest, snapshot_
     drop(listed);
     // Stream k < entries.len() is entry k's life; the last is the run's.
     let start = |k: usize| {
-        entries
-            .get(k)
-            .map_or(Stream { start_ns: 0, rank: u64::MAX }, |e| Stream { start_ns: ns(e.birth_s), rank: e.id })
+        entries.get(k).map_or(Stream { start_ns: 0, rank: u64::MAX }, |e| Stream {
+            start_ns: ns(e.birth_s),
+            rank: e.id,
+        })
     };
     let mut order: Vec<u32> = (0..=entries.len() as u32).collect();
     order.sort_unstable_by_key(|&k| {
@@ -208,7 +243,12 @@ fn life_content(life: Life, frames: bool) -> McapContent {
     let mut c = McapContent::default();
     if !life.samples.is_empty() {
         let detail = serde_json::json!({ "generation": r.generation, "parent_id": r.parent_id, "area_um2": r.birth.area_um2, "dominant": r.birth.dominant() });
-        c.events.push(EventRecord { time_ns: ns(r.birth.time_s), kind: "birth", cell_id: id, detail });
+        c.events.push(EventRecord {
+            time_ns: ns(r.birth.time_s),
+            kind: "birth",
+            cell_id: id,
+            detail,
+        });
     }
     if let Some(d) = &life.division {
         let detail = serde_json::json!({
@@ -240,9 +280,15 @@ fn life_content(life: Life, frames: bool) -> McapContent {
 
 /// The run's own log lines: its identity at t = 0, the cells whose snapshots were left out
 /// (`omitted` of them, beyond the first `room`), and the count of cells at the end.
-fn run_content(manifest: &Manifest, cells: usize, end_ns: u64, (omitted, room): (usize, usize)) -> McapContent {
+fn run_content(
+    manifest: &Manifest,
+    cells: usize,
+    end_ns: u64,
+    (omitted, room): (usize, usize),
+) -> McapContent {
     let m = manifest;
-    let first = format!("{} {}: scenario {}, seed {}", m.program, m.version, m.scenario_name, m.seed);
+    let first =
+        format!("{} {}: scenario {}, seed {}", m.program, m.version, m.scenario_name, m.seed);
     let mut logs = vec![(0, Level::Info, first)];
     if omitted > 0 {
         let text = format!("snapshots of {omitted} cells left out: only the first {room} simulated cells (by founder, generation and id) have fields and membranes here (output.snapshot_cells; an MCAP file holds at most {MCAP_SNAPSHOT_CELLS}); every cell has its events, and the tables hold them all");
@@ -262,7 +308,10 @@ fn metadata(manifest: &Manifest) -> Metadata {
     ];
     let json = serde_json::to_string(manifest).expect("a manifest serializes");
     vec![
-        ("scenario".to_owned(), scenario.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect()),
+        (
+            "scenario".to_owned(),
+            scenario.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect(),
+        ),
         ("provenance".to_owned(), manifest.key_fields().into_iter().collect()),
         ("manifest".to_owned(), [("json".to_owned(), json)].into_iter().collect()),
     ]

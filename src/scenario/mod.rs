@@ -64,8 +64,8 @@ pub struct Scenario {
     pub membrane: MembraneParams,
     /// `[bath]`: fixed concentrations of the well-mixed exterior, M.
     pub bath: PerSpecies<f64>,
-    /// `[initial]`: interior concentrations at t = 0 before noise, M. Default: the homogeneous steady
-    /// state of the chemistry (g0 = 0).
+    /// `[initial]`: interior concentrations at t = 0 before noise, M. Default: the homogeneous
+    /// steady state of the chemistry (g0 = 0).
     pub initial: PerSpecies<f64>,
     pub division: DivisionParams,
     pub noise: NoiseParams,
@@ -77,27 +77,29 @@ pub struct Scenario {
 impl Scenario {
     /// The embedded default scenario.
     pub fn embedded_default() -> Scenario {
-        Scenario::from_toml(DEFAULT_TOML, DEFAULT_FILE).expect("the embedded default scenario is valid")
+        Scenario::from_toml(DEFAULT_TOML, DEFAULT_FILE)
+            .expect("the embedded default scenario is valid")
     }
 
     /// Reads and validates a scenario file.
     pub fn from_file(path: &std::path::Path) -> Result<Scenario, ScenarioError> {
         let file = path.display().to_string();
-        let text =
-            std::fs::read_to_string(path).map_err(|source| ScenarioError::Read { file: file.clone(), source })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| ScenarioError::Read { file: file.clone(), source })?;
         Scenario::from_toml(&text, &file)
     }
 
     /// Parses and validates scenario text; `file` names it in error messages.
     pub fn from_toml(text: &str, file: &str) -> Result<Scenario, ScenarioError> {
         let raw = parse(text, file)?;
-        Scenario::resolve(raw, Source { file: file.to_owned(), text: text.to_owned() }).map_err(|e| e.in_file(file))
+        Scenario::resolve(raw, Source { file: file.to_owned(), text: text.to_owned() })
+            .map_err(|e| e.in_file(file))
     }
 
     fn resolve(raw: RawScenario, source: Source) -> Result<Scenario, Invalid> {
         let chemistry = ChemistryParams::resolve(raw.chemistry)?;
-        let homogeneous =
-            steady_state(&chemistry.kinetics()).map_or(PerSpecies::default(), |s| PerSpecies { g0: 0.0, ..s });
+        let homogeneous = steady_state(&chemistry.kinetics())
+            .map_or(PerSpecies::default(), |s| PerSpecies { g0: 0.0, ..s });
         let s = Scenario {
             meta: ScenarioMeta::resolve(raw.scenario)?,
             lattice: LatticeParams::resolve(raw.lattice)?,
@@ -117,7 +119,11 @@ impl Scenario {
 
     /// The explicit stability limit of the chemistry step, s.
     pub fn dt_limit_s(&self) -> f64 {
-        explicit_dt_limit(self.lattice.dx_um, &self.chemistry.d_um2_s, &self.membrane.permeability_um_s)
+        explicit_dt_limit(
+            self.lattice.dx_um,
+            &self.chemistry.d_um2_s,
+            &self.membrane.permeability_um_s,
+        )
     }
 
     fn check_consistency(&self) -> Result<(), Invalid> {
@@ -125,7 +131,8 @@ impl Scenario {
         let dx = self.lattice.dx_um;
         let limit = self.dt_limit_s();
         if dt >= limit {
-            let why = format!("exceeds the explicit stability limit dx²/(4 max(D, h·dx)) = {limit:.6} s");
+            let why =
+                format!("exceeds the explicit stability limit dx²/(4 max(D, h·dx)) = {limit:.6} s");
             return Err(Invalid::new("lattice.dt_s", dt, why));
         }
         let r = self.membrane.initial_radius_um;
@@ -158,7 +165,11 @@ impl Scenario {
             ("output.snapshot_interval_s", self.output.snapshot_interval_s),
         ] {
             if v < dt {
-                return Err(Invalid::new(key, v, format!("must be at least the time step dt = {dt} s")));
+                return Err(Invalid::new(
+                    key,
+                    v,
+                    format!("must be at least the time step dt = {dt} s"),
+                ));
             }
         }
         Ok(())
@@ -166,14 +177,13 @@ impl Scenario {
 
     /// Every resolved key with its unit and documentation, in file order.
     pub fn entries(&self) -> Vec<Entry> {
-        let species =
-            |key: &'static str, v: &PerSpecies<f64>, doc: &'static str| Entry {
-                key,
-                value: v.show(),
-                unit: "M",
-                domain: <PerSpecies<f64> as Param>::domain(Rule::NonNegative),
-                doc,
-            };
+        let species = |key: &'static str, v: &PerSpecies<f64>, doc: &'static str| Entry {
+            key,
+            value: v.show(),
+            unit: "M",
+            domain: <PerSpecies<f64> as Param>::domain(Rule::NonNegative),
+            doc,
+        };
         let mut out = self.meta.entries();
         out.extend(self.lattice.entries());
         out.extend(self.chemistry.entries());
@@ -211,13 +221,17 @@ fn parse(text: &str, file: &str) -> Result<RawScenario, ScenarioError> {
     })
 }
 
-/// The line (1-based) that defines the last segment of the dotted `path`, searched from the header of
-/// its table on.
+/// The line (1-based) that defines the last segment of the dotted `path`, searched from the header
+/// of its table on.
 fn locate_key(text: &str, path: &str) -> Option<usize> {
     let mut segments = path.split('.');
     let table = segments.next()?;
     let key = segments.next_back().unwrap_or(table);
-    let from = if key == table { 0 } else { text.lines().position(|l| l.trim() == format!("[{table}]")).unwrap_or(0) };
+    let from = if key == table {
+        0
+    } else {
+        text.lines().position(|l| l.trim() == format!("[{table}]")).unwrap_or(0)
+    };
     let defines = |l: &str| {
         let l = l.trim_start().trim_start_matches('[').trim_start();
         let rest = l.strip_prefix(key)?;

@@ -1,8 +1,8 @@
 //! Resolution of raw TOML values into typed parameters: defaults, range rules and error messages.
 //!
-//! Each scenario table is declared once with [`section!`], which generates the raw (serde) struct with
-//! optional fields, the typed struct with documented units and defaults, the resolution that applies
-//! the rules, and the listing that `protocell check` prints.
+//! Each scenario table is declared once with [`section!`], which generates the raw (serde) struct
+//! with optional fields, the typed struct with documented units and defaults, the resolution that
+//! applies the rules, and the listing that `protocell check` prints.
 
 use serde::de::DeserializeOwned;
 use serde::Deserialize;
@@ -41,7 +41,9 @@ impl Rule {
             Rule::Any => Ok(()),
             Rule::Positive if v <= 0.0 => fail("must be > 0".into()),
             Rule::NonNegative if v < 0.0 => fail("must be >= 0".into()),
-            Rule::Within(lo, hi) if !(lo..=hi).contains(&v) => fail(format!("must lie in [{lo}, {hi}]")),
+            Rule::Within(lo, hi) if !(lo..=hi).contains(&v) => {
+                fail(format!("must lie in [{lo}, {hi}]"))
+            }
             _ => Ok(()),
         }
     }
@@ -82,7 +84,12 @@ impl<'de> Deserialize<'de> for Num {
 /// A typed parameter that can be resolved from an optional raw value.
 pub trait Param: Sized {
     type Raw: DeserializeOwned;
-    fn resolve(raw: Option<Self::Raw>, default: Self, key: &str, rule: Rule) -> Result<Self, Invalid>;
+    fn resolve(
+        raw: Option<Self::Raw>,
+        default: Self,
+        key: &str,
+        rule: Rule,
+    ) -> Result<Self, Invalid>;
     fn show(&self) -> String;
     /// The values the key accepts under `rule`, in words.
     fn domain(rule: Rule) -> String {
@@ -141,13 +148,22 @@ impl Param for bool {
 
 impl Param for String {
     type Raw = String;
-    fn resolve(raw: Option<String>, default: String, key: &str, _: Rule) -> Result<String, Invalid> {
+    fn resolve(
+        raw: Option<String>,
+        default: String,
+        key: &str,
+        _: Rule,
+    ) -> Result<String, Invalid> {
         let v = raw.unwrap_or(default);
         let ok = !v.is_empty() && v.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c));
         if ok && !v.starts_with('.') {
             Ok(v)
         } else {
-            Err(Invalid::new(key, format!("{v:?}"), "must be a non-empty name of letters, digits, '-', '_' or '.'"))
+            Err(Invalid::new(
+                key,
+                format!("{v:?}"),
+                "must be a non-empty name of letters, digits, '-', '_' or '.'",
+            ))
         }
     }
     fn show(&self) -> String {
@@ -171,7 +187,12 @@ pub struct RawSpecies {
 
 impl Param for PerSpecies<f64> {
     type Raw = RawSpecies;
-    fn resolve(raw: Option<RawSpecies>, default: Self, key: &str, rule: Rule) -> Result<Self, Invalid> {
+    fn resolve(
+        raw: Option<RawSpecies>,
+        default: Self,
+        key: &str,
+        rule: Rule,
+    ) -> Result<Self, Invalid> {
         let raw = raw.unwrap_or_default();
         let given = [raw.r1, raw.r2, raw.g1, raw.g2, raw.g0];
         let mut out = default.to_array();
@@ -181,7 +202,8 @@ impl Param for PerSpecies<f64> {
         Ok(PerSpecies::from_array(out))
     }
     fn show(&self) -> String {
-        let parts: Vec<String> = Species::ALL.iter().map(|&s| format!("{} = {}", s.name(), self.get(s))).collect();
+        let parts: Vec<String> =
+            Species::ALL.iter().map(|&s| format!("{} = {}", s.name(), self.get(s))).collect();
         format!("{{ {} }}", parts.join(", "))
     }
     fn domain(rule: Rule) -> String {

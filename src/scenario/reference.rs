@@ -12,9 +12,12 @@ use super::Scenario;
 fn table_one(key: &str) -> String {
     let rows: Vec<String> = TABLE_ONE
         .iter()
-        .filter(|r| r.key == key || r.key.strip_prefix(key).is_some_and(|rest| rest.starts_with('.')))
+        .filter(|r| {
+            r.key == key || r.key.strip_prefix(key).is_some_and(|rest| rest.starts_with('.'))
+        })
         .map(|r| {
-            let species = r.key.strip_prefix(key).map(|s| s.trim_start_matches('.')).unwrap_or_default();
+            let species =
+                r.key.strip_prefix(key).map(|s| s.trim_start_matches('.')).unwrap_or_default();
             let name = if species.is_empty() { String::new() } else { format!("{species}: ") };
             format!("{name}{} = {} {}", r.symbol, significant(r.paper), r.paper_unit)
         })
@@ -104,8 +107,14 @@ mod tests {
         for e in defaults.entries() {
             assert_eq!(page.matches(&format!("| `{}` |", e.key)).count(), 1, "{}", e.key);
         }
-        assert!(page.contains("| `chemistry.k3` | M⁻¹ s⁻¹ | `0.5` | k3 = 0.5 M⁻¹ s⁻¹ | ≥ 0 |"), "{page}");
+        assert!(
+            page.contains("| `chemistry.k3` | M⁻¹ s⁻¹ | `0.5` | k3 = 0.5 M⁻¹ s⁻¹ | ≥ 0 |"),
+            "{page}"
+        );
         assert!(page.contains("g1: D_g1 = 1e-9 cm² s⁻¹"), "per-species Table I values");
-        assert!(page.contains("| `population.mode` | – | `tree` | – | tree, lineage, capped |"), "choices");
+        assert!(
+            page.contains("| `population.mode` | – | `tree` | – | tree, lineage, capped |"),
+            "choices"
+        );
     }
 }

@@ -92,7 +92,8 @@ section! {
         /// Solute flux through the membrane: patlak (eqs. 18-19, with the water flux) or diffusive
         /// (eq. 13, h·Δc alone).
         solute_flux: SoluteFlux = SoluteFlux::Patlak; "-", Any,
-        /// Species counted in the osmotic pressure: reflected (Σ σ_j Δc_j, eq. 17) or all (Σ Δc_j, eq. 21).
+        /// Species counted in the osmotic pressure: reflected (Σ σ_j Δc_j, eq. 17) or all (Σ Δc_j,
+        /// eq. 21).
         osmotic_sum: OsmoticSum = OsmoticSum::Reflected; "-", Any,
         /// Doubling time Td of the membrane length (eq. 15).
         doubling_time_s: f64 = 300.0; "s", Positive,
@@ -112,12 +113,14 @@ section! {
         max_stretch_um2_s: f64 = 0.0; "µm² s⁻¹", NonNegative,
         /// Numerical bending of the implicit contour step (stabilisation, not physics).
         numerical_bending_um4_s: f64 = 0.001; "µm⁴ s⁻¹", NonNegative,
-        /// How the enclosed area grows: balanced (a target doubling with the length) or water (eq. 17).
+        /// How the enclosed area grows: balanced (a target doubling with the length) or water (eq.
+        /// 17).
         area_law: AreaLaw = AreaLaw::Balanced; "-", Any,
         /// An impermeant osmolyte in the bath (σ = 1). With the water law it sets the mean osmotic
         /// excess, hence how fast water enters; 0 is a pure-water bath.
         bath_osmolyte_m: f64 = 0.0; "M", NonNegative,
-        /// Balanced law: relative growth rate of the area over that of the length (1: both double in Td).
+        /// Balanced law: relative growth rate of the area over that of the length (1: both double
+        /// in Td).
         area_growth_factor: f64 = 1.0; "-", Within(0.1, 10.0),
         /// Balanced law: relaxation time of the enclosed area towards its target.
         area_feedback_s: f64 = 5.0; "s", Positive,
@@ -144,8 +147,9 @@ section! {
     NoiseParams, RawNoise, "noise" {
         /// Relative amplitude of the Gaussian initial perturbation ξ(r, 0).
         initial_relative: f64 = 0.01; "-", NonNegative,
-        /// Chemical Langevin noise: the concentration of one molecule in a site's volume, 1/Ω (about
-        /// 1.3e-8 M for a 0.5 µm cube). Each reaction channel j adds √(r_j dt / Ω) N(0, 1); 0: off.
+        /// Chemical Langevin noise: the concentration of one molecule in a site's volume, 1/Ω
+        /// (about 1.3e-8 M for a 0.5 µm cube). Each reaction channel j adds √(r_j dt / Ω) N(0, 1);
+        /// 0: off.
         langevin: f64 = 0.0; "M", NonNegative,
     }
 }

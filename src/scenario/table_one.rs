@@ -1,5 +1,6 @@
-//! Table I of the paper, in its own units (cm, Pa, M, s), each row converted to ours (docs/model.md §1)
-//! and compared with a scenario, so that `protocell check` shows where a scenario departs from it.
+//! Table I of the paper, in its own units (cm, Pa, M, s), each row converted to ours (docs/model.md
+//! §1) and compared with a scenario, so that `protocell check` shows where a scenario departs from
+//! it.
 
 use super::Scenario;
 
@@ -42,7 +43,13 @@ impl TableOneRow {
 /// `x` to four significant digits, trailing zeros dropped: plain between 1e-3 and 1e5, else as
 /// mantissa and exponent (1.98e4, 1.34e-7).
 pub fn significant(x: f64) -> String {
-    let trim = |t: String| if t.contains('.') { t.trim_end_matches('0').trim_end_matches('.').to_owned() } else { t };
+    let trim = |t: String| {
+        if t.contains('.') {
+            t.trim_end_matches('0').trim_end_matches('.').to_owned()
+        } else {
+            t
+        }
+    };
     if x == 0.0 || !x.is_finite() {
         return format!("{x}");
     }
@@ -87,11 +94,26 @@ pub const TABLE_ONE: &[TableOneRow] = &[
     row!("ρ3", 0.1, "s⁻¹", 1.0, "s⁻¹", "chemistry.rho3", |s| s.chemistry.rho3),
     row!("R10", 0.2, "M s⁻¹", 1.0, "M s⁻¹", "chemistry.r1_supply", |s| s.chemistry.r1_supply),
     row!("R20", 0.2, "M s⁻¹", 1.0, "M s⁻¹", "chemistry.r2_supply", |s| s.chemistry.r2_supply),
-    row!("D_R1", 6e-8, "cm² s⁻¹", CM2, "µm² s⁻¹", "chemistry.d_um2_s.r1", |s| s.chemistry.d_um2_s.r1),
-    row!("D_R2", 6e-8, "cm² s⁻¹", CM2, "µm² s⁻¹", "chemistry.d_um2_s.r2", |s| s.chemistry.d_um2_s.r2),
-    row!("D_g1", 1e-9, "cm² s⁻¹", CM2, "µm² s⁻¹", "chemistry.d_um2_s.g1", |s| s.chemistry.d_um2_s.g1),
-    row!("D_g2", 1e-9, "cm² s⁻¹", CM2, "µm² s⁻¹", "chemistry.d_um2_s.g2", |s| s.chemistry.d_um2_s.g2),
-    row!("D_g0", 6e-8, "cm² s⁻¹", CM2, "µm² s⁻¹", "chemistry.d_um2_s.g0", |s| s.chemistry.d_um2_s.g0),
+    row!("D_R1", 6e-8, "cm² s⁻¹", CM2, "µm² s⁻¹", "chemistry.d_um2_s.r1", |s| s
+        .chemistry
+        .d_um2_s
+        .r1),
+    row!("D_R2", 6e-8, "cm² s⁻¹", CM2, "µm² s⁻¹", "chemistry.d_um2_s.r2", |s| s
+        .chemistry
+        .d_um2_s
+        .r2),
+    row!("D_g1", 1e-9, "cm² s⁻¹", CM2, "µm² s⁻¹", "chemistry.d_um2_s.g1", |s| s
+        .chemistry
+        .d_um2_s
+        .g1),
+    row!("D_g2", 1e-9, "cm² s⁻¹", CM2, "µm² s⁻¹", "chemistry.d_um2_s.g2", |s| s
+        .chemistry
+        .d_um2_s
+        .g2),
+    row!("D_g0", 6e-8, "cm² s⁻¹", CM2, "µm² s⁻¹", "chemistry.d_um2_s.g0", |s| s
+        .chemistry
+        .d_um2_s
+        .g0),
     row!("h_R1", 5e-6, "cm s⁻¹", CM, "µm s⁻¹", "membrane.permeability_um_s.r1", |s| s
         .membrane
         .permeability_um_s
@@ -121,10 +143,18 @@ pub const TABLE_ONE: &[TableOneRow] = &[
         "membrane.hydraulic_conductivity_um_pa_s",
         |s| s.membrane.hydraulic_conductivity_um_pa_s
     ),
-    row!("b", 1.57e-13, "cm Pa⁻¹", CM, "µm Pa⁻¹", "membrane.b_um_pa", |s| s.membrane.b_um_pa),
-    row!("γ0", 1.98, "Pa cm", CM, "Pa µm", "membrane.surface_tension_pa_um", |s| s.membrane.surface_tension_pa_um),
-    row!("κ", 1.34e-19, "Pa cm³", CM3, "Pa µm³", "membrane.bending_pa_um3", |s| s.membrane.bending_pa_um3),
-    row!("r0", 6e-4, "cm", CM, "µm", "membrane.spontaneous_radius_um", |s| s.membrane.spontaneous_radius_um),
+    row!("b", 1.57e-13, "cm Pa⁻¹", CM, "µm Pa⁻¹", "membrane.b_um_pa", |s| s
+        .membrane
+        .b_um_pa),
+    row!("γ0", 1.98, "Pa cm", CM, "Pa µm", "membrane.surface_tension_pa_um", |s| s
+        .membrane
+        .surface_tension_pa_um),
+    row!("κ", 1.34e-19, "Pa cm³", CM3, "Pa µm³", "membrane.bending_pa_um3", |s| s
+        .membrane
+        .bending_pa_um3),
+    row!("r0", 6e-4, "cm", CM, "µm", "membrane.spontaneous_radius_um", |s| s
+        .membrane
+        .spontaneous_radius_um),
 ];
 
 #[cfg(test)]
@@ -137,15 +167,29 @@ mod tests {
         let departures: Vec<String> = TABLE_ONE
             .iter()
             .filter(|r| !r.agrees(&s))
-            .map(|r| format!("{} = {} {} against Table I's {} {}", r.key, (r.value)(&s), r.unit, r.converted(), r.unit))
+            .map(|r| {
+                format!(
+                    "{} = {} {} against Table I's {} {}",
+                    r.key,
+                    (r.value)(&s),
+                    r.unit,
+                    r.converted(),
+                    r.unit
+                )
+            })
             .collect();
         assert!(departures.is_empty(), "{departures:?}");
     }
 
     #[test]
     fn values_print_to_four_significant_digits() {
-        let cases =
-            [(1.98e4, "19800"), (1.98e5, "1.98e5"), (1.34e-7, "1.34e-7"), (5.999999999999999, "6"), (0.05, "0.05")];
+        let cases = [
+            (1.98e4, "19800"),
+            (1.98e5, "1.98e5"),
+            (1.34e-7, "1.34e-7"),
+            (5.999999999999999, "6"),
+            (0.05, "0.05"),
+        ];
         for (x, text) in cases {
             assert_eq!(significant(x), text);
         }

@@ -1,16 +1,16 @@
 //! `protocell merge DIR`: joins the complete shares `DIR/task-<I>-of-<N>` of one run
-//! ([`crate::population::share`]) into DIR's output files, from their journals, with the same writers as an
-//! unsplit run: the tables, lineage files, pictures and MCAP messages equal those of the run with
-//! every founder in one process.
+//! ([`crate::population::share`]) into DIR's output files, from their journals, with the same
+//! writers as an unsplit run: the tables, lineage files, pictures and MCAP messages equal those of
+//! the run with every founder in one process.
 
 use std::path::{Path, PathBuf};
 
 use crate::error::Error;
 use crate::output::atomic::write_bytes;
+use crate::output::layout::RunDir;
 use crate::output::manifest::{PriorRun, RunStatus};
 use crate::output::{DirLock, Manifest};
 use crate::population::share::Share;
-use crate::output::layout::RunDir;
 use crate::record::archive::Archive;
 use crate::record::write::{digests, write_outputs};
 use crate::scenario::Scenario;
@@ -34,7 +34,11 @@ fn shares(dir: &Path) -> Result<Vec<(Share, PathBuf)>, Error> {
         .filter_map(|e| Share::parse(&e.file_name().to_string_lossy()).map(|s| (s, e.path())))
         .collect();
     found.sort_by_key(|(s, _)| (s.tasks, s.task));
-    let tasks = found.first().ok_or_else(|| refuse(dir, "holds no share directories (task-<I>-of-<N>)"))?.0.tasks;
+    let tasks = found
+        .first()
+        .ok_or_else(|| refuse(dir, "holds no share directories (task-<I>-of-<N>)"))?
+        .0
+        .tasks;
     if found.iter().any(|(s, _)| s.tasks != tasks) {
         return Err(refuse(dir, "holds shares of different task counts"));
     }
@@ -56,7 +60,10 @@ pub fn merge(dir: &Path, command: String) -> Result<Merged, Error> {
     for (share, path) in &found {
         let r = PriorRun::read(path)?;
         if r.status != RunStatus::Complete {
-            return Err(refuse(path, format!("is {}, not complete: finish it with `run --resume`", r.status)));
+            return Err(refuse(
+                path,
+                format!("is {}, not complete: finish it with `run --resume`", r.status),
+            ));
         }
         if r.share != Some(*share) {
             return Err(refuse(path, format!("its manifest records the share {:?}", r.share)));
@@ -70,14 +77,19 @@ pub fn merge(dir: &Path, command: String) -> Result<Merged, Error> {
         first.get_or_insert(r);
     }
     let r = first.expect("at least one share");
-    let journals: Vec<PathBuf> = found.iter().map(|(_, path)| RunDir::new(path).journal()).collect();
-    let archive = Archive::read(&journals, &dir.join(format!(".merge.spill.partial-{}", std::process::id())))?;
+    let journals: Vec<PathBuf> =
+        found.iter().map(|(_, path)| RunDir::new(path).journal()).collect();
+    let archive = Archive::read(
+        &journals,
+        &dir.join(format!(".merge.spill.partial-{}", std::process::id())),
+    )?;
     let ids = |w: &[crate::record::archive::Entry]| (w[0].id, w[1].id);
     if let Some((id, _)) = archive.entries().windows(2).map(ids).find(|(a, b)| a == b) {
         return Err(refuse(dir, format!("cell {id} is in two shares")));
     }
     let scenario = Scenario::from_toml(&r.scenario_text, &r.scenario_file).map_err(Error::from)?;
-    let mut manifest = Manifest::new(command, &scenario.meta.name, &r.scenario_file, &r.scenario_text, r.seed, 1);
+    let mut manifest =
+        Manifest::new(command, &scenario.meta.name, &r.scenario_file, &r.scenario_text, r.seed, 1);
     manifest.frames = r.frames;
     manifest.merged_from = Some(found.len());
     manifest.finish(RunStatus::Complete);

@@ -4,15 +4,15 @@
 //!
 //! The guarantee checked: the same program version gives the same content for the same scenario
 //! text and seed, whatever the thread count, on any x86-64 CPU (every vector width rounds the same
-//! way: [`crate::physics::simd`]). `exp`, `ln` and `powf` come from the platform's libm, so another C library
-//! version may change the last bits.
+//! way: [`crate::physics::simd`]). `exp`, `ln` and `powf` come from the platform's libm, so another
+//! C library version may change the last bits.
 
 use std::path::{Path, PathBuf};
 
 use crate::error::Error;
 use crate::output::digest::{difference, digest};
-use crate::output::manifest::{PriorRun, RunStatus};
 use crate::output::layout::RunDir;
+use crate::output::manifest::{PriorRun, RunStatus};
 use crate::scenario::Scenario;
 use crate::study::run::{run, RunOptions};
 
@@ -72,14 +72,20 @@ pub fn reproduce(dir: &Path, opts: &Options) -> Result<Report, Error> {
         )));
     }
     if opts.hashes_only && recorded.outputs.is_empty() {
-        return Err(refuse("the manifest records no output digests (written by an older version)".into()));
+        return Err(refuse(
+            "the manifest records no output digests (written by an older version)".into(),
+        ));
     }
-    let scenario = Scenario::from_toml(&recorded.scenario_text, &recorded.scenario_file).map_err(Error::from)?;
+    let scenario = Scenario::from_toml(&recorded.scenario_text, &recorded.scenario_file)
+        .map_err(Error::from)?;
     let (rerun, _scratch) = match &opts.keep {
         Some(d) => (d.clone(), Scratch(None)),
         None => {
-            let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
-            let d = std::env::temp_dir().join(format!("protocell-reproduce-{}-{nanos}", std::process::id()));
+            let nanos = std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_nanos());
+            let d = std::env::temp_dir()
+                .join(format!("protocell-reproduce-{}-{nanos}", std::process::id()));
             (d.clone(), Scratch(Some(d)))
         }
     };
@@ -93,8 +99,11 @@ pub fn reproduce(dir: &Path, opts: &Options) -> Result<Report, Error> {
     };
     run(&scenario, &options)?;
 
-    let theirs: Vec<String> =
-        if opts.hashes_only { recorded.outputs.keys().cloned().collect() } else { RunDir::new(dir).output_files()? };
+    let theirs: Vec<String> = if opts.hashes_only {
+        recorded.outputs.keys().cloned().collect()
+    } else {
+        RunDir::new(dir).output_files()?
+    };
     let ours = RunDir::new(&rerun).output_files()?;
     let mut names: Vec<&String> = theirs.iter().chain(&ours).collect();
     names.sort();

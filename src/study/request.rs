@@ -17,11 +17,11 @@ use crate::population::share::Share;
 use crate::population::Progress;
 use crate::scenario::Scenario;
 use crate::study::bench::{self, BenchReport, CycleBench, OutputBench};
+use crate::study::reproduce;
 use crate::study::run::{resume, run, RunOptions, RunSummary, CHECKPOINT_EVERY};
 use crate::study::stats::{self, Stats};
 use crate::study::sweep::{is_sweep_file, run_share, Sweep, SweepSummary};
 use crate::study::sweep_stats::{self, Point};
-use crate::study::reproduce;
 
 /// The worker threads asked for, or every core.
 pub fn threads_or_all(threads: Option<usize>) -> usize {
@@ -87,7 +87,8 @@ impl RunRequest {
         let share = Share::requested(self.task, self.tasks, env)?;
         let out = match share {
             Some(s) => {
-                let base = self.out.unwrap_or_else(|| PathBuf::from("runs").join(&scenario.meta.name));
+                let base =
+                    self.out.unwrap_or_else(|| PathBuf::from("runs").join(&scenario.meta.name));
                 Some(base.join(s.dir_name()))
             }
             None => self.out,
@@ -148,7 +149,8 @@ pub struct SweepReport {
 impl SweepRequest {
     pub fn execute(self, env: impl Fn(&str) -> Option<String>) -> Result<SweepReport, Error> {
         let sweep = Sweep::from_file(&self.file).map_err(Error::from)?;
-        let share = Share::requested(self.task, self.tasks, env)?.unwrap_or(Share { task: 0, tasks: 1 });
+        let share =
+            Share::requested(self.task, self.tasks, env)?.unwrap_or(Share { task: 0, tasks: 1 });
         let out = self.out.unwrap_or_else(|| PathBuf::from("runs").join(&sweep.name));
         let summary = run_share(&sweep, &out, share, threads_or_all(self.threads))?;
         Ok(SweepReport { sweep, out, summary })
@@ -187,13 +189,23 @@ impl StatsRequest {
             for (name, df) in &mut tables {
                 write_parquet(&out.join(name), df, &[])?;
             }
-            let points = self.per_point.then(|| sweep_stats::point_stats(&self.dir, self.options)).transpose()?;
-            return Ok(StatsReport::Sweep { reliability: tables.swap_remove(0).1, written_to: out, points });
+            let points = self
+                .per_point
+                .then(|| sweep_stats::point_stats(&self.dir, self.options))
+                .transpose()?;
+            return Ok(StatsReport::Sweep {
+                reliability: tables.swap_remove(0).1,
+                written_to: out,
+                points,
+            });
         }
         let st = stats::compute(&self.dir, self.options)?;
         if let Some(out) = &self.parquet {
-            std::fs::create_dir_all(out).map_err(|e| Error::Path { path: out.clone(), reason: e.to_string() })?;
-            let frames = st.frames().map_err(|e| Error::Parquet { path: out.clone(), message: e.to_string() })?;
+            std::fs::create_dir_all(out)
+                .map_err(|e| Error::Path { path: out.clone(), reason: e.to_string() })?;
+            let frames = st
+                .frames()
+                .map_err(|e| Error::Parquet { path: out.clone(), message: e.to_string() })?;
             for (name, mut df) in frames {
                 write_parquet(&out.join(name), &mut df, &[])?;
             }
@@ -216,7 +228,9 @@ pub struct RenderRequest {
 impl RenderRequest {
     /// The number of frames drawn and where.
     pub fn execute(self) -> Result<(usize, PathBuf), Error> {
-        let out = self.out.unwrap_or_else(|| self.dir.join("render").join(format!("cell{}.gif", self.cell)));
+        let out = self
+            .out
+            .unwrap_or_else(|| self.dir.join("render").join(format!("cell{}.gif", self.cell)));
         if let Some(parent) = out.parent().filter(|_| out.extension().is_some_and(|e| e == "gif")) {
             std::fs::create_dir_all(parent)
                 .map_err(|e| Error::Path { path: parent.to_owned(), reason: e.to_string() })?;
@@ -237,7 +251,11 @@ pub struct ReproduceRequest {
 
 impl ReproduceRequest {
     pub fn execute(self) -> Result<reproduce::Report, Error> {
-        let opts = reproduce::Options { hashes_only: self.hashes_only, threads: threads_or_all(self.threads), keep: self.keep };
+        let opts = reproduce::Options {
+            hashes_only: self.hashes_only,
+            threads: threads_or_all(self.threads),
+            keep: self.keep,
+        };
         reproduce::reproduce(&self.dir, &opts)
     }
 }
@@ -286,12 +304,17 @@ pub enum BenchOutcome {
 
 impl BenchRequest {
     pub fn execute(self) -> Result<BenchOutcome, Error> {
-        let scenario = |path: Option<PathBuf>| path.map_or_else(|| Ok(Scenario::embedded_default()), |p| load(&p));
+        let scenario = |path: Option<PathBuf>| {
+            path.map_or_else(|| Ok(Scenario::embedded_default()), |p| load(&p))
+        };
         Ok(match self {
             BenchRequest::All { scenario: s } => BenchOutcome::All(bench::run_all(&scenario(s)?)?),
-            BenchRequest::Cycle { scenario: s } => BenchOutcome::Cycle(bench::cycle_throughput(&scenario(s)?)),
+            BenchRequest::Cycle { scenario: s } => {
+                BenchOutcome::Cycle(bench::cycle_throughput(&scenario(s)?))
+            }
             BenchRequest::Outputs(n) => {
-                let dir = std::env::temp_dir().join(format!("protocell-bench-outputs-{}", std::process::id()));
+                let dir = std::env::temp_dir()
+                    .join(format!("protocell-bench-outputs-{}", std::process::id()));
                 let r = bench::output_throughput(n, &dir);
                 let _ = std::fs::remove_dir_all(&dir);
                 BenchOutcome::Outputs(r?)

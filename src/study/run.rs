@@ -4,7 +4,8 @@
 //! Founders and every followed daughter run as independent tasks ([`crate::population`]); the
 //! `[population]` mode decides which daughters are followed: all (tree), one chosen by a coin from
 //! the parent's stream (lineage, as the paper does), or a reproducible thinning (capped). Every
-//! finished life is committed to the journal before its daughters start ([`crate::record::recorder`]).
+//! finished life is committed to the journal before its daughters start
+//! ([`crate::record::recorder`]).
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -17,11 +18,11 @@ use crate::cell::rows::{CellRecord, DivisionRow};
 use crate::error::Error;
 use crate::output::frames::{draw, FrameQueue};
 use crate::output::journal::Journal;
+use crate::output::layout::RunDir;
 use crate::output::manifest::{PriorRun, RunStatus};
 use crate::output::{DirLock, Manifest};
 use crate::population::share::Share;
 use crate::population::{schedule, Followed, Policy, Progress};
-use crate::output::layout::RunDir;
 use crate::record::archive::{Archive, FollowedState};
 use crate::record::recorder::Recorder;
 use crate::scenario::{PopulationMode, Scenario};
@@ -71,7 +72,9 @@ impl RunSummary {
 
     /// Every division, by the parent's id.
     pub fn divisions(&self) -> Result<Vec<DivisionRow>, Error> {
-        (0..self.archive.entries().len()).filter_map(|k| self.archive.division(k).transpose()).collect()
+        (0..self.archive.entries().len())
+            .filter_map(|k| self.archive.division(k).transpose())
+            .collect()
     }
 }
 
@@ -81,9 +84,12 @@ fn policy(s: &Scenario, seed: u64) -> Policy {
     match p.mode {
         PopulationMode::Tree => Policy::Tree { max_generation },
         PopulationMode::Lineage => Policy::Lineage { max_generation },
-        PopulationMode::Capped => {
-            Policy::Capped { max_generation, max_cells: u64::from(p.max_cells), founders: u64::from(p.founders), seed }
-        }
+        PopulationMode::Capped => Policy::Capped {
+            max_generation,
+            max_cells: u64::from(p.max_cells),
+            founders: u64::from(p.founders),
+            seed,
+        },
     }
 }
 
@@ -91,8 +97,8 @@ fn path_error(path: &Path, reason: impl Into<String>) -> Error {
     Error::Path { path: path.to_owned(), reason: reason.into() }
 }
 
-/// Makes `dir` ready for a new run: refused if it holds anything but its lock, unless `force`, which
-/// removes the files of an earlier run (and nothing else).
+/// Makes `dir` ready for a new run: refused if it holds anything but its lock, unless `force`,
+/// which removes the files of an earlier run (and nothing else).
 fn prepare_out_dir(dir: &Path, force: bool) -> Result<(), Error> {
     if let Ok(entries) = std::fs::read_dir(dir) {
         let names: Vec<String> = entries
@@ -115,12 +121,16 @@ fn prepare_out_dir(dir: &Path, force: bool) -> Result<(), Error> {
             } else {
                 std::fs::remove_file(&p)
             };
-            removed.map_err(|e| path_error(&p, format!("cannot remove the earlier run's file: {e}")))?;
+            removed.map_err(|e| {
+                path_error(&p, format!("cannot remove the earlier run's file: {e}"))
+            })?;
         }
     }
-    std::fs::create_dir_all(dir).map_err(|e| path_error(dir, format!("cannot create the directory: {e}")))?;
+    std::fs::create_dir_all(dir)
+        .map_err(|e| path_error(dir, format!("cannot create the directory: {e}")))?;
     let probe = dir.join(format!(".write-probe-{}", std::process::id()));
-    std::fs::write(&probe, b"").map_err(|e| path_error(dir, format!("the directory is not writable: {e}")))?;
+    std::fs::write(&probe, b"")
+        .map_err(|e| path_error(dir, format!("the directory is not writable: {e}")))?;
     let _ = std::fs::remove_file(probe);
     Ok(())
 }
@@ -128,15 +138,26 @@ fn prepare_out_dir(dir: &Path, force: bool) -> Result<(), Error> {
 /// Runs a scenario and writes its output directory, holding it locked ([`DirLock`]: one writer per
 /// directory).
 pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, Error> {
-    let out_dir = opts.out_dir.clone().unwrap_or_else(|| Path::new("runs").join(&scenario.meta.name));
+    let out_dir =
+        opts.out_dir.clone().unwrap_or_else(|| Path::new("runs").join(&scenario.meta.name));
     let _lock = DirLock::acquire(&out_dir)?;
     prepare_out_dir(&out_dir, opts.force)?;
     let seed = opts.seed.unwrap_or(scenario.meta.seed);
     let src = &scenario.source;
     let threads = opts.threads.max(1);
-    let mut manifest = Manifest::new(opts.command.clone(), &scenario.meta.name, &src.file, &src.text, seed, threads);
+    let mut manifest = Manifest::new(
+        opts.command.clone(),
+        &scenario.meta.name,
+        &src.file,
+        &src.text,
+        seed,
+        threads,
+    );
     manifest.frames = opts.frames.unwrap_or(scenario.population.mode == PopulationMode::Lineage);
-    let archive = Archive::new(vec![Journal::open(&RunDir::new(&out_dir).journal())?], &RunDir::new(&out_dir).spill())?;
+    let archive = Archive::new(
+        vec![Journal::open(&RunDir::new(&out_dir).journal())?],
+        &RunDir::new(&out_dir).spill(),
+    )?;
     execute(scenario, &out_dir, manifest, archive, Vec::new(), opts)
 }
 
@@ -155,7 +176,14 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<RunSummary, Error> {
     let waiting = archive.waiting()?;
     let done = archive.entries().len();
     let threads = opts.threads.max(1);
-    let mut manifest = Manifest::new(opts.command.clone(), &scenario.meta.name, &file, &scenario_text, seed, threads);
+    let mut manifest = Manifest::new(
+        opts.command.clone(),
+        &scenario.meta.name,
+        &file,
+        &scenario_text,
+        seed,
+        threads,
+    );
     manifest.frames = old.frames;
     manifest.resumed_from = Some(done);
     let opts = RunOptions { seed: Some(seed), share: old.share, ..opts.clone() };
@@ -173,7 +201,8 @@ fn execute(
 ) -> Result<RunSummary, Error> {
     let frames_dir = manifest.frames.then(|| RunDir::new(out_dir).frames());
     if let Some(d) = &frames_dir {
-        std::fs::create_dir_all(d).map_err(|e| path_error(d, format!("cannot create the directory: {e}")))?;
+        std::fs::create_dir_all(d)
+            .map_err(|e| path_error(d, format!("cannot create the directory: {e}")))?;
     }
     manifest.share = opts.share;
     let physics = Arc::new(Physics::from_scenario(scenario));
@@ -183,9 +212,12 @@ fn execute(
     let end_step = steps(scenario.meta.t_end_s);
     // The founders not yet recorded (the founders' ids are their numbers).
     let mine = |k: &u32| opts.share.is_none_or(|s| s.takes(*k));
-    let recorded: BTreeSet<u64> = archive.entries().iter().filter(|e| e.generation == 0).map(|e| e.id).collect();
-    let founders: Vec<u32> =
-        (0..scenario.population.founders).filter(mine).filter(|&k| !recorded.contains(&u64::from(k))).collect();
+    let recorded: BTreeSet<u64> =
+        archive.entries().iter().filter(|e| e.generation == 0).map(|e| e.id).collect();
+    let founders: Vec<u32> = (0..scenario.population.founders)
+        .filter(mine)
+        .filter(|&k| !recorded.contains(&u64::from(k)))
+        .collect();
     drop(recorded);
 
     let recorder = Recorder::new(
@@ -214,14 +246,21 @@ fn execute(
         };
         let task = |cell| CellTask { cell, settings: &settings };
         let restore = |s| task(Protocell::restore(&physics, seed, s));
-        let mut agents: Vec<Followed<CellTask>> =
-            founders.iter().map(|&k| Followed::alone(task(Protocell::founder(&physics, seed, k)))).collect();
+        let mut agents: Vec<Followed<CellTask>> = founders
+            .iter()
+            .map(|&k| Followed::alone(task(Protocell::founder(&physics, seed, k))))
+            .collect();
         agents.extend(
-            waiting.into_iter().map(|(s, stand_in)| Followed { agent: restore(s), stand_in: stand_in.map(restore) }),
+            waiting.into_iter().map(|(s, stand_in)| Followed {
+                agent: restore(s),
+                stand_in: stand_in.map(restore),
+            }),
         );
         let checkpoints = scope.spawn(|| {
             // A checkpoint that cannot be written (a full disk) stops the run.
-            recorder.checkpoints().inspect_err(|_| progress.stop.store(true, std::sync::atomic::Ordering::Relaxed))
+            recorder
+                .checkpoints()
+                .inspect_err(|_| progress.stop.store(true, std::sync::atomic::Ordering::Relaxed))
         });
         let result = schedule(agents, policy(scenario, seed), threads, &progress, &recorder);
         // The last frame queue closes with the settings, and the frame writer finishes.
@@ -234,7 +273,11 @@ fn execute(
     match outcome {
         Ok(()) => recorder.write(RunStatus::Complete)?,
         Err(e) => {
-            let status = if matches!(e, Error::Interrupted) { RunStatus::Interrupted } else { RunStatus::Failed };
+            let status = if matches!(e, Error::Interrupted) {
+                RunStatus::Interrupted
+            } else {
+                RunStatus::Failed
+            };
             let _ = recorder.write(status);
             return Err(e);
         }

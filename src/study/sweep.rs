@@ -1,5 +1,5 @@
-//! `protocell sweep`: a base scenario, axes of values for any of its keys, and replicate seeds. Each
-//! (point, replicate) is a task with its own seed, derived from the sweep seed and the task's
+//! `protocell sweep`: a base scenario, axes of values for any of its keys, and replicate seeds.
+//! Each (point, replicate) is a task with its own seed, derived from the sweep seed and the task's
 //! coordinates; `--task I --tasks N` runs every task whose index is I modulo N (a Slurm array task,
 //! or one of N processes). Outputs are hive-partitioned:
 //! `OUT/<axis>=<value>/.../replicate=<r>/cells.parquet`, each task's directory written as a run
@@ -8,7 +8,9 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Invalid, ScenarioError};
-use crate::output::layout::{AxisListing, RunDir, SweepDir, SweepHeader, SweepListing, TaskListing};
+use crate::output::layout::{
+    AxisListing, RunDir, SweepDir, SweepHeader, SweepListing, TaskListing,
+};
 use crate::output::manifest::{PriorRun, RunStatus};
 use crate::population::share::Share;
 use crate::population::splitmix::mix;
@@ -80,19 +82,28 @@ fn set(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), Str
 impl Sweep {
     pub fn from_file(path: &Path) -> Result<Sweep, ScenarioError> {
         let file = path.display().to_string();
-        let text =
-            std::fs::read_to_string(path).map_err(|source| ScenarioError::Read { file: file.clone(), source })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| ScenarioError::Read { file: file.clone(), source })?;
         let mut doc: toml::Table = text.parse().map_err(|e: toml::de::Error| {
             let line = e.span().map_or(1, |s| text[..s.start].lines().count().max(1));
             ScenarioError::Syntax { file: file.clone(), line, message: e.message().to_owned() }
         })?;
         let sweep = match doc.remove("sweep") {
             Some(toml::Value::Table(t)) => t,
-            _ => return Err(invalid(&file, "sweep", "missing", "a sweep file needs a [sweep] table")),
+            _ => {
+                return Err(invalid(
+                    &file,
+                    "sweep",
+                    "missing",
+                    "a sweep file needs a [sweep] table",
+                ))
+            }
         };
         let axes_table = match doc.remove("axes") {
             Some(toml::Value::Table(t)) => t,
-            _ => return Err(invalid(&file, "axes", "missing", "a sweep file needs an [axes] table")),
+            _ => {
+                return Err(invalid(&file, "axes", "missing", "a sweep file needs an [axes] table"))
+            }
         };
         if let Some(k) = doc.keys().next() {
             return Err(invalid(
@@ -113,54 +124,71 @@ impl Sweep {
             || !name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
             || name.starts_with('.')
         {
-            return Err(invalid(&file, "sweep.name", &name, "must be a name of letters, digits, '-', '_' or '.'"));
+            return Err(invalid(
+                &file,
+                "sweep.name",
+                &name,
+                "must be a name of letters, digits, '-', '_' or '.'",
+            ));
         }
-        let seed = match get("seed") {
-            None => 1,
-            Some(v) => v
-                .as_integer()
-                .filter(|&s| s >= 0)
-                .ok_or_else(|| invalid(&file, "sweep.seed", v, "must be a non-negative integer"))?
-                as u64,
-        };
+        let seed =
+            match get("seed") {
+                None => 1,
+                Some(v) => v.as_integer().filter(|&s| s >= 0).ok_or_else(|| {
+                    invalid(&file, "sweep.seed", v, "must be a non-negative integer")
+                })? as u64,
+            };
         let replicates = match get("replicates") {
             None => 1,
-            Some(v) => v
-                .as_integer()
-                .filter(|&r| (1..=10_000).contains(&r))
-                .ok_or_else(|| invalid(&file, "sweep.replicates", v, "must be an integer in [1, 10000]"))?
-                as u32,
+            Some(v) => v.as_integer().filter(|&r| (1..=10_000).contains(&r)).ok_or_else(|| {
+                invalid(&file, "sweep.replicates", v, "must be an integer in [1, 10000]")
+            })? as u32,
         };
         let (base_text, base_file) = match get("base") {
             None => (DEFAULT_TOML.to_owned(), DEFAULT_FILE.to_owned()),
             Some(v) => {
-                let rel = v.as_str().ok_or_else(|| invalid(&file, "sweep.base", v, "must be a path"))?;
+                let rel =
+                    v.as_str().ok_or_else(|| invalid(&file, "sweep.base", v, "must be a path"))?;
                 let p = path.parent().unwrap_or(Path::new(".")).join(rel);
-                let t = std::fs::read_to_string(&p)
-                    .map_err(|e| invalid(&file, "sweep.base", rel, &format!("cannot read {}: {e}", p.display())))?;
+                let t = std::fs::read_to_string(&p).map_err(|e| {
+                    invalid(&file, "sweep.base", rel, &format!("cannot read {}: {e}", p.display()))
+                })?;
                 (t, p.display().to_string())
             }
         };
-        let mut base: toml::Table =
-            base_text.parse().map_err(|e: toml::de::Error| invalid(&file, "sweep.base", &base_file, e.message()))?;
+        let mut base: toml::Table = base_text
+            .parse()
+            .map_err(|e: toml::de::Error| invalid(&file, "sweep.base", &base_file, e.message()))?;
         if let Some(v) = get("set") {
-            let t = v.as_table().ok_or_else(|| invalid(&file, "sweep.set", v, "must be a table of key = value"))?;
+            let t = v
+                .as_table()
+                .ok_or_else(|| invalid(&file, "sweep.set", v, "must be a table of key = value"))?;
             for (k, v) in t {
-                set(&mut base, k, v.clone()).map_err(|why| invalid(&file, &format!("sweep.set.{k}"), v, &why))?;
+                set(&mut base, k, v.clone())
+                    .map_err(|why| invalid(&file, &format!("sweep.set.{k}"), v, &why))?;
             }
         }
         let mut axes = Vec::new();
         for (key, v) in &axes_table {
-            let raw = v
-                .as_array()
-                .filter(|a| !a.is_empty())
-                .ok_or_else(|| invalid(&file, &format!("axes.{key}"), v, "must be a non-empty list of values"))?;
+            let raw = v.as_array().filter(|a| !a.is_empty()).ok_or_else(|| {
+                invalid(&file, &format!("axes.{key}"), v, "must be a non-empty list of values")
+            })?;
             let column = key.rsplit('.').next().unwrap_or(key).to_owned();
-            axes.push(Axis { key: key.clone(), column, values: raw.iter().map(label).collect(), raw: raw.clone() });
+            axes.push(Axis {
+                key: key.clone(),
+                column,
+                values: raw.iter().map(label).collect(),
+                raw: raw.clone(),
+            });
         }
         for (i, a) in axes.iter().enumerate() {
             if axes[..i].iter().any(|b| b.column == a.column) || a.column == "replicate" {
-                return Err(invalid(&file, &format!("axes.{}", a.key), "", "two axes end in the same key"));
+                return Err(invalid(
+                    &file,
+                    &format!("axes.{}", a.key),
+                    "",
+                    "two axes end in the same key",
+                ));
             }
         }
         let s = Sweep { name, file, seed, replicates, axes, base, base_file };
@@ -187,13 +215,15 @@ impl Sweep {
             let mut table = self.base.clone();
             let mut point = Vec::new();
             for (a, &c) in self.axes.iter().zip(&choice) {
-                set(&mut table, &a.key, a.raw[c].clone())
-                    .map_err(|why| invalid(&self.file, &format!("axes.{}", a.key), &a.values[c], &why))?;
+                set(&mut table, &a.key, a.raw[c].clone()).map_err(|why| {
+                    invalid(&self.file, &format!("axes.{}", a.key), &a.values[c], &why)
+                })?;
                 point.push((a.column.clone(), a.values[c].clone()));
             }
             let tag: Vec<String> = point.iter().map(|(k, v)| format!("{k}={v}")).collect();
             let where_ = format!("{} at {}", self.file, tag.join(", "));
-            let text = toml::to_string(&table).map_err(|e| invalid(&self.file, "axes", "", &e.to_string()))?;
+            let text = toml::to_string(&table)
+                .map_err(|e| invalid(&self.file, "axes", "", &e.to_string()))?;
             let scenario = Scenario::from_toml(&text, &where_)?;
             for r in 0..self.replicates {
                 let seed = mix(mix(self.seed ^ mix(p as u64)) ^ u64::from(r));
@@ -236,11 +266,24 @@ fn status(dir: &Path) -> Option<RunStatus> {
 }
 
 /// Runs task `task` modulo `tasks` of `sweep` into `out`.
-pub fn run_share(sweep: &Sweep, out: &Path, share: Share, threads: usize) -> Result<SweepSummary, Error> {
+pub fn run_share(
+    sweep: &Sweep,
+    out: &Path,
+    share: Share,
+    threads: usize,
+) -> Result<SweepSummary, Error> {
     let all = sweep.tasks()?;
     let listing = SweepListing {
         sweep: SweepHeader {
-            axes: sweep.axes.iter().map(|a| AxisListing { column: a.column.clone(), key: a.key.clone(), values: a.values.clone() }).collect(),
+            axes: sweep
+                .axes
+                .iter()
+                .map(|a| AxisListing {
+                    column: a.column.clone(),
+                    key: a.key.clone(),
+                    values: a.values.clone(),
+                })
+                .collect(),
             file: sweep.file.clone(),
             name: sweep.name.clone(),
             replicates: sweep.replicates,
@@ -248,15 +291,28 @@ pub fn run_share(sweep: &Sweep, out: &Path, share: Share, threads: usize) -> Res
         },
         tasks: all
             .iter()
-            .map(|t| TaskListing { dir: t.dir.clone(), index: t.index, point: t.point.iter().cloned().collect(), replicate: t.replicate, seed: t.seed })
+            .map(|t| TaskListing {
+                dir: t.dir.clone(),
+                index: t.index,
+                point: t.point.iter().cloned().collect(),
+                replicate: t.replicate,
+                seed: t.seed,
+            })
             .collect(),
     };
     let sweep_dir = SweepDir::create(out, &listing)?;
     let mut summary = SweepSummary { total: all.len(), ..Default::default() };
-    for (t, entry) in all.into_iter().zip(&listing.tasks).filter(|(t, _)| share.takes_index(t.index)) {
+    for (t, entry) in
+        all.into_iter().zip(&listing.tasks).filter(|(t, _)| share.takes_index(t.index))
+    {
         summary.mine += 1;
         let dir = sweep_dir.task(entry).root().to_owned();
-        let opts = RunOptions { out_dir: Some(dir.clone()), seed: Some(t.seed), threads, ..Default::default() };
+        let opts = RunOptions {
+            out_dir: Some(dir.clone()),
+            seed: Some(t.seed),
+            threads,
+            ..Default::default()
+        };
         match status(&dir) {
             Some(RunStatus::Complete) => summary.skipped += 1,
             Some(_) if RunDir::new(&dir).journal().is_dir() => {

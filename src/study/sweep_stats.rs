@@ -50,8 +50,13 @@ fn point_columns(lf: LazyFrame, point: &Point, replicate: Option<u32>) -> LazyFr
     }
 }
 
-/// Table `name` of the given tasks, concatenated, with `replicate` and (optionally) the axis columns.
-fn merged(tasks: &[&(TaskListing, RunDir)], name: &str, with_point: bool) -> Result<DataFrame, Error> {
+/// Table `name` of the given tasks, concatenated, with `replicate` and (optionally) the axis
+/// columns.
+fn merged(
+    tasks: &[&(TaskListing, RunDir)],
+    name: &str,
+    with_point: bool,
+) -> Result<DataFrame, Error> {
     let none = Point::new();
     let frames = tasks
         .iter()
@@ -68,8 +73,8 @@ pub fn merged_cells(dir: &Path) -> Result<DataFrame, Error> {
     merged(&tasks(dir)?.iter().collect::<Vec<_>>(), RunDir::CELLS, true)
 }
 
-/// Every figure of [`crate::study::stats`] per point, the replicates' founder trees pooled, in sweep
-/// order.
+/// Every figure of [`crate::study::stats`] per point, the replicates' founder trees pooled, in
+/// sweep order.
 pub fn point_stats(dir: &Path, options: Options) -> Result<Vec<(Point, Stats)>, Error> {
     let tasks = tasks(dir)?;
     let mut points: Vec<&Point> = Vec::new();
@@ -81,8 +86,10 @@ pub fn point_stats(dir: &Path, options: Options) -> Result<Vec<(Point, Stats)>, 
     points
         .into_iter()
         .map(|point| {
-            let of: Vec<&(TaskListing, RunDir)> = tasks.iter().filter(|(t, _)| &t.point == point).collect();
-            let (cells, divisions) = (merged(&of, RunDir::CELLS, false)?, merged(&of, RunDir::DIVISIONS, false)?);
+            let of: Vec<&(TaskListing, RunDir)> =
+                tasks.iter().filter(|(t, _)| &t.point == point).collect();
+            let (cells, divisions) =
+                (merged(&of, RunDir::CELLS, false)?, merged(&of, RunDir::DIVISIONS, false)?);
             Ok((point.clone(), from_tables(&cells, &divisions, options)?))
         })
         .collect()
@@ -121,9 +128,13 @@ fn axes(dir: &Path) -> Result<Vec<String>, Error> {
 pub fn survival(dir: &Path) -> Result<DataFrame, Error> {
     let cells = merged_cells(dir)?.lazy();
     let keys: Vec<Expr> = axes(dir)?.iter().map(|a| col(a.as_str())).collect();
-    let founders =
-        cells.clone().filter(col("parent_id").is_null()).group_by(keys.clone()).agg([len().alias("founders")]);
-    let lineage = [keys.clone(), vec![col("replicate"), col("founder_id"), col("generation")]].concat();
+    let founders = cells
+        .clone()
+        .filter(col("parent_id").is_null())
+        .group_by(keys.clone())
+        .agg([len().alias("founders")]);
+    let lineage =
+        [keys.clone(), vec![col("replicate"), col("founder_id"), col("generation")]].concat();
     cells
         .filter(fate_is(Fate::Divided))
         .select(lineage)
@@ -132,7 +143,8 @@ pub fn survival(dir: &Path) -> Result<DataFrame, Error> {
         .agg([len().alias("lineages")])
         .join(founders, keys.clone(), keys.clone(), JoinArgs::new(JoinType::Left))
         .with_column(
-            (col("lineages").cast(DataType::Float64) / col("founders").cast(DataType::Float64)).alias("survival"),
+            (col("lineages").cast(DataType::Float64) / col("founders").cast(DataType::Float64))
+                .alias("survival"),
         )
         .sort_by_exprs([keys, vec![col("generation")]].concat(), SortMultipleOptions::default())
         .collect()
@@ -177,7 +189,8 @@ pub fn reliability(dir: &Path) -> Result<DataFrame, Error> {
             col("cycle_time_s").std(1).alias("cycle_std_s"),
         ])
         .with_column(
-            (col("divided").cast(DataType::Float64) / col("ended").cast(DataType::Float64)).alias("reliability"),
+            (col("divided").cast(DataType::Float64) / col("ended").cast(DataType::Float64))
+                .alias("reliability"),
         )
         .join(per_replicate, keys.clone(), keys.clone(), JoinArgs::new(JoinType::Left))
         .sort_by_exprs(keys, SortMultipleOptions::default())

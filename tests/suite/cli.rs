@@ -7,11 +7,16 @@ const BIN: &str = env!("CARGO_BIN_EXE_protocell");
 
 #[test]
 fn every_command_has_help_with_an_example() {
-    for command in ["run", "check", "dispersion", "stats", "render", "sweep", "merge", "reproduce", "bench"] {
+    for command in
+        ["run", "check", "dispersion", "stats", "render", "sweep", "merge", "reproduce", "bench"]
+    {
         let out = Command::new(BIN).args(["help", command]).output().unwrap();
         let text = String::from_utf8(out.stdout).unwrap();
         assert!(out.status.success(), "{command}");
-        assert!(text.contains("Example") && text.contains(&format!("protocell {command}")), "{command}: {text}");
+        assert!(
+            text.contains("Example") && text.contains(&format!("protocell {command}")),
+            "{command}: {text}"
+        );
     }
 }
 
@@ -20,8 +25,12 @@ fn every_command_has_help_with_an_example() {
 #[test]
 fn a_closed_pipe_ends_the_program_quietly() {
     let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/default.toml");
-    let mut child =
-        Command::new(BIN).args(["check", scenario]).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+    let mut child = Command::new(BIN)
+        .args(["check", scenario])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
     drop(child.stdout.take());
     let out = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);

@@ -6,8 +6,11 @@ use protocell::Scenario;
 
 /// The Fig. 3 scenario file, with extra TOML appended (later keys of a table must not repeat).
 pub fn fig3() -> Scenario {
-    Scenario::from_file(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/fig3_rigid_disc.toml")))
-        .unwrap()
+    Scenario::from_file(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/fig3_rigid_disc.toml"
+    )))
+    .unwrap()
 }
 
 /// A scenario from TOML text.
@@ -66,8 +69,13 @@ pub fn worst(errors: impl IntoIterator<Item = f64>) -> f64 {
 #[test]
 fn the_extremes_of_errors_see_a_nan() {
     assert_eq!(worst([1e-14, 3e-13, 2e-14]), 3e-13);
-    let within = |x: f64| matches!(x.partial_cmp(&1e-12), Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal));
-    assert!(worst([1e-14, f64::NAN, 2e-14]).is_nan() && !within(worst([f64::NAN])), "a NaN fails a bound");
+    let within = |x: f64| {
+        matches!(x.partial_cmp(&1e-12), Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal))
+    };
+    assert!(
+        worst([1e-14, f64::NAN, 2e-14]).is_nan() && !within(worst([f64::NAN])),
+        "a NaN fails a bound"
+    );
     assert!(min_nan(0.5, f64::NAN).is_nan() && max_nan(f64::NAN, 0.5).is_nan());
     assert_eq!((min_nan(0.5, 0.25), max_nan(0.5, 0.25)), (0.25, 0.5));
 }

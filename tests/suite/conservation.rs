@@ -40,13 +40,14 @@ fn impermeable_disc_balances_supply_reaction_and_degradation() {
 
 #[test]
 fn permeable_disc_balances_membrane_flux_too() {
-    let s = scenario("[membrane]\nrigid = true\ninitial_radius_um = 3.0\n[bath]\nr1 = 0.3\ng0 = 0.1\n");
+    let s =
+        scenario("[membrane]\nrigid = true\ninitial_radius_um = 3.0\n[bath]\nr1 = 0.3\ng0 = 0.1\n");
     check_budget(founder(&s, 7), 20_000);
 }
 
 /// A growing, deforming cell with eqs. 18-19 on: the water flux of each membrane step carries R and
-/// g0 in from a stocked bath and out at the neck, and the amounts still close to round-off, membrane
-/// steps (and their remapping) included.
+/// g0 in from a stocked bath and out at the neck, and the amounts still close to round-off,
+/// membrane steps (and their remapping) included.
 #[test]
 fn moving_membrane_balances_the_convective_flux_too() {
     let s = scenario("[scenario]\nseed = 3\n[bath]\nr1 = 0.2\nr2 = 0.1\ng0 = 0.05\n");
@@ -93,7 +94,12 @@ fn exterior_sites_hold_the_bath_through_a_cycle() {
         let (f, m) = (cell.fields(), cell.masks());
         for i in (0..cell.lattice().sites()).filter(|&i| m.inside[i] == 0.0) {
             for z in 0..5 {
-                assert_eq!(f.c[z][i], bath[z], "species {z} at exterior site {i}, t = {}", cell.state().time_s);
+                assert_eq!(
+                    f.c[z][i],
+                    bath[z],
+                    "species {z} at exterior site {i}, t = {}",
+                    cell.state().time_s
+                );
             }
         }
         checked += 1;
@@ -101,7 +107,9 @@ fn exterior_sites_hold_the_bath_through_a_cycle() {
             return end;
         }
     };
-    let Some(EndOfLife::Divided(division)) = follow(founder, 600.0) else { panic!("the founder did not divide") };
+    let Some(EndOfLife::Divided(division)) = follow(founder, 600.0) else {
+        panic!("the founder did not divide")
+    };
     let t = division.time_s;
     for daughter in division.daughters {
         follow(daughter, t + 300.0);

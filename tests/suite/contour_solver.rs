@@ -1,11 +1,11 @@
 //! Reference problems with known answers for the contour solver (`membrane::motion::evolve`):
 //! curve-shortening flow, a prescribed normal velocity field, and redistribution alone.
 
+use crate::common::{max_nan, min_nan};
 use protocell::physics::contour::{norm, Contour};
 use protocell::physics::membrane::geometry::normals;
 use protocell::physics::membrane::motion::evolve;
 use protocell::physics::membrane::spline::spline_resample;
-use crate::common::{max_nan, min_nan};
 
 /// An ellipse with semi-axes a, b as a polygon of n points at equal steps of the parametric angle
 /// (so unequally spaced in arclength when a ≠ b).
@@ -25,7 +25,8 @@ fn to_polygon(c: &Contour, px: f64, py: f64) -> f64 {
         .map(|k| {
             let j = (k + 1) % c.len();
             let (tx, ty) = (c.x[j] - c.x[k], c.y[j] - c.y[k]);
-            let s = (((px - c.x[k]) * tx + (py - c.y[k]) * ty) / (tx * tx + ty * ty)).clamp(0.0, 1.0);
+            let s =
+                (((px - c.x[k]) * tx + (py - c.y[k]) * ty) / (tx * tx + ty * ty)).clamp(0.0, 1.0);
             norm(c.x[k] + s * tx - px, c.y[k] + s * ty - py)
         })
         .fold(f64::INFINITY, min_nan)
@@ -33,7 +34,9 @@ fn to_polygon(c: &Contour, px: f64, py: f64) -> f64 {
 
 /// Symmetric Hausdorff distance between two polygons (over their vertices), µm.
 fn distance(a: &Contour, b: &Contour) -> f64 {
-    let one = |p: &Contour, q: &Contour| (0..p.len()).map(|k| to_polygon(q, p.x[k], p.y[k])).fold(0.0, max_nan);
+    let one = |p: &Contour, q: &Contour| {
+        (0..p.len()).map(|k| to_polygon(q, p.x[k], p.y[k])).fold(0.0, max_nan)
+    };
     one(a, b).max(one(b, a))
 }
 
@@ -51,7 +54,14 @@ fn spacing_ratio(c: &Contour) -> f64 {
 }
 
 /// Runs the solver for `t` s in steps of `dt` with normal velocity `v(x, y)`, tension `tension`.
-fn run(mut c: Contour, v: impl Fn(f64, f64) -> f64, tension: f64, t: f64, dt: f64, spacing: f64) -> Contour {
+fn run(
+    mut c: Contour,
+    v: impl Fn(f64, f64) -> f64,
+    tension: f64,
+    t: f64,
+    dt: f64,
+    spacing: f64,
+) -> Contour {
     let steps = (t / dt).round() as usize;
     for _ in 0..steps {
         let vel: Vec<f64> = (0..c.len()).map(|k| v(c.x[k], c.y[k])).collect();
@@ -83,7 +93,10 @@ fn curve_shortening_loses_area_at_two_pi_t_and_rounds_an_ellipse() {
     );
     assert!(e3.abs() < 5e-3, "area {e3:.2e} from −2πT t");
     assert!(x_fine.abs() < 5e-4, "the Δt → 0 limit misses −2πT t by {x_fine:.1e}");
-    assert!(x_coarse.abs() / x_fine.abs() > 2.0, "the limit converges in h: {x_coarse:.1e} → {x_fine:.1e}");
+    assert!(
+        x_coarse.abs() / x_fine.abs() > 2.0,
+        "the limit converges in h: {x_coarse:.1e} → {x_fine:.1e}"
+    );
     for (coarse, fine) in [(e1, e2), (e2, e3)] {
         let order = (coarse / fine).log2();
         assert!((0.8..1.3).contains(&order), "order {order:.2} in Δt ({coarse:.2e} → {fine:.2e})");
@@ -125,9 +138,17 @@ fn a_prescribed_velocity_field_converges_at_first_order_in_the_step() {
     println!(
         "prescribed field: distance to the Δt = 0.0083 s contour {g1:.2e}, {g2:.2e}, {g3:.2e} µm at 0.1, 0.05, 0.025 s"
     );
-    assert!(g1 < 0.01, "the 0.1 s step ends {g1:.3} µm from the fine one (moved ≈ {:.1} µm)", 0.2 * t);
+    assert!(
+        g1 < 0.01,
+        "the 0.1 s step ends {g1:.3} µm from the fine one (moved ≈ {:.1} µm)",
+        0.2 * t
+    );
     assert!(g1 / g2 > 1.6 && g2 / g3 > 1.4, "first order: {g1:.2e} → {g2:.2e} → {g3:.2e}");
-    assert!(spacing_ratio(&reference) < 1.1, "points stay equally spaced: ratio {:.3}", spacing_ratio(&reference));
+    assert!(
+        spacing_ratio(&reference) < 1.1,
+        "points stay equally spaced: ratio {:.3}",
+        spacing_ratio(&reference)
+    );
 }
 
 /// With zero normal velocity the tangential redistribution alone evens out the spacing of an
@@ -140,7 +161,8 @@ fn a_prescribed_velocity_field_converges_at_first_order_in_the_step() {
 fn redistribution_alone_evens_the_spacing_and_keeps_the_shape() {
     let (a, b) = (3.0, 1.2);
     let exact_area = std::f64::consts::PI * a * b;
-    let exact_length = std::f64::consts::PI * (3.0 * (a + b) - ((3.0 * a + b) * (a + 3.0 * b)).sqrt());
+    let exact_length =
+        std::f64::consts::PI * (3.0 * (a + b) - ((3.0 * a + b) * (a + 3.0 * b)).sqrt());
     let trial = |n: usize| {
         let c = ellipse(a, b, n);
         let h = c.length() / c.len() as f64;
@@ -154,14 +176,21 @@ fn redistribution_alone_evens_the_spacing_and_keeps_the_shape() {
         let sag = h * h / (8.0 * b * b / a);
         println!("redistribution, {n} points: spacing ratio {before:.2} → {after:.4}; off the ellipse {off:.1e} µm, chord sag {sag:.1e} µm");
         assert!(before > 2.0 && after < 1.02, "spacing ratio {before:.2} → {after:.4}");
-        assert!(off < 0.15 * sag, "points {off:.1e} µm off the ellipse (one chord's sag {sag:.1e})");
+        assert!(
+            off < 0.15 * sag,
+            "points {off:.1e} µm off the ellipse (one chord's sag {sag:.1e})"
+        );
         let (sag_a, sag_l) = ((area / exact_area - 1.0).abs(), (length / exact_length - 1.0).abs());
         assert!(
             (out.area() / area - 1.0).abs() < sag_a,
             "area {area} → {} (polygon vs ellipse {sag_a:.1e})",
             out.area()
         );
-        assert!((out.length() / length - 1.0).abs() < sag_l, "length {length} → {} ({sag_l:.1e})", out.length());
+        assert!(
+            (out.length() / length - 1.0).abs() < sag_l,
+            "length {length} → {} ({sag_l:.1e})",
+            out.length()
+        );
         off
     };
     let (coarse, fine) = (trial(120), trial(240));

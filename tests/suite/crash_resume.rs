@@ -1,5 +1,5 @@
-//! Crash safety: a run killed with SIGKILL, or stopped with SIGINT, leaves files that polars and the
-//! mcap reader open; `run --resume` finishes it with the same result as an uninterrupted run.
+//! Crash safety: a run killed with SIGKILL, or stopped with SIGINT, leaves files that polars and
+//! the mcap reader open; `run --resume` finishes it with the same result as an uninterrupted run.
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -35,7 +35,15 @@ fn written(dir: &Path, text: &str) -> PathBuf {
 
 pub(crate) fn start(scenario: &Path, out: &Path) -> Child {
     Command::new(BIN)
-        .args(["run", scenario.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--threads", "1"])
+        .args([
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--threads",
+            "1",
+        ])
         .args(["--checkpoint", "0"])
         .stderr(Stdio::piped())
         .spawn()
@@ -44,7 +52,8 @@ pub(crate) fn start(scenario: &Path, out: &Path) -> Child {
 
 pub(crate) fn units(out: &Path) -> usize {
     std::fs::read_dir(out.join("journal")).map_or(0, |d| {
-        d.filter(|e| e.as_ref().is_ok_and(|e| e.path().extension().is_some_and(|x| x == "unit"))).count()
+        d.filter(|e| e.as_ref().is_ok_and(|e| e.path().extension().is_some_and(|x| x == "unit")))
+            .count()
     })
 }
 
@@ -73,8 +82,9 @@ pub(crate) fn readable(dir: &Path, whole: &Path) {
     table(dir, "timeseries.parquet");
     let _ = messages(dir);
     let (part, all) = (table(dir, "cells.parquet"), table(whole, "cells.parquet"));
-    let ids =
-        |df: &DataFrame| -> Vec<u64> { df.column("cell_id").unwrap().u64().unwrap().into_no_null_iter().collect() };
+    let ids = |df: &DataFrame| -> Vec<u64> {
+        df.column("cell_id").unwrap().u64().unwrap().into_no_null_iter().collect()
+    };
     let all_ids = ids(&all);
     for (i, id) in ids(&part).into_iter().enumerate() {
         let j = all_ids.iter().position(|&x| x == id).expect("a cell of the run");
@@ -83,7 +93,10 @@ pub(crate) fn readable(dir: &Path, whole: &Path) {
 }
 
 pub(crate) fn resume(dir: &Path) {
-    let out = Command::new(BIN).args(["run", "--resume", dir.to_str().unwrap(), "--quiet"]).output().unwrap();
+    let out = Command::new(BIN)
+        .args(["run", "--resume", dir.to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
     assert!(out.status.success(), "resume: {}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(status(dir), "complete");
 }
@@ -99,7 +112,8 @@ pub(crate) fn reference(tmp: &Path, scenario: &Path) -> PathBuf {
     whole
 }
 
-/// Kills runs of `scenario` after `depths(total units)` units each, checks their files and resumes them.
+/// Kills runs of `scenario` after `depths(total units)` units each, checks their files and resumes
+/// them.
 fn killed_and_resumed(tmp: &Path, scenario: &Path, depths: impl Fn(usize) -> Vec<usize>) {
     let whole = reference(tmp, scenario);
     let total = units(&whole);
@@ -131,7 +145,9 @@ fn a_killed_run_leaves_readable_files_and_resumes_to_the_same_result() {
 #[test]
 fn a_capped_run_killed_with_stand_ins_in_reserve_resumes_to_the_same_result() {
     let tmp = tempfile::tempdir().unwrap();
-    killed_and_resumed(tmp.path(), &written(tmp.path(), STAND_INS), |total| vec![total / 3, total / 2, total * 4 / 5]);
+    killed_and_resumed(tmp.path(), &written(tmp.path(), STAND_INS), |total| {
+        vec![total / 3, total / 2, total * 4 / 5]
+    });
 }
 
 #[test]
@@ -172,7 +188,10 @@ fn an_earlier_run_is_kept_unless_forced_and_an_unusable_directory_exits_2() {
     let again = go(&[]);
     let err = String::from_utf8_lossy(&again.stderr);
     assert_eq!(again.status.code(), Some(2), "{err}");
-    assert!(err.contains(out.to_str().unwrap()) && err.contains("--force") && err.lines().count() == 1, "{err}");
+    assert!(
+        err.contains(out.to_str().unwrap()) && err.contains("--force") && err.lines().count() == 1,
+        "{err}"
+    );
     std::fs::write(out.join("notes.txt"), "mine").unwrap();
     assert!(go(&["--force"]).status.success());
     assert!(out.join("notes.txt").exists(), "--force removes only the run's own files");
@@ -187,14 +206,16 @@ fn an_earlier_run_is_kept_unless_forced_and_an_unusable_directory_exits_2() {
     let err = String::from_utf8_lossy(&bad.stderr);
     assert_eq!(bad.status.code(), Some(2), "{err}");
     assert!(err.contains("a_file") && !err.contains("panicked"), "{err}");
-    let nothing =
-        Command::new(BIN).args(["run", "--resume", tmp.path().join("none").to_str().unwrap()]).output().unwrap();
+    let nothing = Command::new(BIN)
+        .args(["run", "--resume", tmp.path().join("none").to_str().unwrap()])
+        .output()
+        .unwrap();
     assert_eq!(nothing.status.code(), Some(2));
 }
 
-/// One writer per directory: while a run writes, a second `run` (even with --force) and a `--resume`
-/// into the same directory exit 2 naming it and the first run's pid; once the first is killed, the
-/// OS has released its lock and a new run may replace it.
+/// One writer per directory: while a run writes, a second `run` (even with --force) and a
+/// `--resume` into the same directory exit 2 naming it and the first run's pid; once the first is
+/// killed, the OS has released its lock and a new run may replace it.
 #[test]
 fn a_second_writer_is_refused_and_a_killed_writer_leaves_no_stale_lock() {
     let dir = tempfile::tempdir().unwrap();
@@ -202,10 +223,15 @@ fn a_second_writer_is_refused_and_a_killed_writer_leaves_no_stale_lock() {
     let out = dir.path().join("out");
     let mut first = start(&scenario, &out);
     wait_for_units(&mut first, &out, 1);
-    assert!(first.try_wait().unwrap().is_none(), "the first run ended before the test could race it");
+    assert!(
+        first.try_wait().unwrap().is_none(),
+        "the first run ended before the test could race it"
+    );
     let holder = format!("pid {}", first.id());
     let (s, o) = (scenario.to_str().unwrap(), out.to_str().unwrap());
-    for args in [vec!["run", s, "--out", o, "--force", "--quiet"], vec!["run", "--resume", o, "--quiet"]] {
+    for args in
+        [vec!["run", s, "--out", o, "--force", "--quiet"], vec!["run", "--resume", o, "--quiet"]]
+    {
         let second = Command::new(BIN).args(&args).output().unwrap();
         let err = String::from_utf8_lossy(&second.stderr);
         assert_eq!(second.status.code(), Some(2), "{args:?}: {err}");
@@ -213,6 +239,7 @@ fn a_second_writer_is_refused_and_a_killed_writer_leaves_no_stale_lock() {
     }
     first.kill().unwrap();
     first.wait().unwrap();
-    let again = Command::new(BIN).args(["run", s, "--out", o, "--force", "--quiet"]).output().unwrap();
+    let again =
+        Command::new(BIN).args(["run", s, "--out", o, "--force", "--quiet"]).output().unwrap();
     assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
 }

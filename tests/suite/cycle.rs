@@ -41,14 +41,22 @@ fn amounts_change_only_by_accounted_processes_while_the_membrane_moves() {
     }
     assert!(cell.counters().lattice_refits > 0, "the lattice grew with the cell");
     assert_eq!(cell.counters().stranded_sites, 0);
-    println!("cycle budget ok; {} lattice refits; division at {:.1} s", cell.counters().lattice_refits, d.time_s);
+    println!(
+        "cycle budget ok; {} lattice refits; division at {:.1} s",
+        cell.counters().lattice_refits,
+        d.time_s
+    );
 }
 
 #[test]
 fn division_conserves_mass_and_gives_each_daughter_one_morphogen() {
     let mut cell = founder(&default(), 1);
     let d = until_division(&mut cell, 600.0);
-    assert!(d.mass_balance_rel_error <= 1e-9, "mass balance at the cut {:.2e}", d.mass_balance_rel_error);
+    assert!(
+        d.mass_balance_rel_error <= 1e-9,
+        "mass balance at the cut {:.2e}",
+        d.mass_balance_rel_error
+    );
     let [a, b] = &d.daughters;
     let (ta, tb) = (a.totals(), b.totals());
     let p = d.parent_totals.to_array();
@@ -85,7 +93,9 @@ fn the_cell_elongates_along_the_morphogen_axis_and_necks_where_pressure_is_lowes
     // Elongation axis: from the waist's midpoint, the farthest contour point.
     let (mx, my) = (0.5 * (c.x[neck.i] + c.x[neck.j]), 0.5 * (c.y[neck.i] + c.y[neck.j]));
     let far = (0..c.len())
-        .max_by(|&a, &b| (c.x[a] - mx).hypot(c.y[a] - my).total_cmp(&(c.x[b] - mx).hypot(c.y[b] - my)))
+        .max_by(|&a, &b| {
+            (c.x[a] - mx).hypot(c.y[a] - my).total_cmp(&(c.x[b] - mx).hypot(c.y[b] - my))
+        })
         .unwrap();
     let axis = (c.y[far] - my).atan2(c.x[far] - mx);
     let morph = (g1.1 - g2.1).atan2(g1.0 - g2.0);
@@ -95,16 +105,32 @@ fn the_cell_elongates_along_the_morphogen_axis_and_necks_where_pressure_is_lowes
     // The waist sits at the g1/g2 interface: between the two centroids, near their midpoint.
     let (cx, cy) = (0.5 * (g1.0 + g2.0), 0.5 * (g1.1 + g2.1));
     let half = 0.5 * (g1.0 - g2.0).hypot(g1.1 - g2.1);
-    assert!((mx - cx).hypot(my - cy) < 0.5 * half, "waist at ({mx:.2}, {my:.2}), interface at ({cx:.2}, {cy:.2})");
+    assert!(
+        (mx - cx).hypot(my - cy) < 0.5 * half,
+        "waist at ({mx:.2}, {my:.2}), interface at ({cx:.2}, {cy:.2})"
+    );
     // Fig. 6: pressure lowest at the neck, highest at the poles.
     let p = cell.pressure();
-    let (lo, hi) =
-        (0..p.len()).fold((0, 0), |(lo, hi), k| (if p[k] < p[lo] { k } else { lo }, if p[k] > p[hi] { k } else { hi }));
+    let (lo, hi) = (0..p.len()).fold((0, 0), |(lo, hi), k| {
+        (if p[k] < p[lo] { k } else { lo }, if p[k] > p[hi] { k } else { hi })
+    });
     let to_neck = |k: usize| {
-        (c.x[k] - c.x[neck.i]).hypot(c.y[k] - c.y[neck.i]).min((c.x[k] - c.x[neck.j]).hypot(c.y[k] - c.y[neck.j]))
+        (c.x[k] - c.x[neck.i])
+            .hypot(c.y[k] - c.y[neck.i])
+            .min((c.x[k] - c.x[neck.j]).hypot(c.y[k] - c.y[neck.j]))
     };
-    assert!(to_neck(lo) < 0.75, "minimum pressure {:.2e} Pa is {:.2} µm from the neck", p[lo], to_neck(lo));
-    assert!(to_neck(hi) > 1.5, "maximum pressure {:.2e} Pa is only {:.2} µm from the neck", p[hi], to_neck(hi));
+    assert!(
+        to_neck(lo) < 0.75,
+        "minimum pressure {:.2e} Pa is {:.2} µm from the neck",
+        p[lo],
+        to_neck(lo)
+    );
+    assert!(
+        to_neck(hi) > 1.5,
+        "maximum pressure {:.2e} Pa is only {:.2} µm from the neck",
+        p[hi],
+        to_neck(hi)
+    );
     let mean = p.iter().sum::<f64>() / p.len() as f64;
     println!(
         "waist {:.2} µm at t = {:.1} s: pressure at neck {:+.2e}, at pole {:+.2e} Pa relative to the mean",
@@ -125,15 +151,27 @@ fn lineages_divide_repeatedly_with_segregated_daughters() {
     s.meta.t_end_s = 1000.0;
     s.population.founders = 4;
     let tmp = tempfile::tempdir().unwrap();
-    let summary =
-        run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), frames: Some(true), ..Default::default() })
-            .unwrap();
+    let summary = run(
+        &s,
+        &RunOptions {
+            out_dir: Some(tmp.path().to_owned()),
+            frames: Some(true),
+            ..Default::default()
+        },
+    )
+    .unwrap();
     let mut divs = summary.divisions().unwrap().into_iter().collect::<Vec<_>>();
     divs.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
-    let founder_of = |id: u64| summary.cells().unwrap().into_iter().find(|c| c.cell_id == id).map(|c| c.founder_id);
-    let per_founder: Vec<usize> =
-        (0..4).map(|f| divs.iter().filter(|d| founder_of(d.parent_id) == Some(f)).count()).collect();
-    println!("divisions per lineage {per_founder:?} at {:?}", divs.iter().map(|d| d.time_s).collect::<Vec<_>>());
+    let founder_of = |id: u64| {
+        summary.cells().unwrap().into_iter().find(|c| c.cell_id == id).map(|c| c.founder_id)
+    };
+    let per_founder: Vec<usize> = (0..4)
+        .map(|f| divs.iter().filter(|d| founder_of(d.parent_id) == Some(f)).count())
+        .collect();
+    println!(
+        "divisions per lineage {per_founder:?} at {:?}",
+        divs.iter().map(|d| d.time_s).collect::<Vec<_>>()
+    );
     assert!(per_founder.iter().all(|&n| n >= 1), "every founder divides: {per_founder:?}");
     assert!(divs.len() >= 8, "{} of 12 possible divisions by 1000 s: {per_founder:?}", divs.len());
     for (k, d) in divs.iter().enumerate() {
@@ -144,7 +182,9 @@ fn lineages_divide_repeatedly_with_segregated_daughters() {
             d.dominant_b
         );
         assert!(d.mass_balance_rel_error <= 1e-9);
-        if let Some(prev) = divs[..k].iter().rev().find(|p| founder_of(p.parent_id) == founder_of(d.parent_id)) {
+        if let Some(prev) =
+            divs[..k].iter().rev().find(|p| founder_of(p.parent_id) == founder_of(d.parent_id))
+        {
             assert!(
                 d.parent_id == prev.daughter_a_id || d.parent_id == prev.daughter_b_id,
                 "a lineage: each parent is a daughter of its lineage's previous division"
@@ -161,14 +201,28 @@ fn a_lineage_is_reproducible_from_its_seed() {
     s.meta.t_end_s = 700.0;
     let go = |seed| {
         let tmp = tempfile::tempdir().unwrap();
-        let r = run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), seed: Some(seed), ..Default::default() })
-            .unwrap();
-        (r.divisions().unwrap().into_iter().collect::<Vec<_>>(), r.cells().unwrap().into_iter().collect::<Vec<_>>())
+        let r = run(
+            &s,
+            &RunOptions {
+                out_dir: Some(tmp.path().to_owned()),
+                seed: Some(seed),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        (
+            r.divisions().unwrap().into_iter().collect::<Vec<_>>(),
+            r.cells().unwrap().into_iter().collect::<Vec<_>>(),
+        )
     };
     let (a, b, c) = (go(5), go(5), go(6));
     assert_eq!(a, b);
     assert_ne!(a.1, c.1);
-    assert!(a.0.len() >= 2, "the lineage divided twice: {:?}", a.0.iter().map(|d| d.time_s).collect::<Vec<_>>());
+    assert!(
+        a.0.len() >= 2,
+        "the lineage divided twice: {:?}",
+        a.0.iter().map(|d| d.time_s).collect::<Vec<_>>()
+    );
 }
 
 /// Follows daughter a of each division for `cycles` cycles, sampling every second: (cycle times,
@@ -211,7 +265,10 @@ fn cycles_track_the_doubling_time_at_a_steady_size_and_the_length_follows_eq_15(
         assert!((t / td - 1.0).abs() < 0.2, "cycle {k}: {t:.0} s for Td = {td} s");
     }
     let (first, last) = (areas[1], areas[areas.len() - 1]);
-    assert!((last / first - 1.0).abs() < 0.15, "birth area drifts from {first:.2} to {last:.2} µm²");
+    assert!(
+        (last / first - 1.0).abs() < 0.15,
+        "birth area drifts from {first:.2} to {last:.2} µm²"
+    );
     let within = excess.iter().filter(|e| e.abs() <= 0.02).count() as f64 / excess.len() as f64;
     let mut abs: Vec<f64> = excess.iter().map(|e| e.abs()).collect();
     abs.sort_by(f64::total_cmp);
@@ -237,15 +294,24 @@ fn every_stage_of_a_cycle_runs_in_order_and_timing_it_changes_nothing() {
     let steps = timed.state().steps;
     let membrane_steps = steps / s.membrane.steps_per_membrane_step as u64;
     assert_eq!(clock.calls(Stage::Chemistry), steps);
-    for stage in [Stage::Health, Stage::Osmosis, Stage::Motion, Stage::Shape, Stage::Remap, Stage::Exchange] {
+    for stage in
+        [Stage::Health, Stage::Osmosis, Stage::Motion, Stage::Shape, Stage::Remap, Stage::Exchange]
+    {
         assert_eq!(clock.calls(stage), membrane_steps, "{} once per membrane step", stage.name());
     }
     assert_eq!(clock.calls(Stage::Division), 1);
     // The last membrane step found the neck, so it never asked about survival.
     assert_eq!(clock.calls(Stage::Survival), membrane_steps - 1);
     let neck = clock.calls(Stage::Neck);
-    assert!(neck > 0 && neck <= membrane_steps, "the neck searched {neck} times in {membrane_steps} steps");
-    assert_eq!(clock.calls(Stage::Budget) + clock.calls(Stage::Noise), 0, "no audit and no noise were asked");
+    assert!(
+        neck > 0 && neck <= membrane_steps,
+        "the neck searched {neck} times in {membrane_steps} steps"
+    );
+    assert_eq!(
+        clock.calls(Stage::Budget) + clock.calls(Stage::Noise),
+        0,
+        "no audit and no noise were asked"
+    );
     let total: f64 = clock.times().iter().map(|t| t.seconds).sum();
     assert!(total > 0.0 && clock.seconds(Stage::Chemistry) > 0.0);
 }

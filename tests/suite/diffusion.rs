@@ -46,7 +46,10 @@ fn gaussian_error(dx: f64) -> f64 {
 fn gaussian_matches_analytic_solution_with_second_order_convergence() {
     let coarse = gaussian_error(0.5);
     let fine = gaussian_error(0.25);
-    println!("relative L2 error: dx = 0.5: {coarse:.3e}, dx = 0.25: {fine:.3e}, ratio {:.2}", coarse / fine);
+    println!(
+        "relative L2 error: dx = 0.5: {coarse:.3e}, dx = 0.25: {fine:.3e}, ratio {:.2}",
+        coarse / fine
+    );
     assert!(coarse < 1e-2, "dx = 0.5 error {coarse}");
     assert!(fine < coarse / 3.0, "error must fall roughly as dx²: {coarse} -> {fine}");
 }

@@ -10,7 +10,9 @@ use std::process::Command;
 use polars::prelude::{ParquetReader, SerReader};
 
 use crate::common::messages;
-use crate::crash_resume::{reference, resume, same_results, scenario_file, start, units, wait_for_units};
+use crate::crash_resume::{
+    reference, resume, same_results, scenario_file, start, units, wait_for_units,
+};
 
 /// A tmpfs of `mb` megabytes mounted at `dir`, unmounted when dropped.
 struct Tmpfs(PathBuf);
@@ -57,7 +59,9 @@ fn present_outputs_read(dir: &Path) {
     if let Ok(text) = std::fs::read_to_string(dir.join("manifest.json")) {
         serde_json::from_str::<serde_json::Value>(&text).expect("manifest.json is JSON");
     }
-    let partial = std::fs::read_dir(dir).unwrap().filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().contains(".partial-"));
+    let partial = std::fs::read_dir(dir)
+        .unwrap()
+        .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().contains(".partial-"));
     assert_eq!(partial.count(), 0, "a temporary file is left in {}", dir.display());
 }
 
@@ -101,6 +105,9 @@ fn a_full_disk_at_any_point_stops_cleanly_and_resumes_to_the_same_result() {
             resume(&out);
         }
         same_results(&whole, &out);
-        println!("disk full after {at} of {total} units: {}", err.lines().next().unwrap_or("completed"));
+        println!(
+            "disk full after {at} of {total} units: {}",
+            err.lines().next().unwrap_or("completed")
+        );
     }
 }

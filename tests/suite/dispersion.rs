@@ -32,5 +32,9 @@ fn band_edges_are_marginal_and_large_discs_prefer_higher_modes() {
         let q = std::f64::consts::TAU / edge;
         assert!(growth_rate(&jac, &dd, q).abs() < 1e-9, "rate at the edge {edge} µm");
     }
-    assert!(d.disc_fastest.n >= 2 || d.disc_fastest.m >= 2, "r = 6 µm: fastest {:?}", d.disc_fastest);
+    assert!(
+        d.disc_fastest.n >= 2 || d.disc_fastest.m >= 2,
+        "r = 6 µm: fastest {:?}",
+        d.disc_fastest
+    );
 }

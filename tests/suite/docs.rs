@@ -67,7 +67,11 @@ fn every_link_image_and_include_of_the_book_resolves() {
     for page in pages() {
         let text = std::fs::read_to_string(&page).unwrap();
         for t in targets(&prose(&text)) {
-            if t.is_empty() || t.starts_with("http") || t.starts_with('#') || t.starts_with("mailto:") {
+            if t.is_empty()
+                || t.starts_with("http")
+                || t.starts_with('#')
+                || t.starts_with("mailto:")
+            {
                 continue;
             }
             let path = t.split('#').next().unwrap();
@@ -119,8 +123,10 @@ fn history_in(text: &str) -> Vec<String> {
         }
     }
     for token in text.split(|c: char| !c.is_ascii_alphanumeric()) {
-        let hex = token.len() >= 7 && token.len() <= 40 && token.chars().all(|c| c.is_ascii_hexdigit());
-        let mixed = token.chars().any(|c| c.is_ascii_digit()) && token.chars().any(|c| c.is_ascii_lowercase());
+        let hex =
+            token.len() >= 7 && token.len() <= 40 && token.chars().all(|c| c.is_ascii_hexdigit());
+        let mixed = token.chars().any(|c| c.is_ascii_digit())
+            && token.chars().any(|c| c.is_ascii_lowercase());
         if hex && mixed {
             found.push(token.to_owned());
         }
@@ -138,12 +144,19 @@ fn user_facing_text_speaks_of_the_program_as_it_is() {
     for e in std::fs::read_dir(root().join("scenarios")).unwrap().map(|e| e.unwrap().path()) {
         texts.push((e.display().to_string(), std::fs::read_to_string(&e).unwrap()));
     }
-    for command in ["run", "check", "dispersion", "stats", "render", "sweep", "merge", "reproduce", "bench"] {
+    for command in
+        ["run", "check", "dispersion", "stats", "render", "sweep", "merge", "reproduce", "bench"]
+    {
         let out = std::process::Command::new(BIN).args([command, "--help"]).output().unwrap();
-        texts.push((format!("protocell {command} --help"), String::from_utf8_lossy(&out.stdout).into_owned()));
+        texts.push((
+            format!("protocell {command} --help"),
+            String::from_utf8_lossy(&out.stdout).into_owned(),
+        ));
     }
-    let found: Vec<String> =
-        texts.iter().flat_map(|(name, text)| history_in(text).into_iter().map(move |h| format!("{name}: {h}"))).collect();
+    let found: Vec<String> = texts
+        .iter()
+        .flat_map(|(name, text)| history_in(text).into_iter().map(move |h| format!("{name}: {h}")))
+        .collect();
     assert!(found.is_empty(), "history in user-facing text: {found:#?}");
     assert_eq!(history_in("see issue 20 and commit 1dec9d8").len(), 2, "the check sees both");
 }

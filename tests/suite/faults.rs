@@ -6,18 +6,26 @@ use protocell::Scenario;
 
 #[test]
 fn a_cell_that_blows_up_is_quarantined_and_the_others_finish() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenarios/faults/stiff_annihilation.toml");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/scenarios/faults/stiff_annihilation.toml");
     let s = Scenario::from_file(&path).unwrap();
     let tmp = tempfile::tempdir().unwrap();
-    let summary =
-        run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), threads: 2, ..Default::default() }).unwrap();
+    let summary = run(
+        &s,
+        &RunOptions { out_dir: Some(tmp.path().to_owned()), threads: 2, ..Default::default() },
+    )
+    .unwrap();
     let (sick, well): (Vec<_>, Vec<_>) =
         summary.cells().unwrap().into_iter().partition(|c| c.fate == Fate::Quarantined);
     assert!(!sick.is_empty() && !well.is_empty(), "{} quarantined, {} not", sick.len(), well.len());
     for c in &sick {
         match c.ending {
             Some(Ending::Unphysical { step, time_s, dt_e_max, .. }) => {
-                assert!(step > 0 && (time_s - step as f64 * s.lattice.dt_s).abs() < 1e-9, "{:?}", c.ending);
+                assert!(
+                    step > 0 && (time_s - step as f64 * s.lattice.dt_s).abs() < 1e-9,
+                    "{:?}",
+                    c.ending
+                );
                 assert!(dt_e_max.is_finite(), "{:?}", c.ending);
             }
             ref other => panic!("cell {} quarantined with {other:?}", c.cell_id),
@@ -42,7 +50,11 @@ fn a_cell_that_blows_up_is_quarantined_and_the_others_finish() {
             if v["kind"] == "quarantine" {
                 let id = v["cell_id"].as_u64().unwrap();
                 let cell = sick.iter().find(|c| c.cell_id == id).expect("a quarantined cell");
-                assert_eq!(v["detail"]["why"].as_str(), Some(cell.fate_detail().as_str()), "the table's text");
+                assert_eq!(
+                    v["detail"]["why"].as_str(),
+                    Some(cell.fate_detail().as_str()),
+                    "the table's text"
+                );
                 logged.push(id);
             }
         }
@@ -59,7 +71,9 @@ fn a_cell_that_outgrows_the_lattice_limit_stalls_with_the_reason() {
         "[scenario]\nt_end_s = 200.0\n[lattice]\nmax_sites = 200\n[membrane]\nrigid = false\n[population]\nmax_generations = 0\n",
     );
     let tmp = tempfile::tempdir().unwrap();
-    let summary = run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), ..Default::default() }).unwrap();
+    let summary =
+        run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), ..Default::default() })
+            .unwrap();
     let c = summary.cells().unwrap().into_iter().next().unwrap();
     assert_eq!(c.fate, Fate::Stalled);
     match c.ending {
@@ -79,7 +93,12 @@ fn a_moving_cell_is_checked_before_each_membrane_step() {
     let contour = cell.state().contour.clone();
     cell.set_interior(|_, _| [0.1, 0.1, -1.0, 0.1, 0.0]);
     match cell.advance(2) {
-        Some(protocell::cell::pipeline::EndOfLife::Ended(Ending::Unphysical { step, species, value_m, .. })) => {
+        Some(protocell::cell::pipeline::EndOfLife::Ended(Ending::Unphysical {
+            step,
+            species,
+            value_m,
+            ..
+        })) => {
             assert_eq!((step, species), (5, protocell::Species::G1));
             assert!(value_m < 0.0, "{value_m}")
         }

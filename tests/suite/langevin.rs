@@ -42,12 +42,19 @@ fn the_kicks_have_the_covariance_of_the_chemical_langevin_equation() {
     }
     for a in 0..5 {
         let sd = expected[a][a].sqrt();
-        assert!((sum[a] / n).abs() <= 5.0 * sd / n.sqrt(), "species {a}: mean kick {:.3e}", sum[a] / n);
+        assert!(
+            (sum[a] / n).abs() <= 5.0 * sd / n.sqrt(),
+            "species {a}: mean kick {:.3e}",
+            sum[a] / n
+        );
         for b in 0..5 {
             let (got, want) = (cov[a][b] / n, expected[a][b]);
             // The standard error of a sample covariance: √((σ_aa σ_bb + σ_ab²) / n).
             let se = ((expected[a][a] * expected[b][b] + want * want) / n).sqrt();
-            assert!((got - want).abs() <= 5.0 * se, "covariance ({a}, {b}): {got:.4e} against {want:.4e} ± {se:.1e}");
+            assert!(
+                (got - want).abs() <= 5.0 * se,
+                "covariance ({a}, {b}): {got:.4e} against {want:.4e} ± {se:.1e}"
+            );
         }
     }
     assert!(expected[2][2] > 0.0 && expected[0][2] != 0.0, "the check covers a coupled pair");
@@ -68,7 +75,8 @@ fn langevin_noise_alone_breaks_the_symmetry_of_a_homogeneous_disc() {
         assert!(n >= 2, "seed {seed}: no pattern");
         halves += usize::from(p > 0.8 && n == 2);
     }
-    // From white noise the r = 3 µm disc usually ends in two halves; a three-stripe state also occurs.
+    // From white noise the r = 3 µm disc usually ends in two halves; a three-stripe state also
+    // occurs.
     assert!(halves >= 2, "{halves} of 3 seeds polarized into two halves");
 }
 

@@ -19,7 +19,9 @@ fn dipole_grows_at_the_rate_dispersion_predicts() {
     let ss = s.initial.to_array();
     let mut cell = founder(&s, 1);
     let eps = 1e-4;
-    cell.set_interior(|x, _| [ss[0], ss[1], ss[2] * (1.0 + eps * x / 3.0), ss[3] * (1.0 - eps * x / 3.0), ss[4]]);
+    cell.set_interior(|x, _| {
+        [ss[0], ss[1], ss[2] * (1.0 + eps * x / 3.0), ss[3] * (1.0 - eps * x / 3.0), ss[4]]
+    });
     let amplitude = |c: &protocell::Protocell| {
         let f = c.fields();
         (0..c.lattice().sites())

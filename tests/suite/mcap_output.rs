@@ -13,8 +13,11 @@ use crate::common::scenario;
 fn mcap_round_trip() {
     let s = scenario("[scenario]\nt_end_s = 400.0\n[membrane]\nrigid = false\n[population]\nmode = \"tree\"\nmax_generations = 1\n[output]\nsnapshot_interval_s = 50.0\n");
     let tmp = tempfile::tempdir().unwrap();
-    let summary =
-        run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), threads: 2, ..Default::default() }).unwrap();
+    let summary = run(
+        &s,
+        &RunOptions { out_dir: Some(tmp.path().to_owned()), threads: 2, ..Default::default() },
+    )
+    .unwrap();
     let bytes = std::fs::read(tmp.path().join("run.mcap")).unwrap();
     let mut per_topic: BTreeMap<String, usize> = BTreeMap::new();
     let mut last_time = 0;
@@ -29,13 +32,21 @@ fn mcap_round_trip() {
         let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
         if m.channel.topic.ends_with("/fields") {
             assert_eq!(schema.name, "foxglove.Grid");
-            let names: Vec<&str> =
-                v["fields"].as_array().unwrap().iter().map(|f| f["name"].as_str().unwrap()).collect();
+            let names: Vec<&str> = v["fields"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|f| f["name"].as_str().unwrap())
+                .collect();
             assert_eq!(names, ["r1", "r2", "g1", "g2", "g0"]);
             assert!(v["fields"].as_array().unwrap().iter().all(|f| f["type"] == 7), "FLOAT32");
-            let data = base64::engine::general_purpose::STANDARD.decode(v["data"].as_str().unwrap()).unwrap();
-            let (cols, stride) =
-                (v["column_count"].as_u64().unwrap() as usize, v["cell_stride"].as_u64().unwrap() as usize);
+            let data = base64::engine::general_purpose::STANDARD
+                .decode(v["data"].as_str().unwrap())
+                .unwrap();
+            let (cols, stride) = (
+                v["column_count"].as_u64().unwrap() as usize,
+                v["cell_stride"].as_u64().unwrap() as usize,
+            );
             assert_eq!(stride, 20);
             assert_eq!(v["row_stride"].as_u64().unwrap() as usize, cols * stride);
             assert_eq!(data.len() % (cols * stride), 0, "whole rows");
@@ -45,7 +56,10 @@ fn mcap_round_trip() {
             assert_eq!(schema.name, "foxglove.SceneUpdate");
             let line = &v["entities"][0]["lines"][0];
             assert_eq!(line["type"], 1, "LINE_LOOP");
-            assert_eq!(line["points"].as_array().unwrap().len(), line["colors"].as_array().unwrap().len());
+            assert_eq!(
+                line["points"].as_array().unwrap().len(),
+                line["colors"].as_array().unwrap().len()
+            );
         } else if m.channel.topic.ends_with("/pressure") {
             assert_eq!(schema.name, "protocell.ContourPressure");
             let n = v["pressure_pa"].as_array().unwrap().len();
@@ -54,7 +68,8 @@ fn mcap_round_trip() {
             assert_eq!(schema.name, "foxglove.Log");
         }
     }
-    let simulated = summary.cells().unwrap().into_iter().filter(|c| c.fate != Fate::Unfollowed).count();
+    let simulated =
+        summary.cells().unwrap().into_iter().filter(|c| c.fate != Fate::Unfollowed).count();
     assert_eq!(simulated, 3, "founder and its two daughters");
     assert_eq!(per_topic.keys().filter(|k| k.ends_with("/fields")).count(), simulated);
     assert_eq!(per_topic["/cell/0/fields"], per_topic["/cell/0/membrane"]);
@@ -80,16 +95,22 @@ fn mcap_round_trip() {
     assert_eq!(n, per_topic["/cell/0/fields"]);
     assert_eq!(&std::fs::read(&gif).unwrap()[..6], b"GIF89a");
     let frames = tmp.path().join("frames");
-    let daughter = summary.cells().unwrap().into_iter().find(|c| c.generation == 1).unwrap().cell_id;
+    let daughter =
+        summary.cells().unwrap().into_iter().find(|c| c.generation == 1).unwrap().cell_id;
     let topic = format!("/cell/{daughter}/fields");
     assert_eq!(
         protocell::output::render::render(tmp.path(), daughter, &frames, Some("g0")).unwrap(),
         per_topic[&topic]
     );
     assert_eq!(std::fs::read_dir(&frames).unwrap().count(), per_topic[&topic]);
-    assert!(protocell::output::render::render(tmp.path(), 99, &gif, None).is_err(), "an unknown cell is an error");
+    assert!(
+        protocell::output::render::render(tmp.path(), 99, &gif, None).is_err(),
+        "an unknown cell is an error"
+    );
     match protocell::output::render::render(tmp.path(), 0, &gif, Some("g7")) {
-        Err(protocell::Error::Usage { reason, .. }) => assert!(reason.contains("r1, r2, g1, g2, g0"), "{reason}"),
+        Err(protocell::Error::Usage { reason, .. }) => {
+            assert!(reason.contains("r1, r2, g1, g2, g0"), "{reason}")
+        }
         other => panic!("an unrecorded field is a usage error naming the recorded ones: {other:?}"),
     }
 }
@@ -104,26 +125,35 @@ fn snapshots_go_to_the_first_cells_only_when_limited() {
     let topics = |limit: &str| {
         let dir = tmp.path().join(limit);
         let s = scenario(&format!("{text}snapshot_cells = {limit}\n"));
-        let summary = run(&s, &RunOptions { out_dir: Some(dir.clone()), threads: 1, ..Default::default() }).unwrap();
+        let summary =
+            run(&s, &RunOptions { out_dir: Some(dir.clone()), threads: 1, ..Default::default() })
+                .unwrap();
         let mut per_topic: BTreeMap<String, usize> = BTreeMap::new();
         let mut warnings = Vec::new();
         for (topic, _, data) in crate::common::messages(&dir) {
             if topic == "/log" {
                 let v: serde_json::Value = serde_json::from_slice(&data).unwrap();
-                warnings.extend((v["level"] == 3).then(|| v["message"].as_str().unwrap().to_owned()));
+                warnings
+                    .extend((v["level"] == 3).then(|| v["message"].as_str().unwrap().to_owned()));
             }
             *per_topic.entry(topic).or_default() += 1;
         }
-        let mut daughters: Vec<u64> =
-            summary.cells().unwrap().into_iter().filter(|c| c.generation == 1).map(|c| c.cell_id).collect();
+        let mut daughters: Vec<u64> = summary
+            .cells()
+            .unwrap()
+            .into_iter()
+            .filter(|c| c.generation == 1)
+            .map(|c| c.cell_id)
+            .collect();
         daughters.sort();
         (per_topic, warnings, daughters)
     };
     let (all, none_left_out, daughters) = topics("100");
     let (two, warnings, _) = topics("2");
     assert!(none_left_out.is_empty(), "{none_left_out:?}");
-    let with_fields =
-        |t: &BTreeMap<String, usize>| t.keys().filter(|k| k.ends_with("/fields")).cloned().collect::<Vec<_>>();
+    let with_fields = |t: &BTreeMap<String, usize>| {
+        t.keys().filter(|k| k.ends_with("/fields")).cloned().collect::<Vec<_>>()
+    };
     assert_eq!(with_fields(&all).len(), 3);
     let mut first_two = vec!["/cell/0/fields".to_owned(), format!("/cell/{}/fields", daughters[0])];
     first_two.sort();
@@ -132,7 +162,8 @@ fn snapshots_go_to_the_first_cells_only_when_limited() {
     assert!(!two.contains_key(&format!("/cell/{}/membrane", daughters[1])));
     assert_eq!(warnings.len(), 1);
     assert!(
-        warnings[0].starts_with("snapshots of 1 cells left out") && warnings[0].contains("output.snapshot_cells"),
+        warnings[0].starts_with("snapshots of 1 cells left out")
+            && warnings[0].contains("output.snapshot_cells"),
         "{}",
         warnings[0]
     );

@@ -20,14 +20,20 @@ fn first_divisions(steps_per_membrane_step: u32, marker_spacing_um: f64) -> (f64
          [output]\nsnapshot_interval_s = 1e9\n"
     ));
     let tmp = tempfile::tempdir().unwrap();
-    let r = run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), threads: 2, ..Default::default() }).unwrap();
+    let r = run(
+        &s,
+        &RunOptions { out_dir: Some(tmp.path().to_owned()), threads: 2, ..Default::default() },
+    )
+    .unwrap();
     let d: Vec<_> = r.divisions().unwrap().into_iter().collect();
     assert_eq!(
         d.len(),
         8,
         "membrane step {steps_per_membrane_step}, spacing {marker_spacing_um}: every founder divides"
     );
-    let mean = |f: fn(&protocell::cell::rows::DivisionRow) -> f64| d.iter().map(f).sum::<f64>() / d.len() as f64;
+    let mean = |f: fn(&protocell::cell::rows::DivisionRow) -> f64| {
+        d.iter().map(f).sum::<f64>() / d.len() as f64
+    };
     (mean(|x| x.time_s), mean(|x| x.area_fraction_a))
 }
 
@@ -44,5 +50,9 @@ fn the_first_division_converges_in_the_membrane_step() {
 
 #[test]
 fn the_first_division_converges_in_the_marker_spacing() {
-    assert_close("marker spacing 0.25 vs 0.125 µm", first_divisions(12, 0.25), first_divisions(12, 0.125));
+    assert_close(
+        "marker spacing 0.25 vs 0.125 µm",
+        first_divisions(12, 0.25),
+        first_divisions(12, 0.125),
+    );
 }

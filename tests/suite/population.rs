@@ -24,7 +24,11 @@ impl Simulated for DataFrame {
     fn simulated_generations(&self) -> Vec<u32> {
         let fate = self.column("fate").unwrap().str().unwrap().clone();
         let generation = self.column("generation").unwrap().u32().unwrap().clone();
-        fate.iter().zip(generation.iter()).filter(|(f, _)| *f != Some("unfollowed")).map(|(_, g)| g.unwrap()).collect()
+        fate.iter()
+            .zip(generation.iter())
+            .filter(|(f, _)| *f != Some("unfollowed"))
+            .map(|(_, g)| g.unwrap())
+            .collect()
     }
 }
 
@@ -33,19 +37,32 @@ fn read(dir: &Path, name: &str) -> DataFrame {
 }
 
 fn go(s: &Scenario, dir: &Path, threads: usize, seed: u64) {
-    run(s, &RunOptions { out_dir: Some(dir.to_owned()), threads, seed: Some(seed), ..Default::default() }).unwrap();
+    run(
+        s,
+        &RunOptions {
+            out_dir: Some(dir.to_owned()),
+            threads,
+            seed: Some(seed),
+            ..Default::default()
+        },
+    )
+    .unwrap();
 }
 
 #[test]
 fn results_are_identical_for_one_and_two_threads_and_differ_with_the_seed() {
     let s = small_tree("tree", 2);
     let tmp = tempfile::tempdir().unwrap();
-    let (one, two, other) = (tmp.path().join("one"), tmp.path().join("two"), tmp.path().join("other"));
+    let (one, two, other) =
+        (tmp.path().join("one"), tmp.path().join("two"), tmp.path().join("other"));
     go(&s, &one, 1, 1);
     go(&s, &two, 2, 1);
     go(&s, &other, 2, 2);
     same_outputs(&one, &two, "1 and 2 threads");
-    assert!(!read(&one, "cells.parquet").equals_missing(&read(&other, "cells.parquet")), "another seed, another tree");
+    assert!(
+        !read(&one, "cells.parquet").equals_missing(&read(&other, "cells.parquet")),
+        "another seed, another tree"
+    );
 }
 
 #[test]
@@ -73,11 +90,17 @@ fn lineage_tables_are_consistent() {
             let pk = row_of(p).expect("the parent is recorded");
             assert_eq!(fate.get(pk), Some("divided"));
             assert_eq!(generation.get(k).unwrap(), generation.get(pk).unwrap() + 1);
-            assert!((birth.get(k).unwrap() - end.get(pk).unwrap()).abs() < 1e-9, "born when the parent divided");
+            assert!(
+                (birth.get(k).unwrap() - end.get(pk).unwrap()).abs() < 1e-9,
+                "born when the parent divided"
+            );
         }
         match fate.get(k) {
             Some("divided") => {
-                assert!((cycle.get(k).unwrap() - (end.get(k).unwrap() - birth.get(k).unwrap())).abs() < 1e-9)
+                assert!(
+                    (cycle.get(k).unwrap() - (end.get(k).unwrap() - birth.get(k).unwrap())).abs()
+                        < 1e-9
+                )
             }
             _ => assert!(cycle.get(k).is_none()),
         }
@@ -109,10 +132,16 @@ fn capped_mode_thins_reproducibly_and_lineage_mode_follows_one_daughter() {
     let capped = small_tree("capped", 2);
     go(&capped, &tmp.path().join("a"), 2, 1);
     go(&capped, &tmp.path().join("b"), 1, 1);
-    let (a, b) = (read(&tmp.path().join("a"), "cells.parquet"), read(&tmp.path().join("b"), "cells.parquet"));
+    let (a, b) = (
+        read(&tmp.path().join("a"), "cells.parquet"),
+        read(&tmp.path().join("b"), "cells.parquet"),
+    );
     assert!(a.equals_missing(&b));
     let fates = a.column("fate").unwrap().str().unwrap().clone();
-    assert!(fates.iter().any(|f| f == Some("sampled_out")), "max_cells = 2 thins the four cells of generation 1");
+    assert!(
+        fates.iter().any(|f| f == Some("sampled_out")),
+        "max_cells = 2 thins the four cells of generation 1"
+    );
     let lineage = small_tree("lineage", 1);
     go(&lineage, &tmp.path().join("l"), 2, 1);
     let l = read(&tmp.path().join("l"), "cells.parquet");
@@ -130,9 +159,10 @@ fn capped_mode_thins_reproducibly_and_lineage_mode_follows_one_daughter() {
 }
 
 /// Capped mode holds its cap: one founder, max_cells = 6, followed to generation 7. Generations 0-2
-/// are whole (1, 2, 4), generation 3 crosses the cap (each of 4 divisions keeps one or two daughters:
-/// 4 to 8 cells), and from then on every division of a followed cell passes on exactly one followed
-/// daughter, so each later generation holds as many cells as its parents' generation divided.
+/// are whole (1, 2, 4), generation 3 crosses the cap (each of 4 divisions keeps one or two
+/// daughters: 4 to 8 cells), and from then on every division of a followed cell passes on exactly
+/// one followed daughter, so each later generation holds as many cells as its parents' generation
+/// divided.
 #[test]
 fn capped_mode_holds_its_cap_generation_after_generation() {
     let s = scenario(
@@ -145,24 +175,36 @@ fn capped_mode_holds_its_cap_generation_after_generation() {
     let generation = cells.column("generation").unwrap().u32().unwrap().clone();
     let fate = cells.column("fate").unwrap().str().unwrap().clone();
     let count = |g: u32, pick: &dyn Fn(&str) -> bool| {
-        generation.iter().zip(fate.iter()).filter(|(x, f)| *x == Some(g) && f.is_some_and(pick)).count()
+        generation
+            .iter()
+            .zip(fate.iter())
+            .filter(|(x, f)| *x == Some(g) && f.is_some_and(pick))
+            .count()
     };
     let followed = |g| count(g, &|f| f != "sampled_out" && f != "unfollowed");
     let divided = |g| count(g, &|f| f == "divided");
     let counts: Vec<usize> = (0..=7).map(followed).collect();
-    println!("followed per generation {counts:?}; divided {:?}", (0..=7).map(divided).collect::<Vec<_>>());
+    println!(
+        "followed per generation {counts:?}; divided {:?}",
+        (0..=7).map(divided).collect::<Vec<_>>()
+    );
     assert_eq!(&counts[..3], &[1, 2, 4]);
     assert!((4..=8).contains(&counts[3]), "generation 3 crosses the cap of 6: {counts:?}");
     for g in 4..=7 {
-        assert_eq!(counts[g as usize], divided(g - 1), "generation {g}: one followed daughter per division");
+        assert_eq!(
+            counts[g as usize],
+            divided(g - 1),
+            "generation {g}: one followed daughter per division"
+        );
     }
     assert!(counts[7] >= 3, "the cap held to generation 7: {counts:?}");
 }
 
-/// A failed cell's sampled-out sister stands in for it. The capped population of the test above, with
-/// a stall age of 1.03 Td (309 s) that about one cycle in ten outlasts: past the cap no stalled cell
-/// leaves its sister sampled out, the sister runs from its birth instead, and each generation goes on
-/// (divides) with as many cells as the one before divided, less the pairs of sisters that both stalled.
+/// A failed cell's sampled-out sister stands in for it. The capped population of the test above,
+/// with a stall age of 1.03 Td (309 s) that about one cycle in ten outlasts: past the cap no
+/// stalled cell leaves its sister sampled out, the sister runs from its birth instead, and each
+/// generation goes on (divides) with as many cells as the one before divided, less the pairs of
+/// sisters that both stalled.
 #[test]
 fn a_stalled_cells_sister_stands_in_for_it_on_any_number_of_threads() {
     let s = scenario(
@@ -178,7 +220,8 @@ fn a_stalled_cells_sister_stands_in_for_it_on_any_number_of_threads() {
     let (generation, parent, fate) = (column("generation"), column("parent_id"), column("fate"));
     let mut sisters: std::collections::BTreeMap<(u32, u64), Vec<String>> = Default::default();
     for k in 0..cells.height() {
-        if let (Some(g), Some(p)) = (generation.u32().unwrap().get(k), parent.u64().unwrap().get(k)) {
+        if let (Some(g), Some(p)) = (generation.u32().unwrap().get(k), parent.u64().unwrap().get(k))
+        {
             sisters.entry((g, p)).or_default().push(fate.str().unwrap().get(k).unwrap().to_owned());
         }
     }
@@ -190,7 +233,10 @@ fn a_stalled_cells_sister_stands_in_for_it_on_any_number_of_threads() {
     let (mut stood_in, mut lost) = (0, 0);
     for g in 4..=7 {
         for f in sisters.iter().filter(|((x, _), _)| *x == g).map(|(_, f)| f) {
-            assert!(!(f.contains(&"stalled".into()) && f.contains(&"sampled_out".into())), "generation {g}: {f:?}");
+            assert!(
+                !(f.contains(&"stalled".into()) && f.contains(&"sampled_out".into())),
+                "generation {g}: {f:?}"
+            );
         }
         let both = count(g, &|f| usize::from(stalled(f) == 2));
         assert_eq!(count(g, &divided), count(g - 1, &divided) - both, "generation {g}");

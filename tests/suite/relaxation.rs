@@ -1,5 +1,5 @@
-//! Relaxation through a permeable rigid membrane, reactions off: a well-mixed interior decays to the
-//! bath at the rate h·L/A.
+//! Relaxation through a permeable rigid membrane, reactions off: a well-mixed interior decays to
+//! the bath at the rate h·L/A.
 
 use crate::common::{founder, interior, run_for, scenario, NO_REACTIONS};
 
@@ -22,6 +22,9 @@ fn decay_rate_is_permeability_times_length_over_area() {
         let staircase = cell.masks().membrane_length(cell.lattice().dx);
         println!("r = {r}: rate {measured:.5} s⁻¹, h L/A = {expected:.5} s⁻¹; face length {staircase:.3} vs contour {length:.3} µm");
         assert!((measured / expected - 1.0).abs() < 0.03, "r = {r}: {measured} vs {expected}");
-        assert!((staircase / length - 1.0).abs() < 0.03, "r = {r}: membrane faces carry {staircase} µm of {length}");
+        assert!(
+            (staircase / length - 1.0).abs() < 0.03,
+            "r = {r}: membrane faces carry {staircase} µm of {length}"
+        );
     }
 }

@@ -19,12 +19,16 @@ fn protocell(args: &[&str]) -> Output {
 
 fn reproduce(dir: &Path, extra: &[&str]) -> (i32, String) {
     let out = protocell(&[&["reproduce", dir.to_str().unwrap()][..], extra].concat());
-    let text = String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    let text =
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
     (out.status.code().unwrap(), text)
 }
 
 fn line<'a>(report: &'a str, file: &str) -> &'a str {
-    report.lines().find(|l| l.starts_with(&format!("{file}:"))).unwrap_or_else(|| panic!("no {file} in:\n{report}"))
+    report
+        .lines()
+        .find(|l| l.starts_with(&format!("{file}:")))
+        .unwrap_or_else(|| panic!("no {file} in:\n{report}"))
 }
 
 #[test]
@@ -32,13 +36,22 @@ fn a_run_reproduces_and_a_tampered_one_does_not() {
     let tmp = tempfile::tempdir().unwrap();
     let (scenario, dir) = (tmp.path().join("repro.toml"), tmp.path().join("run"));
     std::fs::write(&scenario, SCENARIO).unwrap();
-    let run =
-        protocell(&["run", scenario.to_str().unwrap(), "--out", dir.to_str().unwrap(), "--quiet", "--threads", "2"]);
+    let run = protocell(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+        "--quiet",
+        "--threads",
+        "2",
+    ]);
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let manifest: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("manifest.json")).unwrap()).unwrap();
     let digests = manifest["outputs"].as_object().unwrap();
-    for file in ["cells.parquet", "divisions.parquet", "timeseries.parquet", "run.mcap", "lineage.nwk"] {
+    for file in
+        ["cells.parquet", "divisions.parquet", "timeseries.parquet", "run.mcap", "lineage.nwk"]
+    {
         assert!(digests[file].as_str().unwrap().starts_with("sha256:"), "{file} digest");
     }
 
@@ -48,12 +61,16 @@ fn a_run_reproduces_and_a_tampered_one_does_not() {
         assert!(report.contains(&format!("{0} of {0} files identical", digests.len())), "{report}");
     }
 
-    // One value of one row changed: both comparisons name the table, the full one the row and column.
+    // One value of one row changed: both comparisons name the table, the full one the row and
+    // column.
     let path = dir.join("cells.parquet");
     let mut cells = ParquetReader::new(std::fs::File::open(&path).unwrap()).finish().unwrap();
     let area = cells.column("area_end_um2").unwrap().f64().unwrap().clone();
-    let changed: Float64Chunked =
-        area.iter().enumerate().map(|(k, v)| v.map(|v| if k == 1 { v * 1.0001 } else { v })).collect();
+    let changed: Float64Chunked = area
+        .iter()
+        .enumerate()
+        .map(|(k, v)| v.map(|v| if k == 1 { v * 1.0001 } else { v }))
+        .collect();
     cells.with_column(changed.into_series().with_name("area_end_um2".into()).into()).unwrap();
     ParquetWriter::new(std::fs::File::create(&path).unwrap()).finish(&mut cells).unwrap();
     let (code, report) = reproduce(&dir, &["--threads", "1"]);
@@ -61,7 +78,10 @@ fn a_run_reproduces_and_a_tampered_one_does_not() {
     assert!(line(&report, "cells.parquet").contains("row 1, column area_end_um2"), "{report}");
     assert!(line(&report, "timeseries.parquet").ends_with("identical"), "{report}");
     let (code, report) = reproduce(&dir, &["--threads", "1", "--hashes-only"]);
-    assert_eq!(code, 0, "--hashes-only checks the re-run against the manifest, not the files:\n{report}");
+    assert_eq!(
+        code, 0,
+        "--hashes-only checks the re-run against the manifest, not the files:\n{report}"
+    );
 
     std::fs::remove_file(dir.join("lineage.dot")).unwrap();
     let (code, report) = reproduce(&dir, &["--threads", "1"]);
@@ -74,9 +94,15 @@ fn a_digest_in_the_manifest_that_does_not_match_fails_hashes_only() {
     let tmp = tempfile::tempdir().unwrap();
     let (scenario, dir) = (tmp.path().join("repro.toml"), tmp.path().join("run"));
     std::fs::write(&scenario, SCENARIO.replace("founders = 2", "founders = 1")).unwrap();
-    assert!(protocell(&["run", scenario.to_str().unwrap(), "--out", dir.to_str().unwrap(), "--quiet"])
-        .status
-        .success());
+    assert!(protocell(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+        "--quiet"
+    ])
+    .status
+    .success());
     let path = dir.join("manifest.json");
     let text = std::fs::read_to_string(&path).unwrap();
     let mut manifest: serde_json::Value = serde_json::from_str(&text).unwrap();

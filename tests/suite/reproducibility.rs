@@ -16,7 +16,9 @@ fn initial_noise_is_a_function_of_seed_and_cell() {
 
 fn timeseries(dir: &std::path::Path) -> polars::prelude::DataFrame {
     use polars::prelude::*;
-    ParquetReader::new(std::fs::File::open(dir.join("timeseries.parquet")).unwrap()).finish().unwrap()
+    ParquetReader::new(std::fs::File::open(dir.join("timeseries.parquet")).unwrap())
+        .finish()
+        .unwrap()
 }
 
 #[test]
@@ -26,7 +28,8 @@ fn same_seed_same_timeseries_other_seed_differs() {
     let tmp = tempfile::tempdir().unwrap();
     let go = |name: &str, seed| {
         let out = tmp.path().join(name);
-        run(&s, &RunOptions { out_dir: Some(out.clone()), seed: Some(seed), ..Default::default() }).unwrap();
+        run(&s, &RunOptions { out_dir: Some(out.clone()), seed: Some(seed), ..Default::default() })
+            .unwrap();
         timeseries(&out)
     };
     let (a, b, c) = (go("a", 3), go("b", 3), go("c", 4));

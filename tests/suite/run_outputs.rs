@@ -15,7 +15,8 @@ fn rigid_run_writes_timeseries_manifest_and_picture() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(out.stdout.is_empty(), "--quiet prints nothing");
 
-    let mut reader = ParquetReader::new(std::fs::File::open(tmp.path().join("timeseries.parquet")).unwrap());
+    let mut reader =
+        ParquetReader::new(std::fs::File::open(tmp.path().join("timeseries.parquet")).unwrap());
     let kv = reader.get_metadata().unwrap().key_value_metadata().clone().unwrap_or_default();
     let df = reader.finish().unwrap();
     let expected = [
@@ -40,7 +41,10 @@ fn rigid_run_writes_timeseries_manifest_and_picture() {
     let last = |c: &str| df.column(c).unwrap().f64().unwrap().get(df.height() - 1).unwrap();
     assert!(last("polarization") >= 0.8);
     assert!((last("time_s") - 600.0).abs() < 1e-9);
-    assert!(last("pressure_max_pa") > last("pressure_min_pa"), "a polarized cell has a pressure contrast");
+    assert!(
+        last("pressure_max_pa") > last("pressure_min_pa"),
+        "a polarized cell has a pressure contrast"
+    );
 
     let manifest: serde_json::Value =
         serde_json::from_slice(&std::fs::read(tmp.path().join("manifest.json")).unwrap()).unwrap();
@@ -48,7 +52,10 @@ fn rigid_run_writes_timeseries_manifest_and_picture() {
     assert_eq!(manifest["seed"], 1);
     let sha = manifest["scenario_sha256"].as_str().unwrap();
     assert_eq!(sha.len(), 64);
-    assert!(kv.iter().any(|e| e.key == "protocell.scenario_sha256" && e.value.as_deref() == Some(sha)), "{kv:?}");
+    assert!(
+        kv.iter().any(|e| e.key == "protocell.scenario_sha256" && e.value.as_deref() == Some(sha)),
+        "{kv:?}"
+    );
 
     let png = std::fs::read(tmp.path().join("pictures/final_fields.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");

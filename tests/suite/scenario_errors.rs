@@ -19,7 +19,13 @@ fn every_bad_scenario_exits_2_naming_file_and_key() {
     assert!(files.len() >= 40, "{} bad scenarios", files.len());
     for f in files {
         let text = std::fs::read_to_string(&f).unwrap();
-        let expect = text.lines().next().unwrap().strip_prefix("# expect: ").expect("first line names the key").trim();
+        let expect = text
+            .lines()
+            .next()
+            .unwrap()
+            .strip_prefix("# expect: ")
+            .expect("first line names the key")
+            .trim();
         for cmd in ["check", "dispersion", "run"] {
             let out = Command::new(BIN)
                 .args(
@@ -36,7 +42,11 @@ fn every_bad_scenario_exits_2_naming_file_and_key() {
                 "{cmd} {}: {err}",
                 f.display()
             );
-            assert!(!err.contains("panicked") && err.trim().lines().count() == 1, "{cmd} {}: {err}", f.display());
+            assert!(
+                !err.contains("panicked") && err.trim().lines().count() == 1,
+                "{cmd} {}: {err}",
+                f.display()
+            );
         }
     }
 }
@@ -57,7 +67,10 @@ fn missing_file_and_bad_flag_exit_2() {
         let out = Command::new(BIN).args(args).arg("/nonexistent/scenario.toml").output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        assert!(err.contains("/nonexistent/scenario.toml") && err.matches("os error").count() == 1, "{args:?}: {err}");
+        assert!(
+            err.contains("/nonexistent/scenario.toml") && err.matches("os error").count() == 1,
+            "{args:?}: {err}"
+        );
     }
     let out = Command::new(BIN).args(["run", "--seed", "minus-one"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
@@ -85,9 +98,12 @@ fn check_prints_table_one_and_the_departures() {
         ("κ", "1.34e-19 Pa cm³", "1.34e-7 Pa µm³"),
         ("b", "1.57e-13 cm Pa⁻¹", "1.57e-9 µm Pa⁻¹"),
     ] {
-        let line = text.lines().find(|l| l.trim_start().starts_with(&format!("{symbol} "))).unwrap_or_else(|| {
-            panic!("no Table I row for {symbol} in:\n{text}");
-        });
+        let line = text
+            .lines()
+            .find(|l| l.trim_start().starts_with(&format!("{symbol} ")))
+            .unwrap_or_else(|| {
+                panic!("no Table I row for {symbol} in:\n{text}");
+            });
         assert!(line.contains(paper) && line.contains(ours) && line.ends_with("Table I"), "{line}");
     }
     let dir = tempfile::tempdir().unwrap();
@@ -107,5 +123,8 @@ fn dispersion_without_a_steady_state_is_bad_input() {
     let out = Command::new(BIN).args(["dispersion", path.to_str().unwrap()]).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("no_annihilation.toml") && err.contains("no homogeneous steady state"), "{err}");
+    assert!(
+        err.contains("no_annihilation.toml") && err.contains("no homogeneous steady state"),
+        "{err}"
+    );
 }

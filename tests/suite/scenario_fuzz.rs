@@ -47,7 +47,10 @@ fn check(text: &str) {
         }
         Err(e) => {
             let msg = e.to_string();
-            assert!(msg.starts_with(FILE) && !msg.trim().contains('\n'), "not one line naming the file: {msg}");
+            assert!(
+                msg.starts_with(FILE) && !msg.trim().contains('\n'),
+                "not one line naming the file: {msg}"
+            );
         }
     }
 }

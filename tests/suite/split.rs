@@ -21,15 +21,28 @@ fn protocell(args: &[&str]) -> (i32, String) {
 }
 
 fn run(scenario: &Path, out: &Path, share: &[&str]) {
-    let args =
-        [&["run", scenario.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--threads", "1"][..], share];
+    let args = [
+        &[
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--threads",
+            "1",
+        ][..],
+        share,
+    ];
     let (code, err) = protocell(&args.concat());
     assert_eq!(code, 0, "{share:?}: {err}");
 }
 
 fn founders(dir: &Path) -> Vec<u64> {
-    let cells = ParquetReader::new(std::fs::File::open(dir.join("cells.parquet")).unwrap()).finish().unwrap();
-    let mut f: Vec<u64> = cells.column("founder_id").unwrap().u64().unwrap().into_no_null_iter().collect();
+    let cells = ParquetReader::new(std::fs::File::open(dir.join("cells.parquet")).unwrap())
+        .finish()
+        .unwrap();
+    let mut f: Vec<u64> =
+        cells.column("founder_id").unwrap().u64().unwrap().into_no_null_iter().collect();
     f.dedup();
     f
 }
@@ -39,7 +52,8 @@ fn one_share_and_three_shares_merge_into_the_unsplit_run() {
     let tmp = tempfile::tempdir().unwrap();
     let scenario = tmp.path().join("split.toml");
     std::fs::write(&scenario, SCENARIO).unwrap();
-    let (whole, one, three) = (tmp.path().join("whole"), tmp.path().join("one"), tmp.path().join("three"));
+    let (whole, one, three) =
+        (tmp.path().join("whole"), tmp.path().join("one"), tmp.path().join("three"));
     run(&scenario, &whole, &[]);
 
     run(&scenario, &one, &["--task", "0", "--tasks", "1"]);
@@ -58,9 +72,11 @@ fn one_share_and_three_shares_merge_into_the_unsplit_run() {
     same_outputs(&whole, &three, "three shares merged");
     assert_eq!(founders(&three), [0, 1, 2]);
 
-    let (code, err) = protocell(&["reproduce", three.to_str().unwrap(), "--hashes-only", "--threads", "2"]);
+    let (code, err) =
+        protocell(&["reproduce", three.to_str().unwrap(), "--hashes-only", "--threads", "2"]);
     assert_eq!(code, 0, "the merged run reproduces as one unsplit run: {err}");
-    let (code, err) = protocell(&["run", scenario.to_str().unwrap(), "--task", "3", "--tasks", "3"]);
+    let (code, err) =
+        protocell(&["run", scenario.to_str().unwrap(), "--task", "3", "--tasks", "3"]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--task 3 must be below --tasks 3"), "{err}");
 }

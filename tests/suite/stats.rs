@@ -12,17 +12,24 @@ use crate::common::scenario;
 fn stats_match_an_independent_count() {
     let s = scenario("[scenario]\nt_end_s = 700.0\n[membrane]\nrigid = false\n[population]\nmode = \"tree\"\nfounders = 2\nmax_generations = 2\n");
     let tmp = tempfile::tempdir().unwrap();
-    let summary =
-        run(&s, &RunOptions { out_dir: Some(tmp.path().to_owned()), threads: 2, ..Default::default() }).unwrap();
+    let summary = run(
+        &s,
+        &RunOptions { out_dir: Some(tmp.path().to_owned()), threads: 2, ..Default::default() },
+    )
+    .unwrap();
     let st = compute(tmp.path(), Options { from_generation: 0, ..Default::default() }).unwrap();
     assert_eq!(st.founders, 2);
     assert_eq!(st.divisions, summary.divisions().unwrap().len());
-    let simulated: Vec<_> = summary.cells().unwrap().into_iter().filter(|c| c.fate.is_simulated()).collect();
+    let simulated: Vec<_> =
+        summary.cells().unwrap().into_iter().filter(|c| c.fate.is_simulated()).collect();
     for g in &st.generations {
         let cells: Vec<_> = simulated.iter().filter(|c| c.generation == g.generation).collect();
         assert_eq!(g.cells, cells.len(), "generation {}", g.generation);
-        let divided: Vec<f64> =
-            cells.iter().filter(|c| c.fate == Fate::Divided).map(|c| c.end.time_s - c.birth.time_s).collect();
+        let divided: Vec<f64> = cells
+            .iter()
+            .filter(|c| c.fate == Fate::Divided)
+            .map(|c| c.end.time_s - c.birth.time_s)
+            .collect();
         assert_eq!(g.fates.divided, divided.len());
         let ended = cells.iter().filter(|c| c.fate != Fate::Alive).count();
         assert_eq!(g.reliability.n, ended);
@@ -38,7 +45,9 @@ fn stats_match_an_independent_count() {
         .divisions()
         .unwrap()
         .into_iter()
-        .filter(|d| d.dominant_a != d.dominant_b && d.dominant_a != "none" && d.dominant_b != "none")
+        .filter(|d| {
+            d.dominant_a != d.dominant_b && d.dominant_a != "none" && d.dominant_b != "none"
+        })
         .count();
     let seg = &st.measures["morphogen.segregated"];
     assert_eq!(seg.n, summary.divisions().unwrap().len());
@@ -101,13 +110,18 @@ fn synthetic() -> (DataFrame, DataFrame) {
 
 fn close(got: Option<f64>, want: f64, what: &str) {
     let got = got.unwrap_or_else(|| panic!("{what}: no value"));
-    assert!((got - want).abs() < 1e-12 * want.abs().max(1.0), "{what}: {got} against {want} by hand");
+    assert!(
+        (got - want).abs() < 1e-12 * want.abs().max(1.0),
+        "{what}: {got} against {want} by hand"
+    );
 }
 
 #[test]
 fn a_synthetic_lineage_gives_the_figures_computed_by_hand() {
     let (cells, divisions) = synthetic();
-    let st = from_tables(&cells, &divisions, Options { from_generation: 0, resamples: 200, seed: 5 }).unwrap();
+    let st =
+        from_tables(&cells, &divisions, Options { from_generation: 0, resamples: 200, seed: 5 })
+            .unwrap();
     let m = |k: &str| st.measures.get(k).unwrap_or_else(|| panic!("no {k}")).estimate;
     // 10 ended cycles, 7 divided.
     close(m("fates.divided"), 0.7, "reliability");
@@ -126,7 +140,8 @@ fn a_synthetic_lineage_gives_the_figures_computed_by_hand() {
     close(m("kin.cousins.birth_area_um2"), -9.0 / 11.0, "cousin S_b");
     assert_eq!(st.measures["kin.sisters.birth_area_um2"].n, 2);
     assert_eq!(m("kin.mother_daughter.cycle_time_s"), None, "τ has no spread");
-    // Offspring: 0 → 2, 1 → 1, 2 → 2, 20 → 0 (3, 5 and 6 have unfollowed daughters): q = p0/p2 = 0.5.
+    // Offspring: 0 → 2, 1 → 1, 2 → 2, 20 → 0 (3, 5 and 6 have unfollowed daughters): q = p0/p2 =
+    // 0.5.
     close(m("branching.p0"), 0.25, "p0");
     close(m("branching.p1"), 0.25, "p1");
     close(m("branching.p2"), 0.5, "p2");
@@ -145,9 +160,14 @@ fn a_synthetic_lineage_gives_the_figures_computed_by_hand() {
     assert_eq!(steps, [(50.0, 10, 2), (75.0, 8, 1)]);
     close(Some(any.steps[1].survival), 0.7, "S(75 s)");
     let greenwood: f64 = 2.0 / (10.0 * 8.0) + 1.0 / (8.0 * 7.0);
-    close(Some(any.steps[1].lo), 0.7 - 1.959963984540054 * 0.7 * greenwood.sqrt(), "Greenwood band");
+    close(
+        Some(any.steps[1].lo),
+        0.7 - 1.959963984540054 * 0.7 * greenwood.sqrt(),
+        "Greenwood band",
+    );
     // Extinct lineages: 0/2, 1/2, 1/2, then censored; predicted 0, p0 = 0.25, f(0.25) = 0.34375.
-    let observed: Vec<_> = st.extinction.iter().map(|e| e.observed.as_ref().and_then(|o| o.estimate)).collect();
+    let observed: Vec<_> =
+        st.extinction.iter().map(|e| e.observed.as_ref().and_then(|o| o.estimate)).collect();
     assert_eq!(observed, [Some(0.0), Some(0.5), Some(0.5), None]);
     let predicted: Vec<_> = st.extinction.iter().map(|e| e.predicted.unwrap()).collect();
     assert_eq!(predicted[..3], [0.0, 0.25, 0.34375]);
@@ -174,7 +194,9 @@ fn the_bootstrap_resamples_whole_trees_reproducibly() {
         let copies = [0u32, 1].map(|r| df.clone().lazy().with_column(lit(r).alias("replicate")));
         concat(copies, UnionArgs::default()).unwrap().collect().unwrap()
     };
-    let same = from_tables(&two_replicates(&only_a), &two_replicates(&divisions.head(Some(6))), opts).unwrap();
+    let same =
+        from_tables(&two_replicates(&only_a), &two_replicates(&divisions.head(Some(6))), opts)
+            .unwrap();
     let i = &same.measures[key];
     assert_eq!((i.lo, i.hi), (i.estimate, i.estimate), "{i:?}");
 }

@@ -48,18 +48,30 @@ fn one_task_and_four_tasks_give_the_same_merged_results() {
     assert!(survival(&one).equals_missing(&survival(&four)), "survival differs");
     assert!(survival(&one).height() > 0);
     let task = "doubling_time_s=400/k3=0.6/replicate=1";
-    let task =
-        if one.join(task).exists() { task.to_owned() } else { "k3=0.6/doubling_time_s=400/replicate=1".to_owned() };
+    let task = if one.join(task).exists() {
+        task.to_owned()
+    } else {
+        "k3=0.6/doubling_time_s=400/replicate=1".to_owned()
+    };
     for name in ["cells.parquet", "divisions.parquet", "timeseries.parquet"] {
-        assert!(parquet(&one.join(&task).join(name)).equals_missing(&parquet(&four.join(&task).join(name))), "{name}");
+        assert!(
+            parquet(&one.join(&task).join(name))
+                .equals_missing(&parquet(&four.join(&task).join(name))),
+            "{name}"
+        );
     }
     // `--json`: every point's statistics, their divisions summing to the reliability table's.
-    let out = Command::new(BIN).args(["stats", one.to_str().unwrap(), "--json", "--resamples", "20"]).output().unwrap();
+    let out = Command::new(BIN)
+        .args(["stats", one.to_str().unwrap(), "--json", "--resamples", "20"])
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let points = json["points"].as_array().unwrap();
     assert_eq!(points.len(), 4, "{json}");
-    assert!(points.iter().all(|p| p["point"]["k3"].is_string() && p["point"]["doubling_time_s"].is_string()));
+    assert!(points
+        .iter()
+        .all(|p| p["point"]["k3"].is_string() && p["point"]["doubling_time_s"].is_string()));
     let divisions: u64 = points.iter().map(|p| p["stats"]["divisions"].as_u64().unwrap()).sum();
     let table = a.column("divided").unwrap().cast(&polars::prelude::DataType::UInt64).unwrap();
     let counts = table.u64().unwrap();
@@ -86,5 +98,8 @@ fn replicates_have_their_own_seeds_and_a_bad_axis_is_named() {
     let out = sweep(&[bad.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("bad.toml") && err.contains("membrane.doubling_time_s") && err.contains("-1"), "{err}");
+    assert!(
+        err.contains("bad.toml") && err.contains("membrane.doubling_time_s") && err.contains("-1"),
+        "{err}"
+    );
 }

@@ -20,7 +20,9 @@ fn below_the_turing_band_a_perturbed_disc_returns_to_the_homogeneous_steady_stat
     let ss = steady_state(&s.chemistry.kinetics()).unwrap().to_array();
     let mut cell = founder(&s, 1);
     let deviation = |cell: &protocell::Protocell| {
-        (0..4).flat_map(|z| interior(cell, z).into_iter().map(move |c| (c / ss[z] - 1.0).abs())).fold(0.0, max_nan)
+        (0..4)
+            .flat_map(|z| interior(cell, z).into_iter().map(move |c| (c / ss[z] - 1.0).abs()))
+            .fold(0.0, max_nan)
     };
     let start = deviation(&cell);
     assert!(start > 1e-3, "the perturbation: {start:.2e}");
@@ -29,7 +31,10 @@ fn below_the_turing_band_a_perturbed_disc_returns_to_the_homogeneous_steady_stat
     run_for(&mut cell, 100.0);
     let (now, bound) = (deviation(&cell), start * (fastest * 100.0).exp());
     println!("slowest mode {fastest:.4}/s; deviation {start:.2e} -> {now:.2e} in 100 s (bound {bound:.2e})");
-    assert!(now <= bound, "the deviation decays slower than the slowest mode: {now:.2e} > {bound:.2e}");
+    assert!(
+        now <= bound,
+        "the deviation decays slower than the slowest mode: {now:.2e} > {bound:.2e}"
+    );
     run_for(&mut cell, 100.0);
     let end = deviation(&cell);
     assert!(end < 1e-10, "the disc stays {end:.2e} away from the steady state");
@@ -60,7 +65,8 @@ fn mirror_symmetric_initial_data_stays_mirror_symmetric() {
         }
     }
     let g1 = interior(&cell, 2);
-    let spread = g1.iter().cloned().fold(0.0, max_nan) - g1.iter().cloned().fold(f64::INFINITY, min_nan);
+    let spread =
+        g1.iter().cloned().fold(0.0, max_nan) - g1.iter().cloned().fold(f64::INFINITY, min_nan);
     assert!(spread > 0.5, "a pattern formed (g1 spread {spread} M)");
     assert!(worst <= 1e-12, "mirror asymmetry {worst}");
 }

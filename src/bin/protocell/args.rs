@@ -24,7 +24,9 @@ pub struct Cli {
 #[derive(Subcommand)]
 pub enum Command {
     /// Run a scenario (the embedded default when no file is given).
-    #[command(after_help = "Examples:\n  protocell run                                   the embedded default, into runs/default\n  protocell run scenarios/fig5_growth_division.toml --out runs/fig5\n  protocell run --resume runs/fig5                finish an interrupted run")]
+    #[command(
+        after_help = "Examples:\n  protocell run                                   the embedded default, into runs/default\n  protocell run scenarios/fig5_growth_division.toml --out runs/fig5\n  protocell run --resume runs/fig5                finish an interrupted run"
+    )]
     Run {
         scenario: Option<PathBuf>,
         /// Output directory [default: runs/<scenario name>].
@@ -39,7 +41,8 @@ pub enum Command {
         /// Print nothing but errors.
         #[arg(long)]
         quiet: bool,
-        /// Write PNG frames of every simulated cell at the snapshot interval (the default in lineage mode).
+        /// Write PNG frames of every simulated cell at the snapshot interval (the default in
+        /// lineage mode).
         #[arg(long, conflicts_with = "no_frames")]
         frames: bool,
         /// Write no PNG frames.
@@ -53,7 +56,8 @@ pub enum Command {
         /// finished cell is in the journal at once, whatever this is.
         #[arg(long, value_name = "SECONDS", default_value_t = CHECKPOINT_EVERY.as_secs_f64())]
         checkpoint: f64,
-        /// Finish the interrupted or killed run in DIR (its scenario, seed and options come from DIR).
+        /// Finish the interrupted or killed run in DIR (its scenario, seed and options come from
+        /// DIR).
         #[arg(long, value_name = "DIR", conflicts_with_all = ["scenario", "out", "seed", "force", "frames", "no_frames"])]
         resume: Option<PathBuf>,
         /// Run only the founders k with k mod N = I, into OUT/task-I-of-N (`merge OUT` joins the
@@ -66,10 +70,14 @@ pub enum Command {
     },
     /// Join the complete shares DIR/task-I-of-N of a run split with `run --task I --tasks N` into
     /// DIR's output files (the same as the unsplit run's).
-    #[command(after_help = "Example:\n  protocell merge runs/big      after protocell run SCENARIO --task I --tasks N --out runs/big for every I")]
+    #[command(
+        after_help = "Example:\n  protocell merge runs/big      after protocell run SCENARIO --task I --tasks N --out runs/big for every I"
+    )]
     Merge { dir: PathBuf },
     /// Run a parameter sweep (or this process's share of it: task I of N).
-    #[command(after_help = "Examples:\n  protocell sweep scenarios/sweep_td_k3.toml\n  protocell sweep scenarios/sweep_td_k3.toml --task 0 --tasks 2 --threads 1")]
+    #[command(
+        after_help = "Examples:\n  protocell sweep scenarios/sweep_td_k3.toml\n  protocell sweep scenarios/sweep_td_k3.toml --task 0 --tasks 2 --threads 1"
+    )]
     Sweep {
         sweep: PathBuf,
         /// Output directory [default: runs/<sweep name>].
@@ -89,7 +97,9 @@ pub enum Command {
     #[command(after_help = "Example:\n  protocell check scenarios/default.toml")]
     Check { scenario: PathBuf },
     /// Linear stability of the homogeneous steady state inside the cell.
-    #[command(after_help = "Example:\n  protocell dispersion scenarios/fig3_rigid_disc.toml --json")]
+    #[command(
+        after_help = "Example:\n  protocell dispersion scenarios/fig3_rigid_disc.toml --json"
+    )]
     Dispersion {
         scenario: PathBuf,
         /// Machine-readable output.
@@ -97,15 +107,17 @@ pub enum Command {
         json: bool,
     },
     /// Lineage statistics of a run, from DIR's Parquet files.
-    #[command(after_help = "Examples:\n  protocell stats runs/default\n  protocell stats runs/default --json --from-generation 2")]
+    #[command(
+        after_help = "Examples:\n  protocell stats runs/default\n  protocell stats runs/default --json --from-generation 2"
+    )]
     Stats {
         dir: PathBuf,
         /// Machine-readable output.
         #[arg(long)]
         json: bool,
         /// Also write the tidy tables (stats_measures, stats_generations, stats_survival,
-        /// stats_extinction .parquet) into this directory; for a sweep, where reliability.parquet and
-        /// survival.parquet go (default: the sweep directory).
+        /// stats_extinction .parquet) into this directory; for a sweep, where reliability.parquet
+        /// and survival.parquet go (default: the sweep directory).
         #[arg(long)]
         parquet: Option<PathBuf>,
         /// Leave cells of lower generations out of the run-wide figures (founders start from the
@@ -120,13 +132,16 @@ pub enum Command {
         seed: u64,
     },
     /// Pictures of one cell over time, from DIR/run.mcap.
-    #[command(after_help = "Examples:\n  protocell render runs/default --cell 0                   runs/default/render/cell0.gif\n  protocell render runs/default --cell 0 --species g1 --out frames/")]
+    #[command(
+        after_help = "Examples:\n  protocell render runs/default --cell 0                   runs/default/render/cell0.gif\n  protocell render runs/default --cell 0 --species g1 --out frames/"
+    )]
     Render {
         dir: PathBuf,
         /// The cell id (cells.parquet).
         #[arg(long)]
         cell: u64,
-        /// An animated GIF (FILE.gif) or a directory of PNG frames [default: DIR/render/cell<ID>.gif].
+        /// An animated GIF (FILE.gif) or a directory of PNG frames [default:
+        /// DIR/render/cell<ID>.gif].
         #[arg(long)]
         out: Option<PathBuf>,
         /// Draw one species (r1, r2, g1, g2, g0) instead of g1 red over g2 blue.
@@ -135,7 +150,9 @@ pub enum Command {
     },
     /// Re-run DIR's scenario and seed and compare every output's content with DIR's (exit 1 if
     /// any differs).
-    #[command(after_help = "Examples:\n  protocell reproduce runs/default\n  protocell reproduce runs/default --hashes-only")]
+    #[command(
+        after_help = "Examples:\n  protocell reproduce runs/default\n  protocell reproduce runs/default --hashes-only"
+    )]
     Reproduce {
         dir: PathBuf,
         /// Compare with the digests recorded in DIR/manifest.json instead of DIR's files.
@@ -149,7 +166,9 @@ pub enum Command {
         keep: Option<PathBuf>,
     },
     /// Throughput measurements.
-    #[command(after_help = "Examples:\n  protocell bench\n  protocell bench --cycle --scenario benchmarks/dx025.toml")]
+    #[command(
+        after_help = "Examples:\n  protocell bench\n  protocell bench --cycle --scenario benchmarks/dx025.toml"
+    )]
     Bench {
         /// Machine-readable output.
         #[arg(long)]
@@ -195,7 +214,20 @@ impl Command {
     /// The request; `command` is the command line, for the manifests.
     pub fn request(self, command: String) -> Request {
         match self {
-            Command::Run { scenario, out, seed, threads, quiet, frames, no_frames, force, checkpoint, resume, task, tasks } => {
+            Command::Run {
+                scenario,
+                out,
+                seed,
+                threads,
+                quiet,
+                frames,
+                no_frames,
+                force,
+                checkpoint,
+                resume,
+                task,
+                tasks,
+            } => {
                 let start = match (scenario, resume) {
                     (Some(file), _) => Start::File(file),
                     (None, Some(dir)) => Start::Resume(dir),
@@ -203,7 +235,18 @@ impl Command {
                 };
                 let frames = (frames || no_frames).then_some(frames);
                 let checkpoint_s = Some(checkpoint);
-                let request = RunRequest { start, out, seed, threads, frames, force, checkpoint_s, task, tasks, command };
+                let request = RunRequest {
+                    start,
+                    out,
+                    seed,
+                    threads,
+                    frames,
+                    force,
+                    checkpoint_s,
+                    task,
+                    tasks,
+                    command,
+                };
                 Request::Run { request, quiet }
             }
             Command::Merge { dir } => Request::Merge { dir, command },
@@ -214,7 +257,10 @@ impl Command {
             Command::Dispersion { scenario, json } => Request::Dispersion { scenario, json },
             Command::Stats { dir, json, parquet, from_generation, resamples, seed } => {
                 let options = stats::Options { from_generation, resamples, seed };
-                Request::Stats { request: StatsRequest { dir, per_point: json, parquet, options }, json }
+                Request::Stats {
+                    request: StatsRequest { dir, per_point: json, parquet, options },
+                    json,
+                }
             }
             Command::Render { dir, cell, out, species } => {
                 Request::Render(RenderRequest { dir, cell, out, field: species })
@@ -222,9 +268,21 @@ impl Command {
             Command::Reproduce { dir, hashes_only, threads, keep } => {
                 Request::Reproduce(ReproduceRequest { dir, hashes_only, threads, keep })
             }
-            Command::Bench { json, reference, reference_size, reference_steps, outputs, cycle, scenario } => {
+            Command::Bench {
+                json,
+                reference,
+                reference_size,
+                reference_steps,
+                outputs,
+                cycle,
+                scenario,
+            } => {
                 let request = match (reference, outputs, cycle) {
-                    (Some(path), _, _) => BenchRequest::Reference { path, size: reference_size, steps: reference_steps },
+                    (Some(path), _, _) => BenchRequest::Reference {
+                        path,
+                        size: reference_size,
+                        steps: reference_steps,
+                    },
                     (None, Some(n), _) => BenchRequest::Outputs(n),
                     (None, None, true) => BenchRequest::Cycle { scenario },
                     (None, None, false) => BenchRequest::All { scenario },

@@ -1,5 +1,6 @@
 //! The `protocell` command: parses the command line into a typed request of the library, runs it,
-//! prints its report, and maps errors to exit codes: 0 ok, 2 bad input, 1 internal, 130 interrupted.
+//! prints its report, and maps errors to exit codes: 0 ok, 2 bad input, 1 internal, 130
+//! interrupted.
 
 mod args;
 mod progress;
@@ -19,7 +20,8 @@ fn main() -> ExitCode {
     match execute(Cli::parse().command.request(command)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            let ours = |f: fn(&Error) -> bool| e.chain().any(|c| c.downcast_ref::<Error>().is_some_and(f));
+            let ours =
+                |f: fn(&Error) -> bool| e.chain().any(|c| c.downcast_ref::<Error>().is_some_and(f));
             if ours(|e| matches!(e, Error::Interrupted)) {
                 eprintln!("interrupted: the finished cells are written; `protocell run --resume DIR` finishes the run");
                 return ExitCode::from(130);
@@ -85,8 +87,9 @@ fn fix_mmap_threshold() {
     }
 }
 
-/// A closed pipe ends the program quietly, as it does other Unix tools (`protocell check … | head`):
-/// SIGPIPE's default action, which Rust's runtime otherwise replaces by an error that panics.
+/// A closed pipe ends the program quietly, as it does other Unix tools (`protocell check … |
+/// head`): SIGPIPE's default action, which Rust's runtime otherwise replaces by an error that
+/// panics.
 fn quiet_on_closed_pipe() {
     #[cfg(unix)]
     // SAFETY: restores the default disposition of one signal, before any thread starts.

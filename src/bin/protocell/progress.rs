@@ -32,18 +32,26 @@ pub fn run(prepared: &PreparedRun, quiet: bool) -> anyhow::Result<RunSummary> {
     result.with_context(|| format!("scenario `{}`", prepared.scenario.meta.name))
 }
 
-/// A progress bar on a terminal (cells, divisions, model time, ETA); plain lines every 10 s otherwise.
+/// A progress bar on a terminal (cells, divisions, model time, ETA); plain lines every 10 s
+/// otherwise.
 fn show(p: &Progress, done: &AtomicBool, t_end: f64) {
     let load = |a: &std::sync::atomic::AtomicU64| a.load(Ordering::Relaxed);
     let status = || {
         let (started, finished) = (load(&p.started), load(&p.finished));
-        format!("{} cells running, {} finished, {} divisions", started - finished, finished, load(&p.divisions))
+        format!(
+            "{} cells running, {} finished, {} divisions",
+            started - finished,
+            finished,
+            load(&p.divisions)
+        )
     };
     let total_ms = (t_end * 1e3) as u64;
     if std::io::stderr().is_terminal() {
         let bar = indicatif::ProgressBar::new(total_ms);
-        let style = indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% of model time  {msg}  ETA {eta}")
-            .expect("a valid template");
+        let style = indicatif::ProgressStyle::with_template(
+            "{bar:40} {percent:>3}% of model time  {msg}  ETA {eta}",
+        )
+        .expect("a valid template");
         bar.set_style(style);
         while !done.load(Ordering::Relaxed) {
             bar.set_position(load(&p.frontier_ms).min(total_ms));
@@ -56,10 +64,13 @@ fn show(p: &Progress, done: &AtomicBool, t_end: f64) {
         while !done.load(Ordering::Relaxed) {
             std::thread::sleep(Duration::from_millis(100));
             if last.elapsed() >= Duration::from_secs(10) {
-                eprintln!("t = {:.0} / {t_end:.0} s: {}", load(&p.frontier_ms) as f64 / 1e3, status());
+                eprintln!(
+                    "t = {:.0} / {t_end:.0} s: {}",
+                    load(&p.frontier_ms) as f64 / 1e3,
+                    status()
+                );
                 last = std::time::Instant::now();
             }
         }
     }
 }
-

@@ -16,7 +16,12 @@ pub fn check(checked: &Checked) {
     match checked {
         Checked::Scenario(s) => scenario_check(s),
         Checked::Sweep(sw) => {
-            println!("sweep {}: {} points × {} replicates, every point valid", sw.name, sw.points(), sw.replicates);
+            println!(
+                "sweep {}: {} points × {} replicates, every point valid",
+                sw.name,
+                sw.points(),
+                sw.replicates
+            );
             for a in &sw.axes {
                 println!("  {} = [{}]", a.key, a.values.join(", "));
             }
@@ -66,7 +71,8 @@ pub fn bench(outcome: &BenchOutcome, json: bool) -> anyhow::Result<()> {
 }
 
 fn outputs(r: &OutputBench) {
-    let mb = |b: Option<u64>| b.map_or("unknown".to_owned(), |b| format!("{:.0} MB", b as f64 / 1e6));
+    let mb =
+        |b: Option<u64>| b.map_or("unknown".to_owned(), |b| format!("{:.0} MB", b as f64 / 1e6));
     println!(
         "{} cells recorded: outputs written in {:.1} s ({:.0} MB from a {:.0} MB journal); resident memory {} before, {} at the peak",
         r.recorded,
@@ -79,8 +85,14 @@ fn outputs(r: &OutputBench) {
 }
 
 fn throughput(r: &BenchReport) {
-    println!("rd_site_updates_per_s      {:.3e}  (rigid, 64x64 interior sites, one core)", r.rd_site_updates_per_s);
-    println!("rd_128_site_updates_per_s  {:.3e}  (rigid, 128x128 interior sites, one core)", r.rd_128_site_updates_per_s);
+    println!(
+        "rd_site_updates_per_s      {:.3e}  (rigid, 64x64 interior sites, one core)",
+        r.rd_site_updates_per_s
+    );
+    println!(
+        "rd_128_site_updates_per_s  {:.3e}  (rigid, 128x128 interior sites, one core)",
+        r.rd_128_site_updates_per_s
+    );
     println!(
         "step_site_updates_per_s    {:.3e}  (first founder, moving membrane, one core)",
         r.step_site_updates_per_s
@@ -92,7 +104,10 @@ fn throughput(r: &BenchReport) {
     );
     cycle(r.cycle_wall_s, r.cycle_model_s, &r.cycle_stages);
     let (one, two) = (r.population_cycles_per_min_1_thread, r.population_cycles_per_min_2_threads);
-    println!("population_cycles_per_min  {one:.0} (1 thread), {two:.0} (2 threads): {:.2}x", two / one);
+    println!(
+        "population_cycles_per_min  {one:.0} (1 thread), {two:.0} (2 threads): {:.2}x",
+        two / one
+    );
 }
 
 fn cycle(wall_s: f64, model_s: f64, stages: &[StageTime]) {
@@ -118,12 +133,18 @@ fn scenario_check(s: &Scenario) {
     );
     println!("\nTable I of the paper, converted (docs/model.md §1), against this scenario:");
     for r in TABLE_ONE {
-        let verdict =
-            if r.agrees(s) { "Table I".to_owned() } else { format!("departs: {}× Table I", significant(r.ratio(s))) };
+        let verdict = if r.agrees(s) {
+            "Table I".to_owned()
+        } else {
+            format!("departs: {}× Table I", significant(r.ratio(s)))
+        };
         let paper = format!("{} {}", significant(r.paper), r.paper_unit);
         let ours = format!("{} {}", significant(r.converted()), r.unit);
         let value = significant((r.value)(s));
-        println!("  {:<5} {paper:<20} = {ours:<22} {:<40} = {value:<10} {verdict}", r.symbol, r.key);
+        println!(
+            "  {:<5} {paper:<20} = {ours:<22} {:<40} = {value:<10} {verdict}",
+            r.symbol, r.key
+        );
     }
 }
 
@@ -138,7 +159,10 @@ pub fn dispersion(d: &Dispersion) {
         Some([a, b]) => println!("unstable band: wavelengths {a:.2} to {b:.2} µm"),
         None => println!("unstable band: none (no Turing instability)"),
     }
-    println!("fastest-growing wavelength {:.2} µm at {:.4} s⁻¹", d.fastest_wavelength_um, d.fastest_rate_per_s);
+    println!(
+        "fastest-growing wavelength {:.2} µm at {:.4} s⁻¹",
+        d.fastest_wavelength_um, d.fastest_rate_per_s
+    );
     println!("zero-flux disc of radius {} µm, modes J_n(q r) cos(nθ):", d.disc_radius_um);
     let mut modes = d.disc_modes.clone();
     modes.sort_by(|a, b| b.rate_per_s.total_cmp(&a.rate_per_s));
@@ -199,7 +223,11 @@ pub fn run_summary(name: &str, s: &RunSummary) -> Result<(), Error> {
 pub fn reproduction(dir: &Path, report: &Report) {
     let version = env!("CARGO_PKG_VERSION");
     if report.recorded_version != version {
-        println!("note: {} was written by version {}, re-run with {version}", dir.display(), report.recorded_version);
+        println!(
+            "note: {} was written by version {}, re-run with {version}",
+            dir.display(),
+            report.recorded_version
+        );
     }
     for (name, verdict) in &report.files {
         match verdict {

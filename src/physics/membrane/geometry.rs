@@ -43,8 +43,8 @@ pub fn resample(c: &Contour, spacing: f64) -> Contour {
 }
 
 /// Signed curvature at each point, positive where a counter-clockwise contour is convex: the Menger
-/// curvature 2 sin(turning angle) / |chord| of the point and its neighbours (exactly 1/r for points on
-/// a circle of radius r).
+/// curvature 2 sin(turning angle) / |chord| of the point and its neighbours (exactly 1/r for points
+/// on a circle of radius r).
 pub fn curvature(c: &Contour) -> Vec<f64> {
     curvature_with(c, &c.segment_lengths())
 }
@@ -83,15 +83,16 @@ pub fn normals_with(c: &Contour, seg: &[f64]) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Circular Gaussian smoothing of values at equally spaced points (spacing `ds`), standard deviation
-/// `sigma` in the same length unit. `sigma` = 0 returns the values unchanged.
+/// Circular Gaussian smoothing of values at equally spaced points (spacing `ds`), standard
+/// deviation `sigma` in the same length unit. `sigma` = 0 returns the values unchanged.
 pub fn smooth(values: &[f64], ds: f64, sigma: f64) -> Vec<f64> {
     let n = values.len();
     if sigma <= 0.0 || n == 0 {
         return values.to_vec();
     }
     let reach = ((3.0 * sigma / ds).ceil() as usize).min(n / 2);
-    let weights: Vec<f64> = (0..=reach).map(|d| (-0.5 * (d as f64 * ds / sigma).powi(2)).exp()).collect();
+    let weights: Vec<f64> =
+        (0..=reach).map(|d| (-0.5 * (d as f64 * ds / sigma).powi(2)).exp()).collect();
     let norm = weights[0] + 2.0 * weights[1..].iter().sum::<f64>();
     (0..n)
         .map(|k| {
@@ -189,7 +190,10 @@ mod tests {
         let c = Contour::polygon(&pts);
         for (k, (nx, ny)) in normals(&c).into_iter().enumerate() {
             let (rx, ry) = (c.x[k] / 2.0, c.y[k] / 2.0);
-            assert!((nx - rx).abs() < 1e-12 && (ny - ry).abs() < 1e-12, "point {k}: ({nx}, {ny}) vs ({rx}, {ry})");
+            assert!(
+                (nx - rx).abs() < 1e-12 && (ny - ry).abs() < 1e-12,
+                "point {k}: ({nx}, {ny}) vs ({rx}, {ry})"
+            );
         }
     }
 
@@ -210,14 +214,19 @@ mod tests {
         let first_of_all_pairs = |c: &Contour| {
             let n = c.len();
             let p = |k: usize| (c.x[k % n], c.y[k % n]);
-            let side =
-                |a: (f64, f64), b: (f64, f64), q: (f64, f64)| (b.0 - a.0) * (q.1 - a.1) - (b.1 - a.1) * (q.0 - a.0);
+            let side = |a: (f64, f64), b: (f64, f64), q: (f64, f64)| {
+                (b.0 - a.0) * (q.1 - a.1) - (b.1 - a.1) * (q.0 - a.0)
+            };
             (0..n).flat_map(|i| (i + 2..n).map(move |j| (i, j))).find(|&(i, j)| {
                 let (a, b, q, r) = (p(i), p(i + 1), p(j), p(j + 1));
-                !(i == 0 && j == n - 1) && side(a, b, q) * side(a, b, r) < 0.0 && side(q, r, a) * side(q, r, b) < 0.0
+                !(i == 0 && j == n - 1)
+                    && side(a, b, q) * side(a, b, r) < 0.0
+                    && side(q, r, a) * side(q, r, b) < 0.0
             })
         };
-        for (n, step, wobble) in [(40, 1, 0.0), (41, 3, 0.1), (50, 7, 0.3), (64, 13, 0.05), (30, 1, 0.9)] {
+        for (n, step, wobble) in
+            [(40, 1, 0.0), (41, 3, 0.1), (50, 7, 0.3), (64, 13, 0.05), (30, 1, 0.9)]
+        {
             let pts: Vec<(f64, f64)> = (0..n)
                 .map(|k| {
                     let t = std::f64::consts::TAU * (k * step) as f64 / n as f64;
@@ -228,7 +237,11 @@ mod tests {
             let c = Contour::polygon(&pts);
             let first = self_intersection(&c);
             assert_eq!(first, first_of_all_pairs(&c), "n {n}, step {step}, wobble {wobble}");
-            assert_eq!(first.is_some(), step > 1, "n {n}, step {step}: stars cross, near-circles do not");
+            assert_eq!(
+                first.is_some(),
+                step > 1,
+                "n {n}, step {step}: stars cross, near-circles do not"
+            );
         }
     }
 

@@ -17,8 +17,15 @@ pub struct Growth {
 }
 
 impl Growth {
-    /// Targets from birth at `birth_time_s`; the area grows `area_factor` times as fast as the length.
-    pub fn new(birth_time_s: f64, length: f64, area: f64, doubling_time_s: f64, area_factor: f64) -> Growth {
+    /// Targets from birth at `birth_time_s`; the area grows `area_factor` times as fast as the
+    /// length.
+    pub fn new(
+        birth_time_s: f64,
+        length: f64,
+        area: f64,
+        doubling_time_s: f64,
+        area_factor: f64,
+    ) -> Growth {
         let rate = std::f64::consts::LN_2 / doubling_time_s;
         Growth {
             birth_time_s,

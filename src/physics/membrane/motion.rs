@@ -15,8 +15,8 @@
 use super::area::{area_weights, match_area, AreaLaw};
 use super::geometry::{curvature_with, normals_with};
 use super::pressure::pressure_from;
-use super::respace::respace;
 use super::redistribution::equalise;
+use super::respace::respace;
 use super::smoothing::implicit_smoothing;
 use crate::physics::contour::Contour;
 
@@ -153,7 +153,8 @@ pub fn advance(
     let lambda1 = (wanted - flux + std::f64::consts::TAU * tension) / weights.iter().sum::<f64>();
     v.iter_mut().for_each(|vk| *vk += lambda1);
 
-    let evolved = evolve(contour, &normal, &v, (tension, m.numerical_bending), dt, m.marker_spacing);
+    let evolved =
+        evolve(contour, &normal, &v, (tension, m.numerical_bending), dt, m.marker_spacing);
     let water_flux = v.iter().zip(&kappa).map(|(vk, kk)| vk - tension * kk).collect();
     Moved { contour: match_area(evolved, area + dt * wanted), tension, water_flux, flux_at: None }
 }
@@ -199,8 +200,8 @@ const MAX_SUBSTEPS: f64 = 4096.0;
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::testing::{max_nan, min_nan};
     use crate::physics::membrane::geometry::normals;
+    use crate::testing::{max_nan, min_nan};
 
     pub(crate) fn mech() -> Mechanics {
         Mechanics {
@@ -248,12 +249,16 @@ pub(crate) mod tests {
             let r: Vec<f64> = c.x.iter().zip(&c.y).map(|(x, y)| x.hypot(*y)).collect();
             r.iter().cloned().fold(0.0, max_nan) - r.iter().cloned().fold(f64::INFINITY, min_nan)
         };
-        assert!(spread(&moved.contour) < 1e-12, "still a circle: spread {}", spread(&moved.contour));
+        assert!(
+            spread(&moved.contour) < 1e-12,
+            "still a circle: spread {}",
+            spread(&moved.contour)
+        );
     }
 
     /// The water flux reported at the points carries the step's area change (eq. 16): Σ Jw_k w_k
-    /// over the area weights is dA/dt, for an elongated cell under a pressure dipole with the length
-    /// running ahead of its target (so the tension is on).
+    /// over the area weights is dA/dt, for an elongated cell under a pressure dipole with the
+    /// length running ahead of its target (so the tension is on).
     #[test]
     fn the_water_flux_integrates_to_the_area_change() {
         let pts: Vec<(f64, f64)> = (0..80)
@@ -271,19 +276,30 @@ pub(crate) mod tests {
         let carried: f64 = moved.water_flux.iter().zip(&w).map(|(j, wk)| j * wk).sum();
         let local: f64 = moved.water_flux.iter().zip(&w).map(|(j, wk)| (j * wk).abs()).sum();
         let rate = (moved.contour.area() - a) / 0.1;
-        println!("Σ Jw w = {carried:.5}, dA/dt = {rate:.5}, Σ|Jw w| = {local:.5}, tension {:.3}", moved.tension);
-        assert!((carried - rate).abs() < 0.02 * local, "Σ Jw w = {carried} against dA/dt = {rate} (Σ|Jw w| {local})");
+        println!(
+            "Σ Jw w = {carried:.5}, dA/dt = {rate:.5}, Σ|Jw w| = {local:.5}, tension {:.3}",
+            moved.tension
+        );
+        assert!(
+            (carried - rate).abs() < 0.02 * local,
+            "Σ Jw w = {carried} against dA/dt = {rate} (Σ|Jw w| {local})"
+        );
     }
 
     #[test]
     fn under_the_water_law_the_area_grows_by_lp_times_the_pressure_integral() {
         let c = Contour::circle(0.0, 0.0, 1.75, 0.25);
         let (a, l) = (c.area(), c.length());
-        let m = Mechanics { area_law: AreaLaw::Water, surface_tension: 0.0, bending: 0.0, ..mech() };
+        let m =
+            Mechanics { area_law: AreaLaw::Water, surface_tension: 0.0, bending: 0.0, ..mech() };
         let (p, dt) = (4.5e5, 0.1);
         let moved = advance(&c, &vec![p; c.len()], 0.0, 0.0, l, dt, &m);
         let expected = a + dt * m.hydraulic_conductivity * p * l;
-        assert!((moved.contour.area() - expected).abs() < 1e-9 * a, "{} vs {expected}", moved.contour.area());
+        assert!(
+            (moved.contour.area() - expected).abs() < 1e-9 * a,
+            "{} vs {expected}",
+            moved.contour.area()
+        );
     }
 
     /// The largest distance from a point of `a` to the polygon `b`, µm.
@@ -292,7 +308,8 @@ pub(crate) mod tests {
             b.segments()
                 .map(|((x0, y0), (x1, y1))| {
                     let (tx, ty) = (x1 - x0, y1 - y0);
-                    let s = (((px - x0) * tx + (py - y0) * ty) / (tx * tx + ty * ty)).clamp(0.0, 1.0);
+                    let s =
+                        (((px - x0) * tx + (py - y0) * ty) / (tx * tx + ty * ty)).clamp(0.0, 1.0);
                     (x0 + s * tx - px).hypot(y0 + s * ty - py)
                 })
                 .fold(f64::INFINITY, min_nan)
@@ -303,8 +320,8 @@ pub(crate) mod tests {
     /// A newborn daughter as the cut leaves it: a disc of radius 0.8 µm closed by a chord of 0.9 µm
     /// (two corners of about 70°), its length target the contour less the chord (the inherited
     /// membrane) and the default length gain. One 0.1 s step would move points by 3.7 µm. Split at
-    /// the default limit (a quarter spacing) it lands 0.001 µm from the same step split sixteen times
-    /// finer; unsplit, 0.075 µm. A step within the limit is the plain step, bit for bit.
+    /// the default limit (a quarter spacing) it lands 0.001 µm from the same step split sixteen
+    /// times finer; unsplit, 0.075 µm. A step within the limit is the plain step, bit for bit.
     #[test]
     fn a_newborns_first_step_is_split_until_points_move_a_fraction_of_a_spacing() {
         let (r, w): (f64, f64) = (0.8, 0.9);
@@ -322,12 +339,19 @@ pub(crate) mod tests {
         let osmotic = |c: &Contour| vec![4e6; c.len()];
         let targets = |_: f64| Targets { area: a, area_rate: 0.0, length: l - w };
         let step = |limit: f64| {
-            advance_limited((&c, &p), &osmotic, &targets, 0.1, &Mechanics { max_displacement: limit, ..m })
+            advance_limited(
+                (&c, &p),
+                &osmotic,
+                &targets,
+                0.1,
+                &Mechanics { max_displacement: limit, ..m },
+            )
         };
         let plain = step(f64::INFINITY);
         let reach = plain.water_flux.iter().fold(0.0f64, |x, v| max_nan(x, v.abs())) * 0.1;
         let (split, fine) = (step(0.25 * 0.25), step(0.25 * 0.25 / 16.0));
-        let (off_split, off_plain) = (distance(&split.contour, &fine.contour), distance(&plain.contour, &fine.contour));
+        let (off_split, off_plain) =
+            (distance(&split.contour, &fine.contour), distance(&plain.contour, &fine.contour));
         println!("reach {reach:.3} µm; off the fine step: split {off_split:.4} µm, unsplit {off_plain:.3} µm");
         assert!(reach > 4.0 * 0.25, "the unsplit step moves points by {reach} µm");
         assert!(split.flux_at.is_some() && plain.flux_at.is_none());
@@ -337,8 +361,13 @@ pub(crate) mod tests {
         let (ca, cl) = (circle.area(), circle.length());
         let still = |_: f64| Targets { area: ca, area_rate: 1e-3 * ca, length: cl };
         let q = vec![2.4e6; circle.len()];
-        let within =
-            advance_limited((&circle, &q), &osmotic, &still, 0.1, &Mechanics { max_displacement: 0.0625, ..m });
+        let within = advance_limited(
+            (&circle, &q),
+            &osmotic,
+            &still,
+            0.1,
+            &Mechanics { max_displacement: 0.0625, ..m },
+        );
         assert_eq!(within, advance(&circle, &q, ca, 1e-3 * ca, cl, 0.1, &m));
     }
 }

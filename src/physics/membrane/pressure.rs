@@ -21,10 +21,16 @@ pub fn mechanical_pressure(kappa: &[f64], ds: f64, m: &Mechanics) -> Vec<f64> {
 }
 
 /// Total pressure (osmotic plus mechanical) at the points of a uniformly sampled contour, smoothed
-/// along it, Pa. Points where the osmotic pressure could not be sampled take the mean of the others.
+/// along it, Pa. Points where the osmotic pressure could not be sampled take the mean of the
+/// others.
 pub fn total_pressure(contour: &Contour, p_osm: &[f64], m: &Mechanics) -> Vec<f64> {
     let seg = contour.segment_lengths();
-    pressure_from(p_osm, &curvature_with(contour, &seg), seg.iter().sum::<f64>() / contour.len() as f64, m)
+    pressure_from(
+        p_osm,
+        &curvature_with(contour, &seg),
+        seg.iter().sum::<f64>() / contour.len() as f64,
+        m,
+    )
 }
 
 /// [`total_pressure`] from the curvature `kappa` at the points and their spacing `ds`.
@@ -53,10 +59,20 @@ mod tests {
         let p = mechanical_pressure(&curvature(&c), c.length() / c.len() as f64, &m);
         let c0 = m.spontaneous_curvature;
         let expected = -m.surface_tension / r + m.bending * 0.5 / r * (1.0 / (r * r) - c0 * c0);
-        assert!(p.iter().all(|&v| (v - expected).abs() < 1e-9 * expected.abs()), "{} vs {expected}", p[0]);
+        assert!(
+            p.iter().all(|&v| (v - expected).abs() < 1e-9 * expected.abs()),
+            "{} vs {expected}",
+            p[0]
+        );
         let bend_only = Mechanics { surface_tension: 0.0, ..m };
-        assert!(mechanical_pressure(&curvature(&c), 0.25, &bend_only)[0] > 0.0, "r < r0: bending favours growth");
+        assert!(
+            mechanical_pressure(&curvature(&c), 0.25, &bend_only)[0] > 0.0,
+            "r < r0: bending favours growth"
+        );
         let at_r0 = Contour::circle(0.0, 0.0, 6.0, 0.25);
-        assert!(mechanical_pressure(&curvature(&at_r0), 0.25, &bend_only)[0].abs() < 1e-12, "no bending stress at r0");
+        assert!(
+            mechanical_pressure(&curvature(&at_r0), 0.25, &bend_only)[0].abs() < 1e-12,
+            "no bending stress at r0"
+        );
     }
 }

@@ -1,10 +1,10 @@
 //! Tangential redistribution of the characteristic points (after Hou, Lowengrub and Shelley 1994;
 //! Mikula and Ševčovič 2001): after each membrane step the points are moved along the curve, each
 //! on its osculating circle, to equal spacing in arclength. Tangential moves do not change the
-//! curve, so, unlike resampling by linear interpolation after every step (whose chords cut
-//! corners; measured, it removed division as the membrane step shrank), the redistribution's effect on the shape is
-//! proportional to how far the points move, which is what one step unsettles: it vanishes as the
-//! membrane step shrinks.
+//! curve, so, unlike resampling by linear interpolation after every step (whose chords cut corners;
+//! measured, it removed division as the membrane step shrank), the redistribution's effect on the
+//! shape is proportional to how far the points move, which is what one step unsettles: it vanishes
+//! as the membrane step shrinks.
 //!
 //! Segment k (from point k to k + 1) has length s_k; the shifts a_k along the curve make every
 //! segment the mean length L/N to first order: a_{k+1} − a_k = L/N − s_k, with a of zero mean (no
@@ -112,7 +112,8 @@ mod tests {
         let mut c = Contour::polygon(&pts);
         let spread = |c: &Contour| {
             let seg = c.segment_lengths();
-            seg.iter().cloned().fold(0.0, max_nan) / seg.iter().cloned().fold(f64::INFINITY, min_nan)
+            seg.iter().cloned().fold(0.0, max_nan)
+                / seg.iter().cloned().fold(f64::INFINITY, min_nan)
         };
         let before = spread(&c);
         for _ in 0..5 {

@@ -1,5 +1,5 @@
-//! The implicit part of the membrane step (docs/model.md §4): tension and a small numerical bending,
-//! x_t = T x_ss − ν x_ssss, integrated by one backward-Euler step in Fourier space.
+//! The implicit part of the membrane step (docs/model.md §4): tension and a small numerical
+//! bending, x_t = T x_ss − ν x_ssss, integrated by one backward-Euler step in Fourier space.
 
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -37,7 +37,8 @@ fn plans(n: usize) -> Plans {
 /// Implicit step of x_t = T x_ss − ν x_ssss on a uniformly sampled closed curve of length `l`.
 pub fn implicit_smoothing(c: &Contour, l: f64, tension: f64, nu: f64, dt: f64) -> Contour {
     let n = c.len();
-    let mut z: Vec<Complex<f64>> = c.x.iter().zip(&c.y).map(|(&x, &y)| Complex::new(x, y)).collect();
+    let mut z: Vec<Complex<f64>> =
+        c.x.iter().zip(&c.y).map(|(&x, &y)| Complex::new(x, y)).collect();
     let (forward, inverse) = plans(n);
     forward.process(&mut z);
     for (m, zm) in z.iter_mut().enumerate() {
@@ -88,10 +89,12 @@ mod tests {
     #[test]
     fn the_step_does_not_depend_on_the_lengths_the_thread_planned_before() {
         let lengths = 16..600;
-        let warm: Vec<Contour> = std::thread::spawn(move || lengths.map(smoothed).collect()).join().unwrap();
+        let warm: Vec<Contour> =
+            std::thread::spawn(move || lengths.map(smoothed).collect()).join().unwrap();
         for (n, w) in (16..600).zip(warm) {
             let fresh = std::thread::spawn(move || smoothed(n)).join().unwrap();
-            let bits = |c: &Contour| c.x.iter().chain(&c.y).map(|v| v.to_bits()).collect::<Vec<_>>();
+            let bits =
+                |c: &Contour| c.x.iter().chain(&c.y).map(|v| v.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&w), bits(&fresh), "{n} points");
         }
     }

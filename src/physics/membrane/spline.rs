@@ -71,7 +71,9 @@ pub fn spline_resample(c: &Contour, n: usize) -> Contour {
         let (k, k1, hk) = (seg, (seg + 1) % m, h[seg]);
         let (a, b) = ((start + hk - t) / hk, (t - start) / hk);
         let eval = |v: &[f64], dd: &[f64]| {
-            a * v[k] + b * v[k1] + ((a * a * a - a) * dd[k] + (b * b * b - b) * dd[k1]) * hk * hk / 6.0
+            a * v[k]
+                + b * v[k1]
+                + ((a * a * a - a) * dd[k] + (b * b * b - b) * dd[k1]) * hk * hk / 6.0
         };
         x.push(eval(&c.x, &mx));
         y.push(eval(&c.y, &my));
@@ -123,7 +125,10 @@ mod tests {
         let c = Contour::circle(0.3, -0.1, 1.5, 0.25);
         let out = spline_resample(&c, c.len());
         for k in 0..c.len() {
-            assert!((out.x[k] - c.x[k]).abs() < 1e-12 && (out.y[k] - c.y[k]).abs() < 1e-12, "point {k}");
+            assert!(
+                (out.x[k] - c.x[k]).abs() < 1e-12 && (out.y[k] - c.y[k]).abs() < 1e-12,
+                "point {k}"
+            );
         }
     }
 }

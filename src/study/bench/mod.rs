@@ -20,7 +20,8 @@ pub use writing::{output_throughput, OutputBench};
 /// Measured figures; keys follow docs/outputs.md.
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchReport {
-    /// Site updates per second of the fused kernel on a rigid lattice of 64×64 interior sites, one core.
+    /// Site updates per second of the fused kernel on a rigid lattice of 64×64 interior sites, one
+    /// core.
     pub rd_site_updates_per_s: f64,
     /// The same on 128×128 interior sites.
     pub rd_128_site_updates_per_s: f64,
@@ -43,8 +44,8 @@ pub struct BenchReport {
     pub population_cycles_per_min_2_threads: f64,
 }
 
-/// A rigid square of `n`×`n` interior sites with Table I chemistry near its steady state (1% noise),
-/// its membrane open to the default bath: the benchmark lattice.
+/// A rigid square of `n`×`n` interior sites with Table I chemistry near its steady state (1%
+/// noise), its membrane open to the default bath: the benchmark lattice.
 fn square_cell(n: usize) -> (Arc<Physics>, Protocell) {
     let mut scenario = Scenario::embedded_default();
     scenario.membrane.rigid = true;
@@ -132,7 +133,8 @@ pub fn cycle_throughput(scenario: &Scenario) -> CycleBench {
     let (mut updates, mut model, mut wall, mut rd_wall) = (0.0, 0.0, 0.0, 0.0);
     while model < scenario.meta.t_end_s {
         let l = *cell.lattice();
-        let (masks, ex, mut cur) = (cell.masks().clone(), cell.exchange().clone(), cell.fields().clone());
+        let (masks, ex, mut cur) =
+            (cell.masks().clone(), cell.exchange().clone(), cell.fields().clone());
         let mut next = cur.clone();
         let start = Instant::now();
         for _ in 0..block {
@@ -165,8 +167,10 @@ pub fn population_throughput(scenario: &Scenario, threads: usize) -> Result<f64,
     scenario.population.founders = 4;
     scenario.population.max_generations = 3;
     scenario.meta.t_end_s = 1200.0;
-    let dir = std::env::temp_dir().join(format!("protocell-bench-{}-{threads}", std::process::id()));
-    let opts = RunOptions { out_dir: Some(dir.clone()), threads, force: true, ..Default::default() };
+    let dir =
+        std::env::temp_dir().join(format!("protocell-bench-{}-{threads}", std::process::id()));
+    let opts =
+        RunOptions { out_dir: Some(dir.clone()), threads, force: true, ..Default::default() };
     let r = run(&scenario, &opts);
     let _ = std::fs::remove_dir_all(&dir);
     let r = r?;

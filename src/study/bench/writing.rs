@@ -1,7 +1,7 @@
 //! `protocell bench --outputs N`: the output files of a run that recorded N cells, built from its
 //! journal, timed and their peak memory measured, without simulating N cells. The default
-//! scenario's lives, run once, are copied into a journal under fresh ids, each copy of the tree later
-//! than the one before (as generations follow each other), until N lives are recorded.
+//! scenario's lives, run once, are copied into a journal under fresh ids, each copy of the tree
+//! later than the one before (as generations follow each other), until N lives are recorded.
 
 use std::path::Path;
 use std::time::Instant;
@@ -11,9 +11,9 @@ use serde::Serialize;
 use crate::cell::life::Life;
 use crate::error::Error;
 use crate::output::journal::Journal;
+use crate::output::layout::RunDir;
 use crate::output::Manifest;
 use crate::population::splitmix::mix;
-use crate::output::layout::RunDir;
 use crate::record::archive::{Archive, UnitRef};
 use crate::record::write::write_outputs;
 use crate::scenario::Scenario;
@@ -48,11 +48,13 @@ fn relabel(life: &Life, copy: u64, span_s: f64) -> Life {
         (s.cell_id, s.sample.time_s) = (id(s.cell_id), s.sample.time_s + dt);
     }
     if let Some(d) = &mut l.division {
-        (d.parent_id, d.daughter_a_id, d.daughter_b_id) = (id(d.parent_id), id(d.daughter_a_id), id(d.daughter_b_id));
+        (d.parent_id, d.daughter_a_id, d.daughter_b_id) =
+            (id(d.parent_id), id(d.daughter_a_id), id(d.daughter_b_id));
         d.time_s += dt;
     }
     for (g, c) in &mut l.snapshots {
-        (g.cell_id, g.time_ns, c.cell_id, c.time_ns) = (id(g.cell_id), g.time_ns + ns, id(c.cell_id), c.time_ns + ns);
+        (g.cell_id, g.time_ns, c.cell_id, c.time_ns) =
+            (id(g.cell_id), g.time_ns + ns, id(c.cell_id), c.time_ns + ns);
     }
     l.final_picture = None;
     l
@@ -64,7 +66,9 @@ pub fn output_throughput(recorded: usize, dir: &Path) -> Result<OutputBench, Err
     let scenario = Scenario::embedded_default();
     let opts = RunOptions { out_dir: Some(dir.join("source")), force: true, ..Default::default() };
     let source = run(&scenario, &opts)?;
-    let lives = (0..source.archive.entries().len()).map(|k| source.archive.life(k)).collect::<Result<Vec<_>, _>>()?;
+    let lives = (0..source.archive.entries().len())
+        .map(|k| source.archive.life(k))
+        .collect::<Result<Vec<_>, _>>()?;
     let out = dir.join("copies");
     let journal = Journal::open(&RunDir::new(&out).journal())?;
     for (k, life) in lives.iter().cycle().take(recorded).enumerate() {
@@ -103,7 +107,8 @@ mod memory {
         Some(kb * 1024)
     }
 
-    /// Resets the peak to the current resident memory (`/proc/self/clear_refs`, value 5) and returns it.
+    /// Resets the peak to the current resident memory (`/proc/self/clear_refs`, value 5) and
+    /// returns it.
     pub fn reset_peak() -> Option<u64> {
         std::fs::write("/proc/self/clear_refs", "5").ok()?;
         status("VmRSS:")

@@ -43,7 +43,8 @@ pub fn wilson(k: usize, n: usize) -> Interval {
     Interval { estimate: Some(p), lo: Some(lo), hi: Some(hi), n, method: Method::Wilson }
 }
 
-/// The `p`-quantile of sorted values, linear between order statistics (numpy's and polars' default).
+/// The `p`-quantile of sorted values, linear between order statistics (numpy's and polars'
+/// default).
 pub fn quantile(sorted: &[f64], p: f64) -> Option<f64> {
     let last = sorted.len().checked_sub(1)?;
     let h = last as f64 * p;
@@ -59,7 +60,8 @@ pub fn draws(trees: usize, resamples: usize, seed: u64) -> Vec<Vec<usize>> {
 }
 
 /// The percentile interval from the bootstrap values of one statistic (non-finite draws, where the
-/// statistic is undefined on a resample, are left out). None with fewer than two trees or no values.
+/// statistic is undefined on a resample, are left out). None with fewer than two trees or no
+/// values.
 pub fn percentile(estimate: Option<f64>, n: usize, mut values: Vec<f64>, trees: usize) -> Interval {
     values.retain(|v| v.is_finite());
     values.sort_by(f64::total_cmp);
@@ -76,7 +78,10 @@ mod tests {
     fn wilson_matches_a_hand_computation() {
         // 8 of 10: centre (0.8 + 0.19207)/1.38415 = 0.71674, half 1.41599·√0.025604 = 0.22658.
         let i = wilson(8, 10);
-        assert!((i.lo.unwrap() - 0.4902).abs() < 1e-4 && (i.hi.unwrap() - 0.9433).abs() < 1e-4, "{i:?}");
+        assert!(
+            (i.lo.unwrap() - 0.4902).abs() < 1e-4 && (i.hi.unwrap() - 0.9433).abs() < 1e-4,
+            "{i:?}"
+        );
         let all = wilson(10, 10);
         assert_eq!((all.hi, wilson(0, 10).lo), (Some(1.0), Some(0.0)));
         assert!((all.lo.unwrap() - 0.7225).abs() < 1e-4);

@@ -1,16 +1,18 @@
-//! The run-wide lineage statistics, as pure functions of a set of founder trees (so that a bootstrap
-//! can recompute them on resampled trees). Definitions follow the mother-machine literature:
+//! The run-wide lineage statistics, as pure functions of a set of founder trees (so that a
+//! bootstrap can recompute them on resampled trees). Definitions follow the mother-machine
+//! literature:
 //!
-//! - a *cycle* is a cell of generation ≥ `from` that divided; τ = division − birth time, S_b and S_d
-//!   the areas at birth and at the cut, Δ = S_d − S_b, λ = ln(S_d/S_b)/τ (Taheri-Araghi et al. 2015);
+//! - a *cycle* is a cell of generation ≥ `from` that divided; τ = division − birth time, S_b and
+//!   S_d the areas at birth and at the cut, Δ = S_d − S_b, λ = ln(S_d/S_b)/τ (Taheri-Araghi et
+//!   al. 2015);
 //! - α = 1 − d ln S_d / d ln S_b: 0 timer, ½ adder, 1 sizer (Amir 2014);
-//! - kin correlations are Pearson correlations over pairs of cycles; sister and cousin pairs enter in
-//!   both orders (Hashimoto et al. 2016);
+//! - kin correlations are Pearson correlations over pairs of cycles; sister and cousin pairs enter
+//!   in both orders (Hashimoto et al. 2016);
 //! - the offspring of a cycle are its daughters that divided in turn (counted when both daughters'
 //!   cycles ended); the Galton-Watson extinction probability is the smallest root of
 //!   q = p0 + p1 q + p2 q²;
-//! - the Euler-Lotka rate Λ solves 2 Σ e^(−Λτ_i) / N_ended = 1 over the divided cycles among all ended
-//!   ones (a defective cycle-time density; Powell 1956, Lin and Amir 2017).
+//! - the Euler-Lotka rate Λ solves 2 Σ e^(−Λτ_i) / N_ended = 1 over the divided cycles among all
+//!   ended ones (a defective cycle-time density; Powell 1956, Lin and Amir 2017).
 
 use super::moments::{mean, median, pearson, sd, slope};
 use super::trees::{Cell, Morphogen, Tree};
@@ -33,7 +35,8 @@ pub struct Count {
 }
 
 /// The fates a cycle can end in, in report order.
-pub const ENDED: [Fate; 5] = [Fate::Divided, Fate::Ruptured, Fate::Stalled, Fate::Extinct, Fate::Quarantined];
+pub const ENDED: [Fate; 5] =
+    [Fate::Divided, Fate::Ruptured, Fate::Stalled, Fate::Extinct, Fate::Quarantined];
 
 fn cells<'a>(trees: &'a [&'a Tree]) -> impl Iterator<Item = (&'a Tree, &'a Cell)> + 'a {
     trees.iter().flat_map(|t| t.cells.iter().map(move |c| (*t, c)))
@@ -70,11 +73,19 @@ pub fn counts(trees: &[&Tree], from: u32) -> Vec<Count> {
         .filter_map(|(_, c)| c.fate.is_ended().then_some((c.fate, c)))
         .collect();
     for f in ENDED {
-        push(&format!("fates.{}", f.name()), ended.iter().filter(|(e, _)| *e == f).count(), ended.len());
+        push(
+            &format!("fates.{}", f.name()),
+            ended.iter().filter(|(e, _)| *e == f).count(),
+            ended.len(),
+        );
     }
     let offspring = offspring(trees, from);
     for k in 0..3 {
-        push(&format!("branching.p{k}"), offspring.iter().filter(|&&o| o == k).count(), offspring.len());
+        push(
+            &format!("branching.p{k}"),
+            offspring.iter().filter(|&&o| o == k).count(),
+            offspring.len(),
+        );
     }
     let segregated: Vec<bool> =
         cells(trees).filter(|(_, c)| is_cycle(c, from)).filter_map(|(_, c)| c.segregated).collect();
@@ -85,8 +96,13 @@ pub fn counts(trees: &[&Tree], from: u32) -> Vec<Count> {
         .collect();
     push("morphogen.alternated", alternated.iter().filter(|&&a| a).count(), alternated.len());
     for (name, m) in BIRTH_DOMINANCE {
-        let of: Vec<Fate> = ended.iter().filter(|(_, c)| c.dominant == m).map(|(f, _)| *f).collect();
-        push(&format!("morphogen.reliability.{name}"), of.iter().filter(|&&f| f == Fate::Divided).count(), of.len());
+        let of: Vec<Fate> =
+            ended.iter().filter(|(_, c)| c.dominant == m).map(|(f, _)| *f).collect();
+        push(
+            &format!("morphogen.reliability.{name}"),
+            of.iter().filter(|&&f| f == Fate::Divided).count(),
+            of.len(),
+        );
     }
     out
 }
@@ -120,7 +136,8 @@ pub fn euler_lotka(cycles: &[f64], ended: usize) -> Option<f64> {
     }
     let g = |l: f64| 2.0 * cycles.iter().map(|t| (-l * t).exp()).sum::<f64>() / ended as f64 - 1.0;
     let r = cycles.len() as f64 / ended as f64;
-    let (mut lo, mut hi) = if g(0.0) >= 0.0 { (0.0, 2f64.ln() / tmin) } else { ((2.0 * r).ln() / tmin, 0.0) };
+    let (mut lo, mut hi) =
+        if g(0.0) >= 0.0 { (0.0, 2f64.ln() / tmin) } else { ((2.0 * r).ln() / tmin, 0.0) };
     for _ in 0..200 {
         let mid = 0.5 * (lo + hi);
         if g(mid) > 0.0 {
@@ -135,10 +152,10 @@ pub fn euler_lotka(cycles: &[f64], ended: usize) -> Option<f64> {
 /// Points of the window over which the number of cells is fitted.
 const GROWTH_POINTS: usize = 101;
 
-/// The observed exponential growth rate of the number of cells: least-squares slope of ln N(t) at the
-/// midpoints of 101 equal intervals from the first division to the first birth of an unfollowed cell
-/// (or the end of the run). Only for populations in which every daughter is followed (no sampled-out cells),
-/// over at least one mean cycle.
+/// The observed exponential growth rate of the number of cells: least-squares slope of ln N(t) at
+/// the midpoints of 101 equal intervals from the first division to the first birth of an unfollowed
+/// cell (or the end of the run). Only for populations in which every daughter is followed (no
+/// sampled-out cells), over at least one mean cycle.
 pub fn observed_growth(trees: &[&Tree]) -> Option<f64> {
     if cells(trees).any(|(_, c)| c.fate == Fate::SampledOut) {
         return None;
@@ -157,8 +174,9 @@ pub fn observed_growth(trees: &[&Tree]) -> Option<f64> {
     if span.is_nan() || span < tau {
         return None;
     }
-    let times: Vec<f64> =
-        (0..GROWTH_POINTS).map(|k| t_a + (t_b - t_a) * (k as f64 + 0.5) / GROWTH_POINTS as f64).collect();
+    let times: Vec<f64> = (0..GROWTH_POINTS)
+        .map(|k| t_a + (t_b - t_a) * (k as f64 + 0.5) / GROWTH_POINTS as f64)
+        .collect();
     let mut log_n = Vec::with_capacity(GROWTH_POINTS);
     for &t in &times {
         let n = cells(trees).filter(|(_, c)| c.birth_s <= t && t < c.end_s).count();
@@ -168,7 +186,10 @@ pub fn observed_growth(trees: &[&Tree]) -> Option<f64> {
 }
 
 /// Pairs of cycles by kinship, as (first, second) with sisters and cousins in both orders.
-fn kin_pairs<'a>(trees: &'a [&'a Tree], from: u32) -> [(&'static str, Vec<(&'a Cell, &'a Cell)>); 3] {
+fn kin_pairs<'a>(
+    trees: &'a [&'a Tree],
+    from: u32,
+) -> [(&'static str, Vec<(&'a Cell, &'a Cell)>); 3] {
     let mut mother = Vec::new();
     let mut sister = Vec::new();
     let mut cousin = Vec::new();
@@ -199,7 +220,9 @@ pub fn values(trees: &[&Tree], from: u32) -> Vec<Value> {
     let mut out = Vec::new();
     let mut push = |key: String, value: Option<f64>, n: usize| out.push(Value { key, value, n });
     let cycles: Vec<&Cell> = cells(trees).map(|(_, c)| c).filter(|c| is_cycle(c, from)).collect();
-    let trait_of = |f: fn(&Cell) -> Option<f64>, of: &[&Cell]| -> Vec<f64> { of.iter().filter_map(|c| f(c)).collect() };
+    let trait_of = |f: fn(&Cell) -> Option<f64>, of: &[&Cell]| -> Vec<f64> {
+        of.iter().filter_map(|c| f(c)).collect()
+    };
     for (name, f) in TRAITS {
         let x = trait_of(f, &cycles);
         let (m, s) = (mean(&x), sd(&x));
@@ -223,23 +246,32 @@ pub fn values(trees: &[&Tree], from: u32) -> Vec<Value> {
 
     for (kin, pairs) in kin_pairs(trees, from) {
         for (name, f) in [("cycle_time_s", TRAITS[0].1), ("birth_area_um2", TRAITS[1].1)] {
-            let (x, y): (Vec<f64>, Vec<f64>) = pairs.iter().filter_map(|(a, b)| Some((f(a)?, f(b)?))).unzip();
+            let (x, y): (Vec<f64>, Vec<f64>) =
+                pairs.iter().filter_map(|(a, b)| Some((f(a)?, f(b)?))).unzip();
             let distinct = if kin == "mother_daughter" { x.len() } else { x.len() / 2 };
             push(format!("kin.{kin}.{name}"), pearson(&x, &y), distinct);
         }
     }
 
     let offspring = offspring(trees, from);
-    let p = |k: usize| offspring.iter().filter(|&&o| o == k).count() as f64 / offspring.len() as f64;
+    let p =
+        |k: usize| offspring.iter().filter(|&&o| o == k).count() as f64 / offspring.len() as f64;
     let q = (!offspring.is_empty()).then(|| extinction_probability([p(0), p(1), p(2)]));
     push("branching.extinction_probability".into(), q, offspring.len());
 
     let ended = cells(trees).filter(|(_, c)| c.generation >= from && c.fate.is_ended()).count();
-    push("growth.euler_lotka_per_s".into(), (ended > 0).then(|| euler_lotka(&tau, ended)).flatten(), ended);
+    push(
+        "growth.euler_lotka_per_s".into(),
+        (ended > 0).then(|| euler_lotka(&tau, ended)).flatten(),
+        ended,
+    );
     push("growth.observed_per_s".into(), observed_growth(trees), cells(trees).count());
 
     let by = |m: Option<Morphogen>| -> Vec<f64> {
-        trait_of(Cell::cycle_s, &cycles.iter().copied().filter(|c| c.dominant == m).collect::<Vec<_>>())
+        trait_of(
+            Cell::cycle_s,
+            &cycles.iter().copied().filter(|c| c.dominant == m).collect::<Vec<_>>(),
+        )
     };
     for (name, m) in BIRTH_DOMINANCE {
         let t = by(m);

@@ -1,14 +1,15 @@
 //! `protocell stats`: lineage statistics with their uncertainty, from a run's Parquet tables (read
 //! with polars) or any tables with the same columns.
 //!
-//! Per generation: cells, fates, reliability (divided / ended, Wilson interval), cycle time, daughter
-//! size balance and lineage survival. Over the cycles of generation ≥ `from_generation` (default 1:
-//! a founder's first cycle starts from the scenario's initial state, not from a division): fates,
-//! trait summaries, size control, kin correlations, the branching process, Euler-Lotka growth,
-//! morphogen inheritance ([`measures`]), Kaplan-Meier time to failure and lineage extinction by
-//! generation ([`survival`]). Proportions carry Wilson intervals; every other figure a percentile
-//! interval from a seeded bootstrap that resamples whole founder trees, since cells of one tree are
-//! not independent. Cells alive at the end are censored, never counted as failures.
+//! Per generation: cells, fates, reliability (divided / ended, Wilson interval), cycle time,
+//! daughter size balance and lineage survival. Over the cycles of generation ≥ `from_generation`
+//! (default 1: a founder's first cycle starts from the scenario's initial state, not from a
+//! division): fates, trait summaries, size control, kin correlations, the branching process,
+//! Euler-Lotka growth, morphogen inheritance ([`measures`]), Kaplan-Meier time to failure and
+//! lineage extinction by generation ([`survival`]). Proportions carry Wilson intervals; every other
+//! figure a percentile interval from a seeded bootstrap that resamples whole founder trees, since
+//! cells of one tree are not independent. Cells alive at the end are censored, never counted as
+//! failures.
 
 pub mod interval;
 pub mod measures;
@@ -65,7 +66,12 @@ impl FateCounts {
     fn slot(&mut self, f: Fate) -> Option<&mut usize> {
         let FateCounts { divided, ruptured, stalled, extinct, quarantined, alive } = self;
         let i = Fate::SIMULATED.iter().position(|&s| s == f)?;
-        Some([divided, ruptured, stalled, extinct, quarantined, alive].into_iter().nth(i).expect("six counters"))
+        Some(
+            [divided, ruptured, stalled, extinct, quarantined, alive]
+                .into_iter()
+                .nth(i)
+                .expect("six counters"),
+        )
     }
 
     fn add(&mut self, f: Fate) {
@@ -143,7 +149,8 @@ fn nested<S: Serializer>(m: &BTreeMap<String, Interval>, s: S) -> Result<S::Ok, 
 
 pub(crate) fn read(dir: &Path, name: &str) -> Result<DataFrame, Error> {
     let path = dir.join(name);
-    let file = std::fs::File::open(&path).map_err(|e| Error::Path { path: path.clone(), reason: e.to_string() })?;
+    let file = std::fs::File::open(&path)
+        .map_err(|e| Error::Path { path: path.clone(), reason: e.to_string() })?;
     ParquetReader::new(file)
         .finish()
         .map_err(|e| Error::Path { path, reason: format!("not a readable Parquet file: {e}") })
@@ -160,7 +167,11 @@ pub fn compute(dir: &Path, options: Options) -> Result<Stats, Error> {
 }
 
 /// The statistics of `cells` and `divisions` tables (a `replicate` column separates runs).
-pub fn from_tables(cells: &DataFrame, divisions: &DataFrame, options: Options) -> Result<Stats, Error> {
+pub fn from_tables(
+    cells: &DataFrame,
+    divisions: &DataFrame,
+    options: Options,
+) -> Result<Stats, Error> {
     let trees = trees::build(cells, divisions)?;
     Ok(of_trees(&trees, divisions.height(), options))
 }
@@ -183,7 +194,11 @@ pub fn of_trees(trees: &[Tree], divisions: usize, options: Options) -> Stats {
     }
     let p = |k: usize| measures[&format!("branching.p{k}")].estimate;
     let offspring = p(0).zip(p(1)).zip(p(2)).map(|((a, b), c)| [a, b, c]);
-    let censored = all.iter().flat_map(|t| &t.cells).filter(|c| c.generation >= from && c.fate == Fate::Alive).count();
+    let censored = all
+        .iter()
+        .flat_map(|t| &t.cells)
+        .filter(|c| c.generation >= from && c.fate == Fate::Alive)
+        .count();
     Stats {
         founders: trees.len(),
         divisions,
@@ -208,7 +223,9 @@ fn kin_pattern(m: &BTreeMap<String, Interval>) -> String {
                 if separate { "intervals separate" } else { "intervals overlap" }
             )
         }
-        (Some(a), Some(b)) => format!("sister τ correlation {b:.2} not above mother-daughter {a:.2}"),
+        (Some(a), Some(b)) => {
+            format!("sister τ correlation {b:.2} not above mother-daughter {a:.2}")
+        }
         _ => "too few pairs".to_owned(),
     }
 }
@@ -226,9 +243,11 @@ fn per_generation(trees: &[&Tree]) -> Vec<GenerationStats> {
             }
             let ended: usize = ENDED.iter().map(|&f| fates.get(f)).sum();
             let tau: Vec<f64> = of().filter_map(|c| c.cycle_s()).collect();
-            let balance: Vec<f64> = of().filter_map(|c| c.smaller_fraction).map(|f| f / (1.0 - f)).collect();
-            let surviving =
-                trees.iter().filter(|t| t.cells.iter().any(|c| c.generation == g && c.fate == Fate::Divided));
+            let balance: Vec<f64> =
+                of().filter_map(|c| c.smaller_fraction).map(|f| f / (1.0 - f)).collect();
+            let surviving = trees
+                .iter()
+                .filter(|t| t.cells.iter().any(|c| c.generation == g && c.fate == Fate::Divided));
             GenerationStats {
                 generation: g,
                 cells: of().filter(|c| c.fate.is_simulated()).count(),
@@ -247,16 +266,21 @@ impl Stats {
     /// Tidy tables for `--parquet`: measures, generations, survival and extinction.
     pub fn frames(&self) -> PolarsResult<Vec<(&'static str, DataFrame)>> {
         let interval_columns = |prefix: &str, v: Vec<&Interval>| {
-            let name = |s: &str| if prefix.is_empty() { s.to_owned() } else { format!("{prefix}_{s}") };
+            let name =
+                |s: &str| if prefix.is_empty() { s.to_owned() } else { format!("{prefix}_{s}") };
             vec![
-                Column::new(name("estimate").into(), v.iter().map(|i| i.estimate).collect::<Vec<_>>()),
+                Column::new(
+                    name("estimate").into(),
+                    v.iter().map(|i| i.estimate).collect::<Vec<_>>(),
+                ),
                 Column::new(name("lo").into(), v.iter().map(|i| i.lo).collect::<Vec<_>>()),
                 Column::new(name("hi").into(), v.iter().map(|i| i.hi).collect::<Vec<_>>()),
                 Column::new(name("n").into(), v.iter().map(|i| i.n as u64).collect::<Vec<_>>()),
             ]
         };
         let m: Vec<(&String, &Interval)> = self.measures.iter().collect();
-        let mut cols = vec![Column::new("key".into(), m.iter().map(|(k, _)| k.as_str()).collect::<Vec<_>>())];
+        let mut cols =
+            vec![Column::new("key".into(), m.iter().map(|(k, _)| k.as_str()).collect::<Vec<_>>())];
         cols.extend(interval_columns("", m.iter().map(|(_, i)| *i).collect()));
         cols.push(Column::new(
             "method".into(),
@@ -276,39 +300,67 @@ impl Stats {
             Column::new("cells".into(), g.iter().map(|r| r.cells as u64).collect::<Vec<_>>()),
         ];
         for f in ENDED.iter().chain([&Fate::Alive]) {
-            cols.push(Column::new(f.name().into(), g.iter().map(|r| r.fates.get(*f) as u64).collect::<Vec<_>>()));
+            cols.push(Column::new(
+                f.name().into(),
+                g.iter().map(|r| r.fates.get(*f) as u64).collect::<Vec<_>>(),
+            ));
         }
         cols.extend(interval_columns("reliability", g.iter().map(|r| &r.reliability).collect()));
         cols.extend([
-            Column::new("cycle_mean_s".into(), g.iter().map(|r| r.cycle_mean_s).collect::<Vec<_>>()),
+            Column::new(
+                "cycle_mean_s".into(),
+                g.iter().map(|r| r.cycle_mean_s).collect::<Vec<_>>(),
+            ),
             Column::new("cycle_std_s".into(), g.iter().map(|r| r.cycle_std_s).collect::<Vec<_>>()),
-            Column::new("size_balance".into(), g.iter().map(|r| r.size_balance).collect::<Vec<_>>()),
-            Column::new("lineage_survival".into(), g.iter().map(|r| r.lineage_survival).collect::<Vec<_>>()),
+            Column::new(
+                "size_balance".into(),
+                g.iter().map(|r| r.size_balance).collect::<Vec<_>>(),
+            ),
+            Column::new(
+                "lineage_survival".into(),
+                g.iter().map(|r| r.lineage_survival).collect::<Vec<_>>(),
+            ),
         ]);
         let generations = DataFrame::new(g.len(), cols)?;
 
-        let steps: Vec<(&str, &survival::Step)> =
-            self.survival.iter().flat_map(|c| c.steps.iter().map(move |s| (c.failure.as_str(), s))).collect();
+        let steps: Vec<(&str, &survival::Step)> = self
+            .survival
+            .iter()
+            .flat_map(|c| c.steps.iter().map(move |s| (c.failure.as_str(), s)))
+            .collect();
         let survival = DataFrame::new(
             steps.len(),
             vec![
                 Column::new("failure".into(), steps.iter().map(|s| s.0).collect::<Vec<_>>()),
                 Column::new("age_s".into(), steps.iter().map(|s| s.1.age_s).collect::<Vec<_>>()),
-                Column::new("at_risk".into(), steps.iter().map(|s| s.1.at_risk as u64).collect::<Vec<_>>()),
-                Column::new("failures".into(), steps.iter().map(|s| s.1.failures as u64).collect::<Vec<_>>()),
-                Column::new("survival".into(), steps.iter().map(|s| s.1.survival).collect::<Vec<_>>()),
+                Column::new(
+                    "at_risk".into(),
+                    steps.iter().map(|s| s.1.at_risk as u64).collect::<Vec<_>>(),
+                ),
+                Column::new(
+                    "failures".into(),
+                    steps.iter().map(|s| s.1.failures as u64).collect::<Vec<_>>(),
+                ),
+                Column::new(
+                    "survival".into(),
+                    steps.iter().map(|s| s.1.survival).collect::<Vec<_>>(),
+                ),
                 Column::new("lo".into(), steps.iter().map(|s| s.1.lo).collect::<Vec<_>>()),
                 Column::new("hi".into(), steps.iter().map(|s| s.1.hi).collect::<Vec<_>>()),
             ],
         )?;
 
         let e = &self.extinction;
-        let missing = Interval { estimate: None, lo: None, hi: None, n: 0, method: interval::Method::Wilson };
+        let missing =
+            Interval { estimate: None, lo: None, hi: None, n: 0, method: interval::Method::Wilson };
         let mut cols = vec![
             Column::new("generation".into(), e.iter().map(|r| r.generation).collect::<Vec<_>>()),
             Column::new("predicted".into(), e.iter().map(|r| r.predicted).collect::<Vec<_>>()),
         ];
-        cols.extend(interval_columns("observed", e.iter().map(|r| r.observed.as_ref().unwrap_or(&missing)).collect()));
+        cols.extend(interval_columns(
+            "observed",
+            e.iter().map(|r| r.observed.as_ref().unwrap_or(&missing)).collect(),
+        ));
         let extinction = DataFrame::new(e.len(), cols)?;
         Ok(vec![
             ("stats_measures.parquet", measures),

@@ -15,7 +15,9 @@ fn num(x: Option<f64>) -> String {
 /// "estimate [lo, hi]".
 fn ci(i: &Interval) -> String {
     match (i.lo, i.hi) {
-        (Some(lo), Some(hi)) => format!("{} [{}, {}]", num(i.estimate), significant(lo), significant(hi)),
+        (Some(lo), Some(hi)) => {
+            format!("{} [{}, {}]", num(i.estimate), significant(lo), significant(hi))
+        }
         _ => num(i.estimate),
     }
 }
@@ -67,14 +69,22 @@ impl Stats {
         }
 
         let ended = self.m("fates.divided").n;
-        let _ = writeln!(s, "\nFates of {ended} ended cycles ({} cells alive at the end, censored)", self.censored);
+        let _ = writeln!(
+            s,
+            "\nFates of {ended} ended cycles ({} cells alive at the end, censored)",
+            self.censored
+        );
         for f in ENDED {
             let i = self.m(&format!("fates.{}", f.name()));
             let k = i.estimate.map_or(0.0, |p| p * i.n as f64).round();
             let _ = writeln!(s, "  {:<12} {:>5}  {}", f.name(), k, ci(i));
         }
 
-        let _ = writeln!(s, "\nTraits of {} cycles: mean, sd, CV, median [95%]", self.m("traits.cycle_time_s.mean").n);
+        let _ = writeln!(
+            s,
+            "\nTraits of {} cycles: mean, sd, CV, median [95%]",
+            self.m("traits.cycle_time_s.mean").n
+        );
         for (key, label) in [
             ("cycle_time_s", "τ (s)"),
             ("birth_area_um2", "S_b (µm²)"),
@@ -85,7 +95,8 @@ impl Stats {
         ] {
             let _ = writeln!(s, "  {label}");
             for stat in ["mean", "sd", "cv", "median"] {
-                let _ = writeln!(s, "    {stat:<7} {}", ci(self.m(&format!("traits.{key}.{stat}"))));
+                let _ =
+                    writeln!(s, "    {stat:<7} {}", ci(self.m(&format!("traits.{key}.{stat}"))));
             }
         }
 
@@ -103,9 +114,13 @@ impl Stats {
             let _ = writeln!(s, "  {label:<36} {}", ci(self.m(&format!("size_control.{key}"))));
         }
 
-        let _ = writeln!(s, "\nKin correlations (Pearson)          τ                             S_b");
+        let _ =
+            writeln!(s, "\nKin correlations (Pearson)          τ                             S_b");
         for kin in ["mother_daughter", "sisters", "cousins"] {
-            let (t, b) = (self.m(&format!("kin.{kin}.cycle_time_s")), self.m(&format!("kin.{kin}.birth_area_um2")));
+            let (t, b) = (
+                self.m(&format!("kin.{kin}.cycle_time_s")),
+                self.m(&format!("kin.{kin}.birth_area_um2")),
+            );
             let _ = writeln!(s, "  {kin:<16} {:>6} pairs  {:<29} {}", t.n, ci(t), ci(b));
         }
         let _ = writeln!(s, "  {}", self.kin_pattern);
@@ -118,8 +133,13 @@ impl Stats {
         for k in 0..3 {
             let _ = writeln!(s, "  p{k}  {}", ci(self.m(&format!("branching.p{k}"))));
         }
-        let _ = writeln!(s, "  extinction probability q  {}", ci(self.m("branching.extinction_probability")));
-        let _ = writeln!(s, "  lineages extinct by generation: observed [95%] against Galton-Watson");
+        let _ = writeln!(
+            s,
+            "  extinction probability q  {}",
+            ci(self.m("branching.extinction_probability"))
+        );
+        let _ =
+            writeln!(s, "  lineages extinct by generation: observed [95%] against Galton-Watson");
         for e in &self.extinction {
             let _ = writeln!(
                 s,
@@ -132,9 +152,13 @@ impl Stats {
 
         let _ = writeln!(s, "\nPopulation growth rate (1/s)");
         let _ = writeln!(s, "  observed, ln N(t)         {}", ci(self.m("growth.observed_per_s")));
-        let _ = writeln!(s, "  Euler-Lotka prediction    {}", ci(self.m("growth.euler_lotka_per_s")));
+        let _ =
+            writeln!(s, "  Euler-Lotka prediction    {}", ci(self.m("growth.euler_lotka_per_s")));
 
-        let _ = writeln!(s, "\nMorphogen inheritance (dominant at birth: g1 or g2 above 60% of g1 + g2, else none)");
+        let _ = writeln!(
+            s,
+            "\nMorphogen inheritance (dominant at birth: g1 or g2 above 60% of g1 + g2, else none)"
+        );
         let _ = writeln!(s, "  segregated divisions      {}", ci(self.m("morphogen.segregated")));
         let _ = writeln!(s, "  alternated from mother    {}", ci(self.m("morphogen.alternated")));
         for m in ["g1", "g2", "none", "g1_minus_g2"] {
@@ -155,15 +179,30 @@ impl Stats {
             let at = |age: f64| {
                 let step = c.steps.iter().take_while(|st| st.age_s <= age).last();
                 step.map_or("1".to_owned(), |st| {
-                    format!("{} [{}, {}]", significant(st.survival), significant(st.lo), significant(st.hi))
+                    format!(
+                        "{} [{}, {}]",
+                        significant(st.survival),
+                        significant(st.lo),
+                        significant(st.hi)
+                    )
                 })
             };
             let ages = median.map_or(String::new(), |m| {
-                format!("; S(median τ = {}) = {}, S(2 median τ) = {}", significant(m), at(m), at(2.0 * m))
+                format!(
+                    "; S(median τ = {}) = {}, S(2 median τ) = {}",
+                    significant(m),
+                    at(m),
+                    at(2.0 * m)
+                )
             });
-            let last =
-                c.steps.last().map_or(String::new(), |st| format!("; last failure at age {} s", significant(st.age_s)));
-            let _ = writeln!(s, "  {:<9} {} failures of {} cells{ages}{last}", c.failure, c.failures, c.cells);
+            let last = c.steps.last().map_or(String::new(), |st| {
+                format!("; last failure at age {} s", significant(st.age_s))
+            });
+            let _ = writeln!(
+                s,
+                "  {:<9} {} failures of {} cells{ages}{last}",
+                c.failure, c.failures, c.cells
+            );
         }
         s
     }

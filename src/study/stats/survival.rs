@@ -7,8 +7,8 @@ use super::interval::{wilson, Interval, Z95};
 use super::trees::Tree;
 use crate::cell::fate::Fate;
 
-/// The failures a survival curve can follow. Division, the end of the run and quarantine (a numerical
-/// failure, not a physical one) censor a cell's time to failure.
+/// The failures a survival curve can follow. Division, the end of the run and quarantine (a
+/// numerical failure, not a physical one) censor a cell's time to failure.
 pub const FAILURES: [Fate; 3] = [Fate::Ruptured, Fate::Stalled, Fate::Extinct];
 
 /// One step of a Kaplan-Meier curve, at an age (time since birth) where failures happened.
@@ -59,10 +59,16 @@ pub fn kaplan_meier(failure: &str, mut lives: Vec<(f64, bool)>) -> Curve {
         }
         i += same;
     }
-    Curve { failure: failure.to_owned(), cells: lives.len(), failures: lives.iter().filter(|l| l.1).count(), steps }
+    Curve {
+        failure: failure.to_owned(),
+        cells: lives.len(),
+        failures: lives.iter().filter(|l| l.1).count(),
+        steps,
+    }
 }
 
-/// Curves for any failure and for each kind that occurred, over simulated cells of generation ≥ `from`.
+/// Curves for any failure and for each kind that occurred, over simulated cells of generation ≥
+/// `from`.
 pub fn curves(trees: &[&Tree], from: u32) -> Vec<Curve> {
     let lives: Vec<(f64, Option<Fate>)> = trees
         .iter()
@@ -90,29 +96,41 @@ pub struct Extinction {
     /// Galton-Watson prediction: 1 − r0 (1 − f^(g)(0)), with r0 the founders' reliability and f the
     /// offspring generating function.
     pub predicted: Option<f64>,
-    /// Extinct founders among all, with a Wilson interval; None while some cell of generation ≤ g was
-    /// not simulated to its end (alive, sampled out or unfollowed).
+    /// Extinct founders among all, with a Wilson interval; None while some cell of generation ≤ g
+    /// was not simulated to its end (alive, sampled out or unfollowed).
     pub observed: Option<Interval>,
 }
 
 pub fn extinction(trees: &[&Tree], offspring: Option<[f64; 3]>) -> Vec<Extinction> {
     let founders: Vec<_> = trees.iter().filter_map(|t| t.cells.first()).collect();
     let ended: Vec<_> = founders.iter().filter(|c| c.fate.is_ended()).collect();
-    let r0 = (!ended.is_empty())
-        .then(|| ended.iter().filter(|c| c.fate == Fate::Divided).count() as f64 / ended.len() as f64);
+    let r0 = (!ended.is_empty()).then(|| {
+        ended.iter().filter(|c| c.fate == Fate::Divided).count() as f64 / ended.len() as f64
+    });
     let deepest = trees.iter().flat_map(|t| &t.cells).map(|c| c.generation).max().unwrap_or(0);
     let mut determined = true;
     let mut pgf_iterate = 0.0;
     (0..=deepest)
         .map(|g| {
-            determined &= trees.iter().flat_map(|t| &t.cells).filter(|c| c.generation == g).all(|c| c.fate.is_ended());
-            let predicted = r0.filter(|_| offspring.is_some()).map(|r0| 1.0 - r0 * (1.0 - pgf_iterate));
+            determined &= trees
+                .iter()
+                .flat_map(|t| &t.cells)
+                .filter(|c| c.generation == g)
+                .all(|c| c.fate.is_ended());
+            let predicted =
+                r0.filter(|_| offspring.is_some()).map(|r0| 1.0 - r0 * (1.0 - pgf_iterate));
             if let Some(p) = offspring {
                 pgf_iterate = p[0] + p[1] * pgf_iterate + p[2] * pgf_iterate * pgf_iterate;
             }
-            let extinct =
-                trees.iter().filter(|t| !t.cells.iter().any(|c| c.generation == g && c.fate == Fate::Divided)).count();
-            Extinction { generation: g, predicted, observed: determined.then(|| wilson(extinct, trees.len())) }
+            let extinct = trees
+                .iter()
+                .filter(|t| !t.cells.iter().any(|c| c.generation == g && c.fate == Fate::Divided))
+                .count();
+            Extinction {
+                generation: g,
+                predicted,
+                observed: determined.then(|| wilson(extinct, trees.len())),
+            }
         })
         .collect()
 }
@@ -123,8 +141,12 @@ mod tests {
 
     #[test]
     fn kaplan_meier_steps_by_hand() {
-        // Ages 1, 2 (censored), 3, 3, 5 (censored): S(1) = 4/5, S(3) = 4/5 · 1/3 (3 at risk, 2 fail).
-        let c = kaplan_meier("any", vec![(3.0, true), (1.0, true), (2.0, false), (3.0, true), (5.0, false)]);
+        // Ages 1, 2 (censored), 3, 3, 5 (censored): S(1) = 4/5, S(3) = 4/5 · 1/3 (3 at risk, 2
+        // fail).
+        let c = kaplan_meier(
+            "any",
+            vec![(3.0, true), (1.0, true), (2.0, false), (3.0, true), (5.0, false)],
+        );
         assert_eq!(c.steps.len(), 2);
         assert_eq!((c.steps[0].at_risk, c.steps[0].failures), (5, 1));
         assert!((c.steps[0].survival - 0.8).abs() < 1e-15);

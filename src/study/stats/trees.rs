@@ -29,8 +29,8 @@ pub struct Cell {
     pub dominant: Option<Morphogen>,
     /// For a divided cell: the smaller daughter's share of the area at the cut.
     pub smaller_fraction: Option<f64>,
-    /// For a divided cell: whether its daughters are each dominated by a morphogen, and by different
-    /// ones.
+    /// For a divided cell: whether its daughters are each dominated by a morphogen, and by
+    /// different ones.
     pub segregated: Option<bool>,
 }
 
@@ -83,8 +83,13 @@ fn bad(reason: String) -> Error {
 /// (replicate, founder id), cells within a tree in order of (generation, id), parents first.
 pub fn build(cells: &DataFrame, divisions: &DataFrame) -> Result<Vec<Tree>, Error> {
     let n = cells.height();
-    let replicate = if cells.column("replicate").is_ok() { ints(cells, "replicate")? } else { vec![Some(0); n] };
-    let (ids, parents, founders) = (ints(cells, "cell_id")?, ints(cells, "parent_id")?, ints(cells, "founder_id")?);
+    let replicate = if cells.column("replicate").is_ok() {
+        ints(cells, "replicate")?
+    } else {
+        vec![Some(0); n]
+    };
+    let (ids, parents, founders) =
+        (ints(cells, "cell_id")?, ints(cells, "parent_id")?, ints(cells, "founder_id")?);
     let generation = ints(cells, "generation")?;
     let (birth, end) = (floats(cells, "birth_time_s")?, floats(cells, "end_time_s")?);
     let (area_birth, area_end) = (floats(cells, "area_birth_um2")?, floats(cells, "area_end_um2")?);
@@ -112,7 +117,11 @@ pub fn build(cells: &DataFrame, divisions: &DataFrame) -> Result<Vec<Tree>, Erro
                 index
                     .get(&(replicate[r], p))
                     .filter(|(pt, _)| *pt == t)
-                    .ok_or_else(|| bad(format!("cell {id}: parent {p} is not an earlier cell of its founder's tree")))?
+                    .ok_or_else(|| {
+                        bad(format!(
+                            "cell {id}: parent {p} is not an earlier cell of its founder's tree"
+                        ))
+                    })?
                     .1,
             ),
         };
@@ -138,13 +147,19 @@ pub fn build(cells: &DataFrame, divisions: &DataFrame) -> Result<Vec<Tree>, Erro
     }
 
     let m = divisions.height();
-    let d_replicate =
-        if divisions.column("replicate").is_ok() { ints(divisions, "replicate")? } else { vec![Some(0); m] };
-    let (d_parent, fraction) = (ints(divisions, "parent_id")?, floats(divisions, "area_fraction_a")?);
+    let d_replicate = if divisions.column("replicate").is_ok() {
+        ints(divisions, "replicate")?
+    } else {
+        vec![Some(0); m]
+    };
+    let (d_parent, fraction) =
+        (ints(divisions, "parent_id")?, floats(divisions, "area_fraction_a")?);
     let (dom_a, dom_b) = (strings(divisions, "dominant_a")?, strings(divisions, "dominant_b")?);
     for r in 0..m {
         let p = d_parent[r].ok_or_else(|| bad("a division without parent_id".into()))?;
-        let &(t, c) = index.get(&(d_replicate[r], p)).ok_or_else(|| bad(format!("division of unknown cell {p}")))?;
+        let &(t, c) = index
+            .get(&(d_replicate[r], p))
+            .ok_or_else(|| bad(format!("division of unknown cell {p}")))?;
         let cell = &mut trees[t].cells[c];
         cell.smaller_fraction = fraction[r].map(|f| f.min(1.0 - f));
         let (a, b) = (morphogen(dom_a[r].as_deref()), morphogen(dom_b[r].as_deref()));
