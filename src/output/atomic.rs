@@ -17,6 +17,7 @@ pub fn write_atomic<T>(
     let result = (|| {
         let mut w = BufWriter::new(File::create(&tmp).map_err(fail)?);
         let value = fill(&mut w)?;
+        super::fault::check(&site(dest)).map_err(fail)?;
         let file = w.into_inner().map_err(|e| fail(e.into_error()))?;
         file.sync_all().map_err(fail)?;
         std::fs::rename(&tmp, dest).map_err(fail)?;
@@ -33,6 +34,14 @@ pub fn write_bytes(dest: &Path, bytes: &[u8]) -> Result<(), Error> {
     write_atomic(dest, |w| {
         w.write_all(bytes).map_err(|source| Error::Write { path: dest.to_owned(), source })
     })
+}
+
+/// The fault site of a file ([`super::fault`]): its name, or `unit` for a journal unit.
+fn site(dest: &Path) -> String {
+    if dest.extension().is_some_and(|e| e == super::journal::EXTENSION) {
+        return super::journal::EXTENSION.to_owned();
+    }
+    dest.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
 }
 
 fn temporary_name(dest: &Path) -> PathBuf {

@@ -10,7 +10,8 @@ use serde::Serialize;
 use super::atomic::write_bytes;
 use crate::error::Error;
 
-const EXTENSION: &str = "unit";
+/// The extension of a unit file.
+pub const EXTENSION: &str = "unit";
 
 /// The layout of the units this program writes and reads, kept in the journal's `FORMAT` file.
 /// A journal without one is format 1. Format 2: pictures as the data they show, contours

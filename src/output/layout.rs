@@ -34,6 +34,8 @@ impl RunDir {
     pub const MANIFEST: &'static str = "manifest.json";
     /// The journal of finished lives, removed when the run is complete.
     pub const JOURNAL: &'static str = "journal";
+    /// The spill file, inside the journal.
+    pub const SPILL: &'static str = "records.spill";
     /// The lock file of the process writing the directory ([`crate::output::lock`]).
     pub const LOCK: &'static str = ".lock";
     /// The folder of the pictures of the cells alive at the end of the run.
@@ -74,7 +76,7 @@ impl RunDir {
 
     /// The spill file (inside the journal: removed with it, rebuilt on resume).
     pub fn spill(&self) -> PathBuf {
-        self.journal().join("records.spill")
+        self.journal().join(Self::SPILL)
     }
 
     pub fn lock(&self) -> PathBuf {
@@ -101,6 +103,24 @@ impl RunDir {
         Self::is_output(name)
             || [Self::MANIFEST, Self::JOURNAL, Self::PICTURES, Self::FRAMES].contains(&name)
             || name.contains(".partial-")
+    }
+
+    /// Removes the temporary files a killed writer left (a write in progress is a hidden
+    /// `.NAME.partial-PID` beside its file, [`crate::output::atomic`]); the caller holds the lock.
+    /// Returns how many there were.
+    pub fn remove_temporaries(&self) -> Result<usize, Error> {
+        let mut removed = 0;
+        for dir in [self.0.clone(), self.journal(), self.pictures(), self.frames()] {
+            let Ok(entries) = std::fs::read_dir(&dir) else { continue };
+            for path in entries.filter_map(|e| e.ok()).map(|e| e.path()) {
+                if path.file_name().is_some_and(|n| n.to_string_lossy().contains(".partial-")) {
+                    std::fs::remove_file(&path)
+                        .map_err(|e| Error::Path { path: path.clone(), reason: e.to_string() })?;
+                    removed += 1;
+                }
+            }
+        }
+        Ok(removed)
     }
 
     /// The output files in the directory (tables, MCAP, lineage files, final pictures and frames),

@@ -27,7 +27,10 @@ impl DirLock {
             .map_err(|e| fail(format!("cannot create the directory: {e}")))?;
         let path = RunDir::new(dir).lock();
         loop {
-            let file = lock_file(&path).map_err(fail)?;
+            let file = lock_file(&path).map_err(|e| match e {
+                Locked::Refused(reason) => fail(reason),
+                Locked::Unwritable(source) => Error::Write { path: path.clone(), source },
+            })?;
             if still_named(&file, &path) {
                 return Ok(DirLock { file, path });
             }
@@ -58,15 +61,22 @@ fn still_named(_: &File, path: &Path) -> bool {
     path.exists()
 }
 
+/// Why a lock file could not be taken: refused (held by another writer, or not openable), or
+/// locked but its pid could not be written (an I/O error, not bad input).
+enum Locked {
+    Refused(String),
+    Unwritable(std::io::Error),
+}
+
 /// Opens (or creates) the lock file at `path`, locks it and writes this process's pid into it.
-fn lock_file(path: &Path) -> Result<File, String> {
+fn lock_file(path: &Path) -> Result<File, Locked> {
     let mut file = OpenOptions::new()
         .read(true)
         .write(true)
         .create(true)
         .truncate(false)
         .open(path)
-        .map_err(|e| format!("cannot open its lock file: {e}"))?;
+        .map_err(|e| Locked::Refused(format!("cannot open its lock file: {e}")))?;
     match file.try_lock() {
         Ok(()) => {}
         Err(TryLockError::WouldBlock) => {
@@ -78,16 +88,17 @@ fn lock_file(path: &Path) -> Result<File, String> {
             } else {
                 format!("pid {holder}")
             };
-            return Err(format!("another protocell ({who}) is writing this directory"));
+            let reason = format!("another protocell ({who}) is writing this directory");
+            return Err(Locked::Refused(reason));
         }
-        Err(TryLockError::Error(e)) => return Err(format!("cannot lock it: {e}")),
+        Err(TryLockError::Error(e)) => return Err(Locked::Refused(format!("cannot lock it: {e}"))),
     }
     let pid = std::process::id().to_string();
-    let written = file
-        .set_len(0)
+    let written = super::fault::check(RunDir::LOCK)
+        .and_then(|_| file.set_len(0))
         .and_then(|_| file.seek(SeekFrom::Start(0)))
         .and_then(|_| file.write_all(pid.as_bytes()));
-    written.map_err(|e| format!("cannot write its lock file: {e}"))?;
+    written.map_err(Locked::Unwritable)?;
     Ok(file)
 }
 

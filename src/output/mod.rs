@@ -4,6 +4,7 @@
 
 pub mod atomic;
 pub mod digest;
+pub mod fault;
 pub mod frames;
 pub mod image;
 pub mod journal;

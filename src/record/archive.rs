@@ -19,6 +19,7 @@ use crate::cell::pipeline::CellState;
 use crate::cell::rows::{CellRecord, DivisionRow};
 use crate::error::Error;
 use crate::output::journal::Journal;
+use crate::output::layout::RunDir;
 
 /// A followed daughter's state at birth, and its stand-in's ([`crate::population::Followed`]).
 pub type FollowedState = (CellState, Option<CellState>);
@@ -157,7 +158,8 @@ impl Spill {
         let mut guard = self.file.lock().expect("lock");
         let (file, end) = &mut *guard;
         let at = *end;
-        file.seek(SeekFrom::Start(at))
+        crate::output::fault::check(RunDir::SPILL)
+            .and_then(|_| file.seek(SeekFrom::Start(at)))
             .and_then(|_| file.write_all(&bytes))
             .map_err(|source| Error::Write { path: self.path.clone(), source })?;
         *end += bytes.len() as u64;

@@ -63,6 +63,12 @@ impl Recorder {
         })
     }
 
+    /// Writes the manifest of a run that has started, before any output: from then on the
+    /// directory can be resumed, whichever write fails first.
+    pub fn write_manifest(&self) -> Result<(), Error> {
+        self.manifest.write(&RunDir::new(&self.out_dir).manifest())
+    }
+
     /// Writes the output files from the lives committed so far, the manifest reading `status`.
     pub fn write(&self, status: RunStatus) -> Result<(), Error> {
         let mut manifest = self.manifest.clone();

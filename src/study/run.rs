@@ -167,6 +167,7 @@ pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, Error> 
 pub fn resume(dir: &Path, opts: &RunOptions) -> Result<RunSummary, Error> {
     let old = PriorRun::read(dir)?;
     let _lock = DirLock::acquire(dir)?;
+    RunDir::new(dir).remove_temporaries()?;
     let (file, scenario_text, seed) = (old.scenario_file, old.scenario_text, old.seed);
     let scenario = Scenario::from_toml(&scenario_text, &file).map_err(Error::from)?;
     if !RunDir::new(dir).journal().is_dir() {
@@ -227,6 +228,7 @@ fn execute(
         archive,
         opts.checkpoint.unwrap_or(CHECKPOINT_EVERY),
     )?;
+    recorder.write_manifest()?;
     recorder.write(RunStatus::Running)?;
     let progress = opts.progress.clone().unwrap_or_default();
     let threads = opts.threads.max(1);

@@ -42,9 +42,15 @@ fn fill(path: &Path) {
     let _ = f.flush();
 }
 
+/// Every output file that exists opens in its reader, and no temporary file is left.
+pub(crate) fn present_outputs_read(dir: &Path) {
+    outputs_read(dir);
+    no_temporaries(dir);
+}
+
 /// Every output file that exists opens in its reader: the tables in polars, run.mcap in the mcap
-/// reader, the Newick tree as a whole tree, the manifest as JSON; no temporary file is left.
-fn present_outputs_read(dir: &Path) {
+/// reader, the Newick tree as a whole tree, the manifest as JSON.
+pub(crate) fn outputs_read(dir: &Path) {
     for name in ["cells.parquet", "divisions.parquet", "timeseries.parquet"] {
         if let Ok(f) = std::fs::File::open(dir.join(name)) {
             ParquetReader::new(f).finish().unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -59,10 +65,16 @@ fn present_outputs_read(dir: &Path) {
     if let Ok(text) = std::fs::read_to_string(dir.join("manifest.json")) {
         serde_json::from_str::<serde_json::Value>(&text).expect("manifest.json is JSON");
     }
-    let partial = std::fs::read_dir(dir)
-        .unwrap()
-        .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().contains(".partial-"));
-    assert_eq!(partial.count(), 0, "a temporary file is left in {}", dir.display());
+}
+
+/// No temporary file of a write is left at the top of `dir` or in its journal.
+pub(crate) fn no_temporaries(dir: &Path) {
+    for d in [dir.to_owned(), dir.join("journal")] {
+        let Ok(entries) = std::fs::read_dir(&d) else { continue };
+        let partial = entries
+            .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().contains(".partial-"));
+        assert_eq!(partial.count(), 0, "a temporary file is left in {}", d.display());
+    }
 }
 
 #[test]

@@ -14,6 +14,8 @@ mod disk_full;
 mod dispersion;
 mod docs;
 mod faults;
+mod io_faults;
+mod kills;
 mod langevin;
 mod linear_regime;
 mod mcap_output;

@@ -1,0 +1,94 @@
+//! Injected I/O errors at every write site of a run, one site and one failing write at a time
+//! (`PROTOCELL_INJECT_FAULT=SITE:N`, src/output/fault.rs), at many points of the run: the run stops
+//! with exit 1 and an error naming the file, every output present reads in its reader, no temporary
+//! file is left, and `--resume` without the fault gives the uninterrupted run's outputs.
+
+use std::path::Path;
+use std::process::Command;
+
+use crate::crash_resume::{reference, resume, same_results, scenario_file};
+use crate::disk_full::present_outputs_read;
+
+const BIN: &str = env!("CARGO_BIN_EXE_protocell");
+
+/// Every site a run writes at: each output file, the manifest, a journal unit, the spill file and
+/// the lock.
+const SITES: [&str; 11] = [
+    "cells.parquet",
+    "divisions.parquet",
+    "timeseries.parquet",
+    "run.mcap",
+    "lineage.nwk",
+    "lineage.dot",
+    "lineage_alife.csv",
+    "manifest.json",
+    "unit",
+    "records.spill",
+    ".lock",
+];
+
+/// The failing writes tried at each site, until one is past the run's last write there.
+const WRITES: [u64; 7] = [1, 2, 3, 5, 8, 13, 30];
+
+/// What a run with the `n`-th write at `site` failing did: `None` if it completed (the site has
+/// fewer writes), else its stderr.
+fn faulty_run(scenario: &Path, out: &Path, site: &str, n: u64) -> Option<String> {
+    let end = Command::new(BIN)
+        .args(["run", scenario.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .args(["--quiet", "--threads", "1", "--checkpoint", "0"])
+        .env("PROTOCELL_INJECT_FAULT", format!("{site}:{n}"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&end.stderr).into_owned();
+    if end.status.success() {
+        return None;
+    }
+    assert_eq!(end.status.code(), Some(1), "{site}:{n}: {err}");
+    assert!(err.contains(&format!("injected fault at write {n} of {site}")), "{site}:{n}: {err}");
+    assert!(!err.contains("panicked"), "{site}:{n}: {err}");
+    Some(err)
+}
+
+#[test]
+fn an_io_error_at_any_write_stops_cleanly_and_resumes_to_the_same_result() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = scenario_file(tmp.path());
+    let whole = reference(tmp.path(), &scenario);
+    let mut tried = Vec::new();
+    for site in SITES {
+        for n in WRITES {
+            let out = tmp.path().join(format!("{}-{n}", site.trim_start_matches('.')));
+            let Some(err) = faulty_run(&scenario, &out, site, n) else {
+                same_results(&whole, &out);
+                break;
+            };
+            let named = err.contains(&out.display().to_string());
+            assert!(named, "{site}:{n}: the error names the run's path: {err}");
+            present_outputs_read(&out);
+            if out.join("manifest.json").exists() {
+                resume(&out);
+            } else {
+                // The run stopped before its first manifest: there is nothing to resume, and the
+                // directory holds no output; run it again.
+                let left: Vec<_> = std::fs::read_dir(&out).unwrap().flatten().collect();
+                assert!(
+                    left.iter().all(|e| e.file_name() == ".lock" || e.file_name() == "journal"),
+                    "{site}:{n}: {left:?}"
+                );
+                let again = Command::new(BIN)
+                    .args(["run", scenario.to_str().unwrap(), "--out", out.to_str().unwrap()])
+                    .args(["--quiet", "--threads", "1", "--force"])
+                    .output()
+                    .unwrap();
+                assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
+            }
+            same_results(&whole, &out);
+            tried.push(format!("{site}:{n}"));
+        }
+    }
+    println!("{} faults injected and survived: {}", tried.len(), tried.join(" "));
+    for site in SITES {
+        let at_site = |t: &&String| t.starts_with(&format!("{site}:"));
+        assert!(tried.iter().any(|t| at_site(&t)), "no fault was injected at {site}: {tried:?}");
+    }
+}
