@@ -4,7 +4,7 @@
 # starts with the command that made it, the scenario's SHA-256 and the program version.
 #
 #   bash docs/regenerate.sh            # everything (about 25 minutes on 2 cores)
-#   bash docs/regenerate.sh figures    # one part: figures, worked_example, convergence,
+#   bash docs/regenerate.sh figures    # one part: model, figures, worked_example, convergence,
 #                                      # departures, calibration, bench
 #
 # Runs go to runs/book/ (kept, so a part can be redone alone). Needs the release build and the
@@ -94,6 +94,13 @@ calibration() {
     cat "$RUNS/calibration/table.md"; } > "$GEN/calibration.md"
 }
 
+model() {
+  { provenance "protocell dispersion scenarios/default.toml; … fig3_rigid_disc.toml; protocell check scenarios/default.toml"
+    echo '```text'; "$BIN" dispersion scenarios/default.toml; echo
+    echo "The r = 3 µm disc of scenarios/fig3_rigid_disc.toml:"; "$BIN" dispersion scenarios/fig3_rigid_disc.toml | sed -n '/zero-flux disc/,$p'; echo
+    "$BIN" check scenarios/default.toml | sed -n '/^time step/,$p'; echo '```'; } > "$GEN/model_numbers.md"
+}
+
 bench() {
   { provenance "protocell bench"
     echo "Measured on: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores."
@@ -102,7 +109,7 @@ bench() {
 }
 
 parts=("$@")
-[ ${#parts[@]} -gt 0 ] || parts=(figures worked_example convergence departures calibration bench)
+[ ${#parts[@]} -gt 0 ] || parts=(model figures worked_example convergence departures calibration bench)
 for part in "${parts[@]}"; do
   echo "== $part"
   start=$(date +%s)

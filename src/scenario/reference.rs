@@ -57,7 +57,9 @@ pub fn markdown() -> String {
          <!-- Generated from the scenario declarations in src/scenario/ by the test\n\
          `parameter_reference_is_current`; regenerate with\n\
          `PROTOCELL_BLESS=1 cargo test --release parameter_reference`. -->\n\n\
-         Every key a scenario file may set, with the value it takes when the file leaves it out.\n\
+         Every key a scenario file may set, with the value it takes when the file leaves it out\n\
+         (the *default* column: the embedded default scenario, `scenarios/default.toml`, sets a few\n\
+         keys of its own, such as `scenario.t_end_s` and `population.max_generations`).\n\
          Units are those of the model (µm, s, M; [the model](model.md) §1). The Table I column gives\n\
          the paper's value in the paper's units where Table I has one; every such default is Table I\n\
          converted. Unknown keys are errors, and so is a value outside its valid range: the message\n\

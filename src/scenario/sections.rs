@@ -28,7 +28,7 @@ section! {
     LatticeParams, RawLattice, "lattice" {
         /// Lattice spacing.
         dx_um: f64 = 0.5; "µm", Positive,
-        /// Chemistry time step (explicit Euler); must stay below dx²/(4 D_max).
+        /// Chemistry time step (explicit Euler); must stay below dx²/(4 max(D, h·dx)).
         dt_s: f64 = 0.0083; "s", Positive,
         /// Exterior margin kept between the membrane and the lattice edge.
         margin_um: f64 = 1.0; "µm", Positive,

@@ -93,7 +93,7 @@ pub enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
-    /// Validate a scenario and print the resolved parameters.
+    /// Validate a scenario or a sweep file and print the resolved parameters.
     #[command(after_help = "Example:\n  protocell check scenarios/default.toml")]
     Check { scenario: PathBuf },
     /// Linear stability of the homogeneous steady state inside the cell.

@@ -188,9 +188,21 @@ pub fn run_summary(name: &str, s: &RunSummary) -> Result<(), Error> {
     let generations = cells.iter().map(|c| c.generation).max().unwrap_or(0);
     let divisions = cells.iter().filter(|c| c.divided()).count();
     let fates: Vec<String> = fates.iter().map(|(f, n)| format!("{n} {f}")).collect();
+    // The model time the run reached: the scenario's end, or the last end of a simulated life
+    // when no followed cell was left before it.
+    let last = s
+        .cells()?
+        .iter()
+        .filter(|c| c.fate.is_simulated())
+        .map(|c| c.end.time_s)
+        .fold(0.0, f64::max);
+    let reached = if last < s.t_end_s - 1.0 {
+        format!("t = {last:.0} s (no followed cell left; the scenario ends at {:.0} s)", s.t_end_s)
+    } else {
+        format!("t = {:.0} s", s.t_end_s)
+    };
     println!(
-        "{name}: t = {:.0} s in {:.2} s wall; {} cells over {} generations, {} divisions ({}); output in {}",
-        s.t_end_s,
+        "{name}: {reached} in {:.2} s wall; {} cells over {} generations, {} divisions ({}); output in {}",
         s.wall_s,
         cells.len(),
         generations + 1,
