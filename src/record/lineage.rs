@@ -136,7 +136,8 @@ impl Lineage {
         Ok(())
     }
 
-    /// GraphViz, nodes coloured by the dominant morphogen at birth.
+    /// GraphViz: each node labelled with its id, fate, generation and dominant morphogen at birth
+    /// (g1, g2 or none) and lifetime, and coloured by that morphogen.
     pub fn dot(&self, out: &mut dyn Write, label: &Labels) -> io::Result<()> {
         writeln!(out, "digraph lineage {{\n  node [shape=box, style=filled];")?;
         for node in self.graph.node_weights() {
@@ -148,8 +149,14 @@ impl Lineage {
             };
             writeln!(
                 out,
-                "  c{} [label=\"{}\\n{} g{}\\n{:.0}-{:.0} s\", fillcolor=\"{colour}\"];",
-                r.cell_id, r.cell_id, r.fate, r.generation, r.birth.time_s, r.end.time_s
+                "  c{} [label=\"{}\\n{}, generation {}, born {}\\n{:.0}-{:.0} s\", fillcolor=\"{colour}\"];",
+                r.cell_id,
+                r.cell_id,
+                r.fate,
+                r.generation,
+                r.birth.dominant(),
+                r.birth.time_s,
+                r.end.time_s
             )?;
         }
         for e in self.graph.edge_references() {

@@ -14,6 +14,10 @@ fn root() -> PathBuf {
 fn pages() -> Vec<PathBuf> {
     fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
         for e in std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()) {
+            let name = e.file_name().unwrap().to_string_lossy();
+            if name.starts_with('.') || name == "__pycache__" {
+                continue; // the analysis environment (.venv) and caches
+            }
             if e.is_dir() {
                 walk(&e, out);
             } else if e.extension().is_some_and(|x| x == "md") {
@@ -199,7 +203,7 @@ fn numbers(text: &str, anywhere: bool) -> Vec<(String, f64, f64)> {
             }
             if j < chars.len() && chars[j].is_ascii_digit() {
                 digits(&mut j);
-                exponent = chars[k + 1..j].iter().collect::<String>().parse::<i32>().unwrap();
+                exponent = chars[k + 1..j].iter().collect::<String>().parse::<i32>().unwrap_or(0);
                 k = j;
             }
         }
