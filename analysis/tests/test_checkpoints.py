@@ -70,11 +70,15 @@ def test_every_checkpoint_of_every_output_opens_in_its_reader(tmp_path):
             text = (copy / "lineage.nwk").read_text()
             assert text.strip().endswith(";")
             if text.strip() != ";":
-                Phylo.read(copy / "lineage.nwk", "newick")
-                dendropy.Tree.get(path=str(copy / "lineage.nwk"), schema="newick")
+                # One tree per founder recorded so far.
+                trees = list(Phylo.parse(copy / "lineage.nwk", "newick"))
+                assert len(trees) == text.count(";")
+                assert len(dendropy.TreeList.get(path=str(copy / "lineage.nwk"), schema="newick")) == len(trees)
         if (copy / "lineage_alife.csv").exists():
             table = pd.read_csv(copy / "lineage_alife.csv")
             if len(table):
-                alife.alife_dataframe_to_dendropy_tree(table, setup_edge_lengths=True)
+                # The files of a copy may come from consecutive checkpoints: each is read alone.
+                forest = alife.alife_dataframe_to_dendropy_trees(table, setup_edge_lengths=True)
+                assert sum(len(list(t.preorder_node_iter())) for t in forest) == len(table), copy
         opened += 1
     print(f"{opened} checkpoints opened in polars, mcap, Bio.Phylo, DendroPy and the ALife reader")
