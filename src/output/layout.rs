@@ -10,6 +10,11 @@ use serde::{Deserialize, Serialize};
 use crate::error::Error;
 use crate::output::atomic::write_bytes;
 
+/// The directory a run or sweep named `name` writes when none is given: `runs/<name>`.
+pub fn default_root(name: &str) -> PathBuf {
+    Path::new("runs").join(name)
+}
+
 /// A run's output directory: its tables, MCAP and lineage files at the top, the final pictures and
 /// the frames in folders of their own, the manifest, and (while the run is unfinished) the journal
 /// and the lock.

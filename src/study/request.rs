@@ -11,7 +11,7 @@ use polars::prelude::DataFrame;
 use crate::dispersion::{analyse, Dispersion};
 use crate::error::Error;
 use crate::output::atomic::write_bytes;
-use crate::output::layout::SweepDir;
+use crate::output::layout::{default_root, SweepDir};
 use crate::output::table::write_parquet;
 use crate::population::share::Share;
 use crate::population::Progress;
@@ -71,6 +71,8 @@ pub struct PreparedRun {
     pub progress: Arc<Progress>,
     options: RunOptions,
     resume: Option<PathBuf>,
+    /// The run's directory.
+    pub out_dir: PathBuf,
 }
 
 impl RunRequest {
@@ -87,8 +89,7 @@ impl RunRequest {
         let share = Share::requested(self.task, self.tasks, env)?;
         let out = match share {
             Some(s) => {
-                let base =
-                    self.out.unwrap_or_else(|| PathBuf::from("runs").join(&scenario.meta.name));
+                let base = self.out.unwrap_or_else(|| default_root(&scenario.meta.name));
                 Some(base.join(s.dir_name()))
             }
             None => self.out,
@@ -115,7 +116,11 @@ impl RunRequest {
             Start::Resume(dir) => Some(dir),
             _ => None,
         };
-        Ok(PreparedRun { scenario, progress, options, resume })
+        let out_dir = match (&resume, &options.out_dir) {
+            (Some(dir), _) | (None, Some(dir)) => dir.clone(),
+            (None, None) => default_root(&scenario.meta.name),
+        };
+        Ok(PreparedRun { scenario, progress, options, resume, out_dir })
     }
 }
 
@@ -151,7 +156,7 @@ impl SweepRequest {
         let sweep = Sweep::from_file(&self.file).map_err(Error::from)?;
         let share =
             Share::requested(self.task, self.tasks, env)?.unwrap_or(Share { task: 0, tasks: 1 });
-        let out = self.out.unwrap_or_else(|| PathBuf::from("runs").join(&sweep.name));
+        let out = self.out.unwrap_or_else(|| default_root(&sweep.name));
         let summary = run_share(&sweep, &out, share, threads_or_all(self.threads))?;
         Ok(SweepReport { sweep, out, summary })
     }

@@ -18,7 +18,7 @@ use crate::cell::rows::{CellRecord, DivisionRow};
 use crate::error::Error;
 use crate::output::frames::{draw, FrameQueue};
 use crate::output::journal::Journal;
-use crate::output::layout::RunDir;
+use crate::output::layout::{default_root, RunDir};
 use crate::output::manifest::{PriorRun, RunStatus};
 use crate::output::{DirLock, Manifest};
 use crate::population::share::Share;
@@ -138,8 +138,7 @@ fn prepare_out_dir(dir: &Path, force: bool) -> Result<(), Error> {
 /// Runs a scenario and writes its output directory, holding it locked ([`DirLock`]: one writer per
 /// directory).
 pub fn run(scenario: &Scenario, opts: &RunOptions) -> Result<RunSummary, Error> {
-    let out_dir =
-        opts.out_dir.clone().unwrap_or_else(|| Path::new("runs").join(&scenario.meta.name));
+    let out_dir = opts.out_dir.clone().unwrap_or_else(|| default_root(&scenario.meta.name));
     let _lock = DirLock::acquire(&out_dir)?;
     prepare_out_dir(&out_dir, opts.force)?;
     let seed = opts.seed.unwrap_or(scenario.meta.seed);

@@ -162,7 +162,11 @@ fn sigint_stops_cleanly_and_the_run_resumes() {
     assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) }, 0);
     let end = child.wait_with_output().unwrap();
     assert_eq!(end.status.code(), Some(130), "{}", String::from_utf8_lossy(&end.stderr));
-    assert!(String::from_utf8_lossy(&end.stderr).contains("--resume"));
+    let hint = format!("`protocell run --resume {}`", out.display());
+    assert!(
+        String::from_utf8_lossy(&end.stderr).contains(&hint),
+        "the message names the directory"
+    );
     assert_eq!(status(&out), "interrupted");
     readable(&out, &whole);
     let cells = table(&out, "cells.parquet");

@@ -23,8 +23,7 @@ fn main() -> ExitCode {
             let ours =
                 |f: fn(&Error) -> bool| e.chain().any(|c| c.downcast_ref::<Error>().is_some_and(f));
             if ours(|e| matches!(e, Error::Interrupted)) {
-                eprintln!("interrupted: the finished cells are written; `protocell run --resume DIR` finishes the run");
-                return ExitCode::from(130);
+                return ExitCode::from(130); // the run said where to resume
             }
             eprintln!("error: {e:#}");
             ExitCode::from(if ours(Error::is_input) { 2 } else { 1 })
@@ -37,7 +36,12 @@ fn execute(request: Request) -> anyhow::Result<()> {
     match request {
         Request::Run { request, quiet } => {
             let prepared = request.prepare(env)?;
-            let summary = progress::run(&prepared, quiet)?;
+            let summary = progress::run(&prepared, quiet).inspect_err(|e| {
+                if e.chain().any(|c| matches!(c.downcast_ref::<Error>(), Some(Error::Interrupted))) {
+                    let dir = prepared.out_dir.display();
+                    eprintln!("interrupted: the finished cells are written; `protocell run --resume {dir}` finishes the run");
+                }
+            })?;
             if !quiet {
                 show::run_summary(&prepared.scenario.meta.name, &summary)?;
             }
