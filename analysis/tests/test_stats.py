@@ -111,3 +111,33 @@ def test_the_alife_phylogeny_csv_matches_the_cells_table(run_dir):
             assert float(r["cycle_time_s"]) == pytest.approx(c["cycle_time_s"], rel=1e-12)
     table = pl.read_csv(run_dir / "lineage_alife.csv")
     assert table.height == cells.height and table["origin_time"].dtype == pl.Float64
+
+
+TINY_SWEEP = """
+[sweep]
+name = "tiny"
+seed = 4
+replicates = 2
+[sweep.set]
+"scenario.t_end_s" = 500.0
+"population.mode" = "tree"
+"population.max_generations" = 2
+[axes]
+"chemistry.k3" = [0.4, 0.6]
+"""
+
+
+def test_python_sweep_stats_equal_rust_sweep_stats(tmp_path):
+    import sys
+
+    (tmp_path / "tiny.toml").write_text(TINY_SWEEP)
+    out = tmp_path / "out"
+    subprocess.run([str(BIN), "sweep", str(tmp_path / "tiny.toml"), "--out", str(out)], check=True, capture_output=True)
+    args = ["--resamples", "100", "--seed", "5"]
+    rust = json.loads(subprocess.run([str(BIN), "stats", str(out), "--json", *args], check=True, capture_output=True, text=True).stdout)
+    script = [sys.executable, str(BIN.parents[2] / "analysis" / "lineage_stats.py"), str(out), *args]
+    py = json.loads(subprocess.run(script, check=True, capture_output=True, text=True).stdout)
+    key = lambda r: sorted(r["point"].items())
+    rust, py = sorted(rust, key=key), sorted(py, key=key)
+    assert [r["point"]["k3"] for r in rust] == [0.4, 0.6]
+    assert_same(py, rust, "sweep")

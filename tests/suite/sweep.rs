@@ -67,12 +67,12 @@ fn one_task_and_four_tasks_give_the_same_merged_results() {
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let points = json["points"].as_array().unwrap();
+    let points = json.as_array().unwrap();
     assert_eq!(points.len(), 4, "{json}");
     assert!(points
         .iter()
-        .all(|p| p["point"]["k3"].is_string() && p["point"]["doubling_time_s"].is_string()));
-    let divisions: u64 = points.iter().map(|p| p["stats"]["divisions"].as_u64().unwrap()).sum();
+        .all(|p| p["point"]["k3"].is_number() && p["point"]["doubling_time_s"].is_number()));
+    let divisions: u64 = points.iter().map(|p| p["divisions"].as_u64().unwrap()).sum();
     let table = a.column("divided").unwrap().cast(&polars::prelude::DataType::UInt64).unwrap();
     let counts = table.u64().unwrap();
     let in_table: u64 = (0..counts.len()).filter_map(|k| counts.get(k)).sum();

@@ -10,6 +10,7 @@ use protocell::study::reproduce::{Report, Verdict};
 use protocell::study::request::{BenchOutcome, Checked, StatsReport, SweepReport};
 use protocell::study::run::RunSummary;
 use protocell::{Error, Scenario};
+use serde_json::json;
 
 /// `protocell check`.
 pub fn check(checked: &Checked) {
@@ -44,9 +45,17 @@ pub fn stats(report: &StatsReport, json: bool) -> anyhow::Result<()> {
         StatsReport::Run(st) if json => println!("{}", serde_json::to_string_pretty(st)?),
         StatsReport::Run(st) => print!("{}", st.text()),
         StatsReport::Sweep { points: Some(points), .. } if json => {
-            let points: Vec<_> =
-                points.iter().map(|(point, stats)| serde_json::json!({ "point": point, "stats": stats })).collect();
-            println!("{}", serde_json::to_string_pretty(&serde_json::json!({ "points": points }))?);
+            // One report per point, its `point` the axis values (numbers where they are), as
+            // analysis/lineage_stats.py gives them.
+            let mut reports = Vec::new();
+            for (point, stats) in points {
+                let axis = |v: &String| v.parse::<f64>().map_or(json!(v), |x| json!(x));
+                let point: serde_json::Map<_, _> = point.iter().map(|(k, v)| (k.clone(), axis(v))).collect();
+                let mut report = serde_json::to_value(stats)?;
+                report["point"] = serde_json::Value::Object(point);
+                reports.push(report);
+            }
+            println!("{}", serde_json::to_string_pretty(&reports)?);
         }
         StatsReport::Sweep { reliability, written_to, .. } => println!(
             "{reliability}\nwritten to {}: reliability.parquet, survival.parquet, measures.parquet (every figure per point)",
