@@ -5,6 +5,7 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use crate::error::Error;
+use crate::output::layout::RunDir;
 
 /// Writes `dest` through `fill`: the content goes to a hidden temporary file in the same directory,
 /// which is synced and renamed over `dest` only when `fill` succeeds. On failure nothing is left.
@@ -36,10 +37,15 @@ pub fn write_bytes(dest: &Path, bytes: &[u8]) -> Result<(), Error> {
     })
 }
 
-/// The fault site of a file ([`super::fault`]): its name, or `unit` for a journal unit.
+/// The fault site of a file ([`super::fault`]): its name, `unit` for a journal unit, or the
+/// folder of a picture or frame.
 fn site(dest: &Path) -> String {
     if dest.extension().is_some_and(|e| e == super::journal::EXTENSION) {
         return super::journal::EXTENSION.to_owned();
+    }
+    let folder = dest.parent().and_then(|p| p.file_name()).map(|n| n.to_string_lossy());
+    if let Some(folder) = folder.filter(|f| [RunDir::PICTURES, RunDir::FRAMES].contains(&&**f)) {
+        return folder.into_owned();
     }
     dest.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
 }

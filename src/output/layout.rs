@@ -16,8 +16,8 @@ pub fn default_root(name: &str) -> PathBuf {
 }
 
 /// A run's output directory: its tables, MCAP and lineage files at the top, the final pictures and
-/// the frames in folders of their own, the manifest, and (while the run is unfinished) the journal
-/// and the lock.
+/// the frames in folders of their own, the manifest, the journal, and (while a process writes it)
+/// the lock.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct RunDir(PathBuf);
 
@@ -28,16 +28,20 @@ impl RunDir {
         Self::DIVISIONS,
         Self::TIMESERIES,
         Self::MCAP,
-        "lineage.nwk",
-        "lineage.dot",
-        "lineage_alife.csv",
+        Self::NEWICK,
+        Self::DOT,
+        Self::ALIFE,
     ];
     pub const CELLS: &'static str = "cells.parquet";
     pub const DIVISIONS: &'static str = "divisions.parquet";
     pub const TIMESERIES: &'static str = "timeseries.parquet";
     pub const MCAP: &'static str = "run.mcap";
+    pub const NEWICK: &'static str = "lineage.nwk";
+    pub const DOT: &'static str = "lineage.dot";
+    pub const ALIFE: &'static str = "lineage_alife.csv";
     pub const MANIFEST: &'static str = "manifest.json";
-    /// The journal of finished lives, removed when the run is complete.
+    /// The journal of finished lives (kept when the run is complete: `merge` and `reproduce`
+    /// read it).
     pub const JOURNAL: &'static str = "journal";
     /// The spill file, inside the journal.
     pub const SPILL: &'static str = "records.spill";

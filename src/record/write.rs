@@ -129,9 +129,9 @@ pub fn write_outputs(
             });
             failed.into_inner().map_or(written, Err)
         };
-    text("lineage.nwk", &|w, label| tree.newick(w, label))?;
-    text("lineage.dot", &|w, label| tree.dot(w, label))?;
-    text("lineage_alife.csv", &|w, label| tree.alife_csv(w, label))?;
+    text(RunDir::NEWICK, &|w, label| tree.newick(w, label))?;
+    text(RunDir::DOT, &|w, label| tree.dot(w, label))?;
+    text(RunDir::ALIFE, &|w, label| tree.alife_csv(w, label))?;
     drop(tree);
     // run.mcap is written last (before manifest.json), with the manifest the run is about to write.
     write_run_mcap(&out_dir.join(RunDir::MCAP), archive, manifest, snapshot_cells)

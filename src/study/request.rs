@@ -1,6 +1,6 @@
 //! What each command asks for, typed. The command line parses into one of these requests; the
 //! library validates it once and does the work, and gives back a typed report for the command line
-//! to print. Every default lives here or in the module a request runs, never in the command line.
+//! to print. No default is defined in two places.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -11,14 +11,14 @@ use polars::prelude::DataFrame;
 use crate::dispersion::{analyse, Dispersion};
 use crate::error::Error;
 use crate::output::atomic::write_bytes;
-use crate::output::layout::{default_root, SweepDir};
+use crate::output::layout::{default_root, RunDir, SweepDir};
 use crate::output::table::write_parquet;
 use crate::population::share::Share;
 use crate::population::Progress;
 use crate::scenario::Scenario;
 use crate::study::bench::{self, BenchReport, CycleBench, OutputBench};
 use crate::study::reproduce;
-use crate::study::run::{resume, run, RunOptions, RunSummary, CHECKPOINT_EVERY};
+use crate::study::run::{resume, run, RunOptions, RunSummary};
 use crate::study::stats::{self, Stats};
 use crate::study::sweep::{is_sweep_file, run_share, Sweep, SweepSummary};
 use crate::study::sweep_stats::{self, Point};
@@ -55,8 +55,9 @@ pub struct RunRequest {
     /// PNG frames of every simulated cell [default: only in lineage mode].
     pub frames: Option<bool>,
     pub force: bool,
-    /// Wall seconds between rewrites of the outputs [default: [`CHECKPOINT_EVERY`]].
-    pub checkpoint_s: Option<f64>,
+    /// Wall seconds between rewrites of the outputs (the command line's default is
+    /// [`crate::study::run::CHECKPOINT_EVERY`]).
+    pub checkpoint_s: f64,
     /// This process's share: `--task`, `--tasks` or the Slurm array's.
     pub task: Option<usize>,
     pub tasks: Option<usize>,
@@ -94,11 +95,10 @@ impl RunRequest {
             }
             None => self.out,
         };
-        let checkpoint = self.checkpoint_s.map_or(Ok(CHECKPOINT_EVERY), |s| {
-            Duration::try_from_secs_f64(s).map_err(|_| Error::Usage {
-                flag: "--checkpoint".into(),
-                reason: format!("must be a non-negative number of seconds, not {s}"),
-            })
+        let s = self.checkpoint_s;
+        let checkpoint = Duration::try_from_secs_f64(s).map_err(|_| Error::Usage {
+            flag: "--checkpoint".into(),
+            reason: format!("must be a non-negative number of seconds, not {s}"),
         })?;
         let progress = Arc::new(Progress::default());
         let options = RunOptions {
@@ -190,14 +190,12 @@ impl StatsRequest {
     pub fn execute(self) -> Result<StatsReport, Error> {
         if SweepDir::is_sweep(&self.dir) {
             let out = self.parquet.unwrap_or_else(|| self.dir.clone());
-            let mut tables = sweep_stats::tables(&self.dir, self.options)?;
+            let points = sweep_stats::point_stats(&self.dir, self.options)?;
+            let mut tables = sweep_stats::tables(&self.dir, &points)?;
             for (name, df) in &mut tables {
                 write_parquet(&out.join(name), df, &[])?;
             }
-            let points = self
-                .per_point
-                .then(|| sweep_stats::point_stats(&self.dir, self.options))
-                .transpose()?;
+            let points = self.per_point.then_some(points);
             return Ok(StatsReport::Sweep {
                 reliability: tables.swap_remove(0).1,
                 written_to: out,
@@ -233,6 +231,7 @@ pub struct RenderRequest {
 impl RenderRequest {
     /// The number of frames drawn and where.
     pub fn execute(self) -> Result<(usize, PathBuf), Error> {
+        RunDir::open(&self.dir)?;
         let out = self
             .out
             .unwrap_or_else(|| self.dir.join("render").join(format!("cell{}.gif", self.cell)));

@@ -96,21 +96,25 @@ pub fn point_stats(dir: &Path, options: Options) -> Result<Vec<(Point, Stats)>, 
 }
 
 /// [`point_stats`] as a tidy table: the axis columns, then key, estimate, lo, hi, n, method.
-pub fn measures(dir: &Path, options: Options) -> Result<DataFrame, Error> {
+pub fn measures(points: &[(Point, Stats)]) -> Result<DataFrame, Error> {
     let mut frames = Vec::new();
-    for (point, st) in point_stats(dir, options)? {
+    for (point, st) in points {
         let (_, measures) = st.frames().map_err(polars_error)?.swap_remove(0);
-        frames.push(point_columns(measures.lazy(), &point, None));
+        frames.push(point_columns(measures.lazy(), point, None));
     }
     concat(frames, UnionArgs::default()).and_then(|lf| lf.collect()).map_err(polars_error)
 }
 
-/// The sweep's tables for `protocell stats`: reliability, survival and measures per point.
-pub fn tables(dir: &Path, options: Options) -> Result<Vec<(&'static str, DataFrame)>, Error> {
+/// The sweep's tables for `protocell stats`: reliability, survival and measures per point (from
+/// [`point_stats`]).
+pub fn tables(
+    dir: &Path,
+    points: &[(Point, Stats)],
+) -> Result<Vec<(&'static str, DataFrame)>, Error> {
     Ok(vec![
         ("reliability.parquet", reliability(dir)?),
         ("survival.parquet", survival(dir)?),
-        ("measures.parquet", measures(dir, options)?),
+        ("measures.parquet", measures(points)?),
     ])
 }
 

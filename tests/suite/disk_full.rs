@@ -67,9 +67,9 @@ pub(crate) fn outputs_read(dir: &Path) {
     }
 }
 
-/// No temporary file of a write is left at the top of `dir` or in its journal.
+/// No temporary file of a write is left in `dir` or its folders.
 pub(crate) fn no_temporaries(dir: &Path) {
-    for d in [dir.to_owned(), dir.join("journal")] {
+    for d in ["", "journal", "pictures", "frames"].map(|d| dir.join(d)) {
         let Ok(entries) = std::fs::read_dir(&d) else { continue };
         let partial = entries
             .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().contains(".partial-"));

@@ -14,10 +14,6 @@ fn root() -> PathBuf {
 fn pages() -> Vec<PathBuf> {
     fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
         for e in std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()) {
-            let name = e.file_name().unwrap().to_string_lossy();
-            if name.starts_with('.') || name == "__pycache__" {
-                continue; // the analysis environment (.venv) and caches
-            }
             if e.is_dir() {
                 walk(&e, out);
             } else if e.extension().is_some_and(|x| x == "md") {
@@ -242,25 +238,29 @@ const NOT_MEASURED: [(&str, &str); 13] = [
 fn every_number_the_book_quotes_has_a_generated_source() {
     let read = |p: &Path| std::fs::read_to_string(p).unwrap();
     // What the runs measured (docs/generated), the inputs (scenarios, analysis scripts, the
-    // regeneration script), and the code's own constants.
-    fn walk(dir: &Path, out: &mut String) {
-        for e in std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()) {
-            if e.is_dir() {
-                walk(&e, out);
-            } else if e
-                .extension()
-                .is_some_and(|x| ["md", "toml", "py", "rs", "txt"].contains(&&*x.to_string_lossy()))
-            {
-                *out += &std::fs::read_to_string(&e).unwrap();
-            }
-        }
-    }
+    // regeneration script), and the code's constants (not its comments): tracked files only.
+    let listed = std::process::Command::new("git")
+        .args(["ls-files", "docs/generated", "scenarios", "analysis", "src"])
+        .args([
+            "docs/parameters.md",
+            "docs/regenerate.sh",
+            "Cargo.toml",
+            "analysis/requirements.txt",
+        ])
+        .current_dir(root())
+        .output()
+        .expect("git lists the tracked files");
     let mut sources = String::new();
-    for dir in ["docs/generated", "scenarios", "analysis", "src"] {
-        walk(&root().join(dir), &mut sources);
-    }
-    for file in ["docs/parameters.md", "docs/regenerate.sh", "Cargo.toml"] {
-        sources += &read(&root().join(file));
+    for file in String::from_utf8(listed.stdout).unwrap().lines() {
+        let text = read(&root().join(file));
+        if file.ends_with(".rs") {
+            for line in text.lines() {
+                sources += line.split("//").next().unwrap_or("");
+                sources.push('\n');
+            }
+        } else if [".md", ".toml", ".py", ".txt", ".sh"].iter().any(|x| file.ends_with(x)) {
+            sources += &text;
+        }
     }
     let known: Vec<f64> = numbers(&sources, true).into_iter().map(|(_, v, _)| v).collect();
     let mut missing = Vec::new();

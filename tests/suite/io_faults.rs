@@ -11,9 +11,9 @@ use crate::disk_full::present_outputs_read;
 
 const BIN: &str = env!("CARGO_BIN_EXE_protocell");
 
-/// Every site a run writes at: each output file, the manifest, a journal unit, the spill file and
-/// the lock.
-const SITES: [&str; 11] = [
+/// Every site a run writes at: each output file, the manifest, a journal unit, the spill file, the
+/// lock and the final pictures (this run writes no frames).
+const SITES: [&str; 12] = [
     "cells.parquet",
     "divisions.parquet",
     "timeseries.parquet",
@@ -25,6 +25,7 @@ const SITES: [&str; 11] = [
     "unit",
     "records.spill",
     ".lock",
+    "pictures",
 ];
 
 /// The failing writes tried at each site, until one is past the run's last write there.
@@ -40,7 +41,9 @@ fn faulty_run(scenario: &Path, out: &Path, site: &str, n: u64) -> Option<String>
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&end.stderr).into_owned();
+    let fired = err.contains(&format!("injected fault at write {n} of {site}"));
     if end.status.success() {
+        assert!(!fired, "{site}:{n}: the failed write went unnoticed: {err}");
         return None;
     }
     assert_eq!(end.status.code(), Some(1), "{site}:{n}: {err}");
@@ -62,8 +65,13 @@ fn an_io_error_at_any_write_stops_cleanly_and_resumes_to_the_same_result() {
                 same_results(&whole, &out);
                 break;
             };
-            let named = err.contains(&out.display().to_string());
-            assert!(named, "{site}:{n}: the error names the run's path: {err}");
+            let file = if site == "unit" { ".unit" } else { site };
+            let named = err.lines().any(|l| {
+                l.starts_with("error:")
+                    && l.contains(&out.display().to_string())
+                    && l.contains(file)
+            });
+            assert!(named, "{site}:{n}: the error names the file: {err}");
             present_outputs_read(&out);
             if out.join("manifest.json").exists() {
                 resume(&out);

@@ -8,7 +8,9 @@ use std::time::{Duration, Instant};
 
 use protocell::population::splitmix::unit_hash;
 
-use crate::crash_resume::{reference, same_results, scenario_file, start, status, units};
+use crate::crash_resume::{
+    reference, same_results, scenario_file, start, status, units, wait_for_units,
+};
 use crate::disk_full::{no_temporaries, outputs_read};
 
 const BIN: &str = env!("CARGO_BIN_EXE_protocell");
@@ -57,25 +59,28 @@ fn kills_at_random_moments_resume_to_the_same_result() {
     let whole = reference(tmp.path(), &scenario);
     let (took, total) = (clock.elapsed(), units(&whole));
     let draw = |k: u64| unit_hash(2026, k);
-    let (mut killed, mut after_end, mut in_final_write, mut in_resume) = (0, 0, 0, 0);
+    let (mut killed, mut final_write, mut in_resume) = (0, 0, 0);
     for k in 0..18u64 {
         let out = tmp.path().join(format!("kill{k}"));
+        // SIGINT every third run (k = 2, 5, ...); the final write is aimed at with SIGKILL
+        // (k = 3, 9, 15) and SIGINT (k = 5, 11, 17).
         let sig = if k % 3 == 2 { libc::SIGINT } else { libc::SIGKILL };
+        let at_final_write = k % 6 == 3 || k % 6 == 5;
         let mut child = start(&scenario, &out);
-        if k % 6 == 5 {
-            // Once every cell is in the journal: the final write of the outputs.
-            while units(&out) < total && child.try_wait().unwrap().is_none() {
-                std::thread::sleep(Duration::from_millis(1));
-            }
-            std::thread::sleep(took.mul_f64(0.2 * draw(k)));
-            in_final_write += 1;
+        if at_final_write {
+            // Once every cell is in the journal, the run writes its outputs a last time.
+            wait_for_units(&mut child, &out, total);
+            std::thread::sleep(Duration::from_millis((20.0 * draw(k)) as u64));
         } else {
-            std::thread::sleep(took.mul_f64(1.1 * draw(k)));
+            // After a random number of finished cells, and a random part of the next one.
+            wait_for_units(&mut child, &out, (draw(k) * (total - 2) as f64) as usize);
+            std::thread::sleep(took.mul_f64(0.05 * draw(k + 500)));
         }
-        if signal(&mut child, sig) {
-            killed += 1;
+        let running = signal(&mut child, sig);
+        if at_final_write {
+            final_write += usize::from(running);
         } else {
-            after_end += 1;
+            killed += usize::from(running);
         }
         if out.exists() {
             // A killed write leaves its temporary file; the outputs beside it are whole.
@@ -95,10 +100,10 @@ fn kills_at_random_moments_resume_to_the_same_result() {
         same_results(&whole, &out);
     }
     println!(
-        "18 runs of {:.1} s: {killed} killed while running ({in_final_write} aimed at the final \
-         write), {after_end} ended before the signal, {in_resume} resumes killed; every one \
-         resumed to the uninterrupted outputs",
+        "18 runs of {:.1} s: {killed} signalled during the simulation, {final_write} of 6 during \
+         the final write (the others had ended), {in_resume} resumes killed; every one resumed \
+         to the uninterrupted outputs",
         took.as_secs_f64()
     );
-    assert!(killed >= 12, "most signals land while the run goes on: {killed} of 18");
+    assert!(killed >= 10, "signals aimed before the last cell land while it runs: {killed} of 12");
 }

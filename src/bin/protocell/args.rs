@@ -234,7 +234,7 @@ impl Command {
                     (None, None) => Start::Default,
                 };
                 let frames = (frames || no_frames).then_some(frames);
-                let checkpoint_s = Some(checkpoint);
+                let checkpoint_s = checkpoint;
                 let request = RunRequest {
                     start,
                     out,

@@ -49,7 +49,10 @@ pub fn stats(report: &StatsReport, json: bool) -> anyhow::Result<()> {
             // analysis/lineage_stats.py gives them.
             let mut reports = Vec::new();
             for (point, stats) in points {
-                let axis = |v: &String| v.parse::<f64>().map_or(json!(v), |x| json!(x));
+                let axis = |v: &String| match v.parse::<f64>() {
+                    Ok(x) if x.is_finite() => json!(x),
+                    _ => json!(v),
+                };
                 let point: serde_json::Map<_, _> = point.iter().map(|(k, v)| (k.clone(), axis(v))).collect();
                 let mut report = serde_json::to_value(stats)?;
                 report["point"] = serde_json::Value::Object(point);
@@ -199,12 +202,12 @@ pub fn run_summary(name: &str, s: &RunSummary) -> Result<(), Error> {
     let fates: Vec<String> = fates.iter().map(|(f, n)| format!("{n} {f}")).collect();
     // The model time the run reached: the scenario's end, or the last end of a simulated life
     // when no followed cell was left before it.
-    let last = s
-        .cells()?
-        .iter()
-        .filter(|c| c.fate.is_simulated())
-        .map(|c| c.end.time_s)
-        .fold(0.0, f64::max);
+    let mut last = 0.0f64;
+    for (k, c) in cells.iter().enumerate() {
+        if c.fate.is_simulated() {
+            last = last.max(s.archive.record(k)?.end.time_s);
+        }
+    }
     let reached = if last < s.t_end_s - 1.0 {
         format!("t = {last:.0} s (no followed cell left; the scenario ends at {:.0} s)", s.t_end_s)
     } else {
