@@ -26,8 +26,8 @@ pub mod population;
 pub mod record;
 pub mod scenario;
 pub mod study;
-#[cfg(test)]
-mod testing;
+#[doc(hidden)]
+pub mod testing;
 
 pub use cell::pipeline::Protocell;
 pub use error::{Error, ScenarioError};

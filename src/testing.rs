@@ -1,4 +1,4 @@
-//! Helpers of the unit tests.
+//! Helpers of the unit tests and the integration suite (not part of the library's interface).
 
 /// The larger of two values, NaN when either is NaN: `f64::max` drops a NaN, so that a check of
 /// the largest error would pass on one.

@@ -42,24 +42,7 @@ pub fn run_for(cell: &mut Protocell, seconds: f64) {
     }
 }
 
-/// The larger of two values, NaN when either is NaN: `f64::max` drops a NaN, so that a check of
-/// the largest error would pass on one.
-pub fn max_nan(a: f64, b: f64) -> f64 {
-    if a.is_nan() || b.is_nan() {
-        f64::NAN
-    } else {
-        a.max(b)
-    }
-}
-
-/// The smaller of two values, NaN when either is NaN.
-pub fn min_nan(a: f64, b: f64) -> f64 {
-    if a.is_nan() || b.is_nan() {
-        f64::NAN
-    } else {
-        a.min(b)
-    }
-}
+pub use protocell::testing::{max_nan, min_nan};
 
 /// The largest of `errors` (0 for none), NaN when any is NaN.
 pub fn worst(errors: impl IntoIterator<Item = f64>) -> f64 {

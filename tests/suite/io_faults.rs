@@ -6,8 +6,9 @@
 use std::path::Path;
 use std::process::Command;
 
-use crate::crash_resume::{reference, resume, same_results, scenario_file};
+use crate::crash_resume::{reference, same_results, scenario_file};
 use crate::disk_full::present_outputs_read;
+use crate::kills::finish;
 
 const BIN: &str = env!("CARGO_BIN_EXE_protocell");
 
@@ -73,23 +74,15 @@ fn an_io_error_at_any_write_stops_cleanly_and_resumes_to_the_same_result() {
             });
             assert!(named, "{site}:{n}: the error names the file: {err}");
             present_outputs_read(&out);
-            if out.join("manifest.json").exists() {
-                resume(&out);
-            } else {
-                // The run stopped before its first manifest: there is nothing to resume, and the
-                // directory holds no output; run it again.
+            if !out.join("manifest.json").exists() {
+                // The run stopped before its first manifest: the directory holds no output.
                 let left: Vec<_> = std::fs::read_dir(&out).unwrap().flatten().collect();
                 assert!(
                     left.iter().all(|e| e.file_name() == ".lock" || e.file_name() == "journal"),
                     "{site}:{n}: {left:?}"
                 );
-                let again = Command::new(BIN)
-                    .args(["run", scenario.to_str().unwrap(), "--out", out.to_str().unwrap()])
-                    .args(["--quiet", "--threads", "1", "--force"])
-                    .output()
-                    .unwrap();
-                assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
             }
+            finish(&out, &scenario);
             same_results(&whole, &out);
             tried.push(format!("{site}:{n}"));
         }

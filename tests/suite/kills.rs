@@ -37,7 +37,7 @@ fn resumption(dir: &Path) -> Child {
 
 /// Finishes the run in `dir`: resumed if it wrote a manifest, else started again (it was killed
 /// before its first file).
-fn finish(dir: &Path, scenario: &Path) {
+pub(crate) fn finish(dir: &Path, scenario: &Path) {
     let end = if dir.join("manifest.json").exists() {
         resumption(dir).wait_with_output().unwrap()
     } else {
