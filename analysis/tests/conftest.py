@@ -1,8 +1,8 @@
-"""Shared by the analysis tests: the analysis scripts are importable, and the built binary's path."""
+"""Shared by the analysis tests: the built binary's path (the package is installed in the venv)."""
 
-import sys
+import os
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 BIN = ROOT / "target" / "release" / "protocell"
-sys.path.insert(0, str(ROOT / "analysis"))
+os.environ.setdefault("PROTOCELL_BIN", str(BIN))

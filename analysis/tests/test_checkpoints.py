@@ -13,7 +13,7 @@ import pandas as pd
 import polars as pl
 from Bio import Phylo
 
-import foxglove_schemas
+from protocell_analysis import foxglove_schemas
 from conftest import BIN
 
 with warnings.catch_warnings():

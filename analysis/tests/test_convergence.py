@@ -1,9 +1,8 @@
 """The convergence study's statistics and its goal check, and one small setting run end to end."""
 
 import math
-import subprocess
 
-import convergence
+from protocell_analysis import convergence
 from conftest import BIN
 
 

@@ -14,7 +14,7 @@ import pytest
 from Bio import Phylo
 from mcap.reader import make_reader
 
-import foxglove_schemas
+from protocell_analysis import foxglove_schemas
 from conftest import BIN, ROOT
 
 with warnings.catch_warnings():

@@ -5,9 +5,8 @@ import sys
 
 import polars as pl
 
-import lineage_stats
-import phase_diagram
-from conftest import BIN, ROOT
+from protocell_analysis import lineage_stats, phase_diagram
+from conftest import BIN
 SWEEP = """
 [sweep]
 name = "tiny"
@@ -36,5 +35,5 @@ def test_the_heat_map_shows_the_merged_reliability(tmp_path):
             & pl.col("fate").is_in(lineage_stats.ENDED)
         )
         assert (divided, ended) == ((own["fate"] == "divided").sum(), own.height)
-    subprocess.run([sys.executable, str(ROOT / "analysis" / "phase_diagram.py"), str(out)], check=True)
+    subprocess.run([sys.executable, "-m", "protocell_analysis", "phase-diagram", str(out)], check=True)
     assert (out / "phase_diagram.png").stat().st_size > 1000

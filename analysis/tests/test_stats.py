@@ -1,12 +1,15 @@
-"""The polars scripts against `protocell stats --json` on the same small run."""
+"""`protocell_analysis.stats` against `protocell stats --json` on the same runs: a tree, a tree with
+failures, and a sweep."""
 
 import json
 import subprocess
+import sys
 
 import polars as pl
 import pytest
 
-import lineage_stats
+from protocell_analysis import lineage_stats, stats
+from protocell_analysis.load import scan
 from conftest import BIN
 
 SCENARIO = """
@@ -22,12 +25,40 @@ max_generations = 2
 """
 
 
-@pytest.fixture(scope="module")
-def run_dir(tmp_path_factory):
-    d = tmp_path_factory.mktemp("run")
-    (d / "s.toml").write_text(SCENARIO)
+FAILING_SCENARIO = """
+[scenario]
+name = "pytest_failing"
+t_end_s = 700.0
+[membrane]
+rigid = false
+doubling_time_s = 60.0
+[population]
+mode = "tree"
+founders = 3
+max_generations = 2
+"""
+
+
+def run(d, text):
+    (d / "s.toml").write_text(text)
     subprocess.run([str(BIN), "run", str(d / "s.toml"), "--out", str(d / "out"), "--quiet"], check=True)
     return d / "out"
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    return run(tmp_path_factory.mktemp("run"), SCENARIO)
+
+
+@pytest.fixture(scope="module")
+def failing_run(tmp_path_factory):
+    """A tree growing four times faster than the default: some cycles stall."""
+    return run(tmp_path_factory.mktemp("failing"), FAILING_SCENARIO)
+
+
+def rust_stats(directory, *args):
+    cmd = [str(BIN), "stats", str(directory), "--json", *args]
+    return json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
 
 
 def flatten(tree: dict, prefix: str = "") -> dict:
@@ -59,15 +90,21 @@ def assert_same(py, rust, where="report"):
 
 @pytest.mark.parametrize("from_generation", [0, 1])
 def test_python_stats_equal_rust_stats(run_dir, from_generation):
-    args = ["--json", "--from-generation", str(from_generation), "--resamples", "200", "--seed", "3"]
-    rust = json.loads(subprocess.run([str(BIN), "stats", str(run_dir), *args], check=True, capture_output=True, text=True).stdout)
-    cells = lineage_stats.scan(run_dir, "cells.parquet").collect()
-    divisions = lineage_stats.scan(run_dir, "divisions.parquet").collect()
-    py = lineage_stats.report(cells, divisions, from_generation, resamples=200, seed=3)
+    args = ["--from-generation", str(from_generation), "--resamples", "200", "--seed", "3"]
+    rust = rust_stats(run_dir, *args)
+    py = stats(run_dir, from_generation, resamples=200, seed=3)
     assert py["founders"] == rust["founders"] == 2
-    bootstrapped = [k for k, v in py["measures"].items() if v["method"] == "tree_bootstrap" and v["lo"] is not None]
+    bootstrapped = [k for k, v in flatten(py["measures"]).items() if v["method"] == "tree_bootstrap" and v["lo"] is not None]
     assert len(bootstrapped) > 20, "the run gives bootstrap intervals to compare"
-    assert_same({**py, "measures": py["measures"]}, {**rust, "measures": flatten(rust["measures"])})
+    assert_same(py, rust)
+
+
+def test_python_stats_equal_rust_stats_with_failures(failing_run):
+    rust = rust_stats(failing_run, "--resamples", "200")
+    fates = flatten(rust["measures"])
+    failed = sum(fates[f"fates.{f}"]["estimate"] * fates[f"fates.{f}"]["n"] for f in lineage_stats.FAILURES)
+    assert failed >= 1, "the scenario gives failed cycles to compare"
+    assert_same(stats(failing_run, resamples=200), rust)
 
 
 def test_splitmix_matches_the_reference_sequence():
@@ -81,18 +118,9 @@ def test_a_directory_of_runs_is_read_as_one(run_dir, tmp_path):
         part.mkdir()
         for name in ("cells.parquet", "divisions.parquet"):
             (part / name).write_bytes((run_dir / name).read_bytes())
-    cells = lineage_stats.scan(tmp_path, "cells.parquet").collect()
-    assert cells.height == 2 * lineage_stats.scan(run_dir, "cells.parquet").collect().height
+    cells = scan(tmp_path, "cells.parquet").collect()
+    assert cells.height == 2 * scan(run_dir, "cells.parquet").collect().height
     assert sorted(cells["replicate"].unique().to_list()) == [0, 1]
-
-
-def test_figures_are_written_and_not_empty(run_dir, tmp_path):
-    import figures
-
-    assert figures.main([str(run_dir), str(tmp_path)]) == 0
-    for name in ("cycle_times.png", "reliability.png", "lineage_tree.png", "length_vs_law.png", "pressure_profile.png"):
-        data = (tmp_path / name).read_bytes()
-        assert data[:4] == b"\x89PNG" and len(data) > 5000, name
 
 
 def test_the_alife_phylogeny_csv_matches_the_cells_table(run_dir):
@@ -128,15 +156,13 @@ replicates = 2
 
 
 def test_python_sweep_stats_equal_rust_sweep_stats(tmp_path):
-    import sys
-
     (tmp_path / "tiny.toml").write_text(TINY_SWEEP)
     out = tmp_path / "out"
     subprocess.run([str(BIN), "sweep", str(tmp_path / "tiny.toml"), "--out", str(out)], check=True, capture_output=True)
     args = ["--resamples", "100", "--seed", "5"]
-    rust = json.loads(subprocess.run([str(BIN), "stats", str(out), "--json", *args], check=True, capture_output=True, text=True).stdout)
-    script = [sys.executable, str(BIN.parents[2] / "analysis" / "lineage_stats.py"), str(out), *args]
-    py = json.loads(subprocess.run(script, check=True, capture_output=True, text=True).stdout)
+    rust = rust_stats(out, *args)
+    command = [sys.executable, "-m", "protocell_analysis", "stats", str(out), *args]
+    py = json.loads(subprocess.run(command, check=True, capture_output=True, text=True).stdout)
     key = lambda r: sorted(r["point"].items())
     rust, py = sorted(rust, key=key), sorted(py, key=key)
     assert [r["point"]["k3"] for r in rust] == [0.4, 0.6]

@@ -5,14 +5,15 @@ the divisions, the cycle times (generations ≥ 1), the birth areas of the follo
 contour length follows eq. 15: the median of |L/L* − 1| and the fraction of samples within 2% once a
 cell is 30 s old.
 
-    python analysis/calibration_scan.py [--binary target/release/protocell] [--out runs/calibration]
+    protocell-analysis calibration [--out runs/calibration]
 """
 
 import argparse
 import subprocess
 from pathlib import Path
-
 import polars as pl
+
+from .common import add_binary, add_out
 
 ROWS = {
     "default": {},
@@ -81,11 +82,12 @@ def summary(out: Path) -> dict:
     }
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--binary", default="target/release/protocell")
-    parser.add_argument("--out", type=Path, default=Path("runs/calibration"))
-    args = parser.parse_args()
+def add_arguments(ap: argparse.ArgumentParser) -> None:
+    add_out(ap, "runs/calibration")
+    add_binary(ap)
+
+
+def main(args: argparse.Namespace) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     rows = []
     for k, (label, changes) in enumerate(ROWS.items()):
@@ -102,7 +104,4 @@ def main() -> None:
     lines += ["| " + " | ".join(str(r[h]) for h in header) + " |" for r in rows]
     (args.out / "table.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
-
-
-if __name__ == "__main__":
-    main()
+    return 0

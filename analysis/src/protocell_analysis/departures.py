@@ -6,15 +6,13 @@ Every row is a tree of FOUNDERS founders followed for GENERATIONS generations (t
 as analysis/convergence.py: seed 7, 8 founders, 3 generations, 1800 s), once with the defaults and
 once with the row's alternative. Settings already run with the same scenario are reused.
 
-    python analysis/departures.py [--binary target/release/protocell] [--out runs/departures]
-                                  [--markdown docs/departures.md]
+    protocell-analysis departures [--out runs/departures]      # writes OUT/departures.md
 """
 
 import argparse
 import json
-from pathlib import Path
-
-from convergence import base, merged, run_setting
+from .common import add_out, add_population
+from .convergence import base, merged, run_setting
 
 NO_SUPPLY = {"r1_supply": 0.0, "r2_supply": 0.0}
 # Without supply the default [initial] (the chemistry's homogeneous steady state) would be g = 0:
@@ -164,20 +162,14 @@ def markdown(default, rows):
     return out
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--binary", default="target/release/protocell")
-    ap.add_argument("--out", default="runs/departures", type=Path)
-    ap.add_argument("--markdown", type=Path)
-    ap.add_argument("--seed", type=int, default=7)
-    ap.add_argument("--founders", type=int, default=8)
-    ap.add_argument("--generations", type=int, default=3)
-    ap.add_argument("--t-end", type=float, default=1800.0)
-    ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--only", help="comma-separated topics to run (default: all)")
-    args = ap.parse_args()
+def add_arguments(ap: argparse.ArgumentParser) -> None:
+    add_out(ap, "runs/departures")
+    add_population(ap, founders=8, generations=3, t_end=1800.0)
+    ap.add_argument("--only", help="comma-separated topics to run [default: all]")
 
-    tables = base(args.seed, args.founders, args.generations, args.t_end)
+
+def main(args: argparse.Namespace) -> int:
+    tables = base(args.scenario_seed, args.founders, args.generations, args.t_end)
     default = run_setting(args.binary, args.out, "default", tables, args.threads)
     print("default", {k: default[k] for k in ("divided", "ended", "cycle_mean")}, flush=True)
     chosen = [r for r in ROWS if not args.only or r[0] in args.only.split(",")]
@@ -192,10 +184,5 @@ def main():
     (args.out / "departures.json").write_text(
         json.dumps({"default": default, "rows": {row[0]: r for row, r in results}}, indent=1, default=str)
     )
-    if args.markdown:
-        args.markdown.write_text(text)
     print(text)
-
-
-if __name__ == "__main__":
-    main()
+    return 0

@@ -1,33 +1,33 @@
-"""Figures of a protocell run (PNG, matplotlib): the cycle-time histogram against the Euler-Lotka
-population doubling time, reliability by generation with Wilson intervals, Kaplan-Meier time to
-failure with Greenwood bands, the kin-correlation matrix, S_d against S_b with the fitted slope, the
-lineage tree on a time axis coloured by dominant morphogen, membrane length against the growth law
-(like Fig. 7d/e), and the pressure along the founder's contour at its last snapshot before dividing
-(like Fig. 6, from run.mcap). Statistics from `lineage_stats.report` (200 bootstrap resamples).
+"""Figures of a protocell run, each a function returning a matplotlib Figure with units on every
+axis: the cycle-time histogram against the Euler-Lotka population doubling time, reliability by
+generation with Wilson intervals, Kaplan-Meier time to failure with Greenwood bands, the
+kin-correlation matrix, S_d against S_b with the fitted slope, the lineage tree on a time axis
+coloured by dominant morphogen, membrane length against the growth law (like Fig. 7d/e), and the
+pressure along the founder's contour at its last snapshot (like Fig. 6, from run.mcap).
 
-Usage: python analysis/figures.py RUN_DIR [OUT_DIR]   (OUT_DIR defaults to RUN_DIR/figures)
+    data = FigureData.of("runs/default")      # reads the tables, computes the statistics once
+    cycle_times(data).savefig("cycle_times.png")
+    save_all(data, "runs/default/figures")
 """
 
 from __future__ import annotations
 
 import json
-import sys
+from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib
+import matplotlib.ticker
+import numpy as np
+import polars as pl
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import matplotlib.ticker  # noqa: E402
-import numpy as np  # noqa: E402
-import polars as pl  # noqa: E402
-
-import lineage_stats  # noqa: E402
+from .lineage_stats import report as lineage_report
+from .load import load
 
 COLOURS = {"g1": "#d7301f", "g2": "#2b5cd7", "none": "#888888"}
 
 
-def cycle_histogram(data, ax) -> None:
+def _cycle_histogram(data, ax) -> None:
     cells, m = data
     cycles = cells.filter(pl.col("fate") == "divided")["cycle_time_s"]
     ax.hist(cycles.to_list(), bins=20, color="#555555", label="cycle time τ")
@@ -36,7 +36,7 @@ def cycle_histogram(data, ax) -> None:
         if lam:
             ax.axvline(np.log(2) / lam, color="#d7301f", linestyle=style, label=label)
     ax.set_xlabel("cycle time (s)")
-    ax.set_ylabel("divisions")
+    ax.set_ylabel("divisions (count)")
     ax.set_title(f"Cycle time ({len(cycles)} divisions, mean {cycles.mean():.0f} s)")
     ax.legend(loc="upper right", fontsize=8)
 
@@ -48,7 +48,7 @@ def _errorbars(values: list[dict]):
     return est, np.vstack([est - lo, hi - est])
 
 
-def reliability(report: dict, ax) -> None:
+def _reliability(report: dict, ax) -> None:
     g = report["generations"]
     gen = [r["generation"] for r in g]
     est, err = _errorbars([r["reliability"] for r in g])
@@ -63,7 +63,7 @@ def reliability(report: dict, ax) -> None:
     ax.legend(loc="lower left", fontsize=8)
 
 
-def survival(report: dict, ax) -> None:
+def _survival(report: dict, ax) -> None:
     for c in report["survival"]:
         ages = [0.0] + [s["age_s"] for s in c["steps"]]
         surv = [1.0] + [s["survival"] for s in c["steps"]]
@@ -78,7 +78,7 @@ def survival(report: dict, ax) -> None:
     ax.legend(loc="lower left", fontsize=8)
 
 
-def kin_matrix(report: dict, ax) -> None:
+def _kin_matrix(report: dict, ax) -> None:
     kin = report["measures"]
     rows, cols = ["mother_daughter", "sisters", "cousins"], ["cycle_time_s", "birth_area_um2"]
     grid = np.array([[kin[f"kin.{r}.{c}"]["estimate"] or np.nan for c in cols] for r in rows], dtype=float)
@@ -91,11 +91,13 @@ def kin_matrix(report: dict, ax) -> None:
             ax.text(j, i, f"{grid[i, j]:.2f}{band}\n{v['n']} pairs", ha="center", va="center", fontsize=8)
     ax.set_xticks(range(2), ["τ", "S_b"])
     ax.set_yticks(range(3), ["mother-daughter", "sisters", "cousins"])
+    ax.set_xlabel("trait (τ: cycle time, s; S_b: birth area, µm²)")
+    ax.set_ylabel("relatives")
     ax.set_title("Kin correlations (Pearson, bootstrap 95%)")
-    plt.colorbar(im, ax=ax)
+    ax.figure.colorbar(im, ax=ax)
 
 
-def size_control(data, ax) -> None:
+def _size_control(data, ax) -> None:
     cells, report = data
     m = report["measures"]
     frm = report["options"]["from_generation"]
@@ -115,7 +117,7 @@ def size_control(data, ax) -> None:
     ax.legend(loc="upper left", fontsize=8)
 
 
-def lineage_tree(cells: pl.DataFrame, ax) -> None:
+def _lineage_tree(cells: pl.DataFrame, ax) -> None:
     """Each cell a horizontal bar from birth to end at its leaf-order height; links at divisions."""
     rows = {r["cell_id"]: r for r in cells.iter_rows(named=True)}
     children: dict[int, list[int]] = {}
@@ -143,10 +145,11 @@ def lineage_tree(cells: pl.DataFrame, ax) -> None:
             ax.plot([r["end_time_s"], r["end_time_s"]], [y[cid], y[k]], color="#999999", lw=0.8)
     ax.set_xlabel("time (s)")
     ax.set_yticks([])
+    ax.set_ylabel("cells (one row each, in leaf order)")
     ax.set_title("Lineage tree (red: g1-dominated at birth, blue: g2)")
 
 
-def length_vs_law(ts: pl.DataFrame, ax, max_cells: int = 6) -> None:
+def _length_vs_law(ts: pl.DataFrame, ax, max_cells: int = 6) -> None:
     """Membrane length and the eq. 15 target of the first cells of the first lineage."""
     born = ts.group_by("cell_id").agg(pl.col("time_s").min()).sort(["time_s", "cell_id"])
     ids = born["cell_id"].head(max_cells).to_list()
@@ -160,14 +163,17 @@ def length_vs_law(ts: pl.DataFrame, ax, max_cells: int = 6) -> None:
     ax.legend(fontsize=7)
 
 
-def pressure_profile(run: Path, ax, cell: int = 0) -> None:
+def _pressure_profile(data: tuple[Path, int], ax) -> None:
     """Total pressure against arclength at the cell's last snapshot, from run.mcap."""
     from mcap.reader import make_reader
 
+    run, cell = data
     last = None
     with open(run / "run.mcap", "rb") as f:
-        for _, channel, message in make_reader(f).iter_messages(topics=[f"/cell/{cell}/pressure"]):
-            last = (message.log_time, json.loads(message.data))
+        for _, _, message in make_reader(f).iter_messages(topics=["/pressure"]):
+            m = json.loads(message.data)
+            if m["cell_id"] == cell:
+                last = (message.log_time, m)
     if last is None:
         ax.set_title(f"no pressure snapshots of cell {cell}")
         return
@@ -181,39 +187,82 @@ def pressure_profile(run: Path, ax, cell: int = 0) -> None:
     ax.set_title(f"Pressure along cell {cell} at t = {t / 1e9:.0f} s (Fig. 6)")
 
 
-def main(argv: list[str]) -> int:
-    if not argv:
-        print(__doc__)
-        return 2
-    run = Path(argv[0])
-    out = Path(argv[1]) if len(argv) > 1 else run / "figures"
-    out.mkdir(parents=True, exist_ok=True)
-    cells = lineage_stats.scan(run, "cells.parquet").collect()
-    report = lineage_stats.report(cells, lineage_stats.scan(run, "divisions.parquet").collect(), resamples=200)
-    ts = pl.read_parquet(run / "timeseries.parquet")
-    for name, draw, data in [
-        ("cycle_times.png", cycle_histogram, (cells, report["measures"])),
-        ("reliability.png", reliability, report),
-        ("survival.png", survival, report),
-        ("kin_correlations.png", kin_matrix, report),
-        ("size_control.png", size_control, (cells, report)),
-        ("lineage_tree.png", lineage_tree, cells),
-        ("length_vs_law.png", length_vs_law, ts),
-    ]:
-        fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=100)
-        draw(data, ax)
-        fig.tight_layout()
-        fig.savefig(out / name)
-        plt.close(fig)
-        print(out / name)
-    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=100)
-    pressure_profile(run, ax)
+@dataclass
+class FigureData:
+    """What the figures draw: a run's tables and its lineage statistics."""
+
+    run: Path
+    cells: pl.DataFrame
+    timeseries: pl.DataFrame
+    report: dict
+
+    @classmethod
+    def of(cls, directory: str | Path, resamples: int = 200, seed: int = 1) -> FigureData:
+        """Reads a run directory; the statistics use `resamples` bootstrap draws seeded by `seed`."""
+        run = load(directory)
+        cells = run.cells.collect()
+        report = lineage_report(cells, run.divisions.collect(), resamples=resamples, seed=seed)
+        return cls(run.path, cells, run.timeseries.collect(), report)
+
+
+def _figure(draw, data) -> Figure:
+    fig = Figure(figsize=(6.4, 4.0), dpi=100)
+    draw(data, fig.subplots())
     fig.tight_layout()
-    fig.savefig(out / "pressure_profile.png")
-    plt.close(fig)
-    print(out / "pressure_profile.png")
-    return 0
+    return fig
 
 
-if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+def cycle_times(d: FigureData) -> Figure:
+    return _figure(_cycle_histogram, (d.cells, d.report["measures"]))
+
+
+def reliability(d: FigureData) -> Figure:
+    return _figure(_reliability, d.report)
+
+
+def survival(d: FigureData) -> Figure:
+    return _figure(_survival, d.report)
+
+
+def kin_correlations(d: FigureData) -> Figure:
+    return _figure(_kin_matrix, d.report)
+
+
+def size_control(d: FigureData) -> Figure:
+    return _figure(_size_control, (d.cells, d.report))
+
+
+def lineage_tree(d: FigureData) -> Figure:
+    return _figure(_lineage_tree, d.cells)
+
+
+def length_vs_law(d: FigureData) -> Figure:
+    return _figure(_length_vs_law, d.timeseries)
+
+
+def pressure_profile(d: FigureData, cell: int = 0) -> Figure:
+    return _figure(_pressure_profile, (d.run, cell))
+
+
+FIGURES = {
+    "cycle_times": cycle_times,
+    "reliability": reliability,
+    "survival": survival,
+    "kin_correlations": kin_correlations,
+    "size_control": size_control,
+    "lineage_tree": lineage_tree,
+    "length_vs_law": length_vs_law,
+    "pressure_profile": pressure_profile,
+}
+"""Every figure by the name of its file (NAME.png)."""
+
+
+def save_all(d: FigureData, out: str | Path) -> list[Path]:
+    """Writes every figure as OUT/NAME.png and returns the paths."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name, make in FIGURES.items():
+        paths.append(out / f"{name}.png")
+        make(d).savefig(paths[-1])
+    return paths

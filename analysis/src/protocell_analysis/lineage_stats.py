@@ -1,25 +1,22 @@
-"""Lineage statistics of protocell runs with polars and numpy: the same report as `protocell stats --json`.
+"""Lineage statistics of protocell runs with polars and numpy: the report of `protocell stats --json`.
 
-Usage: python analysis/lineage_stats.py RUN_DIR_OR_SWEEP_DIR [--from-generation G] [--resamples B] [--seed S]
-
-Reads `cells.parquet` and `divisions.parquet` (a directory of runs is read as one table, its
-`replicate` column separating runs) and prints the report as JSON; for a sweep directory (with its
-`sweep.json`), a list of reports, one per point.
+`stats(directory)` reads `cells.parquet` and `divisions.parquet` (a directory of runs is read as one
+table, its `replicate` column separating runs) and returns the report; for a sweep directory (with
+its `sweep.json`), a list of reports, one per point, each with its `point`.
 Definitions, keys and the bootstrap (SplitMix64 draws of whole founder trees, percentile intervals)
 are those of `src/stats/` in the Rust crate, so the two agree to rounding; the analysis tests check it.
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import polars as pl
+
+from .load import load
 
 ENDED = ["divided", "ruptured", "stalled", "extinct", "quarantined"]
 FATES = ENDED + ["alive"]
@@ -31,14 +28,6 @@ TRAITS = ["cycle_time_s", "birth_area_um2", "division_area_um2", "added_area_um2
 MASK = (1 << 64) - 1
 GOLDEN = 0x9E3779B97F4A7C15
 GROWTH_POINTS = 101
-
-
-def scan(root: Path, name: str) -> pl.LazyFrame:
-    """All `name` files below `root` (one run or many), as one lazy frame."""
-    root = Path(root)
-    if (root / name).exists():
-        return pl.scan_parquet(root / name)
-    return pl.scan_parquet(str(root / "**" / name), hive_partitioning=True)
 
 
 class SplitMix64:
@@ -438,26 +427,19 @@ def report(cells: pl.DataFrame, divisions: pl.DataFrame, from_generation: int = 
     }
 
 
-def main(argv: list[str]) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("root", type=Path)
-    ap.add_argument("--from-generation", type=int, default=1)
-    ap.add_argument("--resamples", type=int, default=1000)
-    ap.add_argument("--seed", type=int, default=1)
-    a = ap.parse_args(argv)
-    cells, divisions = scan(a.root, "cells.parquet").collect(), scan(a.root, "divisions.parquet").collect()
-    sweep = a.root / "sweep.json"
-    axes = [x["column"] for x in json.loads(sweep.read_text())["sweep"]["axes"]] if sweep.exists() else []
+def stats(directory: str | Path, from_generation: int = 1, resamples: int = 1000, seed: int = 1):
+    """`protocell stats DIR --json` for a run (a dict) or a sweep (a list, one report per point)."""
+    run = load(directory)
+    cells, divisions = run.cells.collect(), run.divisions.collect()
     out = []
-    for point, part in cells.group_by(axes, maintain_order=True) if axes else [((), cells)]:
+    groups = cells.group_by(run.axes, maintain_order=True) if run.axes else [((), cells)]
+    for point, part in groups:
         own = divisions
-        for k, v in zip(axes, point):
+        for k, v in zip(run.axes, point):
             own = own.filter(pl.col(k) == v)
-        r = report(part, own, a.from_generation, a.resamples, a.seed)
-        out.append({"point": dict(zip(axes, point)), **r, "measures": nest(r["measures"])})
-    print(json.dumps(out if axes else out[0], indent=2, ensure_ascii=False, default=str))
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+        r = report(part, own, from_generation, resamples, seed)
+        out.append({"point": dict(zip(run.axes, point)), **r, "measures": nest(r["measures"])})
+    if run.axes:
+        return out
+    del out[0]["point"]
+    return out[0]

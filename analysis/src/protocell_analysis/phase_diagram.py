@@ -2,21 +2,19 @@
 Wilson 95% interval) as a heat map over two axes, from the `measures.parquet` that
 `protocell stats SWEEP_DIR` writes (cycles of generation >= 1, as `protocell stats`).
 
-    python analysis/phase_diagram.py runs/sweep_td_k3 [--x doubling_time_s] [--y k3] [--facet AXIS]
+    protocell-analysis phase-diagram runs/sweep_td_k3 [--x doubling_time_s] [--y k3] [--facet AXIS]   # writes DIR/phase_diagram.png
 """
 
 import argparse
 import json
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+import polars as pl
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import polars as pl  # noqa: E402
-
-import lineage_stats  # noqa: E402
+from .common import add_out
+from .lineage_stats import wilson
 
 
 def points(measures: pl.DataFrame, axes: list[str]) -> pl.DataFrame:
@@ -57,7 +55,7 @@ def panel(ax, table: pl.DataFrame, x: str, y: str):
     ax.set_xlabel(x)
     ax.set_ylabel(y)
     for (i, j), (k, n, cycle) in cells.items():
-        w = lineage_stats.wilson(k, n)
+        w = wilson(k, n)
         text = "–" if not n else f"{w['estimate']:.3f}\n[{w['lo']:.3f}, {w['hi']:.3f}]\nn = {n}"
         if cycle is not None:
             text += f"\n{cycle:.0f} s"
@@ -65,35 +63,43 @@ def panel(ax, table: pl.DataFrame, x: str, y: str):
     return im
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("sweep_dir", type=Path)
-    parser.add_argument("--x")
-    parser.add_argument("--y")
-    parser.add_argument("--facet", help="a third axis: one panel per value")
-    parser.add_argument("--out", type=Path)
-    args = parser.parse_args()
-    axes = [a["column"] for a in json.loads((args.sweep_dir / "sweep.json").read_text())["sweep"]["axes"]]
-    if len(axes) < 2 and not (args.x and args.y):
-        raise SystemExit("a phase diagram needs two axes")
-    x = args.x or axes[-1]
-    y = args.y or next(a for a in axes if a != x)
-    table = points(pl.read_parquet(args.sweep_dir / "measures.parquet"), axes)
+def phase_diagram(sweep_dir: str | Path, x: str | None = None, y: str | None = None, facet: str | None = None) -> Figure:
+    """Reliability over two of the sweep's axes (the last two by default), one panel per value of
+    `facet`, from the sweep's measures.parquet (written by `protocell stats SWEEP_DIR`)."""
+    sweep_dir = Path(sweep_dir)
+    axes = [a["column"] for a in json.loads((sweep_dir / "sweep.json").read_text())["sweep"]["axes"]]
+    if len(axes) < 2 and not (x and y):
+        raise ValueError(f"{sweep_dir}: a phase diagram needs two axes, the sweep has {axes}")
+    x = x or axes[-1]
+    y = y or next(a for a in axes if a != x)
+    table = points(pl.read_parquet(sweep_dir / "measures.parquet"), axes)
     facets = [(None, table)]
-    if args.facet:
-        facets = [(v, table.filter(pl.col(args.facet) == v)) for v in sorted(table[args.facet].unique().to_list())]
-    fig, axs = plt.subplots(1, len(facets), figsize=(5.5 * len(facets), 4.4), squeeze=False)
+    if facet:
+        facets = [(v, table.filter(pl.col(facet) == v)) for v in sorted(table[facet].unique().to_list())]
+    fig = Figure(figsize=(5.5 * len(facets), 4.4))
+    axs = fig.subplots(1, len(facets), squeeze=False)
     for k, (ax, (value, part)) in enumerate(zip(axs[0], facets)):
         im = panel(ax, part, x, y)
         if k:
             ax.set_ylabel("")
-        ax.set_title(f"{args.facet} = {value}" if args.facet else "Reliability over the sweep")
+        ax.set_title(f"{facet} = {value}" if facet else "Reliability over the sweep")
     fig.suptitle("cell: reliability (divided / ended cycles) [Wilson 95%], ended cycles, mean cycle; –: no cycle ended")
     fig.colorbar(im, ax=list(axs[0]), label="reliability (divided / ended cycles)")
-    out = args.out or args.sweep_dir / "phase_diagram.png"
-    fig.savefig(out, dpi=120, bbox_inches="tight")
-    print(f"written {out}")
+    return fig
 
 
-if __name__ == "__main__":
-    main()
+def add_arguments(ap: argparse.ArgumentParser) -> None:
+    ap.add_argument("dir", type=Path, metavar="SWEEP_DIR")
+    add_out(ap, "")
+    ap.add_argument("--x", help="the axis across [default: the sweep's last]")
+    ap.add_argument("--y", help="the axis up [default: the first other]")
+    ap.add_argument("--facet", help="a third axis: one panel per value")
+
+
+def main(args: argparse.Namespace) -> int:
+    out = args.out or args.dir
+    out.mkdir(parents=True, exist_ok=True)
+    fig = phase_diagram(args.dir, args.x, args.y, args.facet)
+    fig.savefig(out / "phase_diagram.png", dpi=120, bbox_inches="tight")
+    print(out / "phase_diagram.png")
+    return 0

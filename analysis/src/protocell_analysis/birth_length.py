@@ -7,15 +7,14 @@ second. Reported: reliability (Wilson 95%), mean cycle, the median of |L/L* − 
 samples within 2% of L* over the whole cycle and in the first 30 s, and the median excess at the
 first sample after birth.
 
-    python analysis/birth_length.py [--binary target/release/protocell] [--out runs/birth_length]
+    protocell-analysis birth-length [--out runs/birth_length]
 """
 
 import argparse
-from pathlib import Path
-
 import polars as pl
 
-from convergence import base, merged, run_setting
+from .common import add_out, add_population
+from .convergence import base, merged, run_setting
 
 FINE = {"lattice": {"dx_um": 0.25, "dt_s": 0.002}, "membrane": {"steps_per_membrane_step": 50}}
 SETTINGS = [
@@ -45,18 +44,14 @@ def length_law(run_dir):
     }
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--binary", default="target/release/protocell")
-    ap.add_argument("--out", default="runs/birth_length", type=Path)
-    ap.add_argument("--seed", type=int, default=7)
-    ap.add_argument("--founders", type=int, default=4)
-    ap.add_argument("--generations", type=int, default=2)
-    ap.add_argument("--t-end", type=float, default=1200.0)
-    ap.add_argument("--threads", type=int, default=2)
-    args = ap.parse_args()
+def add_arguments(ap: argparse.ArgumentParser) -> None:
+    add_out(ap, "runs/birth_length")
+    add_population(ap, founders=4, generations=2, t_end=1200.0)
+
+
+def main(args: argparse.Namespace) -> int:
     tables = merged(
-        base(args.seed, args.founders, args.generations, args.t_end), {"output": {"sample_interval_s": 1.0}}
+        base(args.scenario_seed, args.founders, args.generations, args.t_end), {"output": {"sample_interval_s": 1.0}}
     )
     lines = [
         "| setting | reliability (95% CI) | cycle, s | median abs(L/L* − 1) | within 2%: whole cycle "
@@ -76,7 +71,4 @@ def main():
     text = "\n".join(lines) + "\n"
     (args.out / "table.md").write_text(text)
     print(text)
-
-
-if __name__ == "__main__":
-    main()
+    return 0

@@ -9,8 +9,7 @@ agree within their 95% intervals on reliability and within 3% on mean cycle time
 and the default sits within the interval of the finest. A setting whose scenario has already run
 into OUT is not run again (delete OUT/<setting> to rerun it).
 
-    python analysis/convergence.py [--binary target/release/protocell] [--out runs/convergence]
-        [--axes membrane_step,marker_spacing,step_displacement,dx,dt] [--founders 8] [--generations 3]
+    protocell-analysis convergence [--out runs/convergence] [--axes membrane_step,dx,...]
 """
 
 import argparse
@@ -18,10 +17,12 @@ import json
 import math
 import subprocess
 import time
-from pathlib import Path
 
 import numpy as np
 import polars as pl
+from matplotlib.figure import Figure
+
+from .common import add_out, add_population
 
 DEFAULT = "default"
 
@@ -215,13 +216,10 @@ def markdown(results):
     return out
 
 
-def plot(results, path):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(3, len(results), figsize=(3.2 * len(results), 7.5), squeeze=False)
+def plot(results) -> Figure:
+    """Reliability, cycle time and birth area against each axis's setting, with 95% intervals."""
+    fig = Figure(figsize=(3.2 * len(results), 7.5))
+    axes = fig.subplots(3, len(results), squeeze=False)
     for col, (axis, rows) in enumerate(results.items()):
         xs = [r["value"] for r in rows]
         series = [
@@ -241,21 +239,17 @@ def plot(results, path):
             if col == 0:
                 ax.set_ylabel(name)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    return fig
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--binary", default="target/release/protocell")
-    ap.add_argument("--out", default="runs/convergence", type=Path)
-    ap.add_argument("--axes", default=",".join(AXES))
-    ap.add_argument("--seed", type=int, default=7)
-    ap.add_argument("--founders", type=int, default=8)
-    ap.add_argument("--generations", type=int, default=3)
-    ap.add_argument("--t-end", type=float, default=1800.0)
-    ap.add_argument("--dx-founders", type=int, default=4, help="founders at dx = 0.25 µm (16x the cost)")
-    ap.add_argument("--threads", type=int, default=2)
-    args = ap.parse_args()
+def add_arguments(ap: argparse.ArgumentParser) -> None:
+    add_out(ap, "runs/convergence")
+    add_population(ap, founders=8, generations=3, t_end=1800.0)
+    ap.add_argument("--axes", default=",".join(AXES), help=f"comma-separated axes [default: {','.join(AXES)}]")
+    ap.add_argument("--dx-founders", type=int, default=4, help="founders at dx = 0.25 µm (16x the cost) [default: 4]")
+
+
+def main(args: argparse.Namespace) -> int:
 
     cache = {}
     results = {}
@@ -263,7 +257,7 @@ def main():
         rows = []
         for label, value, over in AXES[axis]:
             founders = args.dx_founders if axis == "dx" and label != DEFAULT else args.founders
-            tables = merged(base(args.seed, founders, args.generations, args.t_end), over)
+            tables = merged(base(args.scenario_seed, founders, args.generations, args.t_end), over)
             key = toml_text(tables)
             if key not in cache:
                 slug = "default" if label == DEFAULT else f"{axis}-{value}"
@@ -274,8 +268,5 @@ def main():
     text = markdown(results)
     print(text)
     (args.out / "convergence.md").write_text(text)
-    plot(results, args.out / "convergence.png")
-
-
-if __name__ == "__main__":
-    main()
+    plot(results).savefig(args.out / "convergence.png", dpi=110)
+    return 0

@@ -1,0 +1,71 @@
+"""A run or sweep directory as typed polars LazyFrames, with the provenance of its manifest."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import polars as pl
+
+TABLES = ("cells", "divisions", "timeseries")
+
+
+@dataclass(frozen=True)
+class Run:
+    """The tables of a run directory or of a whole sweep.
+
+    For a sweep every table is one frame over all its points (hive partitions): the sweep's axes
+    (`axes`, named as in sweep.json) and `replicate` are columns. `provenance` is manifest.json
+    for a run and sweep.json for a sweep."""
+
+    path: Path
+    kind: str
+    cells: pl.LazyFrame
+    divisions: pl.LazyFrame
+    timeseries: pl.LazyFrame
+    provenance: dict
+    axes: list[str] = field(default_factory=list)
+
+
+def _number(text) -> bool:
+    try:
+        float(text)
+        return True
+    except ValueError:
+        return False
+
+
+def _hive_schema(listing: dict) -> dict:
+    """Partition columns typed from sweep.json: numeric axes as Float64, others as text."""
+    schema = {}
+    for axis in listing["sweep"]["axes"]:
+        numeric = all(_number(v) for v in axis["values"])
+        schema[axis["column"]] = pl.Float64 if numeric else pl.String
+    schema["replicate"] = pl.UInt32
+    return schema
+
+
+def scan(root: Path, name: str, hive_schema: dict | None = None) -> pl.LazyFrame:
+    """`name` (a Parquet file name) of one run, or of every run below `root` as one frame."""
+    root = Path(root)
+    if (root / name).exists():
+        return pl.scan_parquet(root / name)
+    return pl.scan_parquet(str(root / "**" / name), hive_partitioning=True, hive_schema=hive_schema)
+
+
+def load(directory: str | Path) -> Run:
+    """Opens a run directory (with manifest.json) or a sweep directory (with sweep.json)."""
+    root = Path(directory)
+    if (root / "sweep.json").exists():
+        listing = json.loads((root / "sweep.json").read_text())
+        hive = _hive_schema(listing)
+        frames = {t: scan(root, f"{t}.parquet", hive) for t in TABLES}
+        axes = [a["column"] for a in listing["sweep"]["axes"]]
+        return Run(root, "sweep", **frames, provenance=listing, axes=axes)
+    if not (root / "manifest.json").exists():
+        raise FileNotFoundError(f"{root}: neither manifest.json (a run) nor sweep.json (a sweep)")
+    manifest = json.loads((root / "manifest.json").read_text())
+    # A run whose cells never sampled has no timeseries.parquet: an empty frame stands for it.
+    frames = {t: scan(root, f"{t}.parquet") if (root / f"{t}.parquet").exists() else pl.LazyFrame() for t in TABLES}
+    return Run(root, "run", **frames, provenance=manifest)

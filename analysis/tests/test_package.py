@@ -1,0 +1,111 @@
+"""The package's functions on a small tree run and a sweep: load, tree, the polars expressions, the
+figures and the command line."""
+
+import json
+import subprocess
+import sys
+
+import polars as pl
+import pytest
+from matplotlib.figure import Figure
+
+import protocell_analysis as pa
+from protocell_analysis import expressions as ex
+from protocell_analysis import figures
+from conftest import BIN
+from test_stats import SCENARIO, TINY_SWEEP, run
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    return run(tmp_path_factory.mktemp("package"), SCENARIO)
+
+
+@pytest.fixture(scope="module")
+def sweep_dir(tmp_path_factory):
+    d = tmp_path_factory.mktemp("sweep")
+    (d / "tiny.toml").write_text(TINY_SWEEP)
+    subprocess.run([str(BIN), "sweep", str(d / "tiny.toml"), "--out", str(d / "out")], check=True, capture_output=True)
+    return d / "out"
+
+
+def test_load_gives_typed_lazy_frames_and_the_manifest(run_dir):
+    r = pa.load(run_dir)
+    assert r.kind == "run" and r.axes == []
+    assert isinstance(r.cells, pl.LazyFrame)
+    schema = r.cells.collect_schema()
+    assert schema["cell_id"] == pl.UInt64 and schema["generation"] == pl.UInt32 and schema["fate"] == pl.String
+    assert r.divisions.collect_schema()["time_s"] == pl.Float64
+    assert r.timeseries.collect().height > 0
+    manifest = json.loads((run_dir / "manifest.json").read_text())
+    assert r.provenance["scenario_sha256"] == manifest["scenario_sha256"]
+
+
+def test_a_sweep_reads_as_one_frame_with_its_points_as_columns(sweep_dir):
+    r = pa.load(sweep_dir)
+    assert r.kind == "sweep" and r.axes == ["k3"]
+    cells = r.cells.collect()
+    assert cells.schema["k3"] == pl.Float64 and cells.schema["replicate"] == pl.UInt32
+    assert sorted(cells["k3"].unique().to_list()) == [0.4, 0.6]
+    parts = sorted(sweep_dir.rglob("cells.parquet"))
+    assert cells.height == sum(pl.read_parquet(p).height for p in parts) and len(parts) == 4
+    assert r.provenance["sweep"]["name"] == "tiny"
+
+
+def test_tree_carries_the_nhx_attributes_of_every_cell(run_dir):
+    cells = pl.read_parquet(run_dir / "cells.parquet")
+    trees = pa.tree(run_dir)
+    assert len(trees) == cells["founder_id"].n_unique()
+    clades = [c for t in trees for c in t.find_clades()]
+    assert len(clades) == cells.height
+    by_id = {r["cell_id"]: r for r in cells.iter_rows(named=True)}
+    for c in clades:
+        row = by_id[int(c.name.lstrip("c"))]
+        assert c.nhx["fate"] == row["fate"] and c.nhx["generation"] == row["generation"]
+    dendro = pa.tree(run_dir, library="dendropy")
+    assert len(dendro) == len(trees)
+    with pytest.raises(ValueError, match="library"):
+        pa.tree(run_dir, library="ete")
+
+
+def test_reliability_by_generation_in_polars_equals_the_report(run_dir):
+    mine = ex.reliability_by_generation(pa.load(run_dir).cells)
+    report = {g["generation"]: g["reliability"] for g in pa.stats(run_dir, resamples=10)["generations"]}
+    assert mine.height == sum(1 for r in report.values() if r["n"])
+    for row in mine.iter_rows(named=True):
+        r = report[row["generation"]]
+        assert (row["ended"], row["reliability"]) == (r["n"], pytest.approx(r["estimate"]))
+        assert (row["lo"], row["hi"]) == (pytest.approx(r["lo"]), pytest.approx(r["hi"]))
+
+
+def test_mother_daughter_pairs_are_divided_cells_of_divided_mothers(run_dir):
+    pairs = ex.mother_daughter(pa.load(run_dir).cells)
+    cells = pl.read_parquet(run_dir / "cells.parquet")
+    divided = cells.filter(pl.col("fate") == "divided")
+    mothers = set(divided.filter(pl.col("generation") >= 1)["cell_id"].to_list())
+    assert pairs.height == divided.filter(pl.col("parent_id").is_in(list(mothers))).height > 0
+
+
+def test_every_figure_is_a_figure_with_units_on_its_axes(run_dir):
+    data = figures.FigureData.of(run_dir, resamples=50)
+    for name, make in figures.FIGURES.items():
+        fig = make(data)
+        assert isinstance(fig, Figure), name
+        ax = fig.axes[0]
+        assert ax.get_xlabel() and ax.get_ylabel(), f"{name}: an axis without a label"
+        assert ax.has_data() or ax.images, f"{name}: nothing drawn"
+
+
+def test_the_command_line_writes_every_figure(run_dir, tmp_path):
+    out = tmp_path / "figs"
+    cmd = [sys.executable, "-m", "protocell_analysis", "figures", str(run_dir), "--out", str(out), "--resamples", "20"]
+    subprocess.run(cmd, check=True, capture_output=True)
+    for name in figures.FIGURES:
+        data = (out / f"{name}.png").read_bytes()
+        assert data[:4] == b"\x89PNG" and len(data) > 5000, name
+
+
+def test_a_directory_that_is_no_run_is_a_clear_error(tmp_path):
+    cmd = [sys.executable, "-m", "protocell_analysis", "stats", str(tmp_path)]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    assert p.returncode == 2 and "manifest.json" in p.stderr and "Traceback" not in p.stderr
