@@ -209,3 +209,55 @@ def test_parquet_and_mcap_carry_the_same_provenance_as_the_manifest(default_run)
         records = {m.name: dict(m.metadata) for m in make_reader(f).iter_metadata()}
     assert records["provenance"] == expected
     assert json.loads(records["manifest"]["json"])["scenario_sha256"] == manifest["scenario_sha256"]
+
+
+LAYOUT = ROOT / "docs" / "foxglove" / "layout.json"
+
+
+def layout_topics(layout: dict) -> set[str]:
+    """Every topic a Foxglove layout's panels name: 3D topics, plot paths, table and log topics."""
+    topics = set()
+    for config in layout["configById"].values():
+        topics |= set(config.get("topics", {}))
+        topics |= {re.match(r"(/[^.{]+)", p["value"]).group(1) for p in config.get("paths", [])}
+        topics |= {config[k] for k in ("topicPath", "topicToRender") if k in config}
+    return topics
+
+
+def panels(node) -> list[str]:
+    """The panel ids of a layout tree (a panel id, or {first, second, direction})."""
+    if isinstance(node, str):
+        return [node]
+    assert node["direction"] in ("row", "column")
+    return panels(node["first"]) + panels(node["second"])
+
+
+def test_the_foxglove_layout_has_foxgloves_format_and_names_topics_the_run_has(default_run):
+    layout = json.loads(LAYOUT.read_text())
+    assert {"configById", "layout", "globalVariables", "playbackConfig"} <= set(layout)
+    assert sorted(panels(layout["layout"])) == sorted(layout["configById"]), "every panel placed once"
+    for panel in layout["configById"]:
+        kind, _, _ = panel.partition("!")
+        assert kind in {"3D", "Plot", "Table", "RosOut"}, panel
+    assert (default_run / "foxglove_layout.json").read_text() == LAYOUT.read_text()
+    with open(default_run / "run.mcap", "rb") as f:
+        counts = {}
+        for _, channel, _ in make_reader(f).iter_messages():
+            counts[channel.topic] = counts.get(channel.topic, 0) + 1
+    named = layout_topics(layout)
+    assert {"/lineage/fields", "/lineage/membrane", "/lineage/state", "/events", "/log"} <= named
+    missing = [t for t in named if not counts.get(t)]
+    assert not missing, f"topics the layout names without messages in run.mcap: {missing}"
+    three_d = layout["configById"]["3D!lineage"]
+    assert three_d["followTf"] == "lineage"
+    with open(default_run / "run.mcap", "rb") as f:
+        frames = {json.loads(m.data)["frame_id"] for _, _, m in make_reader(f).iter_messages(topics=["/lineage/fields"])}
+    assert frames == {"lineage"}
+
+
+def test_a_large_tree_lists_the_same_topics_as_a_small_one(default_run):
+    with open(default_run / "run.mcap", "rb") as f:
+        summary = make_reader(f).get_summary()
+    topics = sorted(c.topic for c in summary.channels.values())
+    cells = pl.read_parquet(default_run / "cells.parquet").height
+    assert cells > 50 and len(topics) == 10, topics

@@ -23,11 +23,12 @@ pub struct RunDir(PathBuf);
 
 impl RunDir {
     /// The files every write of the outputs produces, at the top of the directory.
-    pub const OUTPUT_FILES: [&'static str; 7] = [
+    pub const OUTPUT_FILES: [&'static str; 8] = [
         Self::CELLS,
         Self::DIVISIONS,
         Self::TIMESERIES,
         Self::MCAP,
+        Self::FOXGLOVE_LAYOUT,
         Self::NEWICK,
         Self::DOT,
         Self::ALIFE,
@@ -36,6 +37,8 @@ impl RunDir {
     pub const DIVISIONS: &'static str = "divisions.parquet";
     pub const TIMESERIES: &'static str = "timeseries.parquet";
     pub const MCAP: &'static str = "run.mcap";
+    /// The Foxglove layout for run.mcap (docs/foxglove/layout.json).
+    pub const FOXGLOVE_LAYOUT: &'static str = "foxglove_layout.json";
     pub const NEWICK: &'static str = "lineage.nwk";
     pub const DOT: &'static str = "lineage.dot";
     pub const ALIFE: &'static str = "lineage_alife.csv";

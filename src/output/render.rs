@@ -36,18 +36,19 @@ fn bad(path: &Path, why: impl std::fmt::Display) -> Error {
 fn read_frames(mcap: &Path, cell: u64) -> Result<Vec<Frame>, Error> {
     let bytes = std::fs::read(mcap)
         .map_err(|e| Error::Path { path: mcap.to_owned(), reason: e.to_string() })?;
-    let (fields_topic, membrane_topic) =
-        (format!("/cell/{cell}/fields"), format!("/cell/{cell}/membrane"));
+    // A cell's own messages are in its frame; the bytes are searched before any JSON is parsed.
+    let own = format!("\"frame_id\":\"cell{cell}\"");
+    let mine = |data: &[u8]| data.windows(own.len()).any(|w| w == own.as_bytes());
     let mut grids: BTreeMap<u64, Frame> = BTreeMap::new();
     let mut contours: BTreeMap<u64, Vec<(f64, f64, [f32; 4])>> = BTreeMap::new();
     for m in mcap::MessageStream::new(&bytes).map_err(|e| bad(mcap, e))? {
         let m = m.map_err(|e| bad(mcap, e))?;
         let topic = m.channel.topic.as_str();
-        if topic != fields_topic && topic != membrane_topic {
+        if !matches!(topic, "/fields" | "/membrane") || !mine(&m.data) {
             continue;
         }
         let v: Value = serde_json::from_slice(&m.data).map_err(|e| bad(mcap, e))?;
-        if topic == fields_topic {
+        if topic == "/fields" {
             grids.insert(
                 m.log_time,
                 decode_grid(&v, m.log_time).ok_or_else(|| bad(mcap, "malformed foxglove.Grid"))?,

@@ -3,7 +3,8 @@
 //! and each in bounded memory: tables one row group at a time, run.mcap by a merge over the lives
 //! that overlap in time ([`Archive`]).
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
+use std::io::Write;
 use std::path::Path;
 
 use polars::prelude::{DataFrame, PolarsError, PolarsResult};
@@ -16,12 +17,13 @@ use crate::output::atomic::write_atomic;
 use crate::output::digest::digest;
 use crate::output::layout::RunDir;
 use crate::output::mcap::{
-    write_mcap, EventRecord, Level, McapContent, Metadata, Stream, MCAP_SNAPSHOT_CELLS,
+    write_mcap, EventRecord, Level, McapContent, Metadata, StateFrame, Stream, FOXGLOVE_LAYOUT,
 };
 use crate::output::pictures::fields_picture;
 use crate::output::table::write_parquet_groups;
 use crate::output::Manifest;
-use crate::record::archive::Archive;
+use crate::population::identity::Identity;
+use crate::record::archive::{Archive, Entry};
 use crate::record::lineage::{Labels, Lineage};
 use crate::record::tables::{cells, divisions, timeseries};
 
@@ -133,6 +135,11 @@ pub fn write_outputs(
     text(RunDir::DOT, &|w, label| tree.dot(w, label))?;
     text(RunDir::ALIFE, &|w, label| tree.alife_csv(w, label))?;
     drop(tree);
+    let layout = out_dir.join(RunDir::FOXGLOVE_LAYOUT);
+    write_atomic(&layout, |w| {
+        w.write_all(FOXGLOVE_LAYOUT.as_bytes())
+            .map_err(|source| Error::Write { path: layout.clone(), source })
+    })?;
     // run.mcap is written last (before manifest.json), with the manifest the run is about to write.
     write_run_mcap(&out_dir.join(RunDir::MCAP), archive, manifest, snapshot_cells)
 }
@@ -196,17 +203,38 @@ fn ns(t: f64) -> u64 {
     (t * 1e9).round() as u64
 }
 
-/// run.mcap: every life's stream (events and log lines, and the snapshots of the first
-/// `snapshot_cells` in the listing order), read from the archive as the merge by time reaches its
-/// birth, and the run's own log lines and metadata.
+/// The line of descent the `/lineage/...` topics of run.mcap show: from the first founder, at each
+/// division the first daughter (side 0) if it was simulated, else the second, until a cell has no
+/// simulated daughter. `framed[k]`: entry k has snapshots.
+fn shown_lineage(entries: &[Entry]) -> Vec<bool> {
+    let index: HashMap<u64, usize> = entries
+        .iter()
+        .enumerate()
+        .filter(|(_, e)| e.has_content())
+        .map(|(k, e)| (e.id, k))
+        .collect();
+    let mut on = vec![false; entries.len()];
+    let first =
+        entries.iter().filter(|e| e.has_content() && e.generation == 0).min_by_key(|e| e.order());
+    let mut cell = first.map(|e| Identity::founder(e.order().0));
+    while let Some(c) = cell {
+        let Some(&k) = index.get(&c.id) else { break };
+        on[k] = true;
+        cell = [c.daughter(0), c.daughter(1)].into_iter().find(|d| index.contains_key(&d.id));
+    }
+    on
+}
+
+/// run.mcap: every life's stream (events and log lines, and the snapshots and states of the first
+/// `snapshot_cells` in the listing order and of the shown lineage), read from the archive as the
+/// merge by time reaches its birth, and the run's own log lines and metadata.
 fn write_run_mcap(
     path: &Path,
     archive: &Archive,
     manifest: &Manifest,
-    snapshot_cells: usize,
+    room: usize,
 ) -> Result<(), Error> {
     let entries = archive.entries();
-    let room = snapshot_cells.min(MCAP_SNAPSHOT_CELLS);
     let mut listed: Vec<u32> =
         (0..entries.len() as u32).filter(|&k| entries[k as usize].has_content()).collect();
     listed.sort_unstable_by_key(|&k| entries[k as usize].order());
@@ -229,15 +257,16 @@ fn write_run_mcap(
         (s.start_ns, s.rank)
     });
     let end = ns(archive.last_end_s());
+    let lineage = shown_lineage(entries);
     let load = |k: usize| match order[k] as usize {
-        i if i < entries.len() => Ok(life_content(archive.life(i)?, framed[i])),
+        i if i < entries.len() => Ok(life_content(archive.life(i)?, framed[i], lineage[i])),
         _ => Ok(run_content(manifest, entries.len(), end, (omitted, room))),
     };
     write_mcap(path, (order.len(), |k: usize| start(order[k] as usize)), load, &metadata(manifest))
 }
 
-/// A life's events and log lines, and its snapshots if `frames`.
-fn life_content(life: Life, frames: bool) -> McapContent {
+/// A life's events and log lines, its snapshots and states if `frames` or on the `lineage`.
+fn life_content(life: Life, frames: bool, lineage: bool) -> McapContent {
     let r = &life.record;
     let id = r.cell_id;
     let mut c = McapContent::default();
@@ -272,10 +301,30 @@ fn life_content(life: Life, frames: bool) -> McapContent {
         let text = format!("cell {id}: {} sites left the interior with no interior site to take their contents; their amounts were dropped", r.counters.stranded_sites);
         c.logs.push((ns(r.end.time_s), Level::Warning, text));
     }
-    if frames {
+    if frames || lineage {
         (c.grids, c.contours) = life.snapshots.into_iter().unzip();
+        c.states = life.samples.iter().map(|row| state(row, r.generation)).collect();
     }
+    c.lineage = lineage;
+    // A lineage cell beyond the snapshot room has only the lineage's copies.
+    c.lineage_only = lineage && !frames;
     c
+}
+
+/// A timeseries row as a `/state` message.
+fn state(row: &TimeseriesRow, generation: u32) -> StateFrame {
+    let s = &row.sample;
+    let (g1, g2) = (s.totals.g1, s.totals.g2);
+    StateFrame {
+        time_ns: ns(s.time_s),
+        cell_id: row.cell_id,
+        generation,
+        area_um2: s.area_um2,
+        length_um: s.length_um,
+        length_target_um: s.length_target_um,
+        g1_share: g1 / (g1 + g2),
+        polarization: s.polarization,
+    }
 }
 
 /// The run's own log lines: its identity at t = 0, the cells whose snapshots were left out
@@ -291,7 +340,7 @@ fn run_content(
         format!("{} {}: scenario {}, seed {}", m.program, m.version, m.scenario_name, m.seed);
     let mut logs = vec![(0, Level::Info, first)];
     if omitted > 0 {
-        let text = format!("snapshots of {omitted} cells left out: only the first {room} simulated cells (by founder, generation and id) have fields and membranes here (output.snapshot_cells; an MCAP file holds at most {MCAP_SNAPSHOT_CELLS}); every cell has its events, and the tables hold them all");
+        let text = format!("snapshots of {omitted} cells left out: only the first {room} simulated cells (by founder, generation and id) and the shown lineage have fields, membranes and states here (output.snapshot_cells); every cell has its events, and the tables hold them all");
         logs.push((0, Level::Warning, text));
     }
     logs.push((end_ns, Level::Info, format!("{cells} cells recorded")));

@@ -234,11 +234,10 @@ section! {
         sample_interval_s: f64 = 10.0; "s", Positive,
         /// Interval of the field and membrane snapshots.
         snapshot_interval_s: f64 = 50.0; "s", Positive,
-        /// Cells whose snapshots go into run.mcap: the first by founder, generation and id (every
-        /// cell keeps its events). The MCAP writer holds about 1.8 kB per such cell until the file
-        /// is complete (1.8 MB at the default), and a file holds at most 21 844 of them (65 536
-        /// channels, three a cell).
-        snapshot_cells: u32 = 1024; "-", Within(0.0, crate::output::mcap::MCAP_SNAPSHOT_CELLS as f64),
+        /// Cells whose snapshots and states go into run.mcap: the first by founder, generation and
+        /// id, and the shown lineage's (every cell keeps its events). A snapshot holds the five
+        /// fields as FLOAT32 in base64: about 110 kB for 64 × 64 sites before compression.
+        snapshot_cells: u32 = 1024; "-", Within(0.0, u32::MAX as f64),
     }
 }
 

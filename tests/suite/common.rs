@@ -1,5 +1,7 @@
 //! Helpers shared by the tests.
 
+use std::collections::BTreeMap;
+
 use protocell::cell::pipeline::{Physics, Protocell};
 use protocell::output::layout::RunDir;
 use protocell::Scenario;
@@ -81,6 +83,29 @@ pub fn messages(dir: &std::path::Path) -> Vec<(String, u64, Vec<u8>)> {
             (m.channel.topic.clone(), m.log_time, m.data.into_owned())
         })
         .collect()
+}
+
+/// The cell a run.mcap message belongs to: `cell<id>` (its frame, or its `cell_id`); `lineage` on
+/// the lineage's topics; empty for events and log lines.
+pub fn message_cell(topic: &str, v: &serde_json::Value) -> String {
+    let frame = v["frame_id"].as_str().or_else(|| v["entities"][0]["frame_id"].as_str());
+    match (frame, v["cell_id"].as_u64()) {
+        _ if topic == "/events" || topic == "/log" => String::new(),
+        _ if topic.starts_with("/lineage/") => "lineage".to_owned(),
+        (Some(f), _) => f.to_owned(),
+        (None, Some(id)) => format!("cell{id}"),
+        (None, None) => panic!("{topic}: a message naming no cell"),
+    }
+}
+
+/// Messages of run.mcap in DIR by (topic, [`message_cell`]).
+pub fn messages_per_cell(dir: &std::path::Path) -> BTreeMap<(String, String), usize> {
+    let mut per = BTreeMap::new();
+    for (topic, _, data) in messages(dir) {
+        let v: serde_json::Value = serde_json::from_slice(&data).unwrap();
+        *per.entry((message_cell(&topic, &v), topic)).or_default() += 1;
+    }
+    per.into_iter().map(|((cell, topic), n)| ((topic, cell), n)).collect()
 }
 
 /// Asserts that DIR `a` and `b` hold the same output files with the same content (tables, MCAP

@@ -49,7 +49,7 @@ pub(crate) fn present_outputs_read(dir: &Path) {
 }
 
 /// Every output file that exists opens in its reader: the tables in polars, run.mcap in the mcap
-/// reader, the Newick tree as a whole tree, the manifest as JSON.
+/// reader, the Newick tree as a whole tree, the manifest and the Foxglove layout as JSON.
 pub(crate) fn outputs_read(dir: &Path) {
     for name in ["cells.parquet", "divisions.parquet", "timeseries.parquet"] {
         if let Ok(f) = std::fs::File::open(dir.join(name)) {
@@ -62,8 +62,11 @@ pub(crate) fn outputs_read(dir: &Path) {
     if let Ok(tree) = std::fs::read_to_string(dir.join("lineage.nwk")) {
         assert!(tree.trim_end().ends_with(';'), "a whole Newick tree: {tree:?}");
     }
-    if let Ok(text) = std::fs::read_to_string(dir.join("manifest.json")) {
-        serde_json::from_str::<serde_json::Value>(&text).expect("manifest.json is JSON");
+    for name in ["manifest.json", "foxglove_layout.json"] {
+        if let Ok(text) = std::fs::read_to_string(dir.join(name)) {
+            serde_json::from_str::<serde_json::Value>(&text)
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
+        }
     }
 }
 

@@ -6,6 +6,8 @@
 use std::path::Path;
 use std::process::Command;
 
+use protocell::output::layout::RunDir;
+
 use crate::crash_resume::{reference, same_results, scenario_file};
 use crate::disk_full::present_outputs_read;
 use crate::kills::finish;
@@ -14,20 +16,10 @@ const BIN: &str = env!("CARGO_BIN_EXE_protocell");
 
 /// Every site a run writes at: each output file, the manifest, a journal unit, the spill file, the
 /// lock and the final pictures (this run writes no frames).
-const SITES: [&str; 12] = [
-    "cells.parquet",
-    "divisions.parquet",
-    "timeseries.parquet",
-    "run.mcap",
-    "lineage.nwk",
-    "lineage.dot",
-    "lineage_alife.csv",
-    "manifest.json",
-    "unit",
-    "records.spill",
-    ".lock",
-    "pictures",
-];
+fn sites() -> Vec<&'static str> {
+    let others = [RunDir::MANIFEST, "unit", RunDir::SPILL, RunDir::LOCK, "pictures"];
+    RunDir::OUTPUT_FILES.into_iter().chain(others).collect()
+}
 
 /// The failing writes tried at each site, until one is past the run's last write there.
 const WRITES: [u64; 7] = [1, 2, 3, 5, 8, 13, 30];
@@ -59,7 +51,7 @@ fn an_io_error_at_any_write_stops_cleanly_and_resumes_to_the_same_result() {
     let scenario = scenario_file(tmp.path());
     let whole = reference(tmp.path(), &scenario);
     let mut tried = Vec::new();
-    for site in SITES {
+    for site in sites() {
         for n in WRITES {
             let out = tmp.path().join(format!("{}-{n}", site.trim_start_matches('.')));
             let Some(err) = faulty_run(&scenario, &out, site, n) else {
@@ -88,7 +80,7 @@ fn an_io_error_at_any_write_stops_cleanly_and_resumes_to_the_same_result() {
         }
     }
     println!("{} faults injected and survived: {}", tried.len(), tried.join(" "));
-    for site in SITES {
+    for site in sites() {
         let at_site = |t: &&String| t.starts_with(&format!("{site}:"));
         assert!(tried.iter().any(|t| at_site(&t)), "no fault was injected at {site}: {tried:?}");
     }

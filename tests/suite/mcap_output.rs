@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 use base64::Engine;
 use mcap::records::Record;
 use protocell::cell::fate::Fate;
+use protocell::output::render::render;
 use protocell::study::run::{run, RunOptions};
 
 use crate::common::scenario;
@@ -64,6 +65,10 @@ fn mcap_round_trip() {
             assert_eq!(schema.name, "protocell.ContourPressure");
             let n = v["pressure_pa"].as_array().unwrap().len();
             assert!(n >= 16 && v["x_um"].as_array().unwrap().len() == n);
+        } else if m.channel.topic.ends_with("/state") {
+            assert_eq!(schema.name, "protocell.CellState");
+            let share = v["g1_share"].as_f64().unwrap();
+            assert!((0.0..=1.0).contains(&share) && v["area_um2"].as_f64().unwrap() > 0.0);
         } else if m.channel.topic == "/log" {
             assert_eq!(schema.name, "foxglove.Log");
         }
@@ -71,9 +76,35 @@ fn mcap_round_trip() {
     let simulated =
         summary.cells().unwrap().into_iter().filter(|c| c.fate != Fate::Unfollowed).count();
     assert_eq!(simulated, 3, "founder and its two daughters");
-    assert_eq!(per_topic.keys().filter(|k| k.ends_with("/fields")).count(), simulated);
-    assert_eq!(per_topic["/cell/0/fields"], per_topic["/cell/0/membrane"]);
-    assert_eq!(per_topic["/cell/0/pressure"], per_topic["/cell/0/membrane"]);
+    let listed: Vec<&str> = protocell::output::mcap::TOPICS.iter().map(|t| t.0).collect();
+    assert_eq!(
+        per_topic.keys().collect::<Vec<_>>(),
+        {
+            let mut l = listed.clone();
+            l.sort();
+            l
+        },
+        "every topic, no other"
+    );
+    let per_cell = crate::common::messages_per_cell(tmp.path());
+    let n = |topic: &str, cell: &str| {
+        per_cell.get(&(topic.to_owned(), cell.to_owned())).copied().unwrap_or(0)
+    };
+    let framed: Vec<&String> = per_cell.keys().filter(|k| k.0 == "/fields").map(|k| &k.1).collect();
+    assert_eq!(framed.len(), simulated, "{framed:?}");
+    assert_eq!(n("/fields", "cell0"), n("/membrane", "cell0"));
+    assert_eq!(n("/pressure", "cell0"), n("/membrane", "cell0"));
+    assert!(n("/state", "cell0") > n("/fields", "cell0"), "states at every sample");
+    // The lineage: the founder, then its first daughter.
+    let first = protocell::population::identity::Identity::founder(0).daughter(0).id;
+    let line = |topic: &str| n(topic, "cell0") + n(topic, &format!("cell{first}"));
+    for topic in ["fields", "membrane", "pressure", "state"] {
+        assert_eq!(
+            n(&format!("/lineage/{topic}"), "lineage"),
+            line(&format!("/{topic}")),
+            "{topic}"
+        );
+    }
     let events = per_topic["/events"];
     assert_eq!(
         events,
@@ -91,23 +122,17 @@ fn mcap_round_trip() {
 
     // `render` reads the same file back into pictures.
     let gif = tmp.path().join("cell0.gif");
-    let n = protocell::output::render::render(tmp.path(), 0, &gif, None).unwrap();
-    assert_eq!(n, per_topic["/cell/0/fields"]);
+    let frames = render(tmp.path(), 0, &gif, None).unwrap();
+    assert_eq!(frames, n("/fields", "cell0"));
     assert_eq!(&std::fs::read(&gif).unwrap()[..6], b"GIF89a");
     let frames = tmp.path().join("frames");
     let daughter =
         summary.cells().unwrap().into_iter().find(|c| c.generation == 1).unwrap().cell_id;
-    let topic = format!("/cell/{daughter}/fields");
-    assert_eq!(
-        protocell::output::render::render(tmp.path(), daughter, &frames, Some("g0")).unwrap(),
-        per_topic[&topic]
-    );
-    assert_eq!(std::fs::read_dir(&frames).unwrap().count(), per_topic[&topic]);
-    assert!(
-        protocell::output::render::render(tmp.path(), 99, &gif, None).is_err(),
-        "an unknown cell is an error"
-    );
-    match protocell::output::render::render(tmp.path(), 0, &gif, Some("g7")) {
+    let own = n("/fields", &format!("cell{daughter}"));
+    assert_eq!(render(tmp.path(), daughter, &frames, Some("g0")).unwrap(), own);
+    assert_eq!(std::fs::read_dir(&frames).unwrap().count(), own);
+    assert!(render(tmp.path(), 99, &gif, None).is_err(), "an unknown cell is an error");
+    match render(tmp.path(), 0, &gif, Some("g7")) {
         Err(protocell::Error::Usage { reason, .. }) => {
             assert!(reason.contains("r1, r2, g1, g2, g0"), "{reason}")
         }
@@ -115,9 +140,9 @@ fn mcap_round_trip() {
     }
 }
 
-/// `output.snapshot_cells` bounds the cells with fields and membranes in run.mcap (the writer holds
-/// every channel until the file is complete): the first by founder, generation and id keep them,
-/// every cell keeps its events, and a `/log` warning counts the cells left out.
+/// `output.snapshot_cells` bounds the cells with fields, membranes and states in run.mcap: the
+/// first by founder, generation and id keep them, the lineage keeps its copies, every cell keeps
+/// its events, and a `/log` warning counts the cells left out.
 #[test]
 fn snapshots_go_to_the_first_cells_only_when_limited() {
     let text = "[scenario]\nt_end_s = 400.0\n[membrane]\nrigid = false\n[population]\nmode = \"tree\"\nmax_generations = 1\n[output]\nsnapshot_interval_s = 50.0\n";
@@ -125,44 +150,35 @@ fn snapshots_go_to_the_first_cells_only_when_limited() {
     let topics = |limit: &str| {
         let dir = tmp.path().join(limit);
         let s = scenario(&format!("{text}snapshot_cells = {limit}\n"));
-        let summary =
-            run(&s, &RunOptions { out_dir: Some(dir.clone()), threads: 1, ..Default::default() })
-                .unwrap();
-        let mut per_topic: BTreeMap<String, usize> = BTreeMap::new();
-        let mut warnings = Vec::new();
-        for (topic, _, data) in crate::common::messages(&dir) {
-            if topic == "/log" {
-                let v: serde_json::Value = serde_json::from_slice(&data).unwrap();
-                warnings
-                    .extend((v["level"] == 3).then(|| v["message"].as_str().unwrap().to_owned()));
-            }
-            *per_topic.entry(topic).or_default() += 1;
-        }
-        let mut daughters: Vec<u64> = summary
-            .cells()
-            .unwrap()
+        run(&s, &RunOptions { out_dir: Some(dir.clone()), threads: 1, ..Default::default() })
+            .unwrap();
+        let warnings: Vec<String> = crate::common::messages(&dir)
             .into_iter()
-            .filter(|c| c.generation == 1)
-            .map(|c| c.cell_id)
+            .filter(|m| m.0 == "/log")
+            .map(|m| serde_json::from_slice::<serde_json::Value>(&m.2).unwrap())
+            .filter(|v| v["level"] == 3)
+            .map(|v| v["message"].as_str().unwrap().to_owned())
             .collect();
-        daughters.sort();
-        (per_topic, warnings, daughters)
+        (crate::common::messages_per_cell(&dir), warnings)
     };
-    let (all, none_left_out, daughters) = topics("100");
-    let (two, warnings, _) = topics("2");
+    let (all, none_left_out) = topics("100");
+    let (two, warnings) = topics("1");
     assert!(none_left_out.is_empty(), "{none_left_out:?}");
-    let with_fields = |t: &BTreeMap<String, usize>| {
-        t.keys().filter(|k| k.ends_with("/fields")).cloned().collect::<Vec<_>>()
+    let with = |t: &BTreeMap<(String, String), usize>, topic: &str| {
+        t.keys().filter(|k| k.0 == topic).map(|k| k.1.clone()).collect::<Vec<_>>()
     };
-    assert_eq!(with_fields(&all).len(), 3);
-    let mut first_two = vec!["/cell/0/fields".to_owned(), format!("/cell/{}/fields", daughters[0])];
-    first_two.sort();
-    assert_eq!(with_fields(&two), first_two, "the founder and the daughter with the smaller id");
-    assert_eq!(two["/events"], all["/events"], "every cell keeps its events");
-    assert!(!two.contains_key(&format!("/cell/{}/membrane", daughters[1])));
+    assert_eq!(with(&all, "/fields").len(), 3);
+    assert_eq!(with(&two, "/fields"), ["cell0"], "the founder only");
+    assert_eq!(with(&two, "/state"), ["cell0"]);
+    let events = |t: &BTreeMap<(String, String), usize>| t[&("/events".to_owned(), String::new())];
+    assert_eq!(events(&two), events(&all), "every cell keeps its events");
+    for topic in ["/lineage/fields", "/lineage/membrane", "/lineage/state"] {
+        let key = (topic.to_owned(), "lineage".to_owned());
+        assert_eq!(two[&key], all[&key], "the lineage keeps its copies beyond the room: {topic}");
+    }
     assert_eq!(warnings.len(), 1);
     assert!(
-        warnings[0].starts_with("snapshots of 1 cells left out")
+        warnings[0].starts_with("snapshots of 2 cells left out")
             && warnings[0].contains("output.snapshot_cells"),
         "{}",
         warnings[0]
