@@ -5,7 +5,7 @@ initial fields), performs the same explicit Euler steps (eqs. 8-14: face-weighte
 membrane inflow, Table I reactions on interior sites) and is checked against the Rust result, so that
 the timing compares the same work. Then both are timed on the 64×64 lattice of `protocell bench`.
 
-When py-pde is installed (optional, not in requirements.txt: `pip install py-pde==0.59.0`, which
+When py-pde is installed (optional, not in the analysis package: `pip install py-pde==0.59.0`, which
 brings numba), the same five equations are also run with py-pde's numba-compiled explicit Euler
 stepper on the same grid and dt. Its membrane flux is a Robin condition on the square's edge rather
 than our face weights, so it agrees to the discretization (≈ 2e-3 after 50 steps), not to round-off.

@@ -8,11 +8,11 @@
 #                                      # departures, calibration, bench
 #
 # Runs go to runs/book/ (kept, so a part can be redone alone). Needs the release build and the
-# analysis environment (README, "Analysis in Python").
+# analysis package (docs/analysis.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN=${BIN:-target/release/protocell}
-PY=${PY:-analysis/.venv/bin/python}
+PA=${PA:-analysis/.venv/bin/protocell-analysis}
 RUNS=runs/book
 GEN=docs/generated
 IMG=docs/images
@@ -44,7 +44,7 @@ figures() {
   "$BIN" stats "$RUNS/default" > "$RUNS/default/stats.txt"
   { provenance "protocell run; protocell stats runs/book/default" "$RUNS/default"
     echo '```text'; cat "$RUNS/default/stats.txt"; echo '```'; } > "$GEN/default_stats.md"
-  "$PY" analysis/figures.py "$RUNS/default" "$RUNS/default/figures" > /dev/null
+  "$PA" figures "$RUNS/default" > /dev/null
   cp "$RUNS/default/figures/lineage_tree.png" "$IMG/default_lineage_tree.png"
   cp "$RUNS/default/figures/length_vs_law.png" "$IMG/default_length_vs_law.png"
   cp "$RUNS/default/figures/reliability.png" "$IMG/default_reliability.png"
@@ -53,7 +53,7 @@ figures() {
   for t in 100 240; do
     cp "$(ls "$RUNS"/fig5/frames/cell000000_t*"$t".0.png | head -1)" "$IMG/fig5_t$t.png"
   done
-  "$PY" analysis/figures.py "$RUNS/fig5" "$RUNS/fig5/figures" > /dev/null
+  "$PA" figures "$RUNS/fig5" > /dev/null
   cp "$RUNS/fig5/figures/pressure_profile.png" "$IMG/fig6_pressure_profile.png"
 
   fresh_run fig3 scenarios/fig3_rigid_disc.toml
@@ -69,28 +69,28 @@ worked_example() {
     echo "Run from $started to $finished (wall clock, $(nproc) cores)."
     echo
     echo '```text'; "$BIN" stats "$RUNS/worked_example"; echo '```'; } > "$GEN/worked_example_stats.md"
-  "$PY" analysis/figures.py "$RUNS/worked_example" "$RUNS/worked_example/figures" > /dev/null
+  "$PA" figures "$RUNS/worked_example" > /dev/null
   for f in cycle_times size_control kin_correlations survival reliability; do
     cp "$RUNS/worked_example/figures/$f.png" "$IMG/stats_$f.png"
   done
 }
 
 convergence() {
-  "$PY" analysis/convergence.py --binary "$BIN" --out "$RUNS/convergence" > /dev/null
-  { provenance "python analysis/convergence.py --out runs/book/convergence"
+  "$PA" convergence --binary "$BIN" --out "$RUNS/convergence" > /dev/null
+  { provenance "protocell-analysis convergence --out runs/book/convergence"
     cat "$RUNS/convergence/convergence.md"; } > "$GEN/convergence.md"
   cp "$RUNS/convergence/convergence.png" "$IMG/convergence.png"
 }
 
 departures() {
-  "$PY" analysis/departures.py --binary "$BIN" --out "$RUNS/departures" --markdown "$RUNS/departures/table.md" > /dev/null
-  { provenance "python analysis/departures.py --out runs/book/departures"
-    cat "$RUNS/departures/table.md"; } > "$GEN/departures.md"
+  "$PA" departures --binary "$BIN" --out "$RUNS/departures" > /dev/null
+  { provenance "protocell-analysis departures --out runs/book/departures"
+    cat "$RUNS/departures/departures.md"; } > "$GEN/departures.md"
 }
 
 calibration() {
-  "$PY" analysis/calibration_scan.py --binary "$BIN" --out "$RUNS/calibration" > /dev/null
-  { provenance "python analysis/calibration_scan.py --out runs/book/calibration"
+  "$PA" calibration --binary "$BIN" --out "$RUNS/calibration" > /dev/null
+  { provenance "protocell-analysis calibration --out runs/book/calibration"
     cat "$RUNS/calibration/table.md"; } > "$GEN/calibration.md"
 }
 

@@ -16,9 +16,13 @@ from conftest import BIN
 from test_stats import SCENARIO, TINY_SWEEP, run
 
 
+# Long enough for divided daughters of divided mothers of generation 1.
+LONGER = SCENARIO.replace("t_end_s = 700.0", "t_end_s = 1200.0").replace("max_generations = 2", "max_generations = 3")
+
+
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory):
-    return run(tmp_path_factory.mktemp("package"), SCENARIO)
+    return run(tmp_path_factory.mktemp("package"), LONGER)
 
 
 @pytest.fixture(scope="module")
@@ -84,6 +88,9 @@ def test_mother_daughter_pairs_are_divided_cells_of_divided_mothers(run_dir):
     divided = cells.filter(pl.col("fate") == "divided")
     mothers = set(divided.filter(pl.col("generation") >= 1)["cell_id"].to_list())
     assert pairs.height == divided.filter(pl.col("parent_id").is_in(list(mothers))).height > 0
+    kin = pa.stats(run_dir, resamples=10)["measures"]["kin"]["mother_daughter"]["cycle_time_s"]
+    assert kin["n"] == pairs.height
+    assert pairs.select(pl.corr("mother", "daughter")).item() == pytest.approx(kin["estimate"], rel=1e-9)
 
 
 def test_every_figure_is_a_figure_with_units_on_its_axes(run_dir):

@@ -28,10 +28,10 @@ max_generations = 2
 FAILING_SCENARIO = """
 [scenario]
 name = "pytest_failing"
-t_end_s = 700.0
+t_end_s = 900.0
 [membrane]
 rigid = false
-doubling_time_s = 60.0
+doubling_time_s = 100.0
 [population]
 mode = "tree"
 founders = 3
@@ -52,7 +52,7 @@ def run_dir(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def failing_run(tmp_path_factory):
-    """A tree growing four times faster than the default: some cycles stall."""
+    """A tree growing three times faster than the default: a cycle of generation 2 stalls."""
     return run(tmp_path_factory.mktemp("failing"), FAILING_SCENARIO)
 
 

@@ -174,6 +174,35 @@ fn draw(frames: &[Frame], shown: Shown) -> Vec<Canvas> {
 /// g2 in blue. `out` ending in `.gif` gives an animated GIF; otherwise `out` is a directory of PNG
 /// frames. Returns the number of frames.
 pub fn render(dir: &Path, cell: u64, out: &Path, field: Option<&str>) -> Result<usize, Error> {
+    let (frames, pictures) = pictures(dir, cell, field)?;
+    if out.extension().is_some_and(|e| e == "gif") {
+        write_atomic(out, |w| encode_gif(w, &pictures, out))?;
+    } else {
+        std::fs::create_dir_all(out)
+            .map_err(|e| Error::Path { path: out.to_owned(), reason: e.to_string() })?;
+        for (f, p) in frames.iter().zip(&pictures) {
+            let name: PathBuf =
+                out.join(format!("cell{cell:06}_t{:08.1}.png", f.time_ns as f64 / 1e9));
+            p.save_png(&name)?;
+        }
+    }
+    Ok(pictures.len())
+}
+
+/// `cell`'s life as an animated GIF in memory (g1 red over g2 blue), for pages that embed it.
+pub fn movie(dir: &Path, cell: u64) -> Result<Vec<u8>, Error> {
+    let (_, pictures) = pictures(dir, cell, None)?;
+    let mut bytes = Vec::new();
+    encode_gif(&mut bytes, &pictures, &dir.join(RunDir::MCAP))?;
+    Ok(bytes)
+}
+
+/// The snapshots of `cell` and their pictures.
+fn pictures(
+    dir: &Path,
+    cell: u64,
+    field: Option<&str>,
+) -> Result<(Vec<Frame>, Vec<Canvas>), Error> {
     let mcap = RunDir::open(dir)?.file(RunDir::MCAP);
     let frames = read_frames(&mcap, cell)?;
     if frames.is_empty() {
@@ -194,34 +223,22 @@ pub fn render(dir: &Path, cell: u64, out: &Path, field: Option<&str>) -> Result<
         None => Shown::RedOverBlue(index("g1")?, index("g2")?),
     };
     let pictures = draw(&frames, shown);
-    if out.extension().is_some_and(|e| e == "gif") {
-        write_gif(out, &pictures)?;
-    } else {
-        std::fs::create_dir_all(out)
-            .map_err(|e| Error::Path { path: out.to_owned(), reason: e.to_string() })?;
-        for (f, p) in frames.iter().zip(&pictures) {
-            let name: PathBuf =
-                out.join(format!("cell{cell:06}_t{:08.1}.png", f.time_ns as f64 / 1e9));
-            p.save_png(&name)?;
-        }
-    }
-    Ok(pictures.len())
+    Ok((frames, pictures))
 }
 
-fn write_gif(path: &Path, pictures: &[Canvas]) -> Result<(), Error> {
+/// Encodes `pictures` as an endless animated GIF into `w`; errors name `path`.
+fn encode_gif(w: impl std::io::Write, pictures: &[Canvas], path: &Path) -> Result<(), Error> {
     let fail = |e: gif::EncodingError| Error::Write {
         path: path.to_owned(),
         source: std::io::Error::other(e),
     };
-    write_atomic(path, |w| {
-        let (width, height) = (pictures[0].width as u16, pictures[0].height as u16);
-        let mut enc = gif::Encoder::new(w, width, height, &[]).map_err(fail)?;
-        enc.set_repeat(gif::Repeat::Infinite).map_err(fail)?;
-        for p in pictures {
-            let mut frame = gif::Frame::from_rgb_speed(width, height, &p.rgb, 10);
-            frame.delay = 12;
-            enc.write_frame(&frame).map_err(fail)?;
-        }
-        Ok(())
-    })
+    let (width, height) = (pictures[0].width as u16, pictures[0].height as u16);
+    let mut enc = gif::Encoder::new(w, width, height, &[]).map_err(fail)?;
+    enc.set_repeat(gif::Repeat::Infinite).map_err(fail)?;
+    for p in pictures {
+        let mut frame = gif::Frame::from_rgb_speed(width, height, &p.rgb, 10);
+        frame.delay = 12;
+        enc.write_frame(&frame).map_err(fail)?;
+    }
+    Ok(())
 }

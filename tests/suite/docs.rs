@@ -241,12 +241,7 @@ fn every_number_the_book_quotes_has_a_generated_source() {
     // regeneration script), and the code's constants (not its comments): tracked files only.
     let listed = std::process::Command::new("git")
         .args(["ls-files", "docs/generated", "scenarios", "analysis", "src"])
-        .args([
-            "docs/parameters.md",
-            "docs/regenerate.sh",
-            "Cargo.toml",
-            "analysis/requirements.txt",
-        ])
+        .args(["docs/parameters.md", "docs/regenerate.sh", "Cargo.toml", "analysis/pyproject.toml"])
         .current_dir(root())
         .output()
         .expect("git lists the tracked files");

@@ -23,6 +23,7 @@ mod membrane_convergence;
 mod patterns;
 mod population;
 mod relaxation;
+mod report;
 mod reproduce;
 mod reproducibility;
 mod run_outputs;

@@ -17,6 +17,7 @@ import base64
 import hashlib
 import io
 import json
+import os
 import re
 import tarfile
 import urllib.request
@@ -29,12 +30,12 @@ PACKAGE = "@foxglove/schemas"
 VERSION = "2.1.0"
 TARBALL = f"https://registry.npmjs.org/{PACKAGE}/-/schemas-{VERSION}.tgz"
 INTEGRITY = "sha512-Av19oG2AdRG5k/36iR/44bRrQB8fI7B5kad1gamXg9morMzklYlhl9+s578eXCR/V8RIeUo+zoUIf1UUt6gyZQ=="
-CACHE = Path(__file__).resolve().parent / ".cache" / f"foxglove-schemas-{VERSION}.tgz"
+CACHE = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "protocell-analysis" / f"foxglove-schemas-{VERSION}.tgz"
 EMBEDDED = ("Grid", "SceneUpdate", "Log")
 
 
 def tarball() -> bytes:
-    """The package tarball, downloaded once into analysis/.cache and checked against INTEGRITY."""
+    """The package tarball, downloaded once into the user's cache and checked against INTEGRITY."""
     data = CACHE.read_bytes() if CACHE.exists() else urllib.request.urlopen(TARBALL, timeout=60).read()
     digest = "sha512-" + base64.b64encode(hashlib.sha512(data).digest()).decode()
     if digest != INTEGRITY:

@@ -3,7 +3,8 @@
 
 use std::path::PathBuf;
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
+use protocell::study::report::ReportRequest;
 use protocell::study::request::{
     BenchRequest, RenderRequest, ReproduceRequest, RunRequest, Start, StatsRequest, SweepRequest,
 };
@@ -120,16 +121,21 @@ pub enum Command {
         /// and survival.parquet go (default: the sweep directory).
         #[arg(long)]
         parquet: Option<PathBuf>,
-        /// Leave cells of lower generations out of the run-wide figures (founders start from the
-        /// scenario's initial state, not from a division).
-        #[arg(long, default_value_t = stats::Options::default().from_generation)]
-        from_generation: u32,
-        /// Bootstrap resamples of the founder trees.
-        #[arg(long, default_value_t = stats::Options::default().resamples)]
-        resamples: usize,
-        /// Seed of the bootstrap.
-        #[arg(long, default_value_t = stats::Options::default().seed)]
-        seed: u64,
+        #[command(flatten)]
+        options: StatsOptions,
+    },
+    /// One self-contained HTML page of a run or a sweep: provenance, lineage statistics with
+    /// their intervals, charts, the lineage tree, the first founder's movie and the failures.
+    #[command(
+        after_help = "Examples:\n  protocell report runs/default                  runs/default/report.html\n  protocell report runs/sweep_td_k3 --out td_k3.html"
+    )]
+    Report {
+        dir: PathBuf,
+        /// The HTML file [default: DIR/report.html].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        options: StatsOptions,
     },
     /// Pictures of one cell over time, from DIR/run.mcap.
     #[command(
@@ -197,6 +203,27 @@ pub enum Command {
     },
 }
 
+/// The options of the lineage statistics (`stats`, `report`).
+#[derive(Debug, Args)]
+pub struct StatsOptions {
+    /// Leave cells of lower generations out of the run-wide figures (founders start from the
+    /// scenario's initial state, not from a division).
+    #[arg(long, default_value_t = stats::Options::default().from_generation)]
+    from_generation: u32,
+    /// Bootstrap resamples of the founder trees.
+    #[arg(long, default_value_t = stats::Options::default().resamples)]
+    resamples: usize,
+    /// Seed of the bootstrap.
+    #[arg(long, default_value_t = stats::Options::default().seed)]
+    seed: u64,
+}
+
+impl From<StatsOptions> for stats::Options {
+    fn from(o: StatsOptions) -> Self {
+        stats::Options { from_generation: o.from_generation, resamples: o.resamples, seed: o.seed }
+    }
+}
+
 /// A command as the library's request, with what only the command line decides (quiet, JSON).
 pub enum Request {
     Run { request: RunRequest, quiet: bool },
@@ -205,6 +232,7 @@ pub enum Request {
     Check(PathBuf),
     Dispersion { scenario: PathBuf, json: bool },
     Stats { request: StatsRequest, json: bool },
+    Report(ReportRequest),
     Render(RenderRequest),
     Reproduce(ReproduceRequest),
     Bench { request: BenchRequest, json: bool },
@@ -255,12 +283,12 @@ impl Command {
             }
             Command::Check { scenario } => Request::Check(scenario),
             Command::Dispersion { scenario, json } => Request::Dispersion { scenario, json },
-            Command::Stats { dir, json, parquet, from_generation, resamples, seed } => {
-                let options = stats::Options { from_generation, resamples, seed };
-                Request::Stats {
-                    request: StatsRequest { dir, per_point: json, parquet, options },
-                    json,
-                }
+            Command::Stats { dir, json, parquet, options } => Request::Stats {
+                request: StatsRequest { dir, per_point: json, parquet, options: options.into() },
+                json,
+            },
+            Command::Report { dir, out, options } => {
+                Request::Report(ReportRequest { dir, out, options: options.into() })
             }
             Command::Render { dir, cell, out, species } => {
                 Request::Render(RenderRequest { dir, cell, out, field: species })

@@ -48,6 +48,7 @@ fn execute(request: Request) -> anyhow::Result<()> {
         }
         Request::Sweep(r) => show::sweep(&r.execute(env)?),
         Request::Stats { request, json } => show::stats(&request.execute()?, json)?,
+        Request::Report(r) => println!("{}", r.execute()?.display()),
         Request::Render(r) => {
             let cell = r.cell;
             let (frames, out) = r.execute()?;

@@ -46,7 +46,7 @@ pub fn stats(report: &StatsReport, json: bool) -> anyhow::Result<()> {
         StatsReport::Run(st) => print!("{}", st.text()),
         StatsReport::Sweep { points: Some(points), .. } if json => {
             // One report per point, its `point` the axis values (numbers where they are), as
-            // analysis/lineage_stats.py gives them.
+            // protocell_analysis.stats gives them.
             let mut reports = Vec::new();
             for (point, stats) in points {
                 let axis = |v: &String| match v.parse::<f64>() {
