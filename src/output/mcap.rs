@@ -187,8 +187,11 @@ pub fn state_schema() -> Value {
     })
 }
 
+/// A function giving a JSON Schema.
+pub type SchemaFn = fn() -> Value;
+
 /// The schemas of the project's own messages, by title.
-pub const OWN_SCHEMAS: [(&str, fn() -> Value); 3] = [
+pub const OWN_SCHEMAS: [(&str, SchemaFn); 3] = [
     ("protocell.Event", event_schema),
     ("protocell.ContourPressure", pressure_schema),
     ("protocell.CellState", state_schema),

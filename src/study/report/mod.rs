@@ -51,7 +51,7 @@ impl ReportRequest {
 /// A number as the page shows it: four significant digits, "–" for none.
 fn number(v: Value) -> String {
     match f64::try_from(v) {
-        Ok(x) if x == 0.0 => "0".to_owned(),
+        Ok(0.0) => "0".to_owned(),
         Ok(x) if x.is_finite() && (x.abs() >= 1e5 || x.abs() < 1e-3) => format!("{x:.3e}"),
         Ok(x) if x.is_finite() => {
             let digits = (3 - x.abs().log10().floor().max(-3.0) as i32).max(0) as usize;

@@ -1,6 +1,9 @@
 //! The report's charts as inline SVG (plotters' SVG backend): histograms, points with intervals,
 //! a scatter with its fitted line, the lineage tree on a time axis, and a reliability map.
 
+use std::ops::Range;
+
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -33,6 +36,23 @@ fn svg(
     Ok(text)
 }
 
+/// A chart on `root` with its title and axes over the ranges (x, y), `y_area` pixels left of it
+/// for the y labels.
+fn chart<'a, 'b>(
+    root: &'a DrawingArea<SVGBackend<'b>, Shift>,
+    title: &str,
+    (x, y): (Range<f64>, Range<f64>),
+    y_area: u32,
+) -> Result<ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>, Error> {
+    ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 16))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(y_area)
+        .build_cartesian_2d(x, y)
+        .map_err(failed)
+}
+
 /// A range around `values` with a margin, never empty.
 fn span(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values
@@ -63,13 +83,7 @@ pub fn histogram(values: &[f64], bins: usize, axes: Axes) -> Result<String, Erro
     }
     let top = f64::from(counts.iter().copied().max().unwrap_or(0).max(1)) * 1.1;
     svg(SIZE, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(axes.title, ("sans-serif", 16))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(50)
-            .build_cartesian_2d(lo..hi, 0.0..top)
-            .map_err(failed)?;
+        let mut chart = chart(root, axes.title, (lo..hi, 0.0..top), 50)?;
         chart.configure_mesh().x_desc(axes.x).y_desc(axes.y).draw().map_err(failed)?;
         let bars = counts.iter().enumerate().map(|(k, &n)| {
             let x0 = lo + k as f64 * width;
@@ -92,13 +106,7 @@ pub struct Estimate {
 pub fn estimates(points: &[Estimate], y_range: (f64, f64), axes: Axes) -> Result<String, Error> {
     let (x0, x1) = span(points.iter().map(|p| p.x));
     svg(SIZE, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(axes.title, ("sans-serif", 16))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(50)
-            .build_cartesian_2d(x0..x1, y_range.0..y_range.1)
-            .map_err(failed)?;
+        let mut chart = chart(root, axes.title, (x0..x1, y_range.0..y_range.1), 50)?;
         // About one label per point: whole generations, or a sweep's values.
         let labels = points.len().clamp(2, 12);
         chart
@@ -123,13 +131,7 @@ pub fn scatter(points: &[(f64, f64)], slope: Option<f64>, axes: Axes) -> Result<
     let (x0, x1) = span(points.iter().map(|p| p.0));
     let (y0, y1) = span(points.iter().map(|p| p.1));
     svg(SIZE, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(axes.title, ("sans-serif", 16))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(50)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(failed)?;
+        let mut chart = chart(root, axes.title, (x0..x1, y0..y1), 50)?;
         chart.configure_mesh().x_desc(axes.x).y_desc(axes.y).draw().map_err(failed)?;
         let dots = points.iter().map(|&p| Circle::new(p, 2, INK.mix(0.6).filled()));
         chart.draw_series(dots).map_err(failed)?;
@@ -159,13 +161,7 @@ pub fn lineage(branches: &[Branch], rows: f64, axes: Axes) -> Result<String, Err
     let (t0, t1) = span(branches.iter().flat_map(|b| [b.birth_s, b.end_s]));
     let height = (SIZE.1).max((rows * 6.0) as u32).min(1400);
     svg((SIZE.0 + 200, height), |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(axes.title, ("sans-serif", 16))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(50)
-            .build_cartesian_2d(t0..t1, -1.0..rows)
-            .map_err(failed)?;
+        let mut chart = chart(root, axes.title, (t0..t1, -1.0..rows), 50)?;
         chart
             .configure_mesh()
             .disable_y_mesh()
@@ -195,13 +191,7 @@ pub fn map(
 ) -> Result<String, Error> {
     let (nx, ny) = (columns.len().max(1), rows.len().max(1));
     svg(SIZE, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(axes.title, ("sans-serif", 16))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(70)
-            .build_cartesian_2d(0.0..nx as f64, 0.0..ny as f64)
-            .map_err(failed)?;
+        let mut chart = chart(root, axes.title, (0.0..nx as f64, 0.0..ny as f64), 70)?;
         let label = |names: &[String], v: &f64| {
             let k = v.floor() as usize;
             if (v - k as f64 - 0.5).abs() < 1e-9 {
