@@ -116,3 +116,31 @@ def test_a_directory_that_is_no_run_is_a_clear_error(tmp_path):
     cmd = [sys.executable, "-m", "protocell_analysis", "stats", str(tmp_path)]
     p = subprocess.run(cmd, capture_output=True, text=True)
     assert p.returncode == 2 and "manifest.json" in p.stderr and "Traceback" not in p.stderr
+
+
+def test_the_binary_is_found_from_a_subdirectory_of_the_checkout(monkeypatch):
+    from conftest import ROOT
+    from protocell_analysis.common import default_binary
+
+    monkeypatch.delenv("PROTOCELL_BIN", raising=False)
+    monkeypatch.setenv("PATH", "/usr/bin:/bin")
+    monkeypatch.chdir(ROOT / "docs")
+    assert default_binary() == str(BIN)
+
+
+def test_a_survival_curve_without_failure_holds_at_one_over_the_ages_observed():
+    curve = {"failure": "any", "cells": 3, "failures": 0, "steps": []}
+    ages, alive, lo, hi = figures.kaplan_meier_steps(curve, 310.0)
+    assert (ages, alive, lo, hi) == ([0.0, 310.0], [1.0, 1.0], [1.0, 1.0], [1.0, 1.0])
+    step = {"age_s": 100.0, "at_risk": 3, "failures": 1, "survival": 2 / 3, "lo": 0.1, "hi": 1.0}
+    ages, alive, _, _ = figures.kaplan_meier_steps({**curve, "steps": [step]}, 310.0)
+    assert ages == [0.0, 100.0, 310.0] and alive == [1.0, 2 / 3, 2 / 3]
+
+
+def test_figures_count_cycles_from_the_generation_asked(run_dir):
+    for frm in (0, 2):
+        data = figures.FigureData.of(run_dir, from_generation=frm, resamples=10)
+        title = figures.cycle_times(data).axes[0].get_title()
+        cells = pl.read_parquet(run_dir / "cells.parquet")
+        n = cells.filter((pl.col("fate") == "divided") & (pl.col("generation") >= frm)).height
+        assert title.startswith(f"Cycle time ({n} cycles of generation ≥ {frm}"), title

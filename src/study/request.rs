@@ -191,7 +191,7 @@ impl StatsRequest {
         if SweepDir::is_sweep(&self.dir) {
             let out = self.parquet.unwrap_or_else(|| self.dir.clone());
             let points = sweep_stats::point_stats(&self.dir, self.options)?;
-            let mut tables = sweep_stats::tables(&self.dir, &points)?;
+            let mut tables = sweep_stats::tables(&self.dir, &points, self.options)?;
             for (name, df) in &mut tables {
                 write_parquet(&out.join(name), df, &[])?;
             }

@@ -11,6 +11,7 @@ use crate::cell::fate::Fate;
 use crate::error::Error;
 use crate::output::layout::{RunDir, SweepDir, TaskListing};
 use crate::output::manifest::{PriorRun, RunStatus};
+use crate::study::stats::interval::wilson;
 use crate::study::stats::{from_tables, polars_error, read, Options, Stats};
 
 /// A sweep's point: partition column → value.
@@ -110,9 +111,10 @@ pub fn measures(points: &[(Point, Stats)]) -> Result<DataFrame, Error> {
 pub fn tables(
     dir: &Path,
     points: &[(Point, Stats)],
+    options: Options,
 ) -> Result<Vec<(&'static str, DataFrame)>, Error> {
     Ok(vec![
-        ("reliability.parquet", reliability(dir)?),
+        ("reliability.parquet", reliability(dir, options.from_generation)?),
         ("survival.parquet", survival(dir)?),
         ("measures.parquet", measures(points)?),
     ])
@@ -165,9 +167,11 @@ fn fate_in(fates: impl Iterator<Item = Fate>) -> Expr {
     fates.map(fate_is).reduce(Expr::or).unwrap_or(lit(false))
 }
 
-/// Reliability per point: replicates, cells simulated, ended cycles, divisions, reliability, cycle
-/// time (mean, sd), the deepest generation that divided (mean over replicates), sorted by the axes.
-pub fn reliability(dir: &Path) -> Result<DataFrame, Error> {
+/// Reliability per point, sorted by the axes: replicates, cells simulated, divisions (every
+/// generation); ended and divided cycles of generation ≥ `from`, reliability = divided / ended with
+/// its Wilson 95% interval (`lo`, `hi`), the cycle time of those cycles (mean, sd); the deepest
+/// generation that divided (mean over replicates).
+pub fn reliability(dir: &Path, from: u32) -> Result<DataFrame, Error> {
     let cells = merged_cells(dir)?;
     let keys: Vec<Expr> = axes(dir)?.iter().map(|a| col(a.as_str())).collect();
     let simulated = fate_in(Fate::SIMULATED.into_iter());
@@ -179,18 +183,21 @@ pub fn reliability(dir: &Path) -> Result<DataFrame, Error> {
         .agg([col("generation").max().cast(DataType::Float64).alias("deepest")])
         .group_by(keys.clone())
         .agg([col("deepest").mean().alias("deepest_divided_generation")]);
-    let ended = fate_in(Fate::ALL.into_iter().filter(|f| f.is_ended()));
+    // Cycles are counted from generation `from` on, as in the statistics of each point.
+    let counted = col("generation").gt_eq(lit(from));
+    let ended = fate_in(Fate::ALL.into_iter().filter(|f| f.is_ended())).and(counted.clone());
     let divided = fate_is(Fate::Divided);
-    cells
+    let table = cells
         .lazy()
         .group_by(keys.clone())
         .agg([
             col("replicate").n_unique().cast(DataType::UInt32).alias("replicates"),
             simulated.cast(DataType::UInt32).sum().alias("cells"),
-            ended.clone().cast(DataType::UInt32).sum().alias("ended"),
-            divided.clone().cast(DataType::UInt32).sum().alias("divided"),
-            col("cycle_time_s").mean().alias("cycle_mean_s"),
-            col("cycle_time_s").std(1).alias("cycle_std_s"),
+            divided.clone().cast(DataType::UInt32).sum().alias("divisions"),
+            ended.cast(DataType::UInt32).sum().alias("ended"),
+            divided.and(counted.clone()).cast(DataType::UInt32).sum().alias("divided"),
+            col("cycle_time_s").filter(counted.clone()).mean().alias("cycle_mean_s"),
+            col("cycle_time_s").filter(counted).std(1).alias("cycle_std_s"),
         ])
         .with_column(
             (col("divided").cast(DataType::Float64) / col("ended").cast(DataType::Float64))
@@ -199,5 +206,22 @@ pub fn reliability(dir: &Path) -> Result<DataFrame, Error> {
         .join(per_replicate, keys.clone(), keys.clone(), JoinArgs::new(JoinType::Left))
         .sort_by_exprs(keys, SortMultipleOptions::default())
         .collect()
-        .map_err(polars_error)
+        .map_err(polars_error)?;
+    with_wilson(table)
+}
+
+/// `lo` and `hi`: the Wilson 95% interval of divided / ended, per row.
+fn with_wilson(mut table: DataFrame) -> Result<DataFrame, Error> {
+    let count = |name: &str| -> Result<Vec<usize>, Error> {
+        let c = table.column(name).map_err(polars_error)?.u32().map_err(polars_error)?;
+        Ok(c.iter().map(|v| v.unwrap_or(0) as usize).collect())
+    };
+    let (divided, ended) = (count("divided")?, count("ended")?);
+    let bounds: Vec<_> = divided.iter().zip(&ended).map(|(&k, &n)| wilson(k, n)).collect();
+    let lo: Vec<Option<f64>> = bounds.iter().map(|w| w.lo).collect();
+    let hi: Vec<Option<f64>> = bounds.iter().map(|w| w.hi).collect();
+    for (name, values) in [("lo", lo), ("hi", hi)] {
+        table.with_column(Column::new(name.into(), values)).map_err(polars_error)?;
+    }
+    Ok(table)
 }

@@ -60,7 +60,8 @@ fn one_task_and_four_tasks_give_the_same_merged_results() {
             "{name}"
         );
     }
-    // `--json`: every point's statistics, their divisions summing to the reliability table's.
+    // `--json`: every point's statistics, their divisions summing to the reliability table's, and
+    // each point's reliability (cycles of generation >= 1) with its interval the table's.
     let out = Command::new(BIN)
         .args(["stats", one.to_str().unwrap(), "--json", "--resamples", "20"])
         .output()
@@ -73,10 +74,20 @@ fn one_task_and_four_tasks_give_the_same_merged_results() {
         .iter()
         .all(|p| p["point"]["k3"].is_number() && p["point"]["doubling_time_s"].is_number()));
     let divisions: u64 = points.iter().map(|p| p["divisions"].as_u64().unwrap()).sum();
-    let table = a.column("divided").unwrap().cast(&polars::prelude::DataType::UInt64).unwrap();
-    let counts = table.u64().unwrap();
-    let in_table: u64 = (0..counts.len()).filter_map(|k| counts.get(k)).sum();
-    assert_eq!(divisions, in_table, "JSON and reliability.parquet count the same divisions");
+    let column = |name: &str| -> Vec<Option<f64>> {
+        let c = a.column(name).unwrap().cast(&polars::prelude::DataType::Float64).unwrap();
+        c.f64().unwrap().iter().collect()
+    };
+    let in_table: f64 = column("divisions").iter().flatten().sum();
+    assert_eq!(divisions as f64, in_table, "JSON and reliability.parquet count the same divisions");
+    let (td, k3, ended, lo) =
+        (column("doubling_time_s"), column("k3"), column("ended"), column("lo"));
+    for p in points {
+        let at = (p["point"]["doubling_time_s"].as_f64(), p["point"]["k3"].as_f64());
+        let row = (0..td.len()).find(|&k| (td[k], k3[k]) == at).expect("the point's row");
+        let r = &p["measures"]["fates"]["divided"];
+        assert_eq!((r["n"].as_f64(), r["lo"].as_f64()), (ended[row], lo[row]), "{at:?}");
+    }
     let again = sweep(&[f, "--out", one.to_str().unwrap()]);
     assert!(String::from_utf8_lossy(&again.stdout).contains("8 already complete"), "{:?}", again);
 }

@@ -30,12 +30,12 @@ def _stats(args: argparse.Namespace) -> int:
 
 def _figures_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("dir", type=Path, metavar="DIR", help="a run directory")
-    add_out(p, "")
-    add_bootstrap(p, resamples=200)
+    add_out(p, "DIR/figures")
+    add_bootstrap(p)
 
 
 def _figures(args: argparse.Namespace) -> int:
-    data = FigureData.of(args.dir, resamples=args.resamples, seed=args.seed)
+    data = FigureData.of(args.dir, args.from_generation, args.resamples, args.seed)
     for path in save_all(data, args.out or args.dir / "figures"):
         print(path)
     return 0
@@ -43,8 +43,8 @@ def _figures(args: argparse.Namespace) -> int:
 
 COMMANDS = {
     "stats": (_stats_arguments, _stats, "the report of `protocell stats --json`, computed in polars"),
-    "figures": (_figures_arguments, _figures, "every figure of a run as PNG [default --out: DIR/figures]"),
-    "phase-diagram": (phase_diagram.add_arguments, phase_diagram.main, "reliability map of a sweep [default --out: DIR]"),
+    "figures": (_figures_arguments, _figures, "every figure of a run as PNG"),
+    "phase-diagram": (phase_diagram.add_arguments, phase_diagram.main, "reliability map of a sweep as PNG"),
     "convergence": (convergence.add_arguments, convergence.main, "the convergence study of the numerics"),
     "departures": (departures.add_arguments, departures.main, "the departures table: each departure run both ways"),
     "calibration": (calibration.add_arguments, calibration.main, "the calibration scan of the growth coupling"),

@@ -9,14 +9,25 @@ from pathlib import Path
 
 
 def default_binary() -> str:
-    """$PROTOCELL_BIN, else `protocell` on PATH, else target/release/protocell below the current
-    directory (a checkout after `cargo build --release`)."""
-    return os.environ.get("PROTOCELL_BIN") or shutil.which("protocell") or "target/release/protocell"
+    """$PROTOCELL_BIN, else `protocell` on PATH, else target/release/protocell of the checkout the
+    current directory is in (after `cargo build --release` or `cargo run --release`), else of the
+    checkout this package was installed from (`pip install -e`)."""
+    found = os.environ.get("PROTOCELL_BIN") or shutil.which("protocell")
+    if found:
+        return found
+    here = Path.cwd().resolve()
+    for root in [here, *here.parents, *Path(__file__).resolve().parents]:
+        candidate = root / "target" / "release" / "protocell"
+        if candidate.is_file():
+            return str(candidate)
+    return "target/release/protocell"
 
 
 def add_out(p: argparse.ArgumentParser, default: str) -> None:
-    p.add_argument("--out", type=Path, default=Path(default) if default else None, metavar="DIR",
-                   help=f"directory the command writes into [default: {default or 'see the command'}]")
+    """`--out DIR`; `default` names the directory as the help shows it ("DIR/figures" is relative
+    to the input directory, and is resolved by the command)."""
+    p.add_argument("--out", type=Path, default=None if "DIR" in default else Path(default), metavar="DIR",
+                   help=f"directory the command writes into [default: {default}]")
 
 
 def add_bootstrap(p: argparse.ArgumentParser, resamples: int = 1000) -> None:

@@ -28,8 +28,8 @@ COLOURS = {"g1": "#d7301f", "g2": "#2b5cd7", "none": "#888888"}
 
 
 def _cycle_histogram(data, ax) -> None:
-    cells, m = data
-    cycles = cells.filter(pl.col("fate") == "divided")["cycle_time_s"]
+    cells, m, frm = data
+    cycles = cells.filter((pl.col("fate") == "divided") & (pl.col("generation") >= frm))["cycle_time_s"]
     ax.hist(cycles.to_list(), bins=20, color="#555555", label="cycle time τ")
     for key, style, label in [("growth.euler_lotka_per_s", "--", "ln 2 / Λ, Euler-Lotka"), ("growth.observed_per_s", ":", "ln 2 / Λ, observed N(t)")]:
         lam = m[key]["estimate"]
@@ -37,7 +37,7 @@ def _cycle_histogram(data, ax) -> None:
             ax.axvline(np.log(2) / lam, color="#d7301f", linestyle=style, label=label)
     ax.set_xlabel("cycle time (s)")
     ax.set_ylabel("divisions (count)")
-    ax.set_title(f"Cycle time ({len(cycles)} divisions, mean {cycles.mean():.0f} s)")
+    ax.set_title(f"Cycle time ({len(cycles)} cycles of generation ≥ {frm}, mean {cycles.mean():.0f} s)")
     ax.legend(loc="upper right", fontsize=8)
 
 
@@ -63,12 +63,27 @@ def _reliability(report: dict, ax) -> None:
     ax.legend(loc="lower left", fontsize=8)
 
 
-def _survival(report: dict, ax) -> None:
+def kaplan_meier_steps(curve: dict, longest_s: float):
+    """A survival curve of the report as step arrays (age, survival, lo, hi) from age 0, held at its
+    last value until `longest_s` (the longest life counted), so that a curve without failure
+    shows as survival 1 over the ages observed."""
+    steps = curve["steps"]
+    ages = [0.0] + [s["age_s"] for s in steps]
+    values = [[1.0] + [s[k] for s in steps] for k in ("survival", "lo", "hi")]
+    if longest_s > ages[-1]:
+        ages.append(longest_s)
+        for v in values:
+            v.append(v[-1])
+    return ages, *values
+
+
+def _survival(data, ax) -> None:
+    cells, report = data
+    frm = report["options"]["from_generation"]
+    counted = cells.filter((pl.col("generation") >= frm) & ~pl.col("fate").is_in(["unfollowed", "sampled_out"]))
+    longest = float((counted["end_time_s"] - counted["birth_time_s"]).max() or 0.0)
     for c in report["survival"]:
-        ages = [0.0] + [s["age_s"] for s in c["steps"]]
-        surv = [1.0] + [s["survival"] for s in c["steps"]]
-        lo = [1.0] + [s["lo"] for s in c["steps"]]
-        hi = [1.0] + [s["hi"] for s in c["steps"]]
+        ages, surv, lo, hi = kaplan_meier_steps(c, longest)
         line = ax.step(ages, surv, where="post", label=f"{c['failure']} ({c['failures']} of {c['cells']})")[0]
         ax.fill_between(ages, lo, hi, step="post", alpha=0.2, color=line.get_color())
     ax.set_ylim(0, 1.05)
@@ -197,11 +212,11 @@ class FigureData:
     report: dict
 
     @classmethod
-    def of(cls, directory: str | Path, resamples: int = 200, seed: int = 1) -> FigureData:
-        """Reads a run directory; the statistics use `resamples` bootstrap draws seeded by `seed`."""
+    def of(cls, directory: str | Path, from_generation: int = 1, resamples: int = 1000, seed: int = 1) -> FigureData:
+        """Reads a run directory; the statistics are those of `protocell stats` with these options."""
         run = load(directory)
         cells = run.cells.collect()
-        report = lineage_report(cells, run.divisions.collect(), resamples=resamples, seed=seed)
+        report = lineage_report(cells, run.divisions.collect(), from_generation, resamples, seed)
         return cls(run.path, cells, run.timeseries.collect(), report)
 
 
@@ -213,7 +228,7 @@ def _figure(draw, data) -> Figure:
 
 
 def cycle_times(d: FigureData) -> Figure:
-    return _figure(_cycle_histogram, (d.cells, d.report["measures"]))
+    return _figure(_cycle_histogram, (d.cells, d.report["measures"], d.report["options"]["from_generation"]))
 
 
 def reliability(d: FigureData) -> Figure:
@@ -221,7 +236,7 @@ def reliability(d: FigureData) -> Figure:
 
 
 def survival(d: FigureData) -> Figure:
-    return _figure(_survival, d.report)
+    return _figure(_survival, (d.cells, d.report))
 
 
 def kin_correlations(d: FigureData) -> Figure:

@@ -90,7 +90,7 @@ def phase_diagram(sweep_dir: str | Path, x: str | None = None, y: str | None = N
 
 def add_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("dir", type=Path, metavar="SWEEP_DIR")
-    add_out(ap, "")
+    add_out(ap, "SWEEP_DIR")
     ap.add_argument("--x", help="the axis across [default: the sweep's last]")
     ap.add_argument("--y", help="the axis up [default: the first other]")
     ap.add_argument("--facet", help="a third axis: one panel per value")

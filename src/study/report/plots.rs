@@ -16,6 +16,15 @@ pub const G2: RGBColor = RGBColor(0x2b, 0x5c, 0xd7);
 pub const NONE: RGBColor = RGBColor(0x88, 0x88, 0x88);
 const INK: RGBColor = RGBColor(0x33, 0x33, 0x33);
 const SIZE: (u32, u32) = (640, 360);
+/// Tick labels and axis descriptions, in pixels of the SVG.
+const LABELS: (&str, u32) = ("sans-serif", 14);
+const DESCRIPTIONS: (&str, u32) = ("sans-serif", 15);
+
+/// A tick value as short as it reads: 200, 0.5, 1e-05 (no "200.0", no float noise).
+fn tick(v: &f64) -> String {
+    let rounded = (v * 1e9).round() / 1e9;
+    format!("{rounded}")
+}
 
 fn failed(e: impl std::fmt::Display) -> Error {
     Error::Internal { what: "report: drawing a chart".into(), source: e.to_string().into() }
@@ -84,7 +93,16 @@ pub fn histogram(values: &[f64], bins: usize, axes: Axes) -> Result<String, Erro
     let top = f64::from(counts.iter().copied().max().unwrap_or(0).max(1)) * 1.1;
     svg(SIZE, |root| {
         let mut chart = chart(root, axes.title, (lo..hi, 0.0..top), 50)?;
-        chart.configure_mesh().x_desc(axes.x).y_desc(axes.y).draw().map_err(failed)?;
+        chart
+            .configure_mesh()
+            .label_style(LABELS)
+            .axis_desc_style(DESCRIPTIONS)
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
+            .x_desc(axes.x)
+            .y_desc(axes.y)
+            .draw()
+            .map_err(failed)?;
         let bars = counts.iter().enumerate().map(|(k, &n)| {
             let x0 = lo + k as f64 * width;
             Rectangle::new([(x0, 0.0), (x0 + width, f64::from(n))], INK.mix(0.7).filled())
@@ -111,7 +129,11 @@ pub fn estimates(points: &[Estimate], y_range: (f64, f64), axes: Axes) -> Result
         let labels = points.len().clamp(2, 12);
         chart
             .configure_mesh()
+            .label_style(LABELS)
+            .axis_desc_style(DESCRIPTIONS)
             .x_labels(labels)
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
             .x_desc(axes.x)
             .y_desc(axes.y)
             .draw()
@@ -132,7 +154,16 @@ pub fn scatter(points: &[(f64, f64)], slope: Option<f64>, axes: Axes) -> Result<
     let (y0, y1) = span(points.iter().map(|p| p.1));
     svg(SIZE, |root| {
         let mut chart = chart(root, axes.title, (x0..x1, y0..y1), 50)?;
-        chart.configure_mesh().x_desc(axes.x).y_desc(axes.y).draw().map_err(failed)?;
+        chart
+            .configure_mesh()
+            .label_style(LABELS)
+            .axis_desc_style(DESCRIPTIONS)
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
+            .x_desc(axes.x)
+            .y_desc(axes.y)
+            .draw()
+            .map_err(failed)?;
         let dots = points.iter().map(|&p| Circle::new(p, 2, INK.mix(0.6).filled()));
         chart.draw_series(dots).map_err(failed)?;
         if let (Some(b), false) = (slope, points.is_empty()) {
@@ -164,8 +195,11 @@ pub fn lineage(branches: &[Branch], rows: f64, axes: Axes) -> Result<String, Err
         let mut chart = chart(root, axes.title, (t0..t1, -1.0..rows), 50)?;
         chart
             .configure_mesh()
+            .label_style(LABELS)
+            .axis_desc_style(DESCRIPTIONS)
             .disable_y_mesh()
             .y_labels(0)
+            .x_label_formatter(&tick)
             .x_desc(axes.x)
             .y_desc(axes.y)
             .draw()
@@ -202,6 +236,8 @@ pub fn map(
         };
         chart
             .configure_mesh()
+            .label_style(LABELS)
+            .axis_desc_style(DESCRIPTIONS)
             .disable_mesh()
             .x_labels(2 * nx + 1)
             .y_labels(2 * ny + 1)
