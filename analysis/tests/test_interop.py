@@ -250,14 +250,27 @@ def test_the_foxglove_layout_has_foxgloves_format_and_names_topics_the_run_has(d
     assert not missing, f"topics the layout names without messages in run.mcap: {missing}"
     three_d = layout["configById"]["3D!lineage"]
     assert three_d["followTf"] == "lineage"
+    # The fields the panels name exist in the messages: the grid's colour field, the plots' paths.
+    with open(default_run / "run.mcap", "rb") as f:
+        first = {}
+        for _, channel, m in make_reader(f).iter_messages(topics=["/lineage/fields", "/lineage/state"]):
+            first.setdefault(channel.topic, json.loads(m.data))
+    grid_fields = {f["name"] for f in first["/lineage/fields"]["fields"]}
+    assert three_d["topics"]["/lineage/fields"]["colorField"] in grid_fields
+    for config in layout["configById"].values():
+        for p in config.get("paths", []):
+            topic, _, field = p["value"].partition(".")
+            assert field in first[topic], p["value"]
     with open(default_run / "run.mcap", "rb") as f:
         frames = {json.loads(m.data)["frame_id"] for _, _, m in make_reader(f).iter_messages(topics=["/lineage/fields"])}
     assert frames == {"lineage"}
 
 
-def test_a_large_tree_lists_the_same_topics_as_a_small_one(default_run):
+def test_a_tree_of_63_cells_lists_at_most_the_ten_fixed_topics(default_run):
     with open(default_run / "run.mcap", "rb") as f:
         summary = make_reader(f).get_summary()
     topics = sorted(c.topic for c in summary.channels.values())
     cells = pl.read_parquet(default_run / "cells.parquet").height
     assert cells > 50 and len(topics) == 10, topics
+    assert set(topics) == {"/fields", "/membrane", "/pressure", "/state", "/lineage/fields", "/lineage/membrane",
+                           "/lineage/pressure", "/lineage/state", "/events", "/log"}

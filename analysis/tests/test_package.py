@@ -27,8 +27,10 @@ def run_dir(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def sweep_dir(tmp_path_factory):
+    """Two points, two replicates each, long enough for cycles of generation 2 to end."""
     d = tmp_path_factory.mktemp("sweep")
-    (d / "tiny.toml").write_text(TINY_SWEEP)
+    longer = TINY_SWEEP.replace('"scenario.t_end_s" = 500.0', '"scenario.t_end_s" = 1000.0')
+    (d / "tiny.toml").write_text(longer.replace('"population.max_generations" = 2', '"population.max_generations" = 3'))
     subprocess.run([str(BIN), "sweep", str(d / "tiny.toml"), "--out", str(d / "out")], check=True, capture_output=True)
     return d / "out"
 
@@ -144,3 +146,20 @@ def test_figures_count_cycles_from_the_generation_asked(run_dir):
         cells = pl.read_parquet(run_dir / "cells.parquet")
         n = cells.filter((pl.col("fate") == "divided") & (pl.col("generation") >= frm)).height
         assert title.startswith(f"Cycle time ({n} cycles of generation ≥ {frm}"), title
+
+
+def test_the_polars_measures_of_a_sweep_match_each_points_report(sweep_dir):
+    run = pa.load(sweep_dir)
+    mine = run.cells.group_by(run.axes).agg(ex.reliability()).collect()
+    reports = pa.stats(sweep_dir, resamples=10)
+    assert [r["point"]["k3"] for r in reports] == [0.4, 0.6], "in the sweep file's order"
+    for r in reports:
+        at = pl.col("k3") == r["point"]["k3"]
+        row = mine.filter(at)
+        reliability = r["measures"]["fates"]["divided"]
+        assert row["ended"].item() == reliability["n"] > 0
+        assert row["reliability"].item() == pytest.approx(reliability["estimate"])
+        assert row["lo"].item() == pytest.approx(reliability["lo"])
+        pairs = ex.mother_daughter(run.cells.filter(at), by=[*run.axes, "replicate"])
+        kin = r["measures"]["kin"]["mother_daughter"]["cycle_time_s"]
+        assert pairs.height == kin["n"] > 0, "pairs within a replicate only (cell ids repeat across runs)"

@@ -67,11 +67,10 @@ def opened(browser, page: str):
 
 
 def same(value: str, text: str, expected):
+    """The exact value equals the JSON's, and the shown text rounds it (or is "–" for none)."""
     if expected is None:
         return value == "null" and text == "–"
-    if float(value) != pytest.approx(expected, rel=1e-12, abs=0):
-        return False
-    return text == "–" or float(text) == pytest.approx(expected, rel=5e-4, abs=1e-12)
+    return float(value) == expected and float(text) == pytest.approx(expected, rel=5e-4, abs=1e-12)
 
 
 def test_a_run_report_shows_the_numbers_of_stats(tmp_path, browser):
@@ -101,9 +100,12 @@ def test_a_sweep_report_shows_every_points_reliability(tmp_path, browser):
     out = tmp_path / "out"
     subprocess.run([str(BIN), "sweep", str(tmp_path / "tiny.toml"), "--out", str(out)], check=True, capture_output=True)
     page = report(out, "--out", str(tmp_path / "sweep.html"))
-    per_point = {json.dumps({k: str(v) for k, v in r["point"].items()}, separators=(",", ":")): r for r in rust_stats(out)}
-    shown = opened(browser, page)
+    def point(values: dict) -> tuple:
+        return tuple(sorted((k, float(v)) for k, v in values.items()))
+
+    per_point = {point(r["point"]): r for r in rust_stats(out)}
+    shown = [(point(json.loads(p)), *rest) for p, *rest in opened(browser, page)]
     assert {p for p, *_ in shown} == set(per_point) and len(per_point) == 2
-    for point, key, value, text in shown:
-        assert same(value, text, at(per_point[point], key)), (point, key, value, text)
+    for at_point, key, value, text in shown:
+        assert same(value, text, at(per_point[at_point], key)), (at_point, key, value, text)
     assert browser.find_elements(By.CSS_SELECTOR, "#map + figure svg"), "the reliability map"

@@ -100,10 +100,9 @@ pub struct McapContent {
     pub states: Vec<StateFrame>,
     pub events: Vec<EventRecord>,
     pub logs: Vec<(u64, Level, String)>,
-    /// Whether the cell is on the line of descent the `/lineage/...` topics show.
+    /// Whether the cell is on the line of descent the `/lineage/...` topics show (its frames and
+    /// states go to its own topics and, copied, to those).
     pub lineage: bool,
-    /// Whether its frames and states go only to the `/lineage/...` topics.
-    pub lineage_only: bool,
 }
 
 /// Every topic of the file, with the title of its schema.
@@ -175,7 +174,8 @@ pub fn pressure_schema() -> Value {
 
 /// JSON Schema of the `/state` messages: [`StateFrame`].
 pub fn state_schema() -> Value {
-    let number = json!({ "type": "number" });
+    // A value is null where the model's is not finite (a quarantined cell, no morphogen left).
+    let number = json!({ "type": ["number", "null"] });
     json!({
         "title": "protocell.CellState", "type": "object",
         "properties": {
@@ -307,11 +307,8 @@ impl McapContent {
     /// Its messages, by time, then topic, then the order in which they were added.
     fn order(&self) -> Vec<(u64, Topic, Source)> {
         // A cell's own topics are TOPICS[0..4]; the lineage's copies, the same + 4.
-        let copies: &[(Topic, bool)] = match (self.lineage, self.lineage_only) {
-            (false, _) => &[(0, false)],
-            (true, false) => &[(0, false), (4, true)],
-            (true, true) => &[(4, true)],
-        };
+        let copies: &[(Topic, bool)] =
+            if self.lineage { &[(0, false), (4, true)] } else { &[(0, false)] };
         let mut order: Vec<(u64, Topic, Source)> = Vec::new();
         for &(base, lineage) in copies {
             for (k, g) in self.grids.iter().enumerate() {

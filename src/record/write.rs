@@ -205,7 +205,8 @@ fn ns(t: f64) -> u64 {
 
 /// The line of descent the `/lineage/...` topics of run.mcap show: from the first founder, at each
 /// division the first daughter (side 0) if it was simulated, else the second, until a cell has no
-/// simulated daughter. `framed[k]`: entry k has snapshots.
+/// simulated daughter; entry k is on it if the k-th value is true. Its cells keep their own
+/// snapshots too, beyond `output.snapshot_cells`.
 fn shown_lineage(entries: &[Entry]) -> Vec<bool> {
     let index: HashMap<u64, usize> = entries
         .iter()
@@ -226,7 +227,7 @@ fn shown_lineage(entries: &[Entry]) -> Vec<bool> {
 }
 
 /// run.mcap: every life's stream (events and log lines, and the snapshots and states of the first
-/// `snapshot_cells` in the listing order and of the shown lineage), read from the archive as the
+/// `room` cells in the listing order and of the shown lineage), read from the archive as the
 /// merge by time reaches its birth, and the run's own log lines and metadata.
 fn write_run_mcap(
     path: &Path,
@@ -238,11 +239,12 @@ fn write_run_mcap(
     let mut listed: Vec<u32> =
         (0..entries.len() as u32).filter(|&k| entries[k as usize].has_content()).collect();
     listed.sort_unstable_by_key(|&k| entries[k as usize].order());
-    let omitted = listed.len().saturating_sub(room);
-    let mut framed = vec![false; entries.len()];
+    let lineage = shown_lineage(entries);
+    let mut framed = lineage.clone();
     for &k in listed.iter().take(room) {
         framed[k as usize] = true;
     }
+    let omitted = listed.iter().filter(|&&k| !framed[k as usize]).count();
     drop(listed);
     // Stream k < entries.len() is entry k's life; the last is the run's.
     let start = |k: usize| {
@@ -257,7 +259,6 @@ fn write_run_mcap(
         (s.start_ns, s.rank)
     });
     let end = ns(archive.last_end_s());
-    let lineage = shown_lineage(entries);
     let load = |k: usize| match order[k] as usize {
         i if i < entries.len() => Ok(life_content(archive.life(i)?, framed[i], lineage[i])),
         _ => Ok(run_content(manifest, entries.len(), end, (omitted, room))),
@@ -265,7 +266,8 @@ fn write_run_mcap(
     write_mcap(path, (order.len(), |k: usize| start(order[k] as usize)), load, &metadata(manifest))
 }
 
-/// A life's events and log lines, its snapshots and states if `frames` or on the `lineage`.
+/// A life's events and log lines, its snapshots and states if `frames`, and their copies on the
+/// lineage's topics if on the `lineage`.
 fn life_content(life: Life, frames: bool, lineage: bool) -> McapContent {
     let r = &life.record;
     let id = r.cell_id;
@@ -301,13 +303,11 @@ fn life_content(life: Life, frames: bool, lineage: bool) -> McapContent {
         let text = format!("cell {id}: {} sites left the interior with no interior site to take their contents; their amounts were dropped", r.counters.stranded_sites);
         c.logs.push((ns(r.end.time_s), Level::Warning, text));
     }
-    if frames || lineage {
+    if frames {
         (c.grids, c.contours) = life.snapshots.into_iter().unzip();
         c.states = life.samples.iter().map(|row| state(row, r.generation)).collect();
     }
     c.lineage = lineage;
-    // A lineage cell beyond the snapshot room has only the lineage's copies.
-    c.lineage_only = lineage && !frames;
     c
 }
 

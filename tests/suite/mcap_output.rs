@@ -141,8 +141,8 @@ fn mcap_round_trip() {
 }
 
 /// `output.snapshot_cells` bounds the cells with fields, membranes and states in run.mcap: the
-/// first by founder, generation and id keep them, the lineage keeps its copies, every cell keeps
-/// its events, and a `/log` warning counts the cells left out.
+/// first by founder, generation and id keep them, and the lineage's cells whatever the bound;
+/// every cell keeps its events, and a `/log` warning counts the cells left out.
 #[test]
 fn snapshots_go_to_the_first_cells_only_when_limited() {
     let text = "[scenario]\nt_end_s = 400.0\n[membrane]\nrigid = false\n[population]\nmode = \"tree\"\nmax_generations = 1\n[output]\nsnapshot_interval_s = 50.0\n";
@@ -162,23 +162,27 @@ fn snapshots_go_to_the_first_cells_only_when_limited() {
         (crate::common::messages_per_cell(&dir), warnings)
     };
     let (all, none_left_out) = topics("100");
-    let (two, warnings) = topics("1");
+    let (two, warnings) = topics("0");
     assert!(none_left_out.is_empty(), "{none_left_out:?}");
     let with = |t: &BTreeMap<(String, String), usize>, topic: &str| {
         t.keys().filter(|k| k.0 == topic).map(|k| k.1.clone()).collect::<Vec<_>>()
     };
     assert_eq!(with(&all, "/fields").len(), 3);
-    assert_eq!(with(&two, "/fields"), ["cell0"], "the founder only");
-    assert_eq!(with(&two, "/state"), ["cell0"]);
+    // With no room, the lineage (the founder and its first daughter) keeps its own snapshots.
+    let first = protocell::population::identity::Identity::founder(0).daughter(0).id;
+    let mut line = vec!["cell0".to_owned(), format!("cell{first}")];
+    line.sort();
+    assert_eq!(with(&two, "/fields"), line, "the lineage only");
+    assert_eq!(with(&two, "/state"), line);
     let events = |t: &BTreeMap<(String, String), usize>| t[&("/events".to_owned(), String::new())];
     assert_eq!(events(&two), events(&all), "every cell keeps its events");
     for topic in ["/lineage/fields", "/lineage/membrane", "/lineage/state"] {
         let key = (topic.to_owned(), "lineage".to_owned());
-        assert_eq!(two[&key], all[&key], "the lineage keeps its copies beyond the room: {topic}");
+        assert_eq!(two[&key], all[&key], "the lineage keeps its copies: {topic}");
     }
     assert_eq!(warnings.len(), 1);
     assert!(
-        warnings[0].starts_with("snapshots of 2 cells left out")
+        warnings[0].starts_with("snapshots of 1 cells left out")
             && warnings[0].contains("output.snapshot_cells"),
         "{}",
         warnings[0]

@@ -50,11 +50,16 @@ fn a_run_report_is_one_page_with_the_statistics() {
     assert!(page.contains("src=\"data:image/gif;base64,R0lGOD"), "the founder's movie inline");
     assert!(page.matches("<svg").count() >= 5, "the charts inline");
     let st = compute(tmp.path(), options).unwrap();
-    for key in ["fates.divided", "traits.cycle_time_s.mean", "kin.mother_daughter.cycle_time_s"] {
-        let m = &st.measures[key];
-        assert_eq!(shown(&page, &format!("measures.{key}.estimate")), m.estimate, "{key}");
-        assert_eq!(shown(&page, &format!("measures.{key}.n")), Some(m.n as f64), "{key}");
+    let mut on_page = 0;
+    for (key, m) in &st.measures {
+        if page.contains(&format!("data-key=\"measures.{key}.n\"")) {
+            on_page += 1;
+            assert_eq!(shown(&page, &format!("measures.{key}.estimate")), m.estimate, "{key}");
+            assert_eq!(shown(&page, &format!("measures.{key}.lo")), m.lo, "{key}");
+            assert_eq!(shown(&page, &format!("measures.{key}.n")), Some(m.n as f64), "{key}");
+        }
     }
+    assert!(on_page >= 14, "the headline measures: {on_page}");
 }
 
 #[test]

@@ -16,23 +16,29 @@ simulated = ~pl.col("fate").is_in(RECORDED_ONLY)
 
 
 def wilson(k: pl.Expr, n: pl.Expr, bound: str) -> pl.Expr:
-    """The lower (`bound="lo"`) or upper (`"hi"`) end of the Wilson 95% interval of k / n."""
+    """The lower (`bound="lo"`) or upper (`"hi"`) end of the Wilson 95% interval of k / n; null
+    when n is 0."""
     p, z2 = k / n, Z95 * Z95
     centre = (p + z2 / (2 * n)) / (1 + z2 / n)
     half = Z95 / (1 + z2 / n) * (p * (1 - p) / n + z2 / (4 * n * n)).sqrt()
     if bound == "lo":
-        return pl.when(k == 0).then(0.0).otherwise((centre - half).clip(lower_bound=0.0))
-    return pl.when(k == n).then(1.0).otherwise((centre + half).clip(upper_bound=1.0))
+        value = pl.when(k == 0).then(0.0).otherwise((centre - half).clip(lower_bound=0.0))
+    else:
+        value = pl.when(k == n).then(1.0).otherwise((centre + half).clip(upper_bound=1.0))
+    return pl.when(n > 0).then(value)
 
 
-def reliability() -> list[pl.Expr]:
-    """Aggregations (for `group_by(by).agg(...)` over cells): ended and divided cycles,
-    reliability = divided / ended, and its Wilson 95% interval."""
-    k, n = divided.sum(), ended.sum()
+def reliability(from_generation: int = 1) -> list[pl.Expr]:
+    """Aggregations (for `group_by(...).agg(...)` over cells): ended and divided cycles of
+    generation >= `from_generation` (1, as `protocell stats`: founders start from the scenario's
+    state, not from a division), reliability = divided / ended, and its Wilson 95% interval (null
+    where no cycle ended)."""
+    counted = pl.col("generation") >= from_generation
+    k, n = (divided & counted).sum(), (ended & counted).sum()
     return [
         n.alias("ended"),
         k.alias("divided"),
-        (k / n).alias("reliability"),
+        pl.when(n > 0).then(k / n).alias("reliability"),
         wilson(k, n, "lo").alias("lo"),
         wilson(k, n, "hi").alias("hi"),
     ]
@@ -44,21 +50,28 @@ def reliability_by_generation(cells: pl.LazyFrame | pl.DataFrame) -> pl.DataFram
     return (
         cells.lazy()
         .group_by("generation")
-        .agg(reliability())
+        .agg(reliability(from_generation=0))
         .filter(pl.col("ended") > 0)
         .sort("generation")
         .collect()
     )
 
 
-def mother_daughter(cells: pl.LazyFrame | pl.DataFrame, trait: str = "cycle_time_s") -> pl.DataFrame:
-    """Pairs (mother's trait, daughter's trait) of divided cells, each mother from generation 1 on
-    (founders start from the scenario's state, not from a division), as in `kin.mother_daughter`."""
-    c = cells.lazy().filter(divided).select("cell_id", "parent_id", "generation", trait)
-    mothers = c.filter(pl.col("generation") >= 1).select(
-        pl.col("cell_id").alias("parent_id"), pl.col(trait).alias("mother")
+def mother_daughter(
+    cells: pl.LazyFrame | pl.DataFrame, trait: str = "cycle_time_s", from_generation: int = 1, by: list[str] | None = None
+) -> pl.DataFrame:
+    """Pairs (mother's trait, daughter's trait) of divided cells, mothers of generation >=
+    `from_generation`, as in `kin.mother_daughter`. Cell ids repeat across runs, so the pairs are
+    matched within `by` as well: by default `replicate` when the table has it; for a sweep, pass
+    `run.axes + ["replicate"]`."""
+    c = cells.lazy()
+    if by is None:
+        by = [k for k in ("replicate",) if k in c.collect_schema()]
+    c = c.filter(divided).select(*by, "cell_id", "parent_id", "generation", trait)
+    mothers = c.filter(pl.col("generation") >= from_generation).select(
+        *by, pl.col("cell_id").alias("parent_id"), pl.col(trait).alias("mother")
     )
-    return c.join(mothers, on="parent_id").select("mother", pl.col(trait).alias("daughter")).collect()
+    return c.join(mothers, on=[*by, "parent_id"]).select("mother", pl.col(trait).alias("daughter")).collect()
 
 
 def size_control(cells: pl.LazyFrame | pl.DataFrame, from_generation: int = 1) -> pl.DataFrame:

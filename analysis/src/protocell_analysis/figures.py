@@ -37,8 +37,14 @@ def _cycle_histogram(data, ax) -> None:
             ax.axvline(np.log(2) / lam, color="#d7301f", linestyle=style, label=label)
     ax.set_xlabel("cycle time (s)")
     ax.set_ylabel("divisions (count)")
-    ax.set_title(f"Cycle time ({len(cycles)} cycles of generation ≥ {frm}, mean {cycles.mean():.0f} s)")
+    mean = f", mean {cycles.mean():.0f} s" if len(cycles) else ""
+    ax.set_title(f"Cycle time ({len(cycles)} cycles of generation ≥ {frm}{mean})")
     ax.legend(loc="upper right", fontsize=8)
+
+
+def _value(v) -> float:
+    """A report's number, NaN for none (an exact 0 stays 0)."""
+    return np.nan if v is None else v
 
 
 def _errorbars(values: list[dict]):
@@ -96,7 +102,7 @@ def _survival(data, ax) -> None:
 def _kin_matrix(report: dict, ax) -> None:
     kin = report["measures"]
     rows, cols = ["mother_daughter", "sisters", "cousins"], ["cycle_time_s", "birth_area_um2"]
-    grid = np.array([[kin[f"kin.{r}.{c}"]["estimate"] or np.nan for c in cols] for r in rows], dtype=float)
+    grid = np.array([[_value(kin[f"kin.{r}.{c}"]["estimate"]) for c in cols] for r in rows], dtype=float)
     im = ax.imshow(grid, vmin=-1, vmax=1, cmap="RdBu_r")
     for i, r in enumerate(rows):
         for j, c in enumerate(cols):
@@ -128,7 +134,7 @@ def _size_control(data, ax) -> None:
             ax.plot(x, sd.mean() + ref * (x - sb.mean()), style, color="#888888", label=f"{name} (slope {ref:.0f})")
     ax.set_xlabel("birth area S_b (µm²)")
     ax.set_ylabel("division area S_d (µm²)")
-    ax.set_title(f"Size control (α = {m['size_control.alpha']['estimate'] or float('nan'):.2f})")
+    ax.set_title(f"Size control (α = {_value(m['size_control.alpha']['estimate']):.2f})")
     ax.legend(loc="upper left", fontsize=8)
 
 
@@ -215,6 +221,8 @@ class FigureData:
     def of(cls, directory: str | Path, from_generation: int = 1, resamples: int = 1000, seed: int = 1) -> FigureData:
         """Reads a run directory; the statistics are those of `protocell stats` with these options."""
         run = load(directory)
+        if run.kind == "sweep":
+            raise ValueError(f"{directory}: a sweep; the figures are of one run (phase-diagram draws a sweep)")
         cells = run.cells.collect()
         report = lineage_report(cells, run.divisions.collect(), from_generation, resamples, seed)
         return cls(run.path, cells, run.timeseries.collect(), report)

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import polars as pl
 
-from .load import load
+from .load import numeric, load
 
 ENDED = ["divided", "ruptured", "stalled", "extinct", "quarantined"]
 FATES = ENDED + ["alive"]
@@ -427,6 +427,16 @@ def report(cells: pl.DataFrame, divisions: pl.DataFrame, from_generation: int = 
     }
 
 
+def _sweep_order(run) -> dict:
+    """Each point of a sweep (its axis values, typed as load() types them) by its place in the
+    sweep file's order, as `protocell stats` lists them."""
+    order: dict = {}
+    for task in run.provenance["tasks"]:
+        key = tuple(float(v) if numeric(v) else v for v in (task["point"][a] for a in run.axes))
+        order.setdefault(key, len(order))
+    return order
+
+
 def stats(directory: str | Path, from_generation: int = 1, resamples: int = 1000, seed: int = 1):
     """`protocell stats DIR --json` for a run (a dict) or a sweep (a list, one report per point)."""
     run = load(directory)
@@ -440,6 +450,6 @@ def stats(directory: str | Path, from_generation: int = 1, resamples: int = 1000
         r = report(part, own, from_generation, resamples, seed)
         out.append({"point": dict(zip(run.axes, point)), **r, "measures": nest(r["measures"])})
     if run.axes:
-        return out
+        return sorted(out, key=lambda r: _sweep_order(run)[tuple(r["point"].values())])
     del out[0]["point"]
     return out[0]

@@ -28,7 +28,7 @@ class Run:
     axes: list[str] = field(default_factory=list)
 
 
-def _number(text) -> bool:
+def numeric(text) -> bool:
     try:
         float(text)
         return True
@@ -40,8 +40,8 @@ def _hive_schema(listing: dict) -> dict:
     """Partition columns typed from sweep.json: numeric axes as Float64, others as text."""
     schema = {}
     for axis in listing["sweep"]["axes"]:
-        numeric = all(_number(v) for v in axis["values"])
-        schema[axis["column"]] = pl.Float64 if numeric else pl.String
+        numbers = all(numeric(v) for v in axis["values"])
+        schema[axis["column"]] = pl.Float64 if numbers else pl.String
     schema["replicate"] = pl.UInt32
     return schema
 

@@ -265,5 +265,6 @@ pub fn sweep(dir: &Path, options: Options) -> Result<Value, Error> {
         }
         _ => None,
     };
-    Ok(json!({ "kind": "sweep", "sweep": listing.sweep, "axes": axes, "points": rows, "map": map }))
+    Ok(json!({ "kind": "sweep", "sweep": listing.sweep, "axes": axes, "points": rows, "map": map,
+               "options": options }))
 }

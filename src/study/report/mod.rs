@@ -48,7 +48,8 @@ impl ReportRequest {
     }
 }
 
-/// A number as the page shows it: four significant digits, "–" for none.
+/// A number as the page shows it: four significant digits (whole numbers up to 1e5 in full), "–"
+/// for none.
 fn number(v: Value) -> String {
     match f64::try_from(v) {
         Ok(0.0) => "0".to_owned(),

@@ -20,7 +20,7 @@ const SIZE: (u32, u32) = (640, 360);
 const LABELS: (&str, u32) = ("sans-serif", 14);
 const DESCRIPTIONS: (&str, u32) = ("sans-serif", 15);
 
-/// A tick value as short as it reads: 200, 0.5, 1e-05 (no "200.0", no float noise).
+/// A tick value as short as it reads: 200, 0.5 (no "200.0", no float noise).
 fn tick(v: &f64) -> String {
     let rounded = (v * 1e9).round() / 1e9;
     format!("{rounded}")
