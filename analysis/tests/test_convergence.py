@@ -46,3 +46,10 @@ def test_one_setting_runs_and_is_summarised(tmp_path):
     assert r["ended"] >= 1 and r["divided"] >= 1 and r["segregated"] == 1.0
     assert r["reliability_ci"][0] <= r["reliability"] <= r["reliability_ci"][1]
     assert 100 < r["cycle_mean"] < 500 and 5 < r["birth_area_mean"] < 12
+
+
+def test_the_tree_bootstrap_of_a_run_is_the_same_on_every_call(tmp_path):
+    tables = convergence.merged(convergence.base(7, 3, 2, 600.0), {})
+    r = convergence.run_setting(str(BIN), tmp_path, "one", tables, 2)
+    again = [convergence.summarise(tmp_path / "one" / "run") for _ in range(5)]
+    assert all(a["cycle_ci"] == r["cycle_ci"] and a["birth_area_ci"] == r["birth_area_ci"] for a in again)

@@ -126,7 +126,8 @@ def summarise(run_dir):
     divided = ended.filter(pl.col("fate") == "divided")
     born = simulated.filter(pl.col("generation") >= 1)
     fates = dict(ended.group_by("fate").len().iter_rows())
-    by_tree = lambda df, c: [g[c].to_list() for _, g in df.group_by("founder_id")]
+    # Trees in founder order, so that the seeded bootstrap draws the same trees on every run.
+    by_tree = lambda df, c: [g[c].to_list() for _, g in df.sort("founder_id").group_by("founder_id", maintain_order=True)]
     segregated = divisions.filter(
         (pl.col("dominant_a") != pl.col("dominant_b"))
         & (pl.col("dominant_a") != "none")
