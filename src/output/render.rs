@@ -38,7 +38,8 @@ fn read_frames(mcap: &Path, cell: u64) -> Result<Vec<Frame>, Error> {
         .map_err(|e| Error::Path { path: mcap.to_owned(), reason: e.to_string() })?;
     // A cell's own messages are in its frame; the bytes are searched before any JSON is parsed.
     let own = format!("\"frame_id\":\"cell{cell}\"");
-    let mine = |data: &[u8]| data.windows(own.len()).any(|w| w == own.as_bytes());
+    let finder = memchr::memmem::Finder::new(own.as_bytes());
+    let mine = |data: &[u8]| finder.find(data).is_some();
     let mut grids: BTreeMap<u64, Frame> = BTreeMap::new();
     let mut contours: BTreeMap<u64, Vec<(f64, f64, [f32; 4])>> = BTreeMap::new();
     for m in mcap::MessageStream::new(&bytes).map_err(|e| bad(mcap, e))? {
