@@ -9,7 +9,7 @@ import subprocess
 import pytest
 
 from conftest import BIN
-from test_stats import FAILING_SCENARIO, TINY_SWEEP, run
+from test_stats import FAILING_SCENARIO, TINY_SWEEP, run, rust_stats
 
 CHROMIUM, DRIVER = shutil.which("chromium"), shutil.which("chromedriver")
 if not (CHROMIUM and DRIVER) and os.environ.get("PROTOCELL_REQUIRE_BROWSER") != "1":
@@ -37,11 +37,6 @@ def browser(tmp_path_factory):
 def report(directory, *args):
     p = subprocess.run([str(BIN), "report", str(directory), *args], check=True, capture_output=True, text=True)
     return p.stdout.strip()
-
-
-def rust_stats(directory):
-    p = subprocess.run([str(BIN), "stats", str(directory), "--json"], check=True, capture_output=True, text=True)
-    return json.loads(p.stdout)
 
 
 def at(tree, key: str):

@@ -139,34 +139,22 @@ fn charts(trees: &[Tree], st: &Stats) -> Result<Value, Error> {
 /// Every failed cycle (the first [`FAILURES_LISTED`] by time): id, generation, ending, why, and
 /// when; and how many there are.
 fn failures(cells: &DataFrame) -> Result<(Vec<Value>, usize), Error> {
-    let column = |name: &str| cells.column(name).map_err(stats::polars_error);
-    let (ids, generation) = (
-        column("cell_id")?.u64().map_err(stats::polars_error)?,
-        column("generation")?.u32().map_err(stats::polars_error)?,
-    );
-    let (fate, why) = (
-        column("fate")?.str().map_err(stats::polars_error)?,
-        column("fate_detail")?.str().map_err(stats::polars_error)?,
-    );
-    let (birth, end) = (
-        column("birth_time_s")?.f64().map_err(stats::polars_error)?,
-        column("end_time_s")?.f64().map_err(stats::polars_error)?,
-    );
+    let (ids, generation) = (trees::ints(cells, "cell_id")?, trees::ints(cells, "generation")?);
+    let (fate, why) = (trees::strings(cells, "fate")?, trees::strings(cells, "fate_detail")?);
+    let (birth, end) = (trees::floats(cells, "birth_time_s")?, trees::floats(cells, "end_time_s")?);
     let failed = [Fate::Ruptured, Fate::Stalled, Fate::Extinct, Fate::Quarantined].map(Fate::name);
-    let mut rows: Vec<usize> =
-        (0..cells.height()).filter(|&k| fate.get(k).is_some_and(|f| failed.contains(&f))).collect();
+    let mut rows: Vec<usize> = (0..cells.height())
+        .filter(|&k| fate[k].as_deref().is_some_and(|f| failed.contains(&f)))
+        .collect();
     rows.sort_by(|&a, &b| {
-        end.get(a)
-            .unwrap_or(0.0)
-            .total_cmp(&end.get(b).unwrap_or(0.0))
-            .then(ids.get(a).cmp(&ids.get(b)))
+        end[a].unwrap_or(0.0).total_cmp(&end[b].unwrap_or(0.0)).then(ids[a].cmp(&ids[b]))
     });
     let listed = rows
         .iter()
         .take(FAILURES_LISTED)
         .map(|&k| {
-            json!({ "cell_id": ids.get(k), "generation": generation.get(k), "fate": fate.get(k),
-                    "why": why.get(k), "birth_s": birth.get(k), "end_s": end.get(k) })
+            json!({ "cell_id": ids[k], "generation": generation[k], "fate": fate[k],
+                    "why": why[k], "birth_s": birth[k], "end_s": end[k] })
         })
         .collect();
     Ok((listed, rows.len()))

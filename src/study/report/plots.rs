@@ -52,13 +52,31 @@ fn chart<'a, 'b>(
     title: &str,
     (x, y): (Range<f64>, Range<f64>),
     y_area: u32,
-) -> Result<ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>, Error> {
+) -> Result<Chart<'a, 'b>, Error> {
     ChartBuilder::on(root)
         .caption(title, ("sans-serif", 16))
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(y_area)
         .build_cartesian_2d(x, y)
+        .map_err(failed)
+}
+
+/// A chart of two numeric axes drawn into an SVG.
+type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The mesh of two numeric axes: labelled ticks (about `x_labels` across) and descriptions.
+fn number_axes(chart: &mut Chart, axes: &Axes, x_labels: usize) -> Result<(), Error> {
+    chart
+        .configure_mesh()
+        .label_style(LABELS)
+        .axis_desc_style(DESCRIPTIONS)
+        .x_labels(x_labels)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .x_desc(axes.x)
+        .y_desc(axes.y)
+        .draw()
         .map_err(failed)
 }
 
@@ -93,16 +111,7 @@ pub fn histogram(values: &[f64], bins: usize, axes: Axes) -> Result<String, Erro
     let top = f64::from(counts.iter().copied().max().unwrap_or(0).max(1)) * 1.1;
     svg(SIZE, |root| {
         let mut chart = chart(root, axes.title, (lo..hi, 0.0..top), 50)?;
-        chart
-            .configure_mesh()
-            .label_style(LABELS)
-            .axis_desc_style(DESCRIPTIONS)
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
-            .x_desc(axes.x)
-            .y_desc(axes.y)
-            .draw()
-            .map_err(failed)?;
+        number_axes(&mut chart, &axes, 10)?;
         let bars = counts.iter().enumerate().map(|(k, &n)| {
             let x0 = lo + k as f64 * width;
             Rectangle::new([(x0, 0.0), (x0 + width, f64::from(n))], INK.mix(0.7).filled())
@@ -127,17 +136,7 @@ pub fn estimates(points: &[Estimate], y_range: (f64, f64), axes: Axes) -> Result
         let mut chart = chart(root, axes.title, (x0..x1, y_range.0..y_range.1), 50)?;
         // About one label per point: whole generations, or a sweep's values.
         let labels = points.len().clamp(2, 12);
-        chart
-            .configure_mesh()
-            .label_style(LABELS)
-            .axis_desc_style(DESCRIPTIONS)
-            .x_labels(labels)
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
-            .x_desc(axes.x)
-            .y_desc(axes.y)
-            .draw()
-            .map_err(failed)?;
+        number_axes(&mut chart, &axes, labels)?;
         let line = points.iter().map(|p| (p.x, p.estimate));
         chart.draw_series(LineSeries::new(line, INK.mix(0.5))).map_err(failed)?;
         let bars = points
@@ -154,16 +153,7 @@ pub fn scatter(points: &[(f64, f64)], slope: Option<f64>, axes: Axes) -> Result<
     let (y0, y1) = span(points.iter().map(|p| p.1));
     svg(SIZE, |root| {
         let mut chart = chart(root, axes.title, (x0..x1, y0..y1), 50)?;
-        chart
-            .configure_mesh()
-            .label_style(LABELS)
-            .axis_desc_style(DESCRIPTIONS)
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
-            .x_desc(axes.x)
-            .y_desc(axes.y)
-            .draw()
-            .map_err(failed)?;
+        number_axes(&mut chart, &axes, 10)?;
         let dots = points.iter().map(|&p| Circle::new(p, 2, INK.mix(0.6).filled()));
         chart.draw_series(dots).map_err(failed)?;
         if let (Some(b), false) = (slope, points.is_empty()) {

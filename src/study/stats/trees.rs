@@ -51,17 +51,17 @@ fn column<'a>(df: &'a DataFrame, name: &str) -> Result<&'a Column, Error> {
     df.column(name).map_err(polars_error)
 }
 
-fn floats(df: &DataFrame, name: &str) -> Result<Vec<Option<f64>>, Error> {
+pub(crate) fn floats(df: &DataFrame, name: &str) -> Result<Vec<Option<f64>>, Error> {
     let c = column(df, name)?.cast(&DataType::Float64).map_err(polars_error)?;
     Ok(c.f64().map_err(polars_error)?.iter().collect())
 }
 
-fn ints(df: &DataFrame, name: &str) -> Result<Vec<Option<u64>>, Error> {
+pub(crate) fn ints(df: &DataFrame, name: &str) -> Result<Vec<Option<u64>>, Error> {
     let c = column(df, name)?.cast(&DataType::UInt64).map_err(polars_error)?;
     Ok(c.u64().map_err(polars_error)?.iter().collect())
 }
 
-fn strings(df: &DataFrame, name: &str) -> Result<Vec<Option<String>>, Error> {
+pub(crate) fn strings(df: &DataFrame, name: &str) -> Result<Vec<Option<String>>, Error> {
     let c = column(df, name)?.cast(&DataType::String).map_err(polars_error)?;
     Ok(c.str().map_err(polars_error)?.iter().map(|s| s.map(str::to_owned)).collect())
 }
