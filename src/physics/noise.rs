@@ -2,35 +2,58 @@
 //! cell id.
 //!
 //! The generator is ChaCha8 seeded from the run seed, with the cell id as its stream number, so a
-//! cell's draws do not depend on which thread runs it or on any other cell.
+//! cell's draws do not depend on which thread runs it or on any other cell. The chemical Langevin
+//! noise, eight normal draws per site and step, has its own generator, xoshiro256++ (Blackman and
+//! Vigna 2021), seeded from a far position of the same ChaCha8 stream: the coin and the initial
+//! perturbation draw the same numbers with or without it.
 
+use rand::rngs::Xoshiro256PlusPlus;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Normal};
+use rand_distr::{Distribution, StandardNormal};
 
 use crate::physics::fields::Fields;
-use crate::physics::lattice::{Lattice, Masks};
+use crate::physics::lattice::Masks;
 use crate::physics::reactions::Kinetics;
+use crate::physics::simd::multiversion;
 
-/// The random stream of one cell.
+/// The ChaCha8 word at which a cell's noise seed is read, far beyond any word its coin and
+/// initial perturbation use (2⁶⁴ words).
+const NOISE_SEED_WORD: u128 = 1 << 64;
+
+/// The random streams of one cell.
 #[derive(Debug, Clone)]
-pub struct CellRng(ChaCha8Rng);
+pub struct CellRng {
+    main: ChaCha8Rng,
+    noise: Xoshiro256PlusPlus,
+}
 
 impl CellRng {
     pub fn new(run_seed: u64, cell_id: u64) -> CellRng {
-        let mut rng = ChaCha8Rng::seed_from_u64(run_seed);
-        rng.set_stream(cell_id);
-        CellRng(rng)
+        let mut main = ChaCha8Rng::seed_from_u64(run_seed);
+        main.set_stream(cell_id);
+        let mut seeder = main.clone();
+        seeder.set_word_pos(NOISE_SEED_WORD);
+        let mut seed = [0u8; 32];
+        seeder.fill_bytes(&mut seed);
+        CellRng { main, noise: Xoshiro256PlusPlus::from_seed(seed) }
     }
 
     /// A fair coin: 0 or 1.
     pub fn coin(&mut self) -> usize {
-        (self.0.next_u64() >> 63) as usize
+        (self.main.next_u64() >> 63) as usize
     }
 
     /// A standard normal draw.
-    pub fn gaussian(&mut self) -> f64 {
-        Normal::new(0.0, 1.0).expect("unit normal").sample(&mut self.0)
+    fn gaussian(&mut self) -> f64 {
+        StandardNormal.sample(&mut self.main)
+    }
+
+    /// Fills `out` with standard normal draws from the noise generator.
+    fn noise_gaussians(&mut self, out: &mut [f64]) {
+        for v in out {
+            *v = StandardNormal.sample(&mut self.noise);
+        }
     }
 }
 
@@ -53,33 +76,64 @@ pub fn perturb(fields: &mut Fields, masks: &Masks, amplitude: f64, rng: &mut Cel
 /// One step of chemical Langevin noise (docs/model.md §6): at every interior site each reaction
 /// channel j ([`Kinetics::channels`]) adds √(r_j dt · w) N(0, 1) times its stoichiometry, with w =
 /// 1/Ω in M and r_j evaluated on `fields`. A site whose concentration would turn negative is
-/// clipped to zero. Returns the amounts added per species (M·µm²), clipping included. Draws are in
-/// site order, eight per site.
+/// clipped to zero.
+///
+/// The interior is taken as runs of consecutive interior sites along the rows, in site order; a run
+/// of n sites draws 8n normals at once, channel by channel in the order of [`Kinetics::channels`],
+/// each channel's n draws in site order. The propensities are mass-action monomials, so
+/// √(r_j dt w) = √(k_j dt w) Π √c: five square roots per site instead of eight, the constant
+/// factors once per step.
 pub fn langevin_step(
-    lattice: &Lattice,
     fields: &mut Fields,
     masks: &Masks,
     k: &Kinetics,
     dt: f64,
     w: f64,
     rng: &mut CellRng,
-) -> [f64; 5] {
-    let mut added = [0.0; 5];
-    let a = lattice.dx * lattice.dx;
-    for i in (0..lattice.sites()).filter(|&i| masks.inside[i] > 0.0) {
-        let mut dc = [0.0; 5];
-        for (rate, nu) in k.channels(std::array::from_fn(|z| fields.c[z][i])) {
-            let kick = (rate.max(0.0) * dt * w).sqrt() * rng.gaussian();
-            for z in 0..5 {
-                dc[z] += nu[z] * kick;
-            }
-        }
-        for z in 0..5 {
-            let old = fields.c[z][i];
-            let new = (old + dc[z]).max(0.0);
-            fields.c[z][i] = new;
-            added[z] += (new - old) * a;
+) {
+    let scale = |rate: f64| (rate * dt * w).sqrt();
+    let amplitudes = [k.s1, k.s2, k.k1, k.k2, k.k3, k.rho1, k.rho2, k.rho3].map(scale);
+    let mut normals = Vec::new();
+    for (start, end) in interior_runs(&masks.inside) {
+        normals.resize(8 * (end - start), 0.0);
+        rng.noise_gaussians(&mut normals);
+        let [r1, r2, g1, g2, g0] = fields.c.each_mut().map(|c| &mut c[start..end]);
+        kick(&amplitudes, r1, r2, g1, g2, g0, &normals);
+    }
+}
+
+multiversion! {
+    /// Kicks one run of sites (the species' columns over it) with the normals `n` (8 per site,
+    /// channel by channel), `a` the channels' constant factors √(k_j dt w). The columns are
+    /// separate arguments so that the compiler knows they do not alias and vectorizes the loop.
+    fn kick / kick_portable, kick_avx2, kick_avx512(a: &[f64; 8], r1c: &mut [f64], r2c: &mut [f64], g1c: &mut [f64], g2c: &mut [f64], g0c: &mut [f64], n: &[f64]) {
+        let len = r1c.len();
+        // Slices of one known length, so that the loop has no bounds checks.
+        let z: [&[f64]; 8] = std::array::from_fn(|j| &n[j * len..(j + 1) * len]);
+        let [z0, z1, z2, z3, z4, z5, z6, z7] = z.map(|v| &v[..len]);
+        let (r2c, g1c, g2c, g0c) = (&mut r2c[..len], &mut g1c[..len], &mut g2c[..len], &mut g0c[..len]);
+        for s in 0..len {
+            let [r1, r2, g1, g2, g0] = [r1c[s], r2c[s], g1c[s], g2c[s], g0c[s]].map(|v| v.max(0.0).sqrt());
+            let [s1, s2] = [a[0] * z0[s], a[1] * z1[s]];
+            let [a1, a2] = [a[2] * r1 * g1 * z2[s], a[3] * r2 * g2 * z3[s]];
+            let ann = a[4] * g1 * g2 * z4[s];
+            let [d1, d2, d0] = [a[5] * g1 * z5[s], a[6] * g2 * z6[s], a[7] * g0 * z7[s]];
+            r1c[s] = (r1c[s] + s1 - a1).max(0.0);
+            r2c[s] = (r2c[s] + s2 - a2).max(0.0);
+            g1c[s] = (g1c[s] + a1 - ann - d1).max(0.0);
+            g2c[s] = (g2c[s] + a2 - ann - d2).max(0.0);
+            g0c[s] = (g0c[s] + 2.0 * ann - d0).max(0.0);
         }
     }
-    added
+}
+
+/// The maximal runs [start, end) of interior sites (`inside` > 0), in site order.
+fn interior_runs(inside: &[f64]) -> impl Iterator<Item = (usize, usize)> + '_ {
+    let mut i = 0;
+    std::iter::from_fn(move || {
+        let start = i + inside[i..].iter().position(|&m| m > 0.0)?;
+        let len = inside[start..].iter().position(|&m| m <= 0.0).unwrap_or(inside.len() - start);
+        i = start + len;
+        Some((start, i))
+    })
 }

@@ -49,9 +49,11 @@ fn go(s: &Scenario, dir: &Path, threads: usize, seed: u64) {
     .unwrap();
 }
 
+/// With the chemical Langevin noise on, so that both of a cell's streams are covered.
 #[test]
 fn results_are_identical_for_one_and_two_threads_and_differ_with_the_seed() {
-    let s = small_tree("tree", 2);
+    let mut s = small_tree("tree", 2);
+    s.noise.langevin = 1e-6;
     let tmp = tempfile::tempdir().unwrap();
     let (one, two, other) =
         (tmp.path().join("one"), tmp.path().join("two"), tmp.path().join("other"));
