@@ -173,7 +173,11 @@ impl<'a> Agent for CellTask<'a> {
                         .into_iter()
                         .map(|c| CellTask { cell: c, settings: st })
                         .collect();
-                    return Ok((life, Outcome::Divided(Offspring { daughters, preferred })));
+                    let lived_s = d.time_s - birth.time_s;
+                    return Ok((
+                        life,
+                        Outcome::Divided(Offspring { daughters, preferred, lived_s }),
+                    ));
                 }
                 Some(EndOfLife::Ended(ending)) => {
                     let last = cell.sample();

@@ -14,10 +14,12 @@ use std::sync::Mutex;
 use crate::error::Error;
 use crate::population::splitmix::unit_hash;
 
-/// Daughters left by an agent, and the one a lineage follows.
+/// Daughters left by an agent, the one a lineage follows, and how long the agent lived (model
+/// time, s; for progress only).
 pub struct Offspring<A> {
     pub daughters: Vec<A>,
     pub preferred: usize,
+    pub lived_s: f64,
 }
 
 /// How a life ended.
@@ -80,6 +82,27 @@ pub enum Policy {
 }
 
 impl Policy {
+    /// The lives a run of `founders` is expected to simulate when each life divides with
+    /// probability `p` and `generations` generations fit in its time (capped by `max_generation`):
+    /// per generation g, founders · (2p)^g, founders · p^g along lineages, at most about
+    /// `max_cells` when capped.
+    pub fn expected_lives(&self, founders: u64, p: f64, generations: u32) -> f64 {
+        let (Policy::Tree { max_generation }
+        | Policy::Lineage { max_generation }
+        | Policy::Capped { max_generation, .. }) = *self;
+        let per_generation = |g: u32| {
+            let f = founders as f64;
+            match *self {
+                Policy::Tree { .. } => f * (2.0 * p).powi(g as i32),
+                Policy::Lineage { .. } => f * p.powi(g as i32),
+                Policy::Capped { max_cells, .. } => {
+                    (f * (2.0 * p).powi(g as i32)).min(max_cells as f64)
+                }
+            }
+        };
+        (0..=generations.min(max_generation)).map(per_generation).sum()
+    }
+
     fn follow(
         &self,
         id: u64,
@@ -125,6 +148,8 @@ pub struct Progress {
     pub started: AtomicU64,
     pub finished: AtomicU64,
     pub divisions: AtomicU64,
+    /// The summed model-time lives of the agents that divided, ms.
+    pub lived_ms: AtomicU64,
     /// The latest model time any agent has reached, ms.
     pub frontier_ms: AtomicU64,
     /// Set to ask every agent to stop at its next chance (an interrupt); no new agent starts.
@@ -209,6 +234,7 @@ impl<A: Agent> Context<'_, A> {
         match outcome {
             Outcome::Divided(off) => {
                 self.progress.divisions.fetch_add(1, Ordering::Relaxed);
+                self.progress.lived_ms.fetch_add((off.lived_s * 1e3) as u64, Ordering::Relaxed);
                 let (mut kept, mut sampled_out) = (Vec::new(), Vec::new());
                 for (side, d) in off.daughters.into_iter().enumerate() {
                     match self.policy.follow(d.id(), d.generation(), side, off.preferred) {
@@ -258,6 +284,18 @@ mod tests {
 
     use super::*;
 
+    #[test]
+    fn expected_lives_count_the_generations_that_fit() {
+        let tree = Policy::Tree { max_generation: 5 };
+        assert_eq!(tree.expected_lives(2, 1.0, 9), 2.0 * 63.0);
+        assert_eq!(tree.expected_lives(2, 1.0, 2), 2.0 * 7.0);
+        assert_eq!(tree.expected_lives(1, 0.5, 9), 6.0);
+        let lineage = Policy::Lineage { max_generation: 3 };
+        assert_eq!(lineage.expected_lives(4, 1.0, 9), 16.0);
+        let capped = Policy::Capped { max_generation: 4, max_cells: 3, founders: 1, seed: 0 };
+        assert_eq!(capped.expected_lives(1, 1.0, 9), 1.0 + 2.0 + 3.0 * 3.0);
+    }
+
     /// A cell that knows nothing but its id and generation: it fails with probability 0.15 (a hash
     /// of its id), divides otherwise, and reaches the end of the run at generation `LAST`.
     struct Mock {
@@ -300,7 +338,7 @@ mod tests {
             let preferred = (unit_hash(7, self.id) < 0.5) as usize;
             Ok((
                 (self.generation, parent, End::Divided),
-                Outcome::Divided(Offspring { daughters, preferred }),
+                Outcome::Divided(Offspring { daughters, preferred, lived_s: 1.0 }),
             ))
         }
         fn retire(self, _: Retired) -> Self::Life {

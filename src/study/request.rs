@@ -16,7 +16,7 @@ use crate::output::table::write_parquet;
 use crate::population::share::Share;
 use crate::population::Progress;
 use crate::scenario::Scenario;
-use crate::study::bench::{self, BenchReport, CycleBench, OutputBench};
+use crate::study::bench::{self, BenchReport, CycleBench, OutputBench, RunCost};
 use crate::study::reproduce;
 use crate::study::run::{resume, run, RunOptions, RunSummary};
 use crate::study::stats::{self, Stats};
@@ -125,6 +125,19 @@ impl RunRequest {
 }
 
 impl PreparedRun {
+    /// The lives the run is expected to simulate when each divides with probability `p` after
+    /// `cycle_s` of model time: the generations born before the run's end, as far as the
+    /// population's limits allow.
+    pub fn expected_lives(&self, p: f64, cycle_s: f64) -> f64 {
+        let s = &self.scenario;
+        let generations = (s.meta.t_end_s / cycle_s).floor().min(u32::MAX as f64) as u32;
+        crate::study::run::policy(s, 0).expected_lives(
+            u64::from(s.population.founders),
+            p,
+            generations,
+        )
+    }
+
     pub fn execute(&self) -> Result<RunSummary, Error> {
         match &self.resume {
             Some(dir) => resume(dir, &self.options),
@@ -292,6 +305,8 @@ pub enum BenchRequest {
     All { scenario: Option<PathBuf> },
     /// The first founder's first cycle, stage by stage.
     Cycle { scenario: Option<PathBuf> },
+    /// The whole run's cost, from a pilot of this many founders.
+    Cost { scenario: Option<PathBuf>, pilot_founders: u32 },
     /// The writing of the outputs of this many recorded cells.
     Outputs(usize),
     /// The kernel's input and result on an n×n lattice after `steps`, written to `path`.
@@ -302,6 +317,7 @@ pub enum BenchRequest {
 pub enum BenchOutcome {
     All(BenchReport),
     Cycle(CycleBench),
+    Cost(RunCost),
     Outputs(OutputBench),
     Reference(PathBuf),
 }
@@ -312,10 +328,15 @@ impl BenchRequest {
             path.map_or_else(|| Ok(Scenario::embedded_default()), |p| load(&p))
         };
         Ok(match self {
-            BenchRequest::All { scenario: s } => BenchOutcome::All(bench::run_all(&scenario(s)?)?),
+            BenchRequest::All { scenario: s } => {
+                BenchOutcome::All(bench::run_all(&scenario(s)?, threads_or_all(None))?)
+            }
             BenchRequest::Cycle { scenario: s } => {
                 BenchOutcome::Cycle(bench::cycle_throughput(&scenario(s)?))
             }
+            BenchRequest::Cost { scenario: s, pilot_founders } => BenchOutcome::Cost(
+                bench::run_cost(&scenario(s)?, pilot_founders, threads_or_all(None))?,
+            ),
             BenchRequest::Outputs(n) => {
                 let dir = std::env::temp_dir()
                     .join(format!("protocell-bench-outputs-{}", std::process::id()));

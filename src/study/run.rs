@@ -78,7 +78,7 @@ impl RunSummary {
     }
 }
 
-fn policy(s: &Scenario, seed: u64) -> Policy {
+pub(crate) fn policy(s: &Scenario, seed: u64) -> Policy {
     let p = &s.population;
     let max_generation = p.max_generations;
     match p.mode {

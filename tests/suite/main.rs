@@ -26,6 +26,7 @@ mod relaxation;
 mod report;
 mod reproduce;
 mod reproducibility;
+mod run_cost;
 mod run_outputs;
 mod scenario_errors;
 mod scenario_fuzz;

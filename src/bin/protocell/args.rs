@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
+use protocell::study::bench;
 use protocell::study::report::ReportRequest;
 use protocell::study::request::{
     BenchRequest, RenderRequest, ReproduceRequest, RunRequest, Start, StatsRequest, SweepRequest,
@@ -173,7 +174,7 @@ pub enum Command {
     },
     /// Throughput measurements.
     #[command(
-        after_help = "Examples:\n  protocell bench\n  protocell bench --cycle --scenario benchmarks/dx025.toml"
+        after_help = "Examples:\n  protocell bench\n  protocell bench --cycle --scenario benchmarks/dx025.toml\n  protocell bench --cost --scenario scenarios/lineage_stats_example.toml"
     )]
     Bench {
         /// Machine-readable output.
@@ -181,7 +182,7 @@ pub enum Command {
         json: bool,
         /// Instead, write the kernel's input and result on an N×N lattice (see --reference-size) to
         /// this JSON file, for benchmarks/rd_compare.py to reproduce.
-        #[arg(long, value_name = "FILE", conflicts_with_all = ["outputs", "cycle", "scenario", "json"])]
+        #[arg(long, value_name = "FILE", conflicts_with_all = ["outputs", "cycle", "cost", "scenario", "json"])]
         reference: Option<PathBuf>,
         /// Size of the reference lattice (interior sites per side).
         #[arg(long, default_value_t = 16, requires = "reference")]
@@ -191,13 +192,21 @@ pub enum Command {
         reference_steps: u64,
         /// Instead, time the writing of the output files of N recorded cells (copies of the default
         /// run's lives, in a temporary directory) and measure its peak memory.
-        #[arg(long, value_name = "N", conflicts_with_all = ["cycle", "scenario"])]
+        #[arg(long, value_name = "N", conflicts_with_all = ["cycle", "cost", "scenario"])]
         outputs: Option<usize>,
         /// Instead, time only the first founder's first cycle, stage by stage.
-        #[arg(long)]
+        #[arg(long, conflicts_with = "cost")]
         cycle: bool,
-        /// The scenario whose founder's cycle and population are timed [default: the embedded
-        /// default]; the kernel is timed on the default's lattices.
+        /// Instead, estimate the scenario's whole run on this machine from a pilot of some of its
+        /// founders on one thread: ended cycles per CPU minute, the share of the work that went to
+        /// cells that never divided, CPU and wall time.
+        #[arg(long)]
+        cost: bool,
+        /// Founders of the pilot.
+        #[arg(long, default_value_t = bench::PILOT_FOUNDERS, requires = "cost")]
+        pilot_founders: u32,
+        /// The scenario whose founder's cycle, population and run cost are timed [default: the
+        /// embedded default]; the kernel is timed on the default's lattices.
         #[arg(long, value_name = "FILE")]
         scenario: Option<PathBuf>,
     },
@@ -303,17 +312,20 @@ impl Command {
                 reference_steps,
                 outputs,
                 cycle,
+                cost,
+                pilot_founders,
                 scenario,
             } => {
-                let request = match (reference, outputs, cycle) {
-                    (Some(path), _, _) => BenchRequest::Reference {
+                let request = match (reference, outputs, cycle, cost) {
+                    (Some(path), ..) => BenchRequest::Reference {
                         path,
                         size: reference_size,
                         steps: reference_steps,
                     },
-                    (None, Some(n), _) => BenchRequest::Outputs(n),
-                    (None, None, true) => BenchRequest::Cycle { scenario },
-                    (None, None, false) => BenchRequest::All { scenario },
+                    (None, Some(n), ..) => BenchRequest::Outputs(n),
+                    (None, None, true, _) => BenchRequest::Cycle { scenario },
+                    (None, None, false, true) => BenchRequest::Cost { scenario, pilot_founders },
+                    (None, None, false, false) => BenchRequest::All { scenario },
                 };
                 Request::Bench { request, json }
             }

@@ -3,10 +3,9 @@
 
 use std::io::IsTerminal;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use anyhow::Context;
-use protocell::population::Progress;
 use protocell::study::request::PreparedRun;
 use protocell::study::run::RunSummary;
 
@@ -23,7 +22,7 @@ pub fn run(prepared: &PreparedRun, quiet: bool) -> anyhow::Result<RunSummary> {
     let done = AtomicBool::new(false);
     let result = std::thread::scope(|scope| {
         if !quiet {
-            scope.spawn(|| show(&prepared.progress, &done, prepared.scenario.meta.t_end_s));
+            scope.spawn(|| show(prepared, &done));
         }
         let r = prepared.execute();
         done.store(true, Ordering::Relaxed);
@@ -32,26 +31,37 @@ pub fn run(prepared: &PreparedRun, quiet: bool) -> anyhow::Result<RunSummary> {
     result.with_context(|| format!("scenario `{}`", prepared.scenario.meta.name))
 }
 
-/// A progress bar on a terminal (cells, divisions, model time, ETA); plain lines every 10 s
-/// otherwise.
-fn show(p: &Progress, done: &AtomicBool, t_end: f64) {
+/// A progress bar on a terminal (model time; cells, divisions and the time left); plain lines
+/// every 10 s otherwise. Once a cell has divided, the time left is the wall time per finished cell
+/// so far times the cells still expected ([`PreparedRun::expected_lives`] at the share of finished
+/// cells that divided and their mean cycle time).
+fn show(prepared: &PreparedRun, done: &AtomicBool) {
+    let (p, t_end) = (&prepared.progress, prepared.scenario.meta.t_end_s);
+    let start = Instant::now();
     let load = |a: &std::sync::atomic::AtomicU64| a.load(Ordering::Relaxed);
     let status = || {
-        let (started, finished) = (load(&p.started), load(&p.finished));
+        let (started, finished, divisions) =
+            (load(&p.started), load(&p.finished), load(&p.divisions));
+        let left = if divisions == 0 {
+            String::new()
+        } else {
+            let cycle_s = load(&p.lived_ms) as f64 / 1e3 / divisions as f64;
+            let expected = prepared.expected_lives(divisions as f64 / finished as f64, cycle_s);
+            let per_cell = start.elapsed().as_secs_f64() / finished as f64;
+            let secs = (per_cell * (expected - finished as f64).max(0.0)).round() as u64;
+            format!(", about {} left", humantime::format_duration(Duration::from_secs(secs)))
+        };
         format!(
-            "{} cells running, {} finished, {} divisions",
-            started - finished,
-            finished,
-            load(&p.divisions)
+            "{} cells running, {finished} finished, {divisions} divisions{left}",
+            started - finished
         )
     };
     let total_ms = (t_end * 1e3) as u64;
     if std::io::stderr().is_terminal() {
         let bar = indicatif::ProgressBar::new(total_ms);
-        let style = indicatif::ProgressStyle::with_template(
-            "{bar:40} {percent:>3}% of model time  {msg}  ETA {eta}",
-        )
-        .expect("a valid template");
+        let style =
+            indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% of model time  {msg}")
+                .expect("a valid template");
         bar.set_style(style);
         while !done.load(Ordering::Relaxed) {
             bar.set_position(load(&p.frontier_ms).min(total_ms));
@@ -60,7 +70,7 @@ fn show(p: &Progress, done: &AtomicBool, t_end: f64) {
         }
         bar.finish_and_clear();
     } else {
-        let mut last = std::time::Instant::now();
+        let mut last = Instant::now();
         while !done.load(Ordering::Relaxed) {
             std::thread::sleep(Duration::from_millis(100));
             if last.elapsed() >= Duration::from_secs(10) {
@@ -69,7 +79,7 @@ fn show(p: &Progress, done: &AtomicBool, t_end: f64) {
                     load(&p.frontier_ms) as f64 / 1e3,
                     status()
                 );
-                last = std::time::Instant::now();
+                last = Instant::now();
             }
         }
     }

@@ -5,7 +5,7 @@ use std::path::Path;
 use protocell::cell::stages::StageTime;
 use protocell::dispersion::Dispersion;
 use protocell::scenario::table_one::{significant, TABLE_ONE};
-use protocell::study::bench::{BenchReport, OutputBench};
+use protocell::study::bench::{BenchReport, OutputBench, RunCost};
 use protocell::study::reproduce::{Report, Verdict};
 use protocell::study::request::{BenchOutcome, Checked, StatsReport, SweepReport};
 use protocell::study::run::RunSummary;
@@ -76,6 +76,8 @@ pub fn bench(outcome: &BenchOutcome, json: bool) -> anyhow::Result<()> {
         BenchOutcome::Outputs(r) => outputs(r),
         BenchOutcome::Cycle(c) if json => println!("{}", serde_json::to_string(c)?),
         BenchOutcome::Cycle(c) => cycle(c.wall_s, c.model_s, &c.stages),
+        BenchOutcome::Cost(c) if json => println!("{}", serde_json::to_string(c)?),
+        BenchOutcome::Cost(c) => cost(c),
         BenchOutcome::All(r) if json => println!("{}", serde_json::to_string(r)?),
         BenchOutcome::All(r) => throughput(r),
     }
@@ -119,6 +121,27 @@ fn throughput(r: &BenchReport) {
     println!(
         "population_cycles_per_min  {one:.0} (1 thread), {two:.0} (2 threads): {:.2}x",
         two / one
+    );
+    cost(&r.run_cost);
+}
+
+fn cost(c: &RunCost) {
+    let minutes =
+        |s: f64| humantime::format_duration(std::time::Duration::from_secs(s.round() as u64));
+    println!(
+        "pilot                      {} of {} founders on 1 thread: {} ended cycles ({} divisions, {} failures) in {:.1} s",
+        c.pilot_founders, c.founders, c.ended_cycles, c.divisions, c.failures, c.pilot_cpu_s
+    );
+    println!("ended_cycles_per_cpu_min   {:.0}", c.ended_cycles_per_cpu_min);
+    println!(
+        "failed_work_share          {:.3}  (of the lattice work, spent on cells that never divided)",
+        c.failed_work_share
+    );
+    println!(
+        "run estimate               {} CPU, at least {} on {} threads",
+        minutes(c.run_cpu_s),
+        minutes(c.run_wall_s),
+        c.threads
     );
 }
 

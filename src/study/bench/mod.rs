@@ -14,7 +14,9 @@ use crate::population::identity::Identity;
 use crate::scenario::Scenario;
 use crate::study::run::{run, RunOptions};
 
+mod cost;
 mod writing;
+pub use cost::{run_cost, RunCost, PILOT_FOUNDERS};
 pub use writing::{output_throughput, OutputBench};
 
 /// Measured figures; keys follow docs/outputs.md.
@@ -42,6 +44,8 @@ pub struct BenchReport {
     /// founders over 3 generations, outputs included, with 1 thread and with 2.
     pub population_cycles_per_min_1_thread: f64,
     pub population_cycles_per_min_2_threads: f64,
+    /// The benchmarked scenario's whole run, estimated from a pilot ([`run_cost`]).
+    pub run_cost: RunCost,
 }
 
 /// A rigid square of `n`×`n` interior sites with Table I chemistry near its steady state (1%
@@ -178,9 +182,9 @@ pub fn population_throughput(scenario: &Scenario, threads: usize) -> Result<f64,
     Ok(divisions as f64 / (r.wall_s / 60.0))
 }
 
-/// Every measurement; the cycle and the population are `scenario`'s, the kernel's lattices the
-/// default's.
-pub fn run_all(scenario: &Scenario) -> Result<BenchReport, crate::Error> {
+/// Every measurement; the cycle, the population and the run cost (its wall time on `threads`) are
+/// `scenario`'s, the kernel's lattices the default's.
+pub fn run_all(scenario: &Scenario, threads: usize) -> Result<BenchReport, crate::Error> {
     let cycle = cycle_throughput(scenario);
     Ok(BenchReport {
         rd_site_updates_per_s: rd_throughput(64, 2.0),
@@ -192,5 +196,6 @@ pub fn run_all(scenario: &Scenario) -> Result<BenchReport, crate::Error> {
         cycle_stages: cycle.stages,
         population_cycles_per_min_1_thread: population_throughput(scenario, 1)?,
         population_cycles_per_min_2_threads: population_throughput(scenario, 2)?,
+        run_cost: run_cost(scenario, PILOT_FOUNDERS, threads)?,
     })
 }
