@@ -46,6 +46,7 @@ def test_one_setting_runs_and_is_summarised(tmp_path):
     assert r["ended"] >= 1 and r["divided"] >= 1 and r["segregated"] == 1.0
     assert r["reliability_ci"][0] <= r["reliability"] <= r["reliability_ci"][1]
     assert 100 < r["cycle_mean"] < 500 and 5 < r["birth_area_mean"] < 12
+    assert 0 < r["cpu_s"] and r["cpu_s"] < 2 * r["wall_s"] + 1
 
 
 def test_the_tree_bootstrap_of_a_run_is_the_same_on_every_call(tmp_path):

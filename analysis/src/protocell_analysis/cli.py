@@ -11,7 +11,15 @@ import json
 import sys
 from pathlib import Path
 
-from . import birth_length, calibration, convergence, departures, foxglove_schemas, phase_diagram
+from . import (
+    birth_length,
+    calibration,
+    convergence,
+    departures,
+    foxglove_schemas,
+    phase_diagram,
+    work_precision,
+)
 from .common import add_bootstrap, add_out
 from .figures import FigureData, save_all
 from .lineage_stats import stats
@@ -46,6 +54,7 @@ COMMANDS = {
     "figures": (_figures_arguments, _figures, "every figure of a run as PNG"),
     "phase-diagram": (phase_diagram.add_arguments, phase_diagram.main, "reliability map of a sweep as PNG"),
     "convergence": (convergence.add_arguments, convergence.main, "the convergence study of the numerics"),
+    "work-precision": (work_precision.add_arguments, work_precision.main, "error against cost of the numerics"),
     "departures": (departures.add_arguments, departures.main, "the departures table: each departure run both ways"),
     "calibration": (calibration.add_arguments, calibration.main, "the calibration scan of the growth coupling"),
     "birth-length": (birth_length.add_arguments, birth_length.main, "the length law from birth on at fine numerics"),

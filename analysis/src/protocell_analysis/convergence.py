@@ -15,6 +15,7 @@ into OUT is not run again (delete OUT/<setting> to rerun it).
 import argparse
 import json
 import math
+import resource
 import subprocess
 import time
 
@@ -150,24 +151,51 @@ def summarise(run_dir):
     }
 
 
-def run_setting(binary, out, slug, tables, threads):
-    """Runs one setting into OUT/SLUG/run, or reuses its result when the same scenario has run."""
+def run_setting(binary, out, slug, tables, threads, need_cpu=False):
+    """Runs one setting into OUT/SLUG/run, or reuses its result when the same scenario has run on the
+    same number of threads (and its CPU time was kept, if `need_cpu`). Its wall time and its CPU time
+    (the child's user + system time) are kept in OUT/SLUG/result.json."""
     d = out / slug
     d.mkdir(parents=True, exist_ok=True)
     scenario, result = d / "scenario.toml", d / "result.json"
     text = toml_text(tables)
     if result.exists() and scenario.exists() and scenario.read_text() == text:
-        wall = json.loads(result.read_text())["wall_s"]
-        return {**summarise(d / "run"), "wall_s": wall}
+        kept = json.loads(result.read_text())
+        # Runs kept before the thread count was recorded ran on the default two.
+        if kept.get("threads", 2) == threads and ("cpu_s" in kept or not need_cpu):
+            return {**summarise(d / "run"), "wall_s": kept["wall_s"], "cpu_s": kept.get("cpu_s")}
     scenario.write_text(text)
-    start = time.monotonic()
+    start, cpu = time.monotonic(), _children_cpu()
     subprocess.run(
         [binary, "run", str(scenario), "--out", str(d / "run"), "--force", "--threads", str(threads), "--quiet"],
         check=True,
     )
-    wall = time.monotonic() - start
-    result.write_text(json.dumps({"wall_s": wall}))
-    return {**summarise(d / "run"), "wall_s": wall}
+    kept = {"wall_s": time.monotonic() - start, "cpu_s": _children_cpu() - cpu, "threads": threads}
+    result.write_text(json.dumps(kept))
+    return {**summarise(d / "run"), "wall_s": kept["wall_s"], "cpu_s": kept["cpu_s"]}
+
+
+def _children_cpu():
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def run_axes(args, axes, need_cpu=False):
+    """Every setting of `axes` (names of AXES), each scenario run once: {axis: rows, coarse → fine}."""
+    cache, results = {}, {}
+    for axis in axes:
+        rows = []
+        for label, value, over in AXES[axis]:
+            founders = args.dx_founders if axis == "dx" and label != DEFAULT else args.founders
+            tables = merged(base(args.scenario_seed, founders, args.generations, args.t_end), over)
+            key = toml_text(tables)
+            if key not in cache:
+                slug = "default" if label == DEFAULT else f"{axis}-{value}"
+                print(f"{axis}: {label} ...", flush=True)
+                cache[key] = run_setting(args.binary, args.out, slug, tables, args.threads, need_cpu)
+            rows.append({**cache[key], "label": label, "value": value})
+        results[axis] = rows
+    return results
 
 
 def overlap(a, b):
@@ -251,21 +279,7 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-
-    cache = {}
-    results = {}
-    for axis in args.axes.split(","):
-        rows = []
-        for label, value, over in AXES[axis]:
-            founders = args.dx_founders if axis == "dx" and label != DEFAULT else args.founders
-            tables = merged(base(args.scenario_seed, founders, args.generations, args.t_end), over)
-            key = toml_text(tables)
-            if key not in cache:
-                slug = "default" if label == DEFAULT else f"{axis}-{value}"
-                print(f"{axis}: {label} ...", flush=True)
-                cache[key] = run_setting(args.binary, args.out, slug, tables, args.threads)
-            rows.append({**cache[key], "label": label, "value": value})
-        results[axis] = rows
+    results = run_axes(args, args.axes.split(","))
     text = markdown(results)
     print(text)
     (args.out / "convergence.md").write_text(text)

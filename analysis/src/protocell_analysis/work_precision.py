@@ -1,0 +1,143 @@
+"""Work and precision of the numerics (docs/performance.md): error against cost, one curve per axis.
+
+The settings are the convergence study's (docs/convergence.md), each run on one thread so that its
+CPU time is its cost. Per setting: the error of mean birth area and mean cycle time relative to a
+reference, with the 95% interval of the error (the setting's tree-bootstrap interval of the mean,
+relative to the reference), the reliability's difference from the reference's with its Wilson
+interval, and the cost in ended cycles per CPU minute. The reference of an axis is its finest
+setting, or, where the three finest settings show a clean order (the two differences of the same
+sign, an observed order between 0.5 and 3), the Richardson estimate of the limit from the two
+finest. The current defaults are one point on every curve.
+
+    protocell-analysis work-precision [--out runs/work_precision] [--axes membrane_step,dx,...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from matplotlib.figure import Figure
+
+from .common import add_out, add_population
+from .convergence import DEFAULT, UNITS, run_axes
+
+MEASURES = [("birth_area_mean", "birth_area_ci", "birth area"), ("cycle_mean", "cycle_ci", "cycle time")]
+
+
+def observed_order(rows, key):
+    """The order p of the error and the Richardson limit from the three finest settings (h1 > h2 > h3),
+    or (None, None) when the differences change sign or p is outside [0.5, 3]."""
+    if len(rows) < 3:
+        return None, None
+    (h1, f1), (h2, f2), (h3, f3) = [(r["value"], r[key]) for r in rows[-3:]]
+    d1, d2 = f2 - f1, f3 - f2
+    if d1 == 0 or d2 == 0 or (d1 > 0) != (d2 > 0):
+        return None, None
+    # Errors C h^p: (f2 - f1) / (f3 - f2) = (h1^p - h2^p) / (h2^p - h3^p), solved for p by bisection.
+    ratio = d1 / d2
+    g = lambda p: (h1**p - h2**p) / (h2**p - h3**p) - ratio
+    lo, hi = 0.5, 3.0
+    if g(lo) * g(hi) > 0:
+        return None, None
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if g(lo) * g(mid) > 0 else (lo, mid)
+    p = 0.5 * (lo + hi)
+    limit = f3 + (f3 - f2) * h3**p / (h2**p - h3**p)
+    return p, limit
+
+
+def errors(rows):
+    """Each row's errors against the axis's reference (rows ordered coarse → fine)."""
+    finest = rows[-1]
+    out = []
+    refs = {}
+    for key, _, _ in MEASURES:
+        p, limit = observed_order(rows, key)
+        refs[key] = {"order": p, "reference": limit if limit is not None else finest[key],
+                     "richardson": limit is not None}
+    for r in rows:
+        e = {"label": r["label"], "value": r["value"], "ended": r["ended"],
+             "cost": r["ended"] / (r["cpu_s"] / 60.0)}
+        for key, ci, _ in MEASURES:
+            ref = refs[key]["reference"]
+            e[key] = r[key] / ref - 1.0
+            e[ci] = (r[ci][0] / ref - 1.0, r[ci][1] / ref - 1.0)
+        e["reliability"] = r["reliability"] - finest["reliability"]
+        lo, hi = r["reliability_ci"]
+        e["reliability_ci"] = (lo - finest["reliability"], hi - finest["reliability"])
+        out.append(e)
+    return out, refs
+
+
+def markdown(results):
+    out = (
+        "| axis | setting | ended | ended cycles per CPU-min | birth area error, % [95% CI] "
+        "| cycle time error, % [95% CI] | reliability − finest's [95% CI] |\n|---|---|---|---|---|---|---|\n"
+    )
+    pct = lambda x: f"{100 * x:+.2f}"
+    for axis, (rows, _) in results.items():
+        for e in rows:
+            a, c, r = e["birth_area_ci"], e["cycle_ci"], e["reliability_ci"]
+            out += (
+                f"| {axis} | {e['label']} | {e['ended']} | {e['cost']:.0f} "
+                f"| {pct(e['birth_area_mean'])} [{pct(a[0])}, {pct(a[1])}] "
+                f"| {pct(e['cycle_mean'])} [{pct(c[0])}, {pct(c[1])}] "
+                f"| {e['reliability']:+.3f} [{r[0]:+.3f}, {r[1]:+.3f}] |\n"
+            )
+    out += "\n"
+    for axis, (_, refs) in results.items():
+        for key, _, name in MEASURES:
+            ref = refs[key]
+            how = (f"Richardson limit, observed order {ref['order']:.2f}" if ref["richardson"]
+                   else "the finest setting (no clean order)")
+            out += f"- **{axis}**, {name}: reference {ref['reference']:.4g} ({how})\n"
+    return out
+
+
+def plot(results) -> Figure:
+    """|error| of birth area and cycle time, and the reliability difference, against cost."""
+    fig = Figure(figsize=(13, 4.2))
+    axes = fig.subplots(1, 3)
+    for axis, (rows, _) in results.items():
+        cost = [e["cost"] for e in rows]
+        for ax, (key, ci, name) in zip(axes, MEASURES):
+            y = [abs(e[key]) * 100 for e in rows]
+            lo = [max(1e-3, min(abs(e[ci][0]), abs(e[ci][1])) * 100) if e[ci][0] * e[ci][1] > 0 else 1e-3
+                  for e in rows]
+            hi = [max(abs(e[ci][0]), abs(e[ci][1])) * 100 for e in rows]
+            err = [[max(0.0, v - l) for v, l in zip(y, lo)], [max(0.0, h - v) for v, h in zip(y, hi)]]
+            line = ax.errorbar(cost, [max(v, 1e-3) for v in y], yerr=err, fmt="o-", capsize=3, label=UNITS[axis])
+            d = next(i for i, e in enumerate(rows) if e["label"] == DEFAULT)
+            ax.plot(cost[d], max(y[d], 1e-3), "s", ms=10, mfc="none", color=line[0].get_color())
+            ax.set(xscale="log", yscale="log", xlabel="ended cycles per CPU minute (one thread)",
+                   ylabel=f"|{name} error|, %")
+        ax = axes[2]
+        y = [e["reliability"] for e in rows]
+        err = [[e["reliability"] - e["reliability_ci"][0] for e in rows],
+               [e["reliability_ci"][1] - e["reliability"] for e in rows]]
+        ax.errorbar(cost, y, yerr=err, fmt="o-", capsize=3, label=UNITS[axis])
+        ax.set(xscale="log", xlabel="ended cycles per CPU minute (one thread)", ylabel="reliability − finest's")
+    axes[2].legend(fontsize=7)
+    fig.suptitle("Work and precision (squares: the defaults; error bars: 95% intervals)")
+    fig.tight_layout()
+    return fig
+
+
+def add_arguments(ap: argparse.ArgumentParser) -> None:
+    add_out(ap, "runs/work_precision")
+    add_population(ap, founders=8, generations=3, t_end=1800.0)
+    ap.set_defaults(threads=1)
+    ap.add_argument("--axes", default="membrane_step,dx,dt",
+                    help="comma-separated axes of the convergence study [default: membrane_step,dx,dt]")
+    ap.add_argument("--dx-founders", type=int, default=4, help="founders at dx = 0.25 µm [default: 4]")
+
+
+def main(args: argparse.Namespace) -> int:
+    results = {axis: errors(rows) for axis, rows in run_axes(args, args.axes.split(","), need_cpu=True).items()}
+    text = markdown(results)
+    print(text)
+    (args.out / "work_precision.md").write_text(text)
+    plot(results).savefig(args.out / "work_precision.png", dpi=110)
+    return 0

@@ -1,0 +1,45 @@
+"""The work-precision study's order estimate, reference and errors, on rows whose answer is known."""
+
+import math
+
+from protocell_analysis import convergence, work_precision
+
+
+def rows(values, f, ci=0.01):
+    """Rows of a fake axis (coarse → fine) with measure f(h), an interval ±ci and 90 ended cycles in
+    1/h CPU minutes."""
+    out = []
+    for h in values:
+        v = f(h)
+        out.append({
+            "label": convergence.DEFAULT if h == values[1] else f"h {h}", "value": h, "ended": 90,
+            "cpu_s": 60.0 / h, "birth_area_mean": v, "birth_area_ci": (v - ci, v + ci),
+            "cycle_mean": 2 * v, "cycle_ci": (2 * v - ci, 2 * v + ci),
+            "reliability": 1.0, "reliability_ci": convergence.wilson(90, 90),
+        })
+    return out
+
+
+def test_a_clean_order_gives_its_richardson_limit():
+    for p, f in [(1.0, lambda h: 10 + 2 * h), (2.0, lambda h: 5 - 3 * h * h)]:
+        order, limit = work_precision.observed_order(rows([0.4, 0.2, 0.1, 0.05], f), "birth_area_mean")
+        assert abs(order - p) < 1e-6 and abs(limit - f(0.0)) < 1e-9, (p, order, limit)
+
+
+def test_no_clean_order_falls_back_to_the_finest_setting():
+    wobble = {0.4: 8.0, 0.2: 8.2, 0.1: 8.1, 0.05: 8.15}
+    r = rows([0.4, 0.2, 0.1, 0.05], wobble.get)
+    assert work_precision.observed_order(r, "birth_area_mean") == (None, None)
+    errs, refs = work_precision.errors(r)
+    assert refs["birth_area_mean"] == {"order": None, "reference": 8.15, "richardson": False}
+    assert errs[-1]["birth_area_mean"] == 0.0 and math.isclose(errs[0]["birth_area_mean"], 8.0 / 8.15 - 1)
+
+
+def test_errors_and_cost_against_the_limit():
+    errs, refs = work_precision.errors(rows([0.4, 0.2, 0.1], lambda h: 10 + 2 * h))
+    assert refs["birth_area_mean"]["richardson"] and math.isclose(refs["birth_area_mean"]["reference"], 10.0)
+    assert math.isclose(errs[0]["birth_area_mean"], 0.08) and math.isclose(errs[2]["birth_area_mean"], 0.02)
+    lo, hi = errs[2]["birth_area_ci"]
+    assert math.isclose(lo, 10.19 / 10 - 1) and math.isclose(hi, 10.21 / 10 - 1)
+    assert all(math.isclose(e["cost"], 90 * h) for e, h in zip(errs, [0.4, 0.2, 0.1]))
+    assert "Richardson limit, observed order 1.00" in work_precision.markdown({"h": (errs, refs)})
