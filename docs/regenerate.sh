@@ -3,9 +3,9 @@
 # tables and reports into docs/generated/, figures into docs/images/. Each generated text file
 # starts with the command that made it, the scenario's SHA-256 and the program version.
 #
-#   bash docs/regenerate.sh            # everything (about 25 minutes on 2 cores)
+#   bash docs/regenerate.sh            # everything (about 35 minutes on 2 cores)
 #   bash docs/regenerate.sh figures    # one part: model, figures, worked_example, convergence,
-#                                      # departures, calibration, bench
+#                                      # work_precision, departures, calibration, bench
 #
 # Runs go to runs/book/ (kept, so a part can be redone alone). Needs the release build and the
 # analysis package (docs/analysis.md).
@@ -82,6 +82,13 @@ convergence() {
   cp "$RUNS/convergence/convergence.png" "$IMG/convergence.png"
 }
 
+work_precision() {
+  "$PA" work-precision --binary "$BIN" --out "$RUNS/work_precision" > /dev/null
+  { provenance "protocell-analysis work-precision --out runs/book/work_precision"
+    cat "$RUNS/work_precision/work_precision.md"; } > "$GEN/work_precision.md"
+  cp "$RUNS/work_precision/work_precision.png" "$IMG/work_precision.png"
+}
+
 departures() {
   "$PA" departures --binary "$BIN" --out "$RUNS/departures" > /dev/null
   { provenance "protocell-analysis departures --out runs/book/departures"
@@ -109,7 +116,7 @@ bench() {
 }
 
 parts=("$@")
-[ ${#parts[@]} -gt 0 ] || parts=(model figures worked_example convergence departures calibration bench)
+[ ${#parts[@]} -gt 0 ] || parts=(model figures worked_example convergence work_precision departures calibration bench)
 for part in "${parts[@]}"; do
   echo "== $part"
   start=$(date +%s)

@@ -15,7 +15,7 @@ def rows(values, f, ci=0.01):
             "label": convergence.DEFAULT if h == values[1] else f"h {h}", "value": h, "ended": 90,
             "cpu_s": 60.0 / h, "birth_area_mean": v, "birth_area_ci": (v - ci, v + ci),
             "cycle_mean": 2 * v, "cycle_ci": (2 * v - ci, 2 * v + ci),
-            "reliability": 1.0, "reliability_ci": convergence.wilson(90, 90),
+            "reliability": 1.0, "reliability_ci": convergence.wilson(90, 90), "shape_end": 0.05,
         })
     return out
 

@@ -148,6 +148,8 @@ def summarise(run_dir):
         "birth_area_sd": born["area_birth_um2"].std(),
         "birth_area_ci": tree_bootstrap(by_tree(born, "area_birth_um2")),
         "segregated": segregated.height / divisions.height if divisions.height else math.nan,
+        # The mother's shape at division, area / length² (1/(4π) for a circle).
+        "shape_end": (divided["area_end_um2"] / divided["length_end_um"] ** 2).mean(),
     }
 
 

@@ -4,12 +4,13 @@ The settings are the convergence study's (docs/convergence.md), each run on one 
 CPU time is its cost. Per setting: the error of mean birth area and mean cycle time relative to a
 reference, with the 95% interval of the error (the setting's tree-bootstrap interval of the mean,
 relative to the reference), the reliability's difference from the reference's with its Wilson
-interval, and the cost in ended cycles per CPU minute. The reference of an axis is its finest
-setting, or, where the three finest settings show a clean order (the two differences of the same
-sign, an observed order between 0.5 and 3), the Richardson estimate of the limit from the two
-finest. The current defaults are one point on every curve.
+interval, the mother's shape at division (area / length²) against the finest setting's, and the cost
+in ended cycles per CPU minute. The reference of an axis is its finest setting, or, where the three
+finest settings show a clean order (the two differences of the same sign, an observed order between
+0.5 and 3), the Richardson estimate of the limit from the two finest. The current defaults are one
+point on every curve.
 
-    protocell-analysis work-precision [--out runs/work_precision] [--axes membrane_step,dx,...]
+    protocell-analysis work-precision [--out runs/work_precision] [--axes membrane_step,dx,dt]
 """
 
 from __future__ import annotations
@@ -64,9 +65,12 @@ def errors(rows):
             ref = refs[key]["reference"]
             e[key] = r[key] / ref - 1.0
             e[ci] = (r[ci][0] / ref - 1.0, r[ci][1] / ref - 1.0)
+        e["shape_end"] = r["shape_end"] / finest["shape_end"] - 1.0
         e["reliability"] = r["reliability"] - finest["reliability"]
+        # The Wilson bounds, shifted, never on the wrong side of the point by round-off.
         lo, hi = r["reliability_ci"]
-        e["reliability_ci"] = (lo - finest["reliability"], hi - finest["reliability"])
+        e["reliability_ci"] = (min(lo - finest["reliability"], e["reliability"]),
+                               max(hi - finest["reliability"], e["reliability"]))
         out.append(e)
     return out, refs
 
@@ -74,7 +78,8 @@ def errors(rows):
 def markdown(results):
     out = (
         "| axis | setting | ended | ended cycles per CPU-min | birth area error, % [95% CI] "
-        "| cycle time error, % [95% CI] | reliability − finest's [95% CI] |\n|---|---|---|---|---|---|---|\n"
+        "| cycle time error, % [95% CI] | reliability − finest's [95% CI] | shape at division against the finest, % |\n"
+        "|---|---|---|---|---|---|---|---|\n"
     )
     pct = lambda x: f"{100 * x:+.2f}"
     for axis, (rows, _) in results.items():
@@ -84,43 +89,51 @@ def markdown(results):
                 f"| {axis} | {e['label']} | {e['ended']} | {e['cost']:.0f} "
                 f"| {pct(e['birth_area_mean'])} [{pct(a[0])}, {pct(a[1])}] "
                 f"| {pct(e['cycle_mean'])} [{pct(c[0])}, {pct(c[1])}] "
-                f"| {e['reliability']:+.3f} [{r[0]:+.3f}, {r[1]:+.3f}] |\n"
+                f"| {e['reliability']:+.3f} [{r[0]:+.3f}, {r[1]:+.3f}] | {pct(e['shape_end'])} |\n"
             )
     out += "\n"
     for axis, (_, refs) in results.items():
         for key, _, name in MEASURES:
             ref = refs[key]
-            how = (f"Richardson limit, observed order {ref['order']:.2f}" if ref["richardson"]
-                   else "the finest setting (no clean order)")
+            how = (f"the Richardson limit, observed order {ref['order']:.2f}" if ref["richardson"]
+                   else "the finest setting: no clean order")
             out += f"- **{axis}**, {name}: reference {ref['reference']:.4g} ({how})\n"
     return out
 
 
 def plot(results) -> Figure:
-    """|error| of birth area and cycle time, and the reliability difference, against cost."""
+    """|error| of birth area and cycle time against cost, each axis's reference left out (its error
+    is zero by definition) and its interval's half-width dashed (the floor no error below it can be
+    told from); the reliability's difference from the finest setting's."""
     fig = Figure(figsize=(13, 4.2))
     axes = fig.subplots(1, 3)
     for axis, (rows, _) in results.items():
-        cost = [e["cost"] for e in rows]
+        shown = rows[:-1]
+        cost = [e["cost"] for e in shown]
         for ax, (key, ci, name) in zip(axes, MEASURES):
-            y = [abs(e[key]) * 100 for e in rows]
-            lo = [max(1e-3, min(abs(e[ci][0]), abs(e[ci][1])) * 100) if e[ci][0] * e[ci][1] > 0 else 1e-3
-                  for e in rows]
-            hi = [max(abs(e[ci][0]), abs(e[ci][1])) * 100 for e in rows]
-            err = [[max(0.0, v - l) for v, l in zip(y, lo)], [max(0.0, h - v) for v, h in zip(y, hi)]]
-            line = ax.errorbar(cost, [max(v, 1e-3) for v in y], yerr=err, fmt="o-", capsize=3, label=UNITS[axis])
-            d = next(i for i, e in enumerate(rows) if e["label"] == DEFAULT)
-            ax.plot(cost[d], max(y[d], 1e-3), "s", ms=10, mfc="none", color=line[0].get_color())
+            y = [abs(e[key]) * 100 for e in shown]
+            near = [min(abs(e[ci][0]), abs(e[ci][1])) * 100 if e[ci][0] * e[ci][1] > 0 else 0.0 for e in shown]
+            far = [max(abs(e[ci][0]), abs(e[ci][1])) * 100 for e in shown]
+            err = [[max(0.0, v - lo) for v, lo in zip(y, near)], [max(0.0, hi - v) for v, hi in zip(y, far)]]
+            line = ax.errorbar(cost, y, yerr=err, fmt="o-", capsize=3, label=UNITS[axis])
+            colour = line[0].get_color()
+            ref = rows[-1][ci]
+            ax.axhline(50 * (ref[1] - ref[0]), ls="--", lw=0.8, color=colour)
+            d = next(i for i, e in enumerate(shown) if e["label"] == DEFAULT)
+            ax.plot(cost[d], y[d], "s", ms=10, mfc="none", color=colour)
             ax.set(xscale="log", yscale="log", xlabel="ended cycles per CPU minute (one thread)",
                    ylabel=f"|{name} error|, %")
         ax = axes[2]
         y = [e["reliability"] for e in rows]
-        err = [[e["reliability"] - e["reliability_ci"][0] for e in rows],
-               [e["reliability_ci"][1] - e["reliability"] for e in rows]]
-        ax.errorbar(cost, y, yerr=err, fmt="o-", capsize=3, label=UNITS[axis])
+        err = [[max(0.0, e["reliability"] - e["reliability_ci"][0]) for e in rows],
+               [max(0.0, e["reliability_ci"][1] - e["reliability"]) for e in rows]]
+        ax.errorbar([e["cost"] for e in rows], y, yerr=err, fmt="o-", capsize=3, label=UNITS[axis])
         ax.set(xscale="log", xlabel="ended cycles per CPU minute (one thread)", ylabel="reliability − finest's")
+    costs = [e["cost"] for rows, _ in results.values() for e in rows]
+    for ax in axes:
+        ax.set_xlim(0.7 * min(costs), 1.4 * max(costs))
     axes[2].legend(fontsize=7)
-    fig.suptitle("Work and precision (squares: the defaults; error bars: 95% intervals)")
+    fig.suptitle("Work and precision (squares: the defaults; bars: 95% intervals; dashed: the reference's half-width)")
     fig.tight_layout()
     return fig
 
