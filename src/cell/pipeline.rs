@@ -306,11 +306,10 @@ impl Protocell {
         self.timed(Stage::Noise, |c| {
             let (s, p) = (&mut c.state, &c.physics);
             let k = &p.coefficients.kinetics;
-            let before = c.budget.is_some().then(|| s.fields.totals(&s.lattice, &c.masks));
-            langevin_step(&mut s.fields, &c.masks, k, p.dt, p.langevin, &mut c.rng);
-            if let (Some(b), Some(before)) = (c.budget.as_mut(), before) {
-                let after = s.fields.totals(&s.lattice, &c.masks).to_array();
-                b.record_noise(std::array::from_fn(|z| after[z] - before.to_array()[z]));
+            let added =
+                langevin_step(&s.lattice, &mut s.fields, &c.masks, k, p.dt, p.langevin, &mut c.rng);
+            if let Some(b) = c.budget.as_mut() {
+                b.record_noise(added);
             }
         })
     }

@@ -13,9 +13,8 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 use crate::physics::fields::Fields;
-use crate::physics::lattice::Masks;
+use crate::physics::lattice::{Lattice, Masks};
 use crate::physics::reactions::Kinetics;
-use crate::physics::simd::multiversion;
 
 /// The ChaCha8 word at which a cell's noise seed is read, far beyond any word its coin and
 /// initial perturbation use (2⁶⁴ words).
@@ -76,7 +75,7 @@ pub fn perturb(fields: &mut Fields, masks: &Masks, amplitude: f64, rng: &mut Cel
 /// One step of chemical Langevin noise (docs/model.md §6): at every interior site each reaction
 /// channel j ([`Kinetics::channels`]) adds √(r_j dt · w) N(0, 1) times its stoichiometry, with w =
 /// 1/Ω in M and r_j evaluated on `fields`. A site whose concentration would turn negative is
-/// clipped to zero.
+/// clipped to zero. Returns the amounts added per species (M·µm²), clipping included.
 ///
 /// The interior is taken as runs of consecutive interior sites along the rows, in site order; a run
 /// of n sites draws 8n normals at once, channel by channel in the order of [`Kinetics::channels`],
@@ -84,47 +83,59 @@ pub fn perturb(fields: &mut Fields, masks: &Masks, amplitude: f64, rng: &mut Cel
 /// √(r_j dt w) = √(k_j dt w) Π √c: five square roots per site instead of eight, the constant
 /// factors once per step.
 pub fn langevin_step(
+    lattice: &Lattice,
     fields: &mut Fields,
     masks: &Masks,
     k: &Kinetics,
     dt: f64,
     w: f64,
     rng: &mut CellRng,
-) {
+) -> [f64; 5] {
     let scale = |rate: f64| (rate * dt * w).sqrt();
     let amplitudes = [k.s1, k.s2, k.k1, k.k2, k.k3, k.rho1, k.rho2, k.rho3].map(scale);
+    let mut added = [0.0; 5];
     let mut normals = Vec::new();
     for (start, end) in interior_runs(&masks.inside) {
         normals.resize(8 * (end - start), 0.0);
         rng.noise_gaussians(&mut normals);
         let [r1, r2, g1, g2, g0] = fields.c.each_mut().map(|c| &mut c[start..end]);
-        kick(&amplitudes, r1, r2, g1, g2, g0, &normals);
-    }
-}
-
-multiversion! {
-    /// Kicks one run of sites (the species' columns over it) with the normals `n` (8 per site,
-    /// channel by channel), `a` the channels' constant factors √(k_j dt w). The columns are
-    /// separate arguments so that the compiler knows they do not alias and vectorizes the loop.
-    fn kick / kick_portable, kick_avx2, kick_avx512(a: &[f64; 8], r1c: &mut [f64], r2c: &mut [f64], g1c: &mut [f64], g2c: &mut [f64], g0c: &mut [f64], n: &[f64]) {
-        let len = r1c.len();
-        // Slices of one known length, so that the loop has no bounds checks.
-        let z: [&[f64]; 8] = std::array::from_fn(|j| &n[j * len..(j + 1) * len]);
-        let [z0, z1, z2, z3, z4, z5, z6, z7] = z.map(|v| &v[..len]);
-        let (r2c, g1c, g2c, g0c) = (&mut r2c[..len], &mut g1c[..len], &mut g2c[..len], &mut g0c[..len]);
-        for s in 0..len {
-            let [r1, r2, g1, g2, g0] = [r1c[s], r2c[s], g1c[s], g2c[s], g0c[s]].map(|v| v.max(0.0).sqrt());
-            let [s1, s2] = [a[0] * z0[s], a[1] * z1[s]];
-            let [a1, a2] = [a[2] * r1 * g1 * z2[s], a[3] * r2 * g2 * z3[s]];
-            let ann = a[4] * g1 * g2 * z4[s];
-            let [d1, d2, d0] = [a[5] * g1 * z5[s], a[6] * g2 * z6[s], a[7] * g0 * z7[s]];
-            r1c[s] = (r1c[s] + s1 - a1).max(0.0);
-            r2c[s] = (r2c[s] + s2 - a2).max(0.0);
-            g1c[s] = (g1c[s] + a1 - ann - d1).max(0.0);
-            g2c[s] = (g2c[s] + a2 - ann - d2).max(0.0);
-            g0c[s] = (g0c[s] + 2.0 * ann - d0).max(0.0);
+        let moved = kick(&amplitudes, r1, r2, g1, g2, g0, &normals);
+        for (a, m) in added.iter_mut().zip(moved) {
+            *a += m * lattice.dx * lattice.dx;
         }
     }
+    added
+}
+
+/// Kicks one run of sites (the species' columns over it) with the normals `n` (8 per site, channel
+/// by channel), `a` the channels' constant factors √(k_j dt w); returns the change of each
+/// species' sum over the run, clipping included.
+fn kick(
+    a: &[f64; 8],
+    r1c: &mut [f64],
+    r2c: &mut [f64],
+    g1c: &mut [f64],
+    g2c: &mut [f64],
+    g0c: &mut [f64],
+    n: &[f64],
+) -> [f64; 5] {
+    let len = r1c.len();
+    let z: [&[f64]; 8] = std::array::from_fn(|j| &n[j * len..(j + 1) * len]);
+    let mut moved = [0.0; 5];
+    for s in 0..len {
+        let [r1, r2, g1, g2, g0] = [r1c[s], r2c[s], g1c[s], g2c[s], g0c[s]].map(|v| v.max(0.0).sqrt());
+        let [s1, s2] = [a[0] * z[0][s], a[1] * z[1][s]];
+        let [a1, a2] = [a[2] * r1 * g1 * z[2][s], a[3] * r2 * g2 * z[3][s]];
+        let ann = a[4] * g1 * g2 * z[4][s];
+        let [d1, d2, d0] = [a[5] * g1 * z[5][s], a[6] * g2 * z[6][s], a[7] * g0 * z[7][s]];
+        let kicks = [s1 - a1, s2 - a2, a1 - ann - d1, a2 - ann - d2, 2.0 * ann - d0];
+        for (z, (col, d)) in [&mut *r1c, &mut *r2c, &mut *g1c, &mut *g2c, &mut *g0c].into_iter().zip(kicks).enumerate() {
+            let old = col[s];
+            col[s] = (old + d).max(0.0);
+            moved[z] += col[s] - old;
+        }
+    }
+    moved
 }
 
 /// The maximal runs [start, end) of interior sites (`inside` > 0), in site order.
@@ -136,4 +147,40 @@ fn interior_runs(inside: &[f64]) -> impl Iterator<Item = (usize, usize)> + '_ {
         i = start + len;
         Some((start, i))
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// With given normals, a site's kick is Σ_j ν_j √(r_j dt w) z_j over [`Kinetics::channels`],
+    /// channel by channel, and the clipped change is what the kick returns.
+    #[test]
+    fn a_kick_is_the_sum_of_the_channels_kicks() {
+        let k = Kinetics { k1: 1.9, k2: 1.9, k3: 0.5, rho1: 0.1, rho2: 0.1, rho3: 0.1, s1: 0.2, s2: 0.2 };
+        let (dt, w) = (0.01, 1e-3);
+        let a = [k.s1, k.s2, k.k1, k.k2, k.k3, k.rho1, k.rho2, k.rho3].map(|r| (r * dt * w).sqrt());
+        let sites = [[0.3, 0.25, 0.6, 0.45, 0.2], [0.1, 0.4, 0.05, 0.8, 1.0]];
+        let n: Vec<f64> = (0..16).map(|i| ((i * 7 % 11) as f64 - 5.0) / 3.0).collect();
+        let mut cols: Vec<Vec<f64>> = (0..5).map(|z| sites.iter().map(|c| c[z]).collect()).collect();
+        let [r1, r2, g1, g2, g0] = &mut cols[..] else { unreachable!() };
+        let moved = kick(&a, r1, r2, g1, g2, g0, &n);
+        let mut total = [0.0; 5];
+        for (s, c) in sites.iter().enumerate() {
+            let mut want = *c;
+            for (j, (rate, nu)) in k.channels(*c).into_iter().enumerate() {
+                for z in 0..5 {
+                    want[z] += nu[z] * (rate * dt * w).sqrt() * n[j * 2 + s];
+                }
+            }
+            for z in 0..5 {
+                let want = want[z].max(0.0);
+                assert!((cols[z][s] - want).abs() < 1e-15, "site {s}, species {z}: {} against {want}", cols[z][s]);
+                total[z] += want - c[z];
+            }
+        }
+        for z in 0..5 {
+            assert!((moved[z] - total[z]).abs() < 1e-15, "species {z}");
+        }
+    }
 }

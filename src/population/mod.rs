@@ -84,8 +84,8 @@ pub enum Policy {
 impl Policy {
     /// The lives a run of `founders` is expected to simulate when each life divides with
     /// probability `p` and `generations` generations fit in its time (capped by `max_generation`):
-    /// per generation g, founders · (2p)^g, founders · p^g along lineages, at most about
-    /// `max_cells` when capped.
+    /// per generation g, founders · (2p)^g, founders · p^g along lineages; when capped, at most
+    /// `max_cells` kept lives and the stand-ins of those that fail, max_cells · (2 − p).
     pub fn expected_lives(&self, founders: u64, p: f64, generations: u32) -> f64 {
         let (Policy::Tree { max_generation }
         | Policy::Lineage { max_generation }
@@ -294,6 +294,9 @@ mod tests {
         assert_eq!(lineage.expected_lives(4, 1.0, 9), 16.0);
         let capped = Policy::Capped { max_generation: 4, max_cells: 3, founders: 1, seed: 0 };
         assert_eq!(capped.expected_lives(1, 1.0, 9), 1.0 + 2.0 + 3.0 * 3.0);
+        // Half the kept lives fail: each has a stand-in, 3 × 1.5 lives per capped generation.
+        assert_eq!(capped.expected_lives(1, 0.5, 9), 5.0 * 1.0);
+        assert_eq!(capped.expected_lives(64, 0.5, 1), 3.0 * 1.5 + 3.0 * 1.5);
     }
 
     /// A cell that knows nothing but its id and generation: it fails with probability 0.15 (a hash

@@ -125,17 +125,20 @@ impl RunRequest {
 }
 
 impl PreparedRun {
-    /// The lives the run is expected to simulate when each divides with probability `p` after
-    /// `cycle_s` of model time: the generations born before the run's end, as far as the
-    /// population's limits allow.
-    pub fn expected_lives(&self, p: f64, cycle_s: f64) -> f64 {
+    /// The lives this process is expected to simulate when each divides with probability `p`
+    /// after `cycle_s` of model time: the generations born before the run's end, as far as the
+    /// population's limits allow, for the founders of its share. `None` for a resumed run (its
+    /// counters start at the interruption, the expected count at the start).
+    pub fn expected_lives(&self, p: f64, cycle_s: f64) -> Option<f64> {
+        if self.resume.is_some() {
+            return None;
+        }
         let s = &self.scenario;
+        let founders = (0..s.population.founders)
+            .filter(|&k| self.options.share.is_none_or(|share| share.takes(k)))
+            .count() as u64;
         let generations = (s.meta.t_end_s / cycle_s).floor().min(u32::MAX as f64) as u32;
-        crate::study::run::policy(s, 0).expected_lives(
-            u64::from(s.population.founders),
-            p,
-            generations,
-        )
+        Some(crate::study::run::policy(s, 0).expected_lives(founders, p, generations))
     }
 
     pub fn execute(&self) -> Result<RunSummary, Error> {

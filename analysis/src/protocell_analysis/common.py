@@ -44,7 +44,7 @@ def add_binary(p: argparse.ArgumentParser) -> None:
                    help="the protocell program [default: $PROTOCELL_BIN, protocell on PATH, or target/release/protocell]")
 
 
-def add_population(p: argparse.ArgumentParser, founders: int, generations: int, t_end: float) -> None:
+def add_population(p: argparse.ArgumentParser, founders: int, generations: int, t_end: float, threads: int = 2) -> None:
     """The options of a study that runs `protocell run` on scenarios it writes."""
     add_binary(p)
     p.add_argument("--scenario-seed", type=int, default=7, metavar="N", help="the runs' seed [default: 7]")
@@ -52,4 +52,4 @@ def add_population(p: argparse.ArgumentParser, founders: int, generations: int, 
     p.add_argument("--generations", type=int, default=generations,
                    help=f"generations followed [default: {generations}]")
     p.add_argument("--t-end", type=float, default=t_end, metavar="S", help=f"model time per run, s [default: {t_end:g}]")
-    p.add_argument("--threads", type=int, default=2, help="worker threads per run [default: 2]")
+    p.add_argument("--threads", type=int, default=threads, help=f"worker threads per run [default: {threads}]")

@@ -7,7 +7,7 @@ from a bootstrap over whole founder trees), the fraction of divisions whose daug
 by different morphogens, and the wall time. Per axis, the goal is checked: the two finest settings
 agree within their 95% intervals on reliability and within 3% on mean cycle time and birth area,
 and the default sits within the interval of the finest. A setting whose scenario has already run
-into OUT is not run again (delete OUT/<setting> to rerun it).
+into OUT on the same number of threads is not run again (delete OUT/<setting> to rerun it).
 
     protocell-analysis convergence [--out runs/convergence] [--axes membrane_step,dx,...]
 """

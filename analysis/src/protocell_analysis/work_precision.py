@@ -102,15 +102,16 @@ def markdown(results):
 
 
 def plot(results) -> Figure:
-    """|error| of birth area and cycle time against cost, each axis's reference left out (its error
-    is zero by definition) and its interval's half-width dashed (the floor no error below it can be
-    told from); the reliability's difference from the finest setting's."""
+    """|error| of birth area and cycle time against cost, the finest setting left out where it is
+    the reference (its error is then zero by definition) and its interval's half-width dashed (the
+    floor below which an error cannot be told from noise); the reliability's difference from the
+    finest setting's."""
     fig = Figure(figsize=(13, 4.2))
     axes = fig.subplots(1, 3)
-    for axis, (rows, _) in results.items():
-        shown = rows[:-1]
-        cost = [e["cost"] for e in shown]
+    for axis, (rows, refs) in results.items():
         for ax, (key, ci, name) in zip(axes, MEASURES):
+            shown = rows if refs[key]["richardson"] else rows[:-1]
+            cost = [e["cost"] for e in shown]
             y = [abs(e[key]) * 100 for e in shown]
             near = [min(abs(e[ci][0]), abs(e[ci][1])) * 100 if e[ci][0] * e[ci][1] > 0 else 0.0 for e in shown]
             far = [max(abs(e[ci][0]), abs(e[ci][1])) * 100 for e in shown]
@@ -119,8 +120,9 @@ def plot(results) -> Figure:
             colour = line[0].get_color()
             ref = rows[-1][ci]
             ax.axhline(50 * (ref[1] - ref[0]), ls="--", lw=0.8, color=colour)
-            d = next(i for i, e in enumerate(shown) if e["label"] == DEFAULT)
-            ax.plot(cost[d], y[d], "s", ms=10, mfc="none", color=colour)
+            for c, v, e in zip(cost, y, shown):
+                if e["label"] == DEFAULT:
+                    ax.plot(c, v, "s", ms=10, mfc="none", color=colour)
             ax.set(xscale="log", yscale="log", xlabel="ended cycles per CPU minute (one thread)",
                    ylabel=f"|{name} error|, %")
         ax = axes[2]
@@ -140,8 +142,7 @@ def plot(results) -> Figure:
 
 def add_arguments(ap: argparse.ArgumentParser) -> None:
     add_out(ap, "runs/work_precision")
-    add_population(ap, founders=8, generations=3, t_end=1800.0)
-    ap.set_defaults(threads=1)
+    add_population(ap, founders=8, generations=3, t_end=1800.0, threads=1)
     ap.add_argument("--axes", default="membrane_step,dx,dt",
                     help="comma-separated axes of the convergence study [default: membrane_step,dx,dt]")
     ap.add_argument("--dx-founders", type=int, default=4, help="founders at dx = 0.25 µm [default: 4]")

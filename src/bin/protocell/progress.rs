@@ -32,9 +32,10 @@ pub fn run(prepared: &PreparedRun, quiet: bool) -> anyhow::Result<RunSummary> {
 }
 
 /// A progress bar on a terminal (model time; cells, divisions and the time left); plain lines
-/// every 10 s otherwise. Once a cell has divided, the time left is the wall time per finished cell
-/// so far times the cells still expected ([`PreparedRun::expected_lives`] at the share of finished
-/// cells that divided and their mean cycle time).
+/// every 10 s otherwise. Once a cell has divided and finished, the time left is a rough estimate:
+/// the wall time per finished cell so far times the cells still expected
+/// ([`PreparedRun::expected_lives`] at the share of finished cells that divided and their mean
+/// cycle time); none for a resumed run.
 fn show(prepared: &PreparedRun, done: &AtomicBool) {
     let (p, t_end) = (&prepared.progress, prepared.scenario.meta.t_end_s);
     let start = Instant::now();
@@ -42,14 +43,16 @@ fn show(prepared: &PreparedRun, done: &AtomicBool) {
     let status = || {
         let (started, finished, divisions) =
             (load(&p.started), load(&p.finished), load(&p.divisions));
-        let left = if divisions == 0 {
-            String::new()
-        } else {
-            let cycle_s = load(&p.lived_ms) as f64 / 1e3 / divisions as f64;
-            let expected = prepared.expected_lives(divisions as f64 / finished as f64, cycle_s);
-            let per_cell = start.elapsed().as_secs_f64() / finished as f64;
-            let secs = (per_cell * (expected - finished as f64).max(0.0)).round() as u64;
-            format!(", about {} left", humantime::format_duration(Duration::from_secs(secs)))
+        // The share that divided: divisions are counted before their parents finish.
+        let divided = (divisions as f64 / finished.max(1) as f64).min(1.0);
+        let cycle_s = load(&p.lived_ms) as f64 / 1e3 / divisions.max(1) as f64;
+        let left = match prepared.expected_lives(divided, cycle_s) {
+            Some(expected) if finished > 0 && divisions > 0 => {
+                let per_cell = start.elapsed().as_secs_f64() / finished as f64;
+                let secs = (per_cell * (expected - finished as f64).max(0.0)).round() as u64;
+                format!(", about {} left", humantime::format_duration(Duration::from_secs(secs)))
+            }
+            _ => String::new(),
         };
         format!(
             "{} cells running, {finished} finished, {divisions} divisions{left}",

@@ -126,7 +126,7 @@ fn throughput(r: &BenchReport) {
 }
 
 fn cost(c: &RunCost) {
-    let minutes =
+    let duration =
         |s: f64| humantime::format_duration(std::time::Duration::from_secs(s.round() as u64));
     println!(
         "pilot                      {} of {} founders on 1 thread: {} ended cycles ({} divisions, {} failures) in {:.1} s",
@@ -139,8 +139,8 @@ fn cost(c: &RunCost) {
     );
     println!(
         "run estimate               {} CPU, at least {} on {} threads",
-        minutes(c.run_cpu_s),
-        minutes(c.run_wall_s),
+        duration(c.run_cpu_s),
+        duration(c.run_wall_s),
         c.threads
     );
 }
