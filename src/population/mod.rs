@@ -96,7 +96,7 @@ impl Policy {
                 Policy::Tree { .. } => f * (2.0 * p).powi(g as i32),
                 Policy::Lineage { .. } => f * p.powi(g as i32),
                 Policy::Capped { max_cells, .. } => {
-                    (f * (2.0 * p).powi(g as i32)).min(max_cells as f64)
+                    (f * (2.0 * p).powi(g as i32)).min(max_cells as f64 * (2.0 - p))
                 }
             }
         };
