@@ -19,7 +19,7 @@ mod writing;
 pub use cost::{run_cost, RunCost, PILOT_FOUNDERS};
 pub use writing::{output_throughput, OutputBench};
 
-/// Measured figures; keys follow docs/outputs.md.
+/// Measured figures, as `protocell bench` prints them (docs/performance.md).
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchReport {
     /// Site updates per second of the fused kernel on a rigid lattice of 64×64 interior sites, one
