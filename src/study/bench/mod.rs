@@ -165,14 +165,16 @@ pub fn cycle_throughput(scenario: &Scenario) -> CycleBench {
 }
 
 /// Divisions per wall minute of a tree of `scenario`'s cell (4 founders, 3 generations, 1200 s) on
-/// `threads` threads, written to a temporary directory.
+/// `threads` threads, written to a temporary directory of its own.
 pub fn population_throughput(scenario: &Scenario, threads: usize) -> Result<f64, crate::Error> {
     let mut scenario = scenario.clone();
     scenario.population.founders = 4;
     scenario.population.max_generations = 3;
     scenario.meta.t_end_s = 1200.0;
-    let dir =
-        std::env::temp_dir().join(format!("protocell-bench-{}-{threads}", std::process::id()));
+    static RUNS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = RUNS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = std::env::temp_dir()
+        .join(format!("protocell-bench-{}-{threads}-{n}", std::process::id()));
     let opts =
         RunOptions { out_dir: Some(dir.clone()), threads, force: true, ..Default::default() };
     let r = run(&scenario, &opts);
