@@ -123,13 +123,18 @@ fn kick(
     let z: [&[f64]; 8] = std::array::from_fn(|j| &n[j * len..(j + 1) * len]);
     let mut moved = [0.0; 5];
     for s in 0..len {
-        let [r1, r2, g1, g2, g0] = [r1c[s], r2c[s], g1c[s], g2c[s], g0c[s]].map(|v| v.max(0.0).sqrt());
+        let [r1, r2, g1, g2, g0] =
+            [r1c[s], r2c[s], g1c[s], g2c[s], g0c[s]].map(|v| v.max(0.0).sqrt());
         let [s1, s2] = [a[0] * z[0][s], a[1] * z[1][s]];
         let [a1, a2] = [a[2] * r1 * g1 * z[2][s], a[3] * r2 * g2 * z[3][s]];
         let ann = a[4] * g1 * g2 * z[4][s];
         let [d1, d2, d0] = [a[5] * g1 * z[5][s], a[6] * g2 * z[6][s], a[7] * g0 * z[7][s]];
         let kicks = [s1 - a1, s2 - a2, a1 - ann - d1, a2 - ann - d2, 2.0 * ann - d0];
-        for (z, (col, d)) in [&mut *r1c, &mut *r2c, &mut *g1c, &mut *g2c, &mut *g0c].into_iter().zip(kicks).enumerate() {
+        for (z, (col, d)) in [&mut *r1c, &mut *r2c, &mut *g1c, &mut *g2c, &mut *g0c]
+            .into_iter()
+            .zip(kicks)
+            .enumerate()
+        {
             let old = col[s];
             col[s] = (old + d).max(0.0);
             moved[z] += col[s] - old;
@@ -157,12 +162,22 @@ mod tests {
     /// channel by channel, and the clipped change is what the kick returns.
     #[test]
     fn a_kick_is_the_sum_of_the_channels_kicks() {
-        let k = Kinetics { k1: 1.9, k2: 1.9, k3: 0.5, rho1: 0.1, rho2: 0.1, rho3: 0.1, s1: 0.2, s2: 0.2 };
+        let k = Kinetics {
+            k1: 1.9,
+            k2: 1.9,
+            k3: 0.5,
+            rho1: 0.1,
+            rho2: 0.1,
+            rho3: 0.1,
+            s1: 0.2,
+            s2: 0.2,
+        };
         let (dt, w) = (0.01, 1e-3);
         let a = [k.s1, k.s2, k.k1, k.k2, k.k3, k.rho1, k.rho2, k.rho3].map(|r| (r * dt * w).sqrt());
         let sites = [[0.3, 0.25, 0.6, 0.45, 0.2], [0.1, 0.4, 0.05, 0.8, 1.0]];
         let n: Vec<f64> = (0..16).map(|i| ((i * 7 % 11) as f64 - 5.0) / 3.0).collect();
-        let mut cols: Vec<Vec<f64>> = (0..5).map(|z| sites.iter().map(|c| c[z]).collect()).collect();
+        let mut cols: Vec<Vec<f64>> =
+            (0..5).map(|z| sites.iter().map(|c| c[z]).collect()).collect();
         let [r1, r2, g1, g2, g0] = &mut cols[..] else { unreachable!() };
         let moved = kick(&a, r1, r2, g1, g2, g0, &n);
         let mut total = [0.0; 5];
@@ -175,7 +190,11 @@ mod tests {
             }
             for z in 0..5 {
                 let want = want[z].max(0.0);
-                assert!((cols[z][s] - want).abs() < 1e-15, "site {s}, species {z}: {} against {want}", cols[z][s]);
+                assert!(
+                    (cols[z][s] - want).abs() < 1e-15,
+                    "site {s}, species {z}: {} against {want}",
+                    cols[z][s]
+                );
                 total[z] += want - c[z];
             }
         }

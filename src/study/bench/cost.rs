@@ -44,7 +44,11 @@ pub struct RunCost {
 /// Runs `pilot_founders` of `scenario`'s founders (all, if it has fewer) on one thread, without
 /// frames, in a temporary directory of its own; a capped population's cap is scaled by the same
 /// factor.
-pub fn run_cost(scenario: &Scenario, pilot_founders: u32, threads: usize) -> Result<RunCost, Error> {
+pub fn run_cost(
+    scenario: &Scenario,
+    pilot_founders: u32,
+    threads: usize,
+) -> Result<RunCost, Error> {
     static PILOTS: AtomicU64 = AtomicU64::new(0);
     let founders = scenario.population.founders;
     let pilot_size = pilot_founders.clamp(1, founders);
@@ -70,7 +74,8 @@ pub fn run_cost(scenario: &Scenario, pilot_founders: u32, threads: usize) -> Res
     };
     let summary = r.and_then(|r| {
         let (mut work, mut failed_work) = (0.0, 0.0);
-        for (k, e) in r.archive.entries().iter().enumerate().filter(|(_, e)| e.fate.is_simulated()) {
+        for (k, e) in r.archive.entries().iter().enumerate().filter(|(_, e)| e.fate.is_simulated())
+        {
             let area: f64 = r.archive.life(k)?.samples.iter().map(|s| s.sample.area_um2).sum();
             work += area;
             if e.fate.is_ended() && e.fate != Fate::Divided {

@@ -173,8 +173,8 @@ pub fn population_throughput(scenario: &Scenario, threads: usize) -> Result<f64,
     scenario.meta.t_end_s = 1200.0;
     static RUNS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let n = RUNS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let dir = std::env::temp_dir()
-        .join(format!("protocell-bench-{}-{threads}-{n}", std::process::id()));
+    let dir =
+        std::env::temp_dir().join(format!("protocell-bench-{}-{threads}-{n}", std::process::id()));
     let opts =
         RunOptions { out_dir: Some(dir.clone()), threads, force: true, ..Default::default() };
     let r = run(&scenario, &opts);
