@@ -95,11 +95,12 @@ pub fn langevin_step(
     let amplitudes = [k.s1, k.s2, k.k1, k.k2, k.k3, k.rho1, k.rho2, k.rho3].map(scale);
     let mut added = [0.0; 5];
     let mut normals = Vec::new();
-    for (start, end) in interior_runs(&masks.inside) {
-        normals.resize(8 * (end - start), 0.0);
+    let span = masks.span.clone();
+    for (start, end) in interior_runs(&masks.inside[span.clone()]) {
+        let sites = span.start + start..span.start + end;
+        normals.resize(8 * sites.len(), 0.0);
         rng.noise_gaussians(&mut normals);
-        let [r1, r2, g1, g2, g0] = fields.c.each_mut().map(|c| &mut c[start..end]);
-        let moved = kick(&amplitudes, r1, r2, g1, g2, g0, &normals);
+        let moved = kick(&amplitudes, fields.c.each_mut().map(|c| &mut c[sites.clone()]), &normals);
         for (a, m) in added.iter_mut().zip(moved) {
             *a += m * lattice.dx * lattice.dx;
         }
@@ -107,37 +108,25 @@ pub fn langevin_step(
     added
 }
 
-/// Kicks one run of sites (the species' columns over it) with the normals `n` (8 per site, channel
-/// by channel), `a` the channels' constant factors √(k_j dt w); returns the change of each
+/// Kicks one run of sites (`c`, the species' columns over it) with the normals `n` (8 per site,
+/// channel by channel), `a` the channels' constant factors √(k_j dt w); returns the change of each
 /// species' sum over the run, clipping included.
-fn kick(
-    a: &[f64; 8],
-    r1c: &mut [f64],
-    r2c: &mut [f64],
-    g1c: &mut [f64],
-    g2c: &mut [f64],
-    g0c: &mut [f64],
-    n: &[f64],
-) -> [f64; 5] {
-    let len = r1c.len();
+fn kick(a: &[f64; 8], c: [&mut [f64]; 5], n: &[f64]) -> [f64; 5] {
+    let len = c[0].len();
     let z: [&[f64]; 8] = std::array::from_fn(|j| &n[j * len..(j + 1) * len]);
+    let mut c = c;
     let mut moved = [0.0; 5];
     for s in 0..len {
-        let [r1, r2, g1, g2, g0] =
-            [r1c[s], r2c[s], g1c[s], g2c[s], g0c[s]].map(|v| v.max(0.0).sqrt());
+        let [r1, r2, g1, g2, g0] = c.each_ref().map(|col| col[s].max(0.0).sqrt());
         let [s1, s2] = [a[0] * z[0][s], a[1] * z[1][s]];
         let [a1, a2] = [a[2] * r1 * g1 * z[2][s], a[3] * r2 * g2 * z[3][s]];
         let ann = a[4] * g1 * g2 * z[4][s];
         let [d1, d2, d0] = [a[5] * g1 * z[5][s], a[6] * g2 * z[6][s], a[7] * g0 * z[7][s]];
         let kicks = [s1 - a1, s2 - a2, a1 - ann - d1, a2 - ann - d2, 2.0 * ann - d0];
-        for (z, (col, d)) in [&mut *r1c, &mut *r2c, &mut *g1c, &mut *g2c, &mut *g0c]
-            .into_iter()
-            .zip(kicks)
-            .enumerate()
-        {
+        for ((col, d), m) in c.iter_mut().zip(kicks).zip(&mut moved) {
             let old = col[s];
             col[s] = (old + d).max(0.0);
-            moved[z] += col[s] - old;
+            *m += col[s] - old;
         }
     }
     moved
@@ -176,10 +165,8 @@ mod tests {
         let a = [k.s1, k.s2, k.k1, k.k2, k.k3, k.rho1, k.rho2, k.rho3].map(|r| (r * dt * w).sqrt());
         let sites = [[0.3, 0.25, 0.6, 0.45, 0.2], [0.1, 0.4, 0.05, 0.8, 1.0]];
         let n: Vec<f64> = (0..16).map(|i| ((i * 7 % 11) as f64 - 5.0) / 3.0).collect();
-        let mut cols: Vec<Vec<f64>> =
-            (0..5).map(|z| sites.iter().map(|c| c[z]).collect()).collect();
-        let [r1, r2, g1, g2, g0] = &mut cols[..] else { unreachable!() };
-        let moved = kick(&a, r1, r2, g1, g2, g0, &n);
+        let mut cols: [Vec<f64>; 5] = std::array::from_fn(|z| sites.iter().map(|c| c[z]).collect());
+        let moved = kick(&a, cols.each_mut().map(|c| &mut c[..]), &n);
         let mut total = [0.0; 5];
         for (s, c) in sites.iter().enumerate() {
             let mut want = *c;
