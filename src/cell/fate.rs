@@ -104,8 +104,10 @@ pub enum Ending {
     },
     /// The contour's length outgrew what its area can hold: 4πA/L² fell below 0.05.
     Overstretched { length_um: f64, area_um2: f64, isoperimetric_ratio: f64 },
-    /// The contour crossed itself between points `first` and `second`.
-    SelfIntersection { first: usize, second: usize },
+    /// The contour crossed itself between points `first` and `second`, near `at_um` (their
+    /// midpoint); `arc_fraction` is the shorter distance between them along the contour over its
+    /// length: near 0 a local fold, above 1/4 two sides of the cell pressed through each other.
+    SelfIntersection { first: usize, second: usize, at_um: (f64, f64), arc_fraction: f64 },
     /// The lattice the contour needs (`sites`) exceeds `lattice.max_sites`, at `time_s`.
     LatticeLimit { sites: usize, time_s: f64 },
     /// No division after `age_s` (the stall age).
@@ -137,7 +139,7 @@ impl std::fmt::Display for Ending {
             Ending::Overstretched { length_um: l, area_um2: a, isoperimetric_ratio: r } => {
                 write!(f, "length {l:.2} µm outgrew area {a:.2} µm² (4πA/L² = {r:.3})")
             }
-            Ending::SelfIntersection { first, second } => {
+            Ending::SelfIntersection { first, second, .. } => {
                 write!(f, "contour crosses itself between points {first} and {second}")
             }
             Ending::LatticeLimit { sites, time_s } => {
@@ -160,7 +162,12 @@ mod tests {
             (Ending::NoDivision { age_s: 1500.4 }, Fate::Stalled, "no division after 1500 s"),
             (Ending::Extinct { amount_m_um2: 1.5e-4 }, Fate::Extinct, "g1 + g2 = 1.500e-4 M·µm²"),
             (
-                Ending::SelfIntersection { first: 3, second: 17 },
+                Ending::SelfIntersection {
+                    first: 3,
+                    second: 17,
+                    at_um: (0.5, 1.0),
+                    arc_fraction: 0.1,
+                },
                 Fate::Ruptured,
                 "contour crosses itself between points 3 and 17",
             ),

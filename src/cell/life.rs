@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::cell::fate::{Ending, Fate};
+use crate::cell::mechanism::Signs;
 use crate::cell::pipeline::EndOfLife;
 use crate::cell::pipeline::Protocell;
 use crate::cell::rows::{CellRecord, DivisionRow, Moment, TimeseriesRow};
@@ -84,14 +85,16 @@ pub struct CellTask<'a> {
     pub settings: &'a Settings,
 }
 
+/// The record of `cell`'s life, whose samples (birth first) are `samples`.
 fn record(
     cell: &Protocell,
-    birth: Moment,
-    end: Moment,
+    (birth, end): (Moment, Moment),
+    samples: &[TimeseriesRow],
     fate: Fate,
     ending: Option<Ending>,
 ) -> CellRecord {
     let identity = cell.state().identity;
+    let signs = Signs::of(samples.iter().map(|r| &r.sample), cell.state().birth_area_fraction);
     CellRecord {
         cell_id: identity.id,
         parent_id: identity.parent,
@@ -101,6 +104,7 @@ fn record(
         end,
         fate,
         ending,
+        signs,
         counters: cell.counters(),
     }
 }
@@ -127,7 +131,7 @@ impl<'a> Agent for CellTask<'a> {
             if now >= st.end_step {
                 let end = Moment::of(&samples.last().expect("a sample").sample);
                 let life = Life {
-                    record: record(&cell, birth, end, Fate::Alive, None),
+                    record: record(&cell, (birth, end), &samples, Fate::Alive, None),
                     samples,
                     division: None,
                     final_picture: Some(portrait(&cell)),
@@ -162,7 +166,7 @@ impl<'a> Agent for CellTask<'a> {
                     let end = Moment { time_s: d.time_s, ..Moment::of(&cell.sample()) };
                     let preferred = cell.rng().coin();
                     let life = Life {
-                        record: record(&cell, birth, end, Fate::Divided, None),
+                        record: record(&cell, (birth, end), &samples, Fate::Divided, None),
                         samples,
                         division: Some(row),
                         final_picture: None,
@@ -186,8 +190,8 @@ impl<'a> Agent for CellTask<'a> {
                     let life = Life {
                         record: record(
                             &cell,
-                            birth,
-                            Moment::of(&last),
+                            (birth, Moment::of(&last)),
+                            &samples,
                             ending.fate(),
                             Some(ending),
                         ),
@@ -209,7 +213,7 @@ impl<'a> Agent for CellTask<'a> {
             Retired::SampledOut => Fate::SampledOut,
         };
         Life {
-            record: record(&self.cell, birth, birth, fate, None),
+            record: record(&self.cell, (birth, birth), &[], fate, None),
             samples: Vec::new(),
             division: None,
             final_picture: None,

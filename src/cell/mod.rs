@@ -5,6 +5,7 @@
 pub mod budget;
 pub mod fate;
 pub mod life;
+pub mod mechanism;
 pub mod parameters;
 pub mod pipeline;
 pub mod rows;

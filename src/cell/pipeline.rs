@@ -33,11 +33,11 @@ use crate::cell::budget::Budget;
 use crate::cell::fate::Ending;
 pub use crate::cell::parameters::{Moving, Physics};
 use crate::physics::contour::Contour;
-use crate::physics::division::{cut, find_neck, split, DaughterLength, Neck, Share};
+use crate::physics::division::{cut, find_neck, split, waist, DaughterLength, Neck, Share};
 use crate::physics::fields::Fields;
 use crate::physics::kernel;
 use crate::physics::lattice::{Lattice, Masks};
-use crate::physics::membrane::geometry::self_intersection;
+use crate::physics::membrane::geometry::{arclengths, self_intersection};
 use crate::physics::membrane::motion::{self, Targets};
 use crate::physics::membrane::pressure;
 use crate::physics::membrane::Growth;
@@ -57,6 +57,9 @@ pub struct CellState {
     /// Id, parent, founder and generation ([`crate::population::identity`]).
     pub identity: Identity,
     pub birth_time_s: f64,
+    /// A daughter's share of the two daughters' area at the cut; None for a founder.
+    #[serde(default)]
+    pub birth_area_fraction: Option<f64>,
     pub time_s: f64,
     /// Chemistry steps since the start of the run (time = steps × dt).
     pub steps: u64,
@@ -76,6 +79,8 @@ pub struct Sample {
     pub area_um2: f64,
     pub totals: PerSpecies<f64>,
     pub polarization: f64,
+    /// The contour's waist ([`waist`]), µm.
+    pub waist_um: f64,
     pub pressure_min_pa: f64,
     pub pressure_max_pa: f64,
 }
@@ -137,6 +142,7 @@ impl Protocell {
         let state = CellState {
             identity,
             birth_time_s: 0.0,
+            birth_area_fraction: None,
             time_s: 0.0,
             steps: 0,
             lattice,
@@ -523,7 +529,9 @@ impl Protocell {
         let (ca, cb) = (parts[0].centroid(), parts[1].centroid());
         let [a, b] = shares;
         let [pa, pb] = parts;
-        let daughters = [self.daughter(0, a, pa, neck, mv), self.daughter(1, b, pb, neck, mv)];
+        let whole = pa.area() + pb.area();
+        let daughters =
+            [self.daughter(0, a, pa, whole, neck, mv), self.daughter(1, b, pb, whole, neck, mv)];
         Division {
             parent_id: s.identity.id,
             parent_generation: s.identity.generation,
@@ -536,12 +544,14 @@ impl Protocell {
         }
     }
 
-    /// Daughter `side` (0 or 1) of this cell, with its lineage id and its own stream.
+    /// Daughter `side` (0 or 1) of this cell, with its lineage id and its own stream; `whole` is
+    /// the two daughters' area.
     fn daughter(
         &self,
         side: u64,
         share: Share,
         contour: Contour,
+        whole: f64,
         neck: &Neck,
         mv: &Moving,
     ) -> Protocell {
@@ -561,6 +571,7 @@ impl Protocell {
         let state = CellState {
             identity,
             birth_time_s: s.time_s,
+            birth_area_fraction: Some(contour.area() / whole),
             time_s: s.time_s,
             steps: s.steps,
             lattice: share.lattice,
@@ -597,6 +608,7 @@ impl Protocell {
             area_um2: area,
             totals: self.totals(),
             polarization: polarization(&s.lattice, &self.masks, &s.fields, area),
+            waist_um: waist(&s.contour),
             pressure_min_pa: fold(f64::min, f64::INFINITY),
             pressure_max_pa: fold(f64::max, f64::NEG_INFINITY),
         }
@@ -615,7 +627,15 @@ fn rupture(c: &Contour) -> Option<Ending> {
             isoperimetric_ratio: ratio,
         });
     }
-    self_intersection(c).map(|(first, second)| Ending::SelfIntersection { first, second })
+    let (first, second) = self_intersection(c)?;
+    let (s, _) = arclengths(c);
+    let along = s[second] - s[first];
+    Some(Ending::SelfIntersection {
+        first,
+        second,
+        at_um: (0.5 * (c.x[first] + c.x[second]), 0.5 * (c.y[first] + c.y[second])),
+        arc_fraction: along.min(l - along) / l,
+    })
 }
 
 /// A division: the cut and the two daughters, ready to be scheduled as independent cells.

@@ -6,6 +6,7 @@ use std::borrow::Cow;
 use serde::{Deserialize, Serialize};
 
 use crate::cell::fate::{Ending, Fate};
+use crate::cell::mechanism::{Mechanism, Signs};
 use crate::cell::pipeline::Division;
 use crate::cell::pipeline::{Counters, Sample};
 use crate::physics::observables::dominant;
@@ -73,6 +74,8 @@ pub struct CellRecord {
     /// How a failed life ended (ruptured, stalled, extinct and quarantined cells): its fate is
     /// `fate`, and its text the `fate_detail` column.
     pub ending: Option<Ending>,
+    /// What the life's samples and birth say about it ([`Signs`]).
+    pub signs: Signs,
     /// Repairs and rare paths taken during the life.
     pub counters: Counters,
 }
@@ -81,6 +84,11 @@ impl CellRecord {
     /// The `fate_detail` column: why a failed life ended, empty for the others.
     pub fn fate_detail(&self) -> String {
         self.ending.as_ref().map(ToString::to_string).unwrap_or_default()
+    }
+
+    /// Why a failed life failed; None for the others.
+    pub fn mechanism(&self) -> Option<Mechanism> {
+        self.ending.as_ref().map(|e| Mechanism::of(e, &self.signs))
     }
 
     /// The order of every cell listing: by founder, then generation (parents before daughters),

@@ -46,6 +46,13 @@ pub fn find_neck(c: &Contour, threshold: f64) -> Option<Neck> {
     best
 }
 
+/// The waist of `c`: the narrowest distance between two points more than a quarter of the
+/// length apart along the contour, µm (R√2 for a circle of radius R; the neck width as a neck
+/// closes). Every such pair is closer than half the length.
+pub fn waist(c: &Contour) -> f64 {
+    find_neck(c, 0.5 * c.length()).map_or(f64::NAN, |n| n.width_um)
+}
+
 /// Cuts `c` at the neck into the two closed contours i..=j and j..=i, resampled to `spacing`.
 pub fn cut(c: &Contour, neck: &Neck, spacing: f64) -> [Contour; 2] {
     let n = c.len();

@@ -214,6 +214,7 @@ mod tests {
             end: at(f64::from(c.generation) + if fate == Fate::Divided { 1.0 } else { 0.0 }),
             fate,
             ending: None,
+            signs: Default::default(),
             counters: Default::default(),
         };
         let (mut cell, mut out) = (Identity::founder(0), Vec::new());

@@ -3,7 +3,8 @@
 
 use polars::prelude::{Column, DataFrame, NamedFrom, PolarsResult, Series};
 
-use crate::cell::fate::Fate;
+use crate::cell::fate::{Ending, Fate};
+use crate::cell::mechanism::Mechanism;
 use crate::cell::rows::{CellRecord, DivisionRow, TimeseriesRow};
 
 /// A column of `rows` named `name`, one value per row.
@@ -35,6 +36,7 @@ pub fn timeseries(rows: &[TimeseriesRow]) -> PolarsResult<DataFrame> {
             f("r1_total", |r| r.sample.totals.r1),
             f("r2_total", |r| r.sample.totals.r2),
             f("polarization", |r| r.sample.polarization),
+            f("waist_um", |r| r.sample.waist_um),
             f("pressure_min_pa", |r| r.sample.pressure_min_pa),
             f("pressure_max_pa", |r| r.sample.pressure_max_pa),
         ],
@@ -66,12 +68,21 @@ pub fn divisions(rows: &[&DivisionRow]) -> PolarsResult<DataFrame> {
     )
 }
 
+/// Where a ruptured contour crossed itself, and the arc fraction between the crossing points.
+fn crossing(r: &CellRecord) -> Option<((f64, f64), f64)> {
+    match r.ending {
+        Some(Ending::SelfIntersection { at_um, arc_fraction, .. }) => Some((at_um, arc_fraction)),
+        _ => None,
+    }
+}
+
 /// cells.parquet: one row per cell that ever existed, sorted by founder, generation and id.
 pub fn cells(rows: &[&CellRecord]) -> PolarsResult<DataFrame> {
     let mut rows = rows.to_vec();
     rows.sort_by_key(|r| r.order());
     let f = |name: &str, get: fn(&CellRecord) -> f64| column(&rows, name, get);
     let s = |name: &str, get: fn(&CellRecord) -> &'static str| column(&rows, name, get);
+    let o = |name: &str, get: fn(&CellRecord) -> Option<f64>| column(&rows, name, get);
     DataFrame::new(
         rows.len(),
         vec![
@@ -96,6 +107,13 @@ pub fn cells(rows: &[&CellRecord]) -> PolarsResult<DataFrame> {
             f("g2_birth", |r| r.birth.g2),
             f("g1_end", |r| r.end.g1),
             f("g2_end", |r| r.end.g2),
+            column(&rows, "mechanism", |r| r.mechanism().map(Mechanism::name)),
+            o("polarization_max", |r| r.signs.polarization_max),
+            o("waist_min_um", |r| r.signs.waist_min_um),
+            o("birth_area_fraction", |r| r.signs.birth_area_fraction),
+            o("rupture_x_um", |r| crossing(r).map(|c| c.0 .0)),
+            o("rupture_y_um", |r| crossing(r).map(|c| c.0 .1)),
+            o("rupture_arc_fraction", |r| crossing(r).map(|c| c.1)),
             column(&rows, "lattice_refits", |r| r.counters.lattice_refits),
             column(&rows, "stranded_sites", |r| r.counters.stranded_sites),
         ],

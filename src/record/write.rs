@@ -289,7 +289,7 @@ fn life_content(life: Life, frames: bool, lineage: bool) -> McapContent {
     }
     let kind = if r.fate == Fate::Quarantined { "quarantine" } else { "fate" };
     let detail = serde_json::json!({
-        "fate": r.fate, "why": r.fate_detail(), "lifetime_s": r.end.time_s - r.birth.time_s,
+        "fate": r.fate, "why": r.fate_detail(), "mechanism": r.mechanism(), "lifetime_s": r.end.time_s - r.birth.time_s,
         "lattice_refits": r.counters.lattice_refits, "stranded_sites": r.counters.stranded_sites });
     c.events.push(EventRecord { time_ns: ns(r.end.time_s), kind, cell_id: id, detail });
     if r.fate.is_ended() && r.fate != Fate::Divided {

@@ -19,6 +19,7 @@ mod kills;
 mod langevin;
 mod linear_regime;
 mod mcap_output;
+mod mechanisms;
 mod membrane_convergence;
 mod patterns;
 mod population;

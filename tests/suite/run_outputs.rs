@@ -31,6 +31,7 @@ fn rigid_run_writes_timeseries_manifest_and_picture() {
         ("r1_total", DataType::Float64),
         ("r2_total", DataType::Float64),
         ("polarization", DataType::Float64),
+        ("waist_um", DataType::Float64),
         ("pressure_min_pa", DataType::Float64),
         ("pressure_max_pa", DataType::Float64),
     ];
