@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import polars as pl
 
+from . import family
 from .load import numeric, load
 
 ENDED = ["divided", "ruptured", "stalled", "extinct", "quarantined"]
@@ -80,6 +81,8 @@ class Cell:
     daughters: list[int] = field(default_factory=list)
     smaller_fraction: float | None = None
     segregated: bool | None = None
+    dominance_birth: float = math.nan
+    mechanism: str | None = None
 
     @property
     def simulated(self) -> bool:
@@ -110,6 +113,8 @@ def build(cells: pl.DataFrame, divisions: pl.DataFrame) -> list[list[Cell]]:
         parent = None if r["parent_id"] is None else index[(r[rep], r["parent_id"])][1]
         dom = r["dominant_at_birth"] if r["dominant_at_birth"] in ("g1", "g2") else None
         cell = Cell(r["generation"], parent, r["fate"], r["birth_time_s"], r["end_time_s"], r["area_birth_um2"], r["area_end_um2"], dom)
+        cell.dominance_birth = _dominance(r["g1_birth"], r["g2_birth"])
+        cell.mechanism = r.get("mechanism")
         if parent is not None:
             trees[t][parent].daughters.append(len(trees[t]))
         index[(r[rep], r["cell_id"])] = (t, len(trees[t]))
@@ -122,6 +127,15 @@ def build(cells: pl.DataFrame, divisions: pl.DataFrame) -> list[list[Cell]]:
         a, b = r["dominant_a"], r["dominant_b"]
         trees[t][c].segregated = a in ("g1", "g2") and b in ("g1", "g2") and a != b
     return trees
+
+
+def _dominance(g1, g2) -> float:
+    """max(g1, g2) / (g1 + g2), NaN without either (IEEE division, as in Rust)."""
+    a, b = (math.nan if v is None else v for v in (g1, g2))
+    total = a + b
+    if total == 0:
+        return math.nan
+    return max(a, b) / total if not (math.isnan(a) or math.isnan(b)) else math.nan
 
 
 def _cycle(c: Cell, frm: int) -> bool:
@@ -262,6 +276,7 @@ def counts(trees, frm: int) -> dict:
         if c.generation >= max(frm, 1) and c.simulated and c.parent is not None and c.dominant and t[c.parent].dominant
     ]
     out["morphogen.alternated"] = (sum(alt), len(alt))
+    out |= family.counts(trees, frm)
     for m in ("g1", "g2", "none"):
         of = [c for c in ended if c.dominant == (None if m == "none" else m)]
         out[f"morphogen.reliability.{m}"] = (sum(c.status == "divided" for c in of), len(of))
@@ -317,7 +332,7 @@ def values(trees, frm: int) -> dict:
         rel[m] = (_mean(of), len(of))
     d = None if rel["g1"][0] is None or rel["g2"][0] is None else rel["g1"][0] - rel["g2"][0]
     out["morphogen.reliability.g1_minus_g2"] = (d, rel["g1"][1] + rel["g2"][1])
-    return out
+    return out | family.values(trees, frm)
 
 
 def kaplan_meier(failure: str, lives: list[tuple[float, bool]]) -> dict:

@@ -136,12 +136,13 @@ fn charts(trees: &[Tree], st: &Stats) -> Result<Value, Error> {
     }))
 }
 
-/// Every failed cycle (the first [`FAILURES_LISTED`] by time): id, generation, ending, why, and
-/// when; and how many there are.
+/// Every failed cycle (the first [`FAILURES_LISTED`] by time): id, generation, ending, mechanism,
+/// why, and when; and how many there are.
 fn failures(cells: &DataFrame) -> Result<(Vec<Value>, usize), Error> {
     let (ids, generation) = (trees::ints(cells, "cell_id")?, trees::ints(cells, "generation")?);
     let (fate, why) = (trees::strings(cells, "fate")?, trees::strings(cells, "fate_detail")?);
     let (birth, end) = (trees::floats(cells, "birth_time_s")?, trees::floats(cells, "end_time_s")?);
+    let mechanism = trees::optional_strings(cells, "mechanism")?;
     let failed = [Fate::Ruptured, Fate::Stalled, Fate::Extinct, Fate::Quarantined].map(Fate::name);
     let mut rows: Vec<usize> = (0..cells.height())
         .filter(|&k| fate[k].as_deref().is_some_and(|f| failed.contains(&f)))
@@ -154,7 +155,7 @@ fn failures(cells: &DataFrame) -> Result<(Vec<Value>, usize), Error> {
         .take(FAILURES_LISTED)
         .map(|&k| {
             json!({ "cell_id": ids[k], "generation": generation[k], "fate": fate[k],
-                    "why": why[k], "birth_s": birth[k], "end_s": end[k] })
+                    "mechanism": mechanism[k], "why": why[k], "birth_s": birth[k], "end_s": end[k] })
         })
         .collect();
     Ok((listed, rows.len()))

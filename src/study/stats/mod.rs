@@ -11,6 +11,7 @@
 //! cells of one tree are not independent. Cells alive at the end are censored, never counted as
 //! failures.
 
+pub mod family;
 pub mod interval;
 pub mod measures;
 pub mod moments;
@@ -181,14 +182,14 @@ pub fn of_trees(trees: &[Tree], divisions: usize, options: Options) -> Stats {
     let all: Vec<&Tree> = trees.iter().collect();
     let from = options.from_generation;
     let mut measures = BTreeMap::new();
-    for c in counts(&all, from) {
+    for c in counts(&all, from).into_iter().chain(family::counts(&all, from)) {
         measures.insert(c.key, wilson(c.k, c.n));
     }
     let resampled: Vec<Vec<measures::Value>> = draws(trees.len(), options.resamples, options.seed)
         .par_iter()
-        .map(|draw| values(&draw.iter().map(|&i| &trees[i]).collect::<Vec<_>>(), from))
+        .map(|draw| all_values(&draw.iter().map(|&i| &trees[i]).collect::<Vec<_>>(), from))
         .collect();
-    for (k, v) in values(&all, from).into_iter().enumerate() {
+    for (k, v) in all_values(&all, from).into_iter().enumerate() {
         let boot = resampled.iter().filter_map(|r| r[k].value).collect();
         measures.insert(v.key, percentile(v.value, v.n, boot, trees.len()));
     }
@@ -211,6 +212,13 @@ pub fn of_trees(trees: &[Tree], divisions: usize, options: Options) -> Stats {
         survival: curves(&all, from),
         measures,
     }
+}
+
+/// The figures reported with bootstrap intervals, in a fixed order.
+fn all_values(trees: &[&Tree], from: u32) -> Vec<measures::Value> {
+    let mut v = values(trees, from);
+    v.extend(family::values(trees, from));
+    v
 }
 
 fn kin_pattern(m: &BTreeMap<String, Interval>) -> String {

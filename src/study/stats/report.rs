@@ -6,6 +6,7 @@ use super::interval::Interval;
 use super::measures::ENDED;
 use super::Stats;
 use crate::cell::fate::Fate;
+use crate::cell::mechanism::Mechanism;
 use crate::scenario::table_one::significant;
 
 fn num(x: Option<f64>) -> String {
@@ -25,6 +26,46 @@ fn ci(i: &Interval) -> String {
 impl Stats {
     fn m(&self, key: &str) -> &Interval {
         &self.measures[key]
+    }
+
+    /// Mechanisms of the failed cycles, and failure given the fate of a sister and of an aunt.
+    fn failures(&self, s: &mut String) {
+        let failed = self.m("mechanisms.rupture").n;
+        let _ = writeln!(s, "\nMechanisms of {failed} failed cycles");
+        for m in Mechanism::ALL {
+            let i = self.m(&format!("mechanisms.{}", m.name()));
+            let k = i.estimate.map_or(0.0, |p| p * i.n as f64).round();
+            let _ = writeln!(s, "  {:<20} {:>5}  {}", m.name(), k, ci(i));
+        }
+        let _ = writeln!(
+            s,
+            "\nFailures in families (independence: every probability = P(fail), odds ratios 1)"
+        );
+        let _ = writeln!(s, "  P(fail)                   {}", ci(self.m("family.failure")));
+        for kin in ["sister", "aunt"] {
+            let f = |k: &str| ci(self.m(&format!("family.{k}")));
+            let _ = writeln!(
+                s,
+                "  {kin:<6} {:>5} pairs  P(fail | {kin} failed) {}  P(fail | {kin} divided) {}  odds ratio {}",
+                self.m(&format!("family.{kin}_odds_ratio")).n,
+                f(&format!("failure_given_{kin}_failed")),
+                f(&format!("failure_given_{kin}_divided")),
+                f(&format!("{kin}_odds_ratio")),
+            );
+        }
+        let _ = writeln!(
+            s,
+            "  logistic model of failure, log odds per sd ({} cycles):",
+            self.m("family.logistic.intercept").n
+        );
+        for (k, label) in [
+            ("intercept", "intercept"),
+            ("log_birth_area", "ln birth area"),
+            ("mother_cycle_time", "mother's cycle time"),
+            ("dominance_at_birth", "dominance at birth"),
+        ] {
+            let _ = writeln!(s, "    {label:<22} {}", ci(self.m(&format!("family.logistic.{k}"))));
+        }
     }
 
     /// The report as text.
@@ -79,6 +120,8 @@ impl Stats {
             let k = i.estimate.map_or(0.0, |p| p * i.n as f64).round();
             let _ = writeln!(s, "  {:<12} {:>5}  {}", f.name(), k, ci(i));
         }
+
+        self.failures(&mut s);
 
         let _ = writeln!(
             s,

@@ -6,6 +6,7 @@ use polars::prelude::*;
 
 use super::polars_error;
 use crate::cell::fate::Fate;
+use crate::cell::mechanism::Mechanism;
 use crate::error::Error;
 
 /// Dominant morphogen at birth.
@@ -27,6 +28,10 @@ pub struct Cell {
     pub area_birth: f64,
     pub area_end: f64,
     pub dominant: Option<Morphogen>,
+    /// The larger of g1 and g2 over g1 + g2 at birth.
+    pub dominance_birth: f64,
+    /// Why the cycle failed, for a failed one (tables without the column: None).
+    pub mechanism: Option<Mechanism>,
     /// For a divided cell: the smaller daughter's share of the area at the cut.
     pub smaller_fraction: Option<f64>,
     /// For a divided cell: whether its daughters are each dominated by a morphogen, and by
@@ -66,12 +71,26 @@ pub(crate) fn strings(df: &DataFrame, name: &str) -> Result<Vec<Option<String>>,
     Ok(c.str().map_err(polars_error)?.iter().map(|s| s.map(str::to_owned)).collect())
 }
 
+/// A string column that tables of earlier versions may lack (then all null).
+pub(crate) fn optional_strings(df: &DataFrame, name: &str) -> Result<Vec<Option<String>>, Error> {
+    match df.column(name) {
+        Ok(_) => strings(df, name),
+        Err(_) => Ok(vec![None; df.height()]),
+    }
+}
+
 fn morphogen(name: Option<&str>) -> Option<Morphogen> {
     match name {
         Some("g1") => Some(Morphogen::G1),
         Some("g2") => Some(Morphogen::G2),
         _ => None,
     }
+}
+
+/// max(g1, g2) / (g1 + g2); NaN without either.
+fn dominance(g1: Option<f64>, g2: Option<f64>) -> f64 {
+    let (a, b) = (g1.unwrap_or(f64::NAN), g2.unwrap_or(f64::NAN));
+    a.max(b) / (a + b)
 }
 
 fn bad(reason: String) -> Error {
@@ -94,6 +113,8 @@ pub fn build(cells: &DataFrame, divisions: &DataFrame) -> Result<Vec<Tree>, Erro
     let (birth, end) = (floats(cells, "birth_time_s")?, floats(cells, "end_time_s")?);
     let (area_birth, area_end) = (floats(cells, "area_birth_um2")?, floats(cells, "area_end_um2")?);
     let (fate, dominant) = (strings(cells, "fate")?, strings(cells, "dominant_at_birth")?);
+    let (g1, g2) = (floats(cells, "g1_birth")?, floats(cells, "g2_birth")?);
+    let mechanism = optional_strings(cells, "mechanism")?;
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by_key(|&r| (replicate[r], founders[r], generation[r], ids[r]));
 
@@ -140,6 +161,14 @@ pub fn build(cells: &DataFrame, divisions: &DataFrame) -> Result<Vec<Tree>, Erro
             area_birth: area_birth[r].unwrap_or(f64::NAN),
             area_end: area_end[r].unwrap_or(f64::NAN),
             dominant: morphogen(dominant[r].as_deref()),
+            dominance_birth: dominance(g1[r], g2[r]),
+            mechanism: match mechanism[r].as_deref() {
+                None => None,
+                Some(m) => Some(
+                    Mechanism::parse(m)
+                        .ok_or_else(|| bad(format!("cell {id}: unknown mechanism {m:?}")))?,
+                ),
+            },
             smaller_fraction: None,
             segregated: None,
         });
