@@ -104,6 +104,7 @@ fn record(
         end,
         fate,
         ending,
+        doubling_time_s: cell.state().doubling_time_s,
         signs,
         counters: cell.counters(),
     }

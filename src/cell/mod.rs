@@ -4,6 +4,7 @@
 
 pub mod budget;
 pub mod fate;
+pub mod heredity;
 pub mod life;
 pub mod mechanism;
 pub mod parameters;

@@ -16,7 +16,7 @@ pub struct Moving {
     pub mechanics: Mechanics,
     /// Chemistry steps per membrane step.
     pub steps_per_update: u64,
-    /// Td of eq. 15, s.
+    /// Td of eq. 15 for a founder, s (a daughter's may differ: [`crate::cell::heredity`]).
     pub doubling_time_s: f64,
     /// Relative growth rate of the area over that of the length.
     pub area_growth_factor: f64,
@@ -26,8 +26,10 @@ pub struct Moving {
     pub daughter_length: DaughterLength,
     /// Youngest age at which a cell may divide, s.
     pub min_age_s: f64,
-    /// Age after which a cell that has not divided is stalled, s.
-    pub stall_age_s: f64,
+    /// Age, in the cell's own doubling times, after which a cell that has not divided is stalled.
+    pub stall_doubling_times: f64,
+    /// Log-standard deviation of the doubling time's mutation at each division (0: none).
+    pub doubling_time_mutation_sd: f64,
     /// g1 + g2 amount below which a cell is extinct, M·µm².
     pub extinct_amount: f64,
 }
@@ -98,7 +100,8 @@ impl Physics {
             neck_threshold_um: s.division.neck_threshold_um,
             daughter_length: s.division.daughter_length,
             min_age_s: s.division.min_age_s,
-            stall_age_s: s.division.stall_doubling_times * m.doubling_time_s,
+            stall_doubling_times: s.division.stall_doubling_times,
+            doubling_time_mutation_sd: s.heredity.doubling_time_mutation_sd,
             extinct_amount: s.division.extinct_amount_m_um2,
         });
         Physics {

@@ -31,6 +31,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::cell::budget::Budget;
 use crate::cell::fate::Ending;
+use crate::cell::heredity::daughter_doubling_time;
 pub use crate::cell::parameters::{Moving, Physics};
 use crate::physics::contour::Contour;
 use crate::physics::division::{cut, find_neck, split, waist, DaughterLength, Neck, Share};
@@ -58,8 +59,9 @@ pub struct CellState {
     pub identity: Identity,
     pub birth_time_s: f64,
     /// A daughter's share of the two daughters' area at the cut; None for a founder.
-    #[serde(default)]
     pub birth_area_fraction: Option<f64>,
+    /// The cell's Td of eq. 15, s (infinite for a rigid membrane).
+    pub doubling_time_s: f64,
     pub time_s: f64,
     /// Chemistry steps since the start of the run (time = steps × dt).
     pub steps: u64,
@@ -143,6 +145,7 @@ impl Protocell {
             identity,
             birth_time_s: 0.0,
             birth_area_fraction: None,
+            doubling_time_s: td,
             time_s: 0.0,
             steps: 0,
             lattice,
@@ -377,7 +380,8 @@ impl Protocell {
                 if tot.g1 + tot.g2 < mv.extinct_amount {
                     return Some(Verdict::End(Ending::Extinct { amount_m_um2: tot.g1 + tot.g2 }));
                 }
-                (age > mv.stall_age_s).then_some(Verdict::End(Ending::NoDivision { age_s: age }))
+                let stall_age = mv.stall_doubling_times * self.state.doubling_time_s;
+                (age > stall_age).then_some(Verdict::End(Ending::NoDivision { age_s: age }))
             }
         }
     }
@@ -561,17 +565,18 @@ impl Protocell {
             DaughterLength::Inherited => contour.length() - neck.width_um,
             DaughterLength::Contour => contour.length(),
         };
-        let growth = Growth::new(
-            s.time_s,
-            length,
-            contour.area(),
-            mv.doubling_time_s,
-            mv.area_growth_factor,
+        let td = daughter_doubling_time(
+            s.doubling_time_s,
+            mv.doubling_time_mutation_sd,
+            self.seed,
+            identity.id,
         );
+        let growth = Growth::new(s.time_s, length, contour.area(), td, mv.area_growth_factor);
         let state = CellState {
             identity,
             birth_time_s: s.time_s,
             birth_area_fraction: Some(contour.area() / whole),
+            doubling_time_s: td,
             time_s: s.time_s,
             steps: s.steps,
             lattice: share.lattice,

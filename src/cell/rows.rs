@@ -74,6 +74,8 @@ pub struct CellRecord {
     /// How a failed life ended (ruptured, stalled, extinct and quarantined cells): its fate is
     /// `fate`, and its text the `fate_detail` column.
     pub ending: Option<Ending>,
+    /// The cell's own Td of eq. 15, s ([`crate::cell::heredity`]).
+    pub doubling_time_s: f64,
     /// What the life's samples and birth say about it ([`Signs`]).
     pub signs: Signs,
     /// Repairs and rare paths taken during the life.

@@ -214,6 +214,7 @@ mod tests {
             end: at(f64::from(c.generation) + if fate == Fate::Divided { 1.0 } else { 0.0 }),
             fate,
             ending: None,
+            doubling_time_s: 300.0,
             signs: Default::default(),
             counters: Default::default(),
         };

@@ -107,6 +107,7 @@ pub fn cells(rows: &[&CellRecord]) -> PolarsResult<DataFrame> {
             f("g2_birth", |r| r.birth.g2),
             f("g1_end", |r| r.end.g1),
             f("g2_end", |r| r.end.g2),
+            f("doubling_time_s", |r| r.doubling_time_s),
             column(&rows, "mechanism", |r| r.mechanism().map(Mechanism::name)),
             o("polarization_max", |r| r.signs.polarization_max),
             o("waist_min_um", |r| r.signs.waist_min_um),

@@ -43,6 +43,8 @@ struct RawScenario {
     #[serde(default)]
     noise: RawNoise,
     #[serde(default)]
+    heredity: RawHeredity,
+    #[serde(default)]
     population: RawPopulation,
     #[serde(default)]
     output: RawOutput,
@@ -69,6 +71,7 @@ pub struct Scenario {
     pub initial: PerSpecies<f64>,
     pub division: DivisionParams,
     pub noise: NoiseParams,
+    pub heredity: HeredityParams,
     pub population: PopulationParams,
     pub output: OutputParams,
     pub source: Source,
@@ -108,6 +111,7 @@ impl Scenario {
             initial: Param::resolve(Some(raw.initial), homogeneous, "initial", Rule::NonNegative)?,
             division: DivisionParams::resolve(raw.division)?,
             noise: NoiseParams::resolve(raw.noise)?,
+            heredity: HeredityParams::resolve(raw.heredity)?,
             population: PopulationParams::resolve(raw.population)?,
             output: OutputParams::resolve(raw.output)?,
             chemistry,
@@ -192,6 +196,7 @@ impl Scenario {
         out.push(species("initial", &self.initial, "Interior concentrations at t = 0, before noise; by default the homogeneous steady state of the scenario's chemistry (g0 = 0)."));
         out.extend(self.division.entries());
         out.extend(self.noise.entries());
+        out.extend(self.heredity.entries());
         out.extend(self.population.entries());
         out.extend(self.output.entries());
         out

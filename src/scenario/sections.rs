@@ -214,6 +214,14 @@ choice! {
 }
 
 section! {
+    /// `[heredity]`: what a daughter inherits from its mother beyond her contents.
+    HeredityParams, RawHeredity, "heredity" {
+        /// Each daughter's doubling time is her mother's times e^(s·N(0, 1)), N drawn from (run seed, daughter id); founders have `membrane.doubling_time_s`. 0: every cell has that value.
+        doubling_time_mutation_sd: f64 = 0.0; "-", Within(0.0, 2.0),
+    }
+}
+
+section! {
     /// `[population]`: which daughters are simulated.
     PopulationParams, RawPopulation, "population" {
         /// tree, lineage or capped.

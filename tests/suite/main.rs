@@ -14,6 +14,7 @@ mod disk_full;
 mod dispersion;
 mod docs;
 mod faults;
+mod heredity;
 mod io_faults;
 mod kills;
 mod langevin;

@@ -1,0 +1,36 @@
+//! Heredity: daughters inherit their mother's doubling time with the seeded mutation of
+//! `[heredity]`, recorded per cell, reproducibly, and the stall age follows each cell's own.
+
+use protocell::cell::fate::Fate;
+use protocell::study::run::{run, RunOptions};
+
+fn tree(sd: f64, threads: usize) -> Vec<protocell::cell::rows::CellRecord> {
+    let s = crate::common::scenario(&format!(
+        "[scenario]\nt_end_s = 700.0\n[membrane]\nrigid = false\ndoubling_time_s = 200.0\n\
+         [population]\nfounders = 2\nmax_generations = 2\n[heredity]\ndoubling_time_mutation_sd = {sd}\n"
+    ));
+    let tmp = tempfile::tempdir().unwrap();
+    let options =
+        RunOptions { out_dir: Some(tmp.path().to_owned()), threads, ..Default::default() };
+    run(&s, &options).unwrap().cells().unwrap()
+}
+
+#[test]
+fn daughters_inherit_the_mothers_doubling_time_with_the_seeded_mutation() {
+    let cells = tree(0.2, 2);
+    let td = |id: u64| cells.iter().find(|c| c.cell_id == id).unwrap().doubling_time_s;
+    let founders: Vec<_> = cells.iter().filter(|c| c.parent_id.is_none()).collect();
+    assert!(founders.iter().all(|c| c.doubling_time_s == 200.0));
+    let ratios: Vec<f64> =
+        cells.iter().filter_map(|c| Some((c.doubling_time_s / td(c.parent_id?)).ln())).collect();
+    assert!(ratios.len() >= 8, "{} daughters", ratios.len());
+    assert!(ratios.iter().all(|r| r.abs() > 0.0 && r.abs() < 5.0 * 0.2), "{ratios:?}");
+    let again = tree(0.2, 1);
+    let pairs = |v: &[protocell::cell::rows::CellRecord]| -> Vec<(u64, u64, Fate)> {
+        v.iter().map(|c| (c.cell_id, c.doubling_time_s.to_bits(), c.fate)).collect()
+    };
+    assert_eq!(pairs(&cells), pairs(&again), "the same on one thread as on two");
+    for c in tree(0.0, 2) {
+        assert_eq!(c.doubling_time_s, 200.0, "no mutation: every cell has the scenario's");
+    }
+}
