@@ -3,9 +3,10 @@
 # tables and reports into docs/generated/, figures into docs/images/. Each generated text file
 # starts with the command that made it, the scenario's SHA-256 and the program version.
 #
-#   bash docs/regenerate.sh            # everything (about 35 minutes on 2 cores)
-#   bash docs/regenerate.sh figures    # one part: model, figures, worked_example, convergence,
-#                                      # work_precision, departures, calibration, bench
+#   bash docs/regenerate.sh            # everything (about 1 h 45 min on 2 cores)
+#   bash docs/regenerate.sh figures    # one part: model, figures, worked_example, failures,
+#                                      # reliability_map, convergence, work_precision, departures,
+#                                      # calibration, bench (failures reads worked_example's run)
 #
 # Runs go to runs/book/ (kept, so a part can be redone alone). Needs the release build and the
 # analysis package (docs/analysis.md).
@@ -77,6 +78,24 @@ worked_example() {
   done
 }
 
+failures() {
+  "$PA" failures "$RUNS/worked_example" --binary "$BIN" --out "$RUNS/worked_example/failures" > /dev/null
+  { provenance "protocell-analysis failures runs/book/worked_example" "$RUNS/worked_example"
+    cat "$RUNS/worked_example/failures/failures.md"; } > "$GEN/failures.md"
+  { provenance "protocell-analysis failures: protocell dispersion --json at each k3 and radius"
+    cat "$RUNS/worked_example/failures/polar_window.md"; } > "$GEN/polar_window.md"
+  rm -f "$IMG"/failure_*.png
+  cp "$RUNS/worked_example/failures"/failure_*.png "$IMG/"
+}
+
+reliability_map() {
+  "$BIN" sweep scenarios/reliability_map.toml --out "$RUNS/reliability_map" > /dev/null
+  "$PA" reliability-map "$RUNS/reliability_map" > /dev/null
+  { provenance "protocell sweep scenarios/reliability_map.toml; protocell-analysis reliability-map runs/book/reliability_map" scenarios/reliability_map.toml
+    cat "$RUNS/reliability_map/reliability_map.md"; } > "$GEN/reliability_map.md"
+  cp "$RUNS/reliability_map/reliability_map.png" "$IMG/reliability_map.png"
+}
+
 convergence() {
   "$PA" convergence --binary "$BIN" --out "$RUNS/convergence" > /dev/null
   { provenance "protocell-analysis convergence --out runs/book/convergence"
@@ -120,7 +139,7 @@ bench() {
 }
 
 parts=("$@")
-[ ${#parts[@]} -gt 0 ] || parts=(model figures worked_example convergence work_precision departures calibration bench)
+[ ${#parts[@]} -gt 0 ] || parts=(model figures worked_example failures reliability_map convergence work_precision departures calibration bench)
 for part in "${parts[@]}"; do
   echo "== $part"
   start=$(date +%s)

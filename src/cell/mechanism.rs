@@ -7,8 +7,8 @@ use crate::cell::fate::Ending;
 use crate::cell::pipeline::Sample;
 
 /// Polarization (distance between the g1 and g2 centroids over the radius of a disc of the cell's
-/// area) at or above which a cell counts as polarized. Every divided cell of the lineage
-/// statistics worked example (1959) reached at least 0.65.
+/// area) at or above which a cell counts as polarized: a polar cell about to divide is near 1.5,
+/// a round unpatterned one near 0.
 pub const POLARIZED: f64 = 0.5;
 
 /// A daughter whose share of the two daughters' area is below this, or above one minus it, came
@@ -23,7 +23,7 @@ pub enum Mechanism {
     NeverPolarized,
     /// Polarized, but no neck closed before the stall age (or the lattice limit).
     NeckNeverClosed,
-    /// The contour crossed itself or outgrew its area (where: the `rupture_*` columns).
+    /// The contour crossed itself (where: the `rupture_*` columns) or outgrew its area.
     Rupture,
     /// Stalled or went extinct after a birth share outside [1/3, 2/3]
     /// ([`ASYMMETRIC_SHARE`]): the division, not the daughter's own cycle, set it up to fail.

@@ -684,3 +684,35 @@ pub enum EndOfLife {
     /// A terminal fate other than division, with the numbers that explain it.
     Ended(Ending),
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A dumbbell whose neck's two sides have pressed through each other: the crossing joins
+    /// opposite sides (arc fraction near one half) near the neck.
+    #[test]
+    fn a_crossed_neck_is_a_self_intersection_between_opposite_sides() {
+        let pts = [
+            (-3.0, -2.0),
+            (-1.0, -2.0),
+            (0.0, 0.3),
+            (1.0, -2.0),
+            (3.0, -2.0),
+            (3.0, 2.0),
+            (1.0, 2.0),
+            (0.0, -0.3),
+            (-1.0, 2.0),
+            (-3.0, 2.0),
+        ];
+        match rupture(&Contour::polygon(&pts)) {
+            Some(Ending::SelfIntersection { first, second, at_um, arc_fraction }) => {
+                assert_eq!((first, second), (1, 7));
+                assert!((0.4..=0.5).contains(&arc_fraction), "{arc_fraction}");
+                assert_eq!(at_um, (-0.5, -1.15));
+            }
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(rupture(&Contour::circle(0.0, 0.0, 2.0, 0.25)), None);
+    }
+}

@@ -16,8 +16,9 @@ pub const EXTENSION: &str = "unit";
 /// The layout of the units this program writes and reads, kept in the journal's `FORMAT` file.
 /// A journal without one is format 1. Format 2: pictures as the data they show, contours
 /// without colours. Format 3: each followed daughter with its stand-in. Format 4: a failed life's
-/// ending as a typed value, not as text.
-const FORMAT: u32 = 4;
+/// ending as a typed value, not as text. Format 5: a life's failure signs and doubling time, the
+/// samples' waist, a self-intersection's place.
+const FORMAT: u32 = 5;
 const FORMAT_FILE: &str = "FORMAT";
 
 /// A directory of committed units, each named by a u64 key.

@@ -150,6 +150,15 @@ pub enum DaughterLength {
 mod tests {
     use super::*;
 
+    /// A circle's waist is R√2 (the chord across a quarter of it), to the marker spacing.
+    #[test]
+    fn a_circles_waist_is_r_root_two() {
+        for r in [1.5, 3.0] {
+            let w = waist(&Contour::circle(0.0, 0.0, r, 0.1));
+            assert!((w / (r * 2f64.sqrt()) - 1.0).abs() < 0.01, "r = {r}: waist {w}");
+        }
+    }
+
     /// A dumbbell: two discs of radius 1.5 joined by a waist of half-width `w`.
     fn dumbbell(w: f64) -> Contour {
         let pts: Vec<(f64, f64)> = (0..400)

@@ -1,7 +1,8 @@
 //! Heredity: daughters inherit their mother's doubling time with the seeded mutation of
-//! `[heredity]`, recorded per cell, reproducibly, and the stall age follows each cell's own.
+//! `[heredity]`, recorded per cell, reproducibly.
 
 use protocell::cell::fate::Fate;
+use protocell::cell::heredity::daughter_doubling_time;
 use protocell::study::run::{run, RunOptions};
 
 fn tree(sd: f64, threads: usize) -> Vec<protocell::cell::rows::CellRecord> {
@@ -24,7 +25,12 @@ fn daughters_inherit_the_mothers_doubling_time_with_the_seeded_mutation() {
     let ratios: Vec<f64> =
         cells.iter().filter_map(|c| Some((c.doubling_time_s / td(c.parent_id?)).ln())).collect();
     assert!(ratios.len() >= 8, "{} daughters", ratios.len());
-    assert!(ratios.iter().all(|r| r.abs() > 0.0 && r.abs() < 5.0 * 0.2), "{ratios:?}");
+    for c in cells.iter().filter(|c| c.parent_id.is_some()) {
+        let mother = td(c.parent_id.unwrap());
+        let want = daughter_doubling_time(mother, 0.2, 1, c.cell_id);
+        assert_eq!(c.doubling_time_s, want, "cell {}: the mutation of (seed 1, its id)", c.cell_id);
+        assert_ne!(c.doubling_time_s, mother);
+    }
     let again = tree(0.2, 1);
     let pairs = |v: &[protocell::cell::rows::CellRecord]| -> Vec<(u64, u64, Fate)> {
         v.iter().map(|c| (c.cell_id, c.doubling_time_s.to_bits(), c.fate)).collect()

@@ -17,7 +17,10 @@ from . import (
     convergence,
     departures,
     foxglove_schemas,
+    failures,
+    heredity,
     phase_diagram,
+    reliability_map,
     work_precision,
 )
 from .common import add_bootstrap, add_out
@@ -53,6 +56,9 @@ COMMANDS = {
     "stats": (_stats_arguments, _stats, "the report of `protocell stats --json`, computed in polars"),
     "figures": (_figures_arguments, _figures, "every figure of a run as PNG"),
     "phase-diagram": (phase_diagram.add_arguments, phase_diagram.main, "reliability map of a sweep as PNG"),
+    "reliability-map": (reliability_map.add_arguments, reliability_map.main, "reliability, its boundary and the failure mechanisms over a sweep"),
+    "heredity": (heredity.add_arguments, heredity.main, "selection on an inherited doubling time over a sweep"),
+    "failures": (failures.add_arguments, failures.main, "the failed cycles of a run by mechanism, with a picture of one of each"),
     "convergence": (convergence.add_arguments, convergence.main, "the convergence study of the numerics"),
     "work-precision": (work_precision.add_arguments, work_precision.main, "error against cost of the numerics"),
     "departures": (departures.add_arguments, departures.main, "the departures table: each departure run both ways"),

@@ -9,7 +9,7 @@ import numpy as np
 
 MECHANISMS = ["never_polarized", "neck_never_closed", "rupture", "asymmetric_division",
               "extinction", "non_finite", "negative_value"]
-PREDICTORS = ["log_birth_area", "mother_cycle_time", "dominance_at_birth"]
+PREDICTORS = ["birth_area_log_deviation", "mother_cycle_time", "dominance_at_birth"]
 MIN_OUTCOMES = 10
 
 
@@ -34,7 +34,7 @@ def _aunt(t, i: int):
 
 
 def counts(trees, frm: int) -> dict:
-    failures = [c for t in trees for c in t if _ended(c, frm) and _failed(c)]
+    failures = [c for t in trees for c in t if _ended(c, frm) and _failed(c) and c.mechanism is not None]
     return {f"mechanisms.{m}": (sum(c.mechanism == m for c in failures), len(failures)) for m in MECHANISMS}
 
 
@@ -56,7 +56,7 @@ def _conditional(prefix: str, pairs) -> dict:
     return {
         f"family.failure_given_{prefix}_failed": (ff / (ff + df) if ff + df else None, n),
         f"family.failure_given_{prefix}_divided": (fd / (fd + dd) if fd + dd else None, n),
-        f"family.{prefix}_odds_ratio": (ff * dd / (fd * df) if fd * df else None, n),
+        f"family.{prefix}_odds_ratio": ((ff + 0.5) * (dd + 0.5) / ((fd + 0.5) * (df + 0.5)) if n else None, n),
     }
 
 
@@ -66,9 +66,13 @@ def _design(trees, frm: int):
         for c in t:
             if not _ended(c, frm) or c.parent is None or t[c.parent].tau is None:
                 continue
-            x = [math.log(c.area_birth) if c.area_birth > 0 else math.nan, t[c.parent].tau, c.dominance_birth]
+            area = c.area_birth if c.area_birth is not None else math.nan
+            x = [math.log(area) if area > 0 else math.nan, t[c.parent].tau, c.dominance_birth]
             if all(math.isfinite(v) for v in x):
                 rows.append((x, _failed(c)))
+    if rows:  # the birth area as |ln(S_b / median S_b)|, as in Rust
+        m = float(np.quantile([r[0][0] for r in rows], 0.5))
+        rows = [([abs(x[0] - m), x[1], x[2]], y) for x, y in rows]
     return rows
 
 

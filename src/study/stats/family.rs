@@ -8,7 +8,7 @@
 //! conditional probability equals the failure probability and every odds ratio is 1.
 
 use super::measures::{Count, Value};
-use super::moments::{mean, sd};
+use super::moments::{mean, median, sd};
 use super::trees::{Cell, Tree};
 use crate::cell::fate::Fate;
 use crate::cell::mechanism::Mechanism;
@@ -28,10 +28,14 @@ fn sister(t: &Tree, i: usize) -> Option<usize> {
     t.cells[p].daughters.iter().copied().find(|&d| d != i)
 }
 
-/// Failed cycles by mechanism (Wilson intervals over the failed cycles).
+/// Failed cycles by mechanism (Wilson intervals over the failed cycles that have one: tables
+/// without the column give no estimate).
 pub fn counts(trees: &[&Tree], from: u32) -> Vec<Count> {
-    let failures: Vec<&Cell> =
-        trees.iter().flat_map(|t| &t.cells).filter(|c| ended(c, from) && failed(c)).collect();
+    let failures: Vec<&Cell> = trees
+        .iter()
+        .flat_map(|t| &t.cells)
+        .filter(|c| ended(c, from) && failed(c) && c.mechanism.is_some())
+        .collect();
     Mechanism::ALL
         .into_iter()
         .map(|m| Count {
@@ -64,13 +68,14 @@ fn pairs(
 }
 
 /// P(cell failed | relative failed), P(cell failed | relative divided) and the odds ratio of the
-/// 2×2 table, by key prefix.
+/// 2×2 table with the Haldane-Anscombe correction (0.5 added to each count, so that a table with
+/// an empty count, common in a resample, still has a finite ratio), by key prefix.
 fn conditional(prefix: &str, pairs: &[(bool, bool)]) -> [Value; 3] {
     let count = |a: bool, b: bool| pairs.iter().filter(|&&p| p == (a, b)).count() as f64;
     let (ff, fd, df, dd) =
         (count(true, true), count(true, false), count(false, true), count(false, false));
     let ratio = |k: f64, n: f64| (n > 0.0).then(|| k / n);
-    let odds = (fd * df > 0.0).then(|| ff * dd / (fd * df));
+    let odds = (!pairs.is_empty()).then(|| (ff + 0.5) * (dd + 0.5) / ((fd + 0.5) * (df + 0.5)));
     let n = pairs.len();
     [
         Value {
@@ -87,12 +92,25 @@ fn conditional(prefix: &str, pairs: &[(bool, bool)]) -> [Value; 3] {
     ]
 }
 
-/// The predictors of the logistic model, by key: traits known when the cycle starts.
-const PREDICTORS: [&str; 3] = ["log_birth_area", "mother_cycle_time", "dominance_at_birth"];
+/// The predictors of the logistic model, by key: traits known when the cycle starts. The birth
+/// area enters as |ln(S_b / median S_b)|, its distance from the typical size either way, since
+/// both buds and oversized daughters fail.
+const PREDICTORS: [&str; 3] =
+    ["birth_area_log_deviation", "mother_cycle_time", "dominance_at_birth"];
 
 /// The rows (predictors, failed) of the logistic model: the ended cycles of generation ≥ `from`
 /// that have a mother (she divided, so her cycle time is known), with finite predictors.
 fn design(trees: &[&Tree], from: u32) -> Vec<([f64; 3], bool)> {
+    let mut rows = raw_design(trees, from);
+    let logs: Vec<f64> = rows.iter().map(|r| r.0[0]).collect();
+    if let Some(m) = median(&logs) {
+        rows.iter_mut().for_each(|r| r.0[0] = (r.0[0] - m).abs());
+    }
+    rows
+}
+
+/// [`design`] with ln S_b itself in the first column.
+fn raw_design(trees: &[&Tree], from: u32) -> Vec<([f64; 3], bool)> {
     let mut rows = Vec::new();
     for t in trees {
         for c in t.cells.iter().filter(|c| ended(c, from)) {
@@ -244,7 +262,12 @@ mod tests {
         assert_eq!(get("family.failure").value, Some(0.75));
         assert_eq!(get("family.failure_given_sister_failed").value, Some(2.0 / 3.0));
         assert_eq!(get("family.failure_given_sister_divided").value, Some(1.0));
-        assert_eq!(get("family.sister_odds_ratio").value, Some(0.0), "no pair divided|divided");
+        let corrected = 2.5 * 0.5 / (1.5 * 1.5);
+        assert_eq!(
+            get("family.sister_odds_ratio").value,
+            Some(corrected),
+            "0.5 added to each count"
+        );
         // A1 and A2 have the failed aunt B; A and B have no aunt.
         assert_eq!(get("family.failure_given_aunt_failed").value, Some(1.0));
         assert_eq!(get("family.failure_given_aunt_divided").value, None);

@@ -46,7 +46,7 @@ impl Stats {
             let f = |k: &str| ci(self.m(&format!("family.{k}")));
             let _ = writeln!(
                 s,
-                "  {kin:<6} {:>5} pairs  P(fail | {kin} failed) {}  P(fail | {kin} divided) {}  odds ratio {}",
+                "  {kin:<6} {:>5} ordered pairs  P(fail | {kin} failed) {}  P(fail | {kin} divided) {}  odds ratio {}",
                 self.m(&format!("family.{kin}_odds_ratio")).n,
                 f(&format!("failure_given_{kin}_failed")),
                 f(&format!("failure_given_{kin}_divided")),
@@ -60,7 +60,7 @@ impl Stats {
         );
         for (k, label) in [
             ("intercept", "intercept"),
-            ("log_birth_area", "ln birth area"),
+            ("birth_area_log_deviation", "|ln(S_b / median)|"),
             ("mother_cycle_time", "mother's cycle time"),
             ("dominance_at_birth", "dominance at birth"),
         ] {
