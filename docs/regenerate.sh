@@ -3,10 +3,11 @@
 # tables and reports into docs/generated/, figures into docs/images/. Each generated text file
 # starts with the command that made it, the scenario's SHA-256 and the program version.
 #
-#   bash docs/regenerate.sh            # everything (about 1 h 45 min on 2 cores)
+#   bash docs/regenerate.sh            # everything (about 1 h 20 min on 2 cores)
 #   bash docs/regenerate.sh figures    # one part: model, figures, worked_example, failures,
-#                                      # reliability_map, convergence, work_precision, departures,
-#                                      # calibration, bench (failures reads worked_example's run)
+#                                      # reliability_map, heredity, convergence, work_precision,
+#                                      # departures, calibration, bench (failures reads
+#                                      # worked_example's run)
 #
 # Runs go to runs/book/ (kept, so a part can be redone alone). Needs the release build and the
 # analysis package (docs/analysis.md).
@@ -96,6 +97,14 @@ reliability_map() {
   cp "$RUNS/reliability_map/reliability_map.png" "$IMG/reliability_map.png"
 }
 
+heredity() {
+  "$BIN" sweep scenarios/heredity.toml --out "$RUNS/heredity" > /dev/null
+  "$PA" heredity "$RUNS/heredity" > /dev/null
+  { provenance "protocell sweep scenarios/heredity.toml; protocell-analysis heredity runs/book/heredity" scenarios/heredity.toml
+    cat "$RUNS/heredity/heredity.md"; } > "$GEN/heredity.md"
+  cp "$RUNS/heredity/heredity.png" "$IMG/heredity.png"
+}
+
 convergence() {
   "$PA" convergence --binary "$BIN" --out "$RUNS/convergence" > /dev/null
   { provenance "protocell-analysis convergence --out runs/book/convergence"
@@ -139,7 +148,7 @@ bench() {
 }
 
 parts=("$@")
-[ ${#parts[@]} -gt 0 ] || parts=(model figures worked_example failures reliability_map convergence work_precision departures calibration bench)
+[ ${#parts[@]} -gt 0 ] || parts=(model figures worked_example failures reliability_map heredity convergence work_precision departures calibration bench)
 for part in "${parts[@]}"; do
   echo "== $part"
   start=$(date +%s)
