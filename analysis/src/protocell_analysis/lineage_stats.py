@@ -113,7 +113,7 @@ def build(cells: pl.DataFrame, divisions: pl.DataFrame) -> list[list[Cell]]:
         parent = None if r["parent_id"] is None else index[(r[rep], r["parent_id"])][1]
         dom = r["dominant_at_birth"] if r["dominant_at_birth"] in ("g1", "g2") else None
         cell = Cell(r["generation"], parent, r["fate"], r["birth_time_s"], r["end_time_s"], r["area_birth_um2"], r["area_end_um2"], dom)
-        cell.dominance_birth = _dominance(r["g1_birth"], r["g2_birth"])
+        cell.dominance_birth = _dominance(r.get("g1_birth"), r.get("g2_birth"))
         cell.mechanism = r.get("mechanism")
         if parent is not None:
             trees[t][parent].daughters.append(len(trees[t]))

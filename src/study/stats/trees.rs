@@ -79,6 +79,15 @@ pub(crate) fn optional_strings(df: &DataFrame, name: &str) -> Result<Vec<Option<
     }
 }
 
+/// A number column the lineage figures can do without (then all null: the figures that need it
+/// have no estimate).
+fn optional_floats(df: &DataFrame, name: &str) -> Result<Vec<Option<f64>>, Error> {
+    match df.column(name) {
+        Ok(_) => floats(df, name),
+        Err(_) => Ok(vec![None; df.height()]),
+    }
+}
+
 fn morphogen(name: Option<&str>) -> Option<Morphogen> {
     match name {
         Some("g1") => Some(Morphogen::G1),
@@ -113,7 +122,7 @@ pub fn build(cells: &DataFrame, divisions: &DataFrame) -> Result<Vec<Tree>, Erro
     let (birth, end) = (floats(cells, "birth_time_s")?, floats(cells, "end_time_s")?);
     let (area_birth, area_end) = (floats(cells, "area_birth_um2")?, floats(cells, "area_end_um2")?);
     let (fate, dominant) = (strings(cells, "fate")?, strings(cells, "dominant_at_birth")?);
-    let (g1, g2) = (floats(cells, "g1_birth")?, floats(cells, "g2_birth")?);
+    let (g1, g2) = (optional_floats(cells, "g1_birth")?, optional_floats(cells, "g2_birth")?);
     let mechanism = optional_strings(cells, "mechanism")?;
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by_key(|&r| (replicate[r], founders[r], generation[r], ids[r]));
