@@ -40,3 +40,26 @@ fn daughters_inherit_the_mothers_doubling_time_with_the_seeded_mutation() {
         assert_eq!(c.doubling_time_s, 200.0, "no mutation: every cell has the scenario's");
     }
 }
+
+/// The stall age is `division.stall_doubling_times` times the cell's own doubling time: the same
+/// frozen founder restored with half the doubling time stalls at half the age.
+#[test]
+fn the_stall_age_follows_the_cells_own_doubling_time() {
+    use protocell::cell::fate::Ending;
+    use protocell::cell::pipeline::{EndOfLife, Physics, Protocell};
+    let s = crate::common::scenario(
+        "[membrane]\nrigid = false\ndoubling_time_s = 1e6\n[division]\nstall_doubling_times = 2e-4\n",
+    );
+    let physics = std::sync::Arc::new(Physics::from_scenario(&s));
+    let stall_age = |td: f64| {
+        let mut state = Protocell::founder(&physics, 1, 0).state().clone();
+        state.doubling_time_s = td;
+        match Protocell::restore(&physics, 1, state).advance_to(1000.0) {
+            Some(EndOfLife::Ended(Ending::NoDivision { age_s })) => age_s,
+            other => panic!("{other:?}"),
+        }
+    };
+    let membrane_step = 12.0 * s.lattice.dt_s;
+    assert!((stall_age(1e6) - 200.0).abs() <= membrane_step, "{}", stall_age(1e6));
+    assert!((stall_age(5e5) - 100.0).abs() <= membrane_step, "{}", stall_age(5e5));
+}

@@ -20,7 +20,7 @@ import polars as pl
 from matplotlib.figure import Figure
 
 from .common import add_out
-from .lineage_stats import ENDED, RECORDED_ONLY, SplitMix64, wilson
+from .lineage_stats import ENDED, RECORDED_ONLY, draws, wilson
 from .load import load
 
 SD = "doubling_time_mutation_sd"
@@ -41,11 +41,6 @@ def cells(directory: Path) -> tuple[pl.DataFrame, list[str]]:
     return frame, [*groups, SD]
 
 
-def _draws(trees: int, resamples: int, seed: int):
-    rng = SplitMix64(seed)
-    return [[rng.next() % trees for _ in range(trees)] for _ in range(resamples)]
-
-
 def _interval(values: list[float], trees: int) -> tuple[float | None, float | None]:
     """The percentile interval of the resampled values; none from fewer than two founder trees."""
     v = np.array([x for x in values if x is not None and np.isfinite(x)])
@@ -58,13 +53,13 @@ def by_generation(part: pl.DataFrame, resamples: int, seed: int) -> list[dict]:
     sums = {}
     for (tree, g), sub in part.group_by("tree", "generation"):
         sums[(tree, g)] = (float(sub["log_td"].sum()), sub.height)
-    draws = _draws(len(trees), resamples, seed)
+    resampled = draws(len(trees), resamples, seed)
     rows = []
     for g in sorted(part["generation"].unique().to_list()):
         of = part.filter(pl.col("generation") == g)
         ended = of.filter(pl.col("fate").is_in(ENDED))
         boot = []
-        for d in draws:
+        for d in resampled:
             s = [sums.get((trees[i], g), (0.0, 0)) for i in d]
             n = sum(x[1] for x in s)
             boot.append(sum(x[0] for x in s) / n if n else None)
@@ -86,7 +81,7 @@ def selection(part: pl.DataFrame, resamples: int, seed: int) -> dict:
 
     trees = sorted(ended["tree"].unique().to_list())
     by_tree = {t: ended.filter(pl.col("tree") == t) for t in trees}
-    boot = [s(pl.concat([by_tree[trees[i]] for i in d])) for d in _draws(len(trees), resamples, seed)] if trees else []
+    boot = [s(pl.concat([by_tree[trees[i]] for i in d])) for d in draws(len(trees), resamples, seed)] if trees else []
     lo, hi = _interval(boot, len(trees))
     alive = part.filter(pl.col("fate") == "alive").height
     return {"S": s(ended), "lo": lo, "hi": hi, "ended": ended.height, "alive": alive}

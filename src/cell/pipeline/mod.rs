@@ -21,24 +21,29 @@
 //! 10. `neck`, `division`, `survival`: division at a neck ([`crate::physics::division`]),
 //!     extinction, stall.
 //!
-//! Every rule that ends a life is in one method, `judge`, asked at each point where a stage can end
-//! it. Each stage can be timed ([`Protocell::enable_stage_clock`]).
+//! Every rule that ends a life is in one method, `judge` ([`judge`]), asked at each point where a
+//! stage can end it; a division makes the daughters ([`birth`]). Each stage can be timed
+//! ([`Protocell::enable_stage_clock`]).
+
+mod birth;
+mod judge;
 
 use std::sync::Arc;
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+pub use birth::Division;
+use judge::{Checkpoint, Verdict};
+
 use crate::cell::budget::Budget;
 use crate::cell::fate::Ending;
-use crate::cell::heredity::daughter_doubling_time;
 pub use crate::cell::parameters::{Moving, Physics};
 use crate::physics::contour::Contour;
-use crate::physics::division::{cut, find_neck, split, waist, DaughterLength, Neck, Share};
+use crate::physics::division::waist;
 use crate::physics::fields::Fields;
 use crate::physics::kernel;
 use crate::physics::lattice::{Lattice, Masks};
-use crate::physics::membrane::geometry::{arclengths, self_intersection};
 use crate::physics::membrane::motion::{self, Targets};
 use crate::physics::membrane::pressure;
 use crate::physics::membrane::Growth;
@@ -49,7 +54,7 @@ use crate::physics::remap::{reclassify, refit, transfer};
 use crate::population::identity::Identity;
 
 use crate::cell::stages::{Stage, StageClock};
-use crate::physics::species::{PerSpecies, Species};
+use crate::physics::species::PerSpecies;
 use crate::physics::transport::{Exchange, SoluteFlux};
 
 /// The state of one protocell: everything needed to continue it.
@@ -334,69 +339,6 @@ impl Protocell {
         self.advance(last.saturating_sub(self.state.steps))
     }
 
-    /// The end-of-life rules, all in one place. The step asks at each [`Checkpoint`], in the order
-    /// they come, so that a cell quarantined for its fields never moves, a ruptured contour is
-    /// never remapped, and division is looked for only on a valid, remapped cell.
-    fn judge(&mut self, at: Checkpoint<'_>) -> Option<Verdict> {
-        match at {
-            Checkpoint::Fields => {
-                let (z, i, v) = self.timed(Stage::Health, |c| c.state.fields.first_unphysical())?;
-                let s = &self.state;
-                let (x, y) = s.lattice.centre(i);
-                // The explicit membrane term keeps c ≥ 0 only while dt·E < 1 at a membrane site (E
-                // grows with the outward water flux), so the ending carries the largest dt·E of the
-                // species.
-                let dt = self.physics.dt;
-                let dt_e_max = self.exchange.exchange[z].iter().fold(0.0f64, |m, &e| m.max(e * dt));
-                Some(Verdict::End(Ending::Unphysical {
-                    species: Species::ALL[z],
-                    value_m: v,
-                    at_um: (x, y),
-                    step: s.steps,
-                    time_s: s.time_s,
-                    dt_e: self.exchange.exchange[z][i] * dt,
-                    dt_e_max,
-                }))
-            }
-            Checkpoint::Moved(contour) => {
-                self.timed(Stage::Shape, |_| rupture(contour)).map(Verdict::End)
-            }
-            Checkpoint::Refit(bigger) => (bigger.sites() > self.physics.max_sites).then(|| {
-                Verdict::End(Ending::LatticeLimit {
-                    sites: bigger.sites(),
-                    time_s: self.state.time_s,
-                })
-            }),
-            Checkpoint::Remapped(mv) => {
-                let age = self.state.time_s - self.state.birth_time_s;
-                if age >= mv.min_age_s {
-                    let neck = self
-                        .timed(Stage::Neck, |c| find_neck(&c.state.contour, mv.neck_threshold_um));
-                    if let Some(neck) = neck {
-                        return Some(Verdict::Divide(neck));
-                    }
-                }
-                let tot = self.timed(Stage::Survival, |c| c.totals());
-                if tot.g1 + tot.g2 < mv.extinct_amount {
-                    return Some(Verdict::End(Ending::Extinct { amount_m_um2: tot.g1 + tot.g2 }));
-                }
-                let stall_age = mv.stall_doubling_times * self.state.doubling_time_s;
-                (age > stall_age).then_some(Verdict::End(Ending::NoDivision { age_s: age }))
-            }
-        }
-    }
-
-    /// Carries out a verdict: the daughters of a division, or the fate of a life that ends.
-    fn conclude(&mut self, verdict: Verdict) -> EndOfLife {
-        match verdict {
-            Verdict::End(ending) => EndOfLife::Ended(ending),
-            Verdict::Divide(neck) => {
-                let mv = self.physics.moving.expect("only a moving membrane divides");
-                EndOfLife::Divided(Box::new(self.timed(Stage::Division, |c| c.divide(&neck, &mv))))
-            }
-        }
-    }
-
     /// The membrane step: osmosis, motion, shape, remap and exchange, judged after each stage
     /// that can end the life.
     fn membrane_stages(&mut self, mv: &Moving) -> Option<EndOfLife> {
@@ -510,89 +452,6 @@ impl Protocell {
         Ok(std::mem::replace(&mut s.contour, contour))
     }
 
-    fn divide(&mut self, neck: &Neck, mv: &Moving) -> Division {
-        let s = &self.state;
-        let parts = cut(&s.contour, neck, mv.mechanics.marker_spacing);
-        let shares = split(
-            &s.lattice,
-            &self.masks,
-            &s.fields,
-            &parts,
-            self.physics.margin.max(neck.width_um + s.lattice.dx),
-            &self.physics.bath,
-        );
-        let parent_totals = self.totals();
-        let sums: Vec<[f64; 5]> =
-            shares.iter().map(|sh| sh.fields.totals(&sh.lattice, &sh.masks).to_array()).collect();
-        let error = (0..5)
-            .map(|z| {
-                let p = parent_totals.to_array()[z];
-                ((sums[0][z] + sums[1][z]) - p).abs() / p.abs().max(1e-300)
-            })
-            .fold(0.0, f64::max);
-        let (ca, cb) = (parts[0].centroid(), parts[1].centroid());
-        let [a, b] = shares;
-        let [pa, pb] = parts;
-        let whole = pa.area() + pb.area();
-        let daughters =
-            [self.daughter(0, a, pa, whole, neck, mv), self.daughter(1, b, pb, whole, neck, mv)];
-        Division {
-            parent_id: s.identity.id,
-            parent_generation: s.identity.generation,
-            time_s: s.time_s,
-            neck_width_um: neck.width_um,
-            axis_angle_rad: (cb.1 - ca.1).atan2(cb.0 - ca.0),
-            parent_totals,
-            mass_balance_rel_error: error,
-            daughters,
-        }
-    }
-
-    /// Daughter `side` (0 or 1) of this cell, with its lineage id and its own stream; `whole` is
-    /// the two daughters' area.
-    fn daughter(
-        &self,
-        side: u64,
-        share: Share,
-        contour: Contour,
-        whole: f64,
-        neck: &Neck,
-        mv: &Moving,
-    ) -> Protocell {
-        let s = &self.state;
-        let identity = s.identity.daughter(side);
-        let length = match mv.daughter_length {
-            DaughterLength::Inherited => contour.length() - neck.width_um,
-            DaughterLength::Contour => contour.length(),
-        };
-        let td = daughter_doubling_time(
-            s.doubling_time_s,
-            mv.doubling_time_mutation_sd,
-            self.seed,
-            identity.id,
-        );
-        let growth = Growth::new(s.time_s, length, contour.area(), td, mv.area_growth_factor);
-        let state = CellState {
-            identity,
-            birth_time_s: s.time_s,
-            birth_area_fraction: Some(contour.area() / whole),
-            doubling_time_s: td,
-            time_s: s.time_s,
-            steps: s.steps,
-            lattice: share.lattice,
-            contour,
-            fields: share.fields,
-            growth,
-        };
-        Protocell::from_state(
-            &self.physics,
-            self.seed,
-            state,
-            share.masks,
-            CellRng::new(self.seed, identity.id),
-        )
-    }
-
     /// Measures the cell now.
     pub fn sample(&self) -> Sample {
         let s = &self.state;
@@ -620,99 +479,10 @@ impl Protocell {
     }
 }
 
-/// Why a moved contour is no longer a cell, if it is not: it crossed itself, or its length outgrew
-/// what its area can hold (isoperimetric ratio 4πA/L² below 0.05; a circle has 1).
-fn rupture(c: &Contour) -> Option<Ending> {
-    let (a, l) = (c.area(), c.length());
-    let ratio = 4.0 * std::f64::consts::PI * a / (l * l);
-    if ratio.is_nan() || ratio < 0.05 {
-        return Some(Ending::Overstretched {
-            length_um: l,
-            area_um2: a,
-            isoperimetric_ratio: ratio,
-        });
-    }
-    let (first, second) = self_intersection(c)?;
-    let (s, _) = arclengths(c);
-    let along = s[second] - s[first];
-    Some(Ending::SelfIntersection {
-        first,
-        second,
-        at_um: (0.5 * (c.x[first] + c.x[second]), 0.5 * (c.y[first] + c.y[second])),
-        arc_fraction: along.min(l - along) / l,
-    })
-}
-
-/// A division: the cut and the two daughters, ready to be scheduled as independent cells.
-#[derive(Debug, Clone)]
-pub struct Division {
-    pub parent_id: u64,
-    pub parent_generation: u32,
-    pub time_s: f64,
-    pub neck_width_um: f64,
-    /// Angle of the line from daughter a's centroid to daughter b's, rad.
-    pub axis_angle_rad: f64,
-    /// Parent amounts just before the cut, M·µm².
-    pub parent_totals: PerSpecies<f64>,
-    /// Largest relative difference over species between the parent's amount and the daughters' sum.
-    pub mass_balance_rel_error: f64,
-    pub daughters: [Protocell; 2],
-}
-
-/// The points of a step at which a life can end, in the order they come.
-enum Checkpoint<'a> {
-    /// Before the membrane moves: the fields must be physical.
-    Fields,
-    /// The moved contour, before it is kept.
-    Moved(&'a Contour),
-    /// The larger lattice the moved contour needs.
-    Refit(&'a Lattice),
-    /// After the remap: division at a neck, extinction, stall by age.
-    Remapped(&'a Moving),
-}
-
-/// What the judge decided.
-enum Verdict {
-    Divide(Neck),
-    End(Ending),
-}
-
 /// How a life ended, reported by the step that ended it.
 #[derive(Debug, Clone)]
 pub enum EndOfLife {
     Divided(Box<Division>),
     /// A terminal fate other than division, with the numbers that explain it.
     Ended(Ending),
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A dumbbell whose neck's two sides have pressed through each other: the crossing joins
-    /// opposite sides (arc fraction near one half) near the neck.
-    #[test]
-    fn a_crossed_neck_is_a_self_intersection_between_opposite_sides() {
-        let pts = [
-            (-3.0, -2.0),
-            (-1.0, -2.0),
-            (0.0, 0.3),
-            (1.0, -2.0),
-            (3.0, -2.0),
-            (3.0, 2.0),
-            (1.0, 2.0),
-            (0.0, -0.3),
-            (-1.0, 2.0),
-            (-3.0, 2.0),
-        ];
-        match rupture(&Contour::polygon(&pts)) {
-            Some(Ending::SelfIntersection { first, second, at_um, arc_fraction }) => {
-                assert_eq!((first, second), (1, 7));
-                assert!((0.4..=0.5).contains(&arc_fraction), "{arc_fraction}");
-                assert_eq!(at_um, (-0.5, -1.15));
-            }
-            other => panic!("{other:?}"),
-        }
-        assert_eq!(rupture(&Contour::circle(0.0, 0.0, 2.0, 0.25)), None);
-    }
 }
