@@ -91,6 +91,8 @@ pub struct Masks {
     pub membrane: Vec<f64>,
     /// Number of interior sites.
     pub interior: usize,
+    /// The interior as maximal runs of consecutive interior sites, in site order.
+    pub runs: Vec<std::ops::Range<usize>>,
     /// The sites of the rows from the first with an interior site to the last (empty without
     /// interior sites): every site outside it is exterior, with all weights zero.
     pub span: std::ops::Range<usize>,
@@ -152,12 +154,28 @@ fn classify_sites(lattice: &Lattice, contour: &Contour) -> Masks {
         }
         *m = sum;
     }
-    let interior = inside.iter().filter(|&&v| v > 0.0).count();
-    let span = match (inside.iter().position(|&v| v > 0.0), inside.iter().rposition(|&v| v > 0.0)) {
-        (Some(first), Some(last)) => first - first % nx..last - last % nx + nx,
+    let runs = interior_runs(&inside);
+    let interior = runs.iter().map(|r| r.len()).sum();
+    let span = match (runs.first(), runs.last()) {
+        (Some(first), Some(last)) => {
+            let (first, last) = (first.start, last.end - 1);
+            first - first % nx..last - last % nx + nx
+        }
         _ => 0..0,
     };
-    Masks { inside, east, north, membrane, interior, span }
+    Masks { inside, east, north, membrane, interior, span, runs }
+}
+
+/// The maximal runs of sites with `inside` > 0, in site order.
+fn interior_runs(inside: &[f64]) -> Vec<std::ops::Range<usize>> {
+    let mut runs = Vec::new();
+    let mut i = 0;
+    while let Some(start) = inside[i..].iter().position(|&m| m > 0.0).map(|p| i + p) {
+        let len = inside[start..].iter().position(|&m| m <= 0.0).unwrap_or(inside.len() - start);
+        i = start + len;
+        runs.push(start..i);
+    }
+    runs
 }
 
 /// Interior mask by scanlines: for each row, the crossings of the contour with the row's centre
@@ -235,6 +253,15 @@ mod tests {
                 assert_eq!(inside[idx] > 0.0, expected, "site ({i}, {j}) at ({x}, {y})");
             }
             assert!(inside.iter().any(|&v| v > 0.0));
+            // The runs are the interior, in order, maximal, and their lengths add up to it.
+            let masks = Masks::classify(&lattice, contour);
+            let sites: Vec<usize> = masks.runs.iter().flat_map(|r| r.clone()).collect();
+            let interior: Vec<usize> = (0..lattice.sites()).filter(|&i| inside[i] > 0.0).collect();
+            assert_eq!((sites, masks.interior), (interior.clone(), interior.len()));
+            for r in &masks.runs {
+                assert!(r.start == 0 || inside[r.start - 1] == 0.0, "run {r:?} is not maximal");
+                assert!(inside.get(r.end).is_none_or(|&v| v == 0.0), "run {r:?} is not maximal");
+            }
         }
     }
 

@@ -19,3 +19,5 @@ pub mod remap;
 pub(crate) mod simd;
 pub mod species;
 pub mod transport;
+pub mod xoshiro4;
+pub mod ziggurat;

@@ -28,7 +28,7 @@ fn the_kicks_have_the_covariance_of_the_chemical_langevin_equation() {
     let (mut sum, mut cov, mut n) = ([0.0; 5], [[0.0; 5]; 5], 0.0);
     for _ in 0..200 {
         let mut f = cell.fields().clone();
-        langevin_step(cell.lattice(), &mut f, cell.masks(), &k, dt, w, &mut rng);
+        langevin_step(cell.lattice(), &mut f, cell.masks(), &k, dt * w, &mut rng, None);
         for i in (0..cell.lattice().sites()).filter(|&i| cell.masks().inside[i] > 0.0) {
             let d: [f64; 5] = std::array::from_fn(|z| f.c[z][i] - c[z]);
             for a in 0..5 {

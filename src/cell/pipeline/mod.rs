@@ -320,9 +320,10 @@ impl Protocell {
         self.timed(Stage::Noise, |c| {
             let (s, p) = (&mut c.state, &c.physics);
             let k = &p.coefficients.kinetics;
-            let added =
-                langevin_step(&s.lattice, &mut s.fields, &c.masks, k, p.dt, p.langevin, &mut c.rng);
-            if let Some(b) = c.budget.as_mut() {
+            let mut added = c.budget.as_ref().map(|_| [0.0; 5]);
+            let dt_w = p.dt * p.langevin;
+            langevin_step(&s.lattice, &mut s.fields, &c.masks, k, dt_w, &mut c.rng, added.as_mut());
+            if let (Some(b), Some(added)) = (c.budget.as_mut(), added) {
                 b.record_noise(added);
             }
         })
