@@ -182,8 +182,24 @@ impl SweepDir {
         Ok(SweepDir(root.to_owned()))
     }
 
-    /// Creates (or keeps) the directory and writes its listing.
+    /// Creates (or keeps) the directory and writes its listing. A directory that already holds a
+    /// sweep with other axes, seed, replicates or replicate rule is refused: its complete tasks
+    /// would be mixed with the new sweep's.
     pub fn create(root: &Path, listing: &SweepListing) -> Result<SweepDir, Error> {
+        if Self::is_sweep(root) {
+            let old = SweepDir(root.to_owned()).listing()?.sweep;
+            let (new, keep) = (&listing.sweep, &old);
+            let same = new.axes == keep.axes
+                && (new.max_replicates, new.min_ended_cycles)
+                    == (keep.max_replicates, keep.min_ended_cycles)
+                && (&new.name, new.replicates, new.seed)
+                    == (&keep.name, keep.replicates, keep.seed);
+            if !same {
+                let reason = "holds a sweep with other axes, seed, replicates or replicate rule: \
+                              run into another --out, or remove the directory first";
+                return Err(Error::Path { path: root.to_owned(), reason: reason.into() });
+            }
+        }
         std::fs::create_dir_all(root)
             .map_err(|e| Error::Path { path: root.to_owned(), reason: e.to_string() })?;
         let text = serde_json::to_string_pretty(listing).expect("a listing is plain data");
@@ -220,11 +236,17 @@ pub struct SweepListing {
     pub tasks: Vec<TaskListing>,
 }
 
-/// The sweep file's name, seed, replicates and axes.
+/// The sweep file's name, seed, replicates (and the rule that adds more) and axes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepHeader {
     pub axes: Vec<AxisListing>,
     pub file: String,
+    /// With `min_ended_cycles`, the replicates listed per point (the most a point may take).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_replicates: Option<u32>,
+    /// Replicates beyond `replicates` run while their point has fewer ended cycles than this.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_ended_cycles: Option<u64>,
     pub name: String,
     pub replicates: u32,
     pub seed: u64,
@@ -266,6 +288,8 @@ mod tests {
                 file: "s.toml".into(),
                 name: "s".into(),
                 replicates: 1,
+                min_ended_cycles: Some(300),
+                max_replicates: Some(40),
                 seed: u64::MAX,
             },
             tasks: vec![TaskListing {

@@ -4,9 +4,15 @@
 //! or one of N processes). Outputs are hive-partitioned:
 //! `OUT/<axis>=<value>/.../replicate=<r>/cells.parquet`, each task's directory written as a run
 //! (atomic files, journal); a task whose run is complete is skipped, an interrupted one resumed.
+//!
+//! With `min_ended_cycles`, a point's replicates beyond `replicates` run one at a time, in order,
+//! only while the point's complete replicates hold fewer ended cycles (founders included) than
+//! that, up to `max_replicates`. The decision depends only on the runs' results, so it is the same
+//! for any thread count and on resume; a share (`--task I --tasks N`) is then whole points.
 
 use std::path::{Path, PathBuf};
 
+use crate::cell::fate::Fate;
 use crate::error::{Error, Invalid, ScenarioError};
 use crate::output::layout::{
     AxisListing, RunDir, SweepDir, SweepHeader, SweepListing, TaskListing,
@@ -16,6 +22,7 @@ use crate::population::share::Share;
 use crate::population::splitmix::mix;
 use crate::scenario::{Scenario, DEFAULT_FILE, DEFAULT_TOML};
 use crate::study::run::{resume, run, RunOptions};
+use crate::study::stats::{polars_error, read};
 
 /// One axis: a scenario key (`table.key`) and its values, in the order given. Axes are taken in the
 /// order of their keys (sorted).
@@ -35,6 +42,11 @@ pub struct Sweep {
     pub file: String,
     pub seed: u64,
     pub replicates: u32,
+    /// Replicates are added to a point until its ended cycles reach this (see the module's text).
+    pub min_ended_cycles: Option<u64>,
+    /// Replicates listed per point: `replicates`, or with `min_ended_cycles` the most a point may
+    /// take.
+    pub max_replicates: u32,
     pub axes: Vec<Axis>,
     base: toml::Table,
     base_file: String,
@@ -50,7 +62,8 @@ pub struct Task {
     pub seed: u64,
     /// Relative output directory.
     pub dir: PathBuf,
-    pub scenario: Scenario,
+    /// The point's scenario, shared by its replicates.
+    pub scenario: std::sync::Arc<Scenario>,
 }
 
 fn invalid(file: &str, key: &str, value: impl ToString, reason: &str) -> ScenarioError {
@@ -115,7 +128,9 @@ impl Sweep {
         }
         let get = |k: &str| sweep.get(k);
         for k in sweep.keys() {
-            if !["name", "seed", "replicates", "base", "set"].contains(&k.as_str()) {
+            const KEYS: [&str; 7] =
+                ["name", "seed", "replicates", "min_ended_cycles", "max_replicates", "base", "set"];
+            if !KEYS.contains(&k.as_str()) {
                 return Err(invalid(&file, &format!("sweep.{k}"), "", "unknown key"));
             }
         }
@@ -143,6 +158,37 @@ impl Sweep {
             Some(v) => v.as_integer().filter(|&r| (1..=10_000).contains(&r)).ok_or_else(|| {
                 invalid(&file, "sweep.replicates", v, "must be an integer in [1, 10000]")
             })? as u32,
+        };
+        let min_ended_cycles = match get("min_ended_cycles") {
+            None => None,
+            Some(v) => Some(
+                v.as_integer().filter(|&n| (1..=1_000_000_000).contains(&n)).ok_or_else(|| {
+                    invalid(&file, "sweep.min_ended_cycles", v, "must be an integer in [1, 1e9]")
+                })? as u64,
+            ),
+        };
+        let max_replicates = match (get("max_replicates"), min_ended_cycles) {
+            (None, None) => replicates,
+            (None, Some(_)) => DEFAULT_MAX_REPLICATES.max(replicates),
+            (Some(v), None) => {
+                return Err(invalid(
+                    &file,
+                    "sweep.max_replicates",
+                    v,
+                    "applies only with sweep.min_ended_cycles",
+                ))
+            }
+            (Some(v), Some(_)) => v
+                .as_integer()
+                .filter(|&r| (i64::from(replicates)..=10_000).contains(&r))
+                .ok_or_else(|| {
+                    invalid(
+                        &file,
+                        "sweep.max_replicates",
+                        v,
+                        &format!("must be an integer in [sweep.replicates = {replicates}, 10000]"),
+                    )
+                })? as u32,
         };
         let (base_text, base_file) = match get("base") {
             None => (DEFAULT_TOML.to_owned(), DEFAULT_FILE.to_owned()),
@@ -191,7 +237,17 @@ impl Sweep {
                 ));
             }
         }
-        let s = Sweep { name, file, seed, replicates, axes, base, base_file };
+        let s = Sweep {
+            name,
+            file,
+            seed,
+            replicates,
+            min_ended_cycles,
+            max_replicates,
+            axes,
+            base,
+            base_file,
+        };
         s.tasks()?;
         Ok(s)
     }
@@ -201,8 +257,8 @@ impl Sweep {
         self.axes.iter().map(|a| a.values.len()).product()
     }
 
-    /// Every task, validated, in index order: point-major, replicates inner; the last axis varies
-    /// fastest.
+    /// Every task, validated, in index order: point-major, `max_replicates` replicates inner; the
+    /// last axis varies fastest.
     pub fn tasks(&self) -> Result<Vec<Task>, ScenarioError> {
         let mut out = Vec::new();
         for p in 0..self.points() {
@@ -224,8 +280,8 @@ impl Sweep {
             let where_ = format!("{} at {}", self.file, tag.join(", "));
             let text = toml::to_string(&table)
                 .map_err(|e| invalid(&self.file, "axes", "", &e.to_string()))?;
-            let scenario = Scenario::from_toml(&text, &where_)?;
-            for r in 0..self.replicates {
+            let scenario = std::sync::Arc::new(Scenario::from_toml(&text, &where_)?);
+            for r in 0..self.max_replicates {
                 let seed = mix(mix(self.seed ^ mix(p as u64)) ^ u64::from(r));
                 let mut dir: PathBuf = tag.iter().collect();
                 dir.push(format!("replicate={r}"));
@@ -251,14 +307,31 @@ pub fn is_sweep_file(path: &Path) -> bool {
         .is_some_and(|t| t.contains_key("sweep"))
 }
 
+/// Replicates a point may take with `min_ended_cycles` and no `max_replicates`.
+pub const DEFAULT_MAX_REPLICATES: u32 = 100;
+
 /// What one `protocell sweep` invocation did.
 #[derive(Debug, Clone, Default)]
 pub struct SweepSummary {
     pub ran: usize,
     pub resumed: usize,
     pub skipped: usize,
+    /// Listed tasks of this share that were not needed: their point already had
+    /// `min_ended_cycles`.
+    pub not_needed: usize,
     pub mine: usize,
     pub total: usize,
+    /// With `min_ended_cycles`, the points of this share that reached `max_replicates` short of
+    /// it, with their ended cycles.
+    pub short: Vec<(Vec<(String, String)>, u64)>,
+}
+
+/// The ended cycles (divided, ruptured, stalled, extinct or quarantined; founders included) of
+/// the complete run in `dir`.
+fn ended_cycles(dir: &Path) -> Result<u64, Error> {
+    let cells = read(dir, RunDir::CELLS)?;
+    let fates = cells.column("fate").and_then(|c| c.str().cloned()).map_err(polars_error)?;
+    Ok(fates.iter().flatten().filter_map(Fate::parse).filter(|f| f.is_ended()).count() as u64)
 }
 
 fn status(dir: &Path) -> Option<RunStatus> {
@@ -287,6 +360,8 @@ pub fn run_share(
             file: sweep.file.clone(),
             name: sweep.name.clone(),
             replicates: sweep.replicates,
+            min_ended_cycles: sweep.min_ended_cycles,
+            max_replicates: sweep.min_ended_cycles.map(|_| sweep.max_replicates),
             seed: sweep.seed,
         },
         tasks: all
@@ -302,28 +377,50 @@ pub fn run_share(
     };
     let sweep_dir = SweepDir::create(out, &listing)?;
     let mut summary = SweepSummary { total: all.len(), ..Default::default() };
-    for (t, entry) in
-        all.into_iter().zip(&listing.tasks).filter(|(t, _)| share.takes_index(t.index))
-    {
-        summary.mine += 1;
-        let dir = sweep_dir.task(entry).root().to_owned();
-        let opts = RunOptions {
-            out_dir: Some(dir.clone()),
-            seed: Some(t.seed),
-            threads,
-            ..Default::default()
-        };
-        match status(&dir) {
-            Some(RunStatus::Complete) => summary.skipped += 1,
-            Some(_) if RunDir::new(&dir).journal().is_dir() => {
-                resume(&dir, &opts)?;
-                summary.resumed += 1;
+    let rule = sweep.min_ended_cycles;
+    let tasks: Vec<(Task, &TaskListing)> = all.into_iter().zip(&listing.tasks).collect();
+    for (p, point) in tasks.chunks(sweep.max_replicates as usize).enumerate() {
+        let mut ended = 0;
+        for (t, entry) in point {
+            if !share.takes_index(if rule.is_some() { p } else { t.index }) {
+                continue;
             }
-            _ => {
-                run(&t.scenario, &RunOptions { force: true, ..opts })?;
-                summary.ran += 1;
+            summary.mine += 1;
+            if rule.is_some_and(|n| t.replicate >= sweep.replicates && ended >= n) {
+                summary.not_needed += 1;
+                continue;
             }
+            let dir = sweep_dir.task(entry).root().to_owned();
+            run_task(t, &dir, threads, &mut summary)?;
+            if rule.is_some() {
+                ended += ended_cycles(&dir)?;
+            }
+        }
+        if rule.is_some_and(|n| ended < n) && share.takes_index(p) {
+            summary.short.push((point[0].0.point.clone(), ended));
         }
     }
     Ok(summary)
+}
+
+/// Runs, resumes or skips one task into `dir`, as its state there asks.
+fn run_task(t: &Task, dir: &Path, threads: usize, summary: &mut SweepSummary) -> Result<(), Error> {
+    let opts = RunOptions {
+        out_dir: Some(dir.to_owned()),
+        seed: Some(t.seed),
+        threads,
+        ..Default::default()
+    };
+    match status(dir) {
+        Some(RunStatus::Complete) => summary.skipped += 1,
+        Some(_) if RunDir::new(dir).journal().is_dir() => {
+            resume(dir, &opts)?;
+            summary.resumed += 1;
+        }
+        _ => {
+            run(&t.scenario, &RunOptions { force: true, ..opts })?;
+            summary.ran += 1;
+        }
+    }
+    Ok(())
 }

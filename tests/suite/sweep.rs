@@ -104,6 +104,15 @@ fn replicates_have_their_own_seeds_and_a_bad_axis_is_named() {
     seeds.sort();
     seeds.dedup();
     assert_eq!(seeds.len(), 8, "every task its own seed");
+    for (rule, why) in [("", "applies only"), ("min_ended_cycles = 10\n", "[sweep.replicates = 2")]
+    {
+        let bad = tmp.path().join("rule.toml");
+        let text = SWEEP.replace("[sweep.set]", &format!("{rule}max_replicates = 1\n[sweep.set]"));
+        std::fs::write(&bad, text).unwrap();
+        let err = protocell::study::sweep::Sweep::from_file(&bad).unwrap_err().to_string();
+        assert!(err.contains("rule.toml") && err.contains("sweep.max_replicates"), "{err}");
+        assert!(err.contains(why), "{err}");
+    }
     let bad = tmp.path().join("bad.toml");
     std::fs::write(&bad, SWEEP.replace("[250.0, 400.0]", "[250.0, -1.0]")).unwrap();
     let out = sweep(&[bad.to_str().unwrap()]);
@@ -113,4 +122,80 @@ fn replicates_have_their_own_seeds_and_a_bad_axis_is_named() {
         err.contains("bad.toml") && err.contains("membrane.doubling_time_s") && err.contains("-1"),
         "{err}"
     );
+}
+
+/// A sweep with `min_ended_cycles` adds replicates to a point, in order, until its ended cycles
+/// reach the rule or the point has `max_replicates`, and no more: founders followed for one cycle
+/// give `founders` ended cycles per replicate, so 4 founders need 2 replicates for 6 cycles and 1
+/// founder stops short at 5. Split into two shares on two threads it writes the same tasks, and a
+/// rerun runs nothing.
+#[test]
+fn replicates_are_added_until_a_point_has_its_ended_cycles() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("adaptive.toml");
+    let text = "[sweep]\nname = \"adaptive\"\nseed = 3\nreplicates = 1\nmin_ended_cycles = 6\n\
+        max_replicates = 5\n[sweep.set]\n\"scenario.t_end_s\" = 400.0\n\"population.mode\" = \"tree\"\n\
+        \"population.max_generations\" = 0\n[axes]\n\"population.founders\" = [1, 4]\n";
+    std::fs::write(&file, text).unwrap();
+    let f = file.to_str().unwrap();
+    let (one, two) = (tmp.path().join("one"), tmp.path().join("two"));
+    let out = sweep(&[f, "--out", one.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("7 run") && stdout.contains("3 not needed"), "{stdout}");
+    assert!(stdout.contains("founders=1: 5 ended cycles in 5 replicates, short of 6"), "{stdout}");
+    let ran = |dir: &Path, founders: u32| -> Vec<u32> {
+        (0..5)
+            .filter(|r| {
+                dir.join(format!("founders={founders}/replicate={r}/cells.parquet")).is_file()
+            })
+            .collect()
+    };
+    assert_eq!((ran(&one, 1), ran(&one, 4)), (vec![0, 1, 2, 3, 4], vec![0, 1]));
+    let ended = |dir: &Path, founders: u32| -> usize {
+        ran(dir, founders)
+            .iter()
+            .map(|r| {
+                let cells =
+                    parquet(&dir.join(format!("founders={founders}/replicate={r}/cells.parquet")));
+                let fate = cells.column("fate").unwrap().str().unwrap().clone();
+                fate.iter()
+                    .flatten()
+                    .filter(|f| !["alive", "unfollowed", "sampled_out"].contains(f))
+                    .count()
+            })
+            .sum()
+    };
+    assert_eq!((ended(&one, 1), ended(&one, 4)), (5, 8));
+    for i in ["0", "1"] {
+        let out = Command::new(BIN)
+            .args([
+                "sweep",
+                f,
+                "--out",
+                two.to_str().unwrap(),
+                "--task",
+                i,
+                "--tasks",
+                "2",
+                "--threads",
+                "2",
+            ])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+    for (founders, r) in [(1, 4), (4, 1)] {
+        let task = format!("founders={founders}/replicate={r}/cells.parquet");
+        assert!(parquet(&one.join(&task)).equals_missing(&parquet(&two.join(&task))), "{task}");
+    }
+    assert_eq!((ran(&two, 1), ran(&two, 4)), (vec![0, 1, 2, 3, 4], vec![0, 1]));
+    let again =
+        String::from_utf8_lossy(&sweep(&[f, "--out", one.to_str().unwrap()]).stdout).into_owned();
+    assert!(again.contains("0 run") && again.contains("7 already complete"), "{again}");
+    // Another rule into the same directory would mix its replicates with these: refused.
+    std::fs::write(&file, text.replace("min_ended_cycles = 6", "min_ended_cycles = 3")).unwrap();
+    let out = sweep(&[f, "--out", one.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("holds a sweep with other"), "{err}");
 }

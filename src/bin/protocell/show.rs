@@ -17,12 +17,21 @@ pub fn check(checked: &Checked) {
     match checked {
         Checked::Scenario(s) => scenario_check(s),
         Checked::Sweep(sw) => {
-            println!(
-                "sweep {}: {} points × {} replicates, every point valid",
-                sw.name,
-                sw.points(),
-                sw.replicates
-            );
+            match sw.min_ended_cycles {
+                None => println!(
+                    "sweep {}: {} points × {} replicates, every point valid",
+                    sw.name,
+                    sw.points(),
+                    sw.replicates
+                ),
+                Some(n) => println!(
+                    "sweep {}: {} points × {} to {} replicates (more while a point has fewer than {n} ended cycles), every point valid",
+                    sw.name,
+                    sw.points(),
+                    sw.replicates,
+                    sw.max_replicates
+                ),
+            }
             for a in &sw.axes {
                 println!("  {} = [{}]", a.key, a.values.join(", "));
             }
@@ -33,10 +42,22 @@ pub fn check(checked: &Checked) {
 /// `protocell sweep`.
 pub fn sweep(r: &SweepReport) {
     let (sw, s) = (&r.sweep, &r.summary);
-    println!(
-        "{}: {} points × {} replicates = {} tasks; this share {}: {} run, {} resumed, {} already complete; output in {}",
-        sw.name, sw.points(), sw.replicates, s.total, s.mine, s.ran, s.resumed, s.skipped, r.out.display()
-    );
+    match sw.min_ended_cycles {
+        None => println!(
+            "{}: {} points × {} replicates = {} tasks; this share {}: {} run, {} resumed, {} already complete; output in {}",
+            sw.name, sw.points(), sw.replicates, s.total, s.mine, s.ran, s.resumed, s.skipped, r.out.display()
+        ),
+        Some(n) => {
+            println!(
+                "{}: {} points × {} to {} replicates, until {n} ended cycles per point; this share: {} run, {} resumed, {} already complete, {} not needed; output in {}",
+                sw.name, sw.points(), sw.replicates, sw.max_replicates, s.ran, s.resumed, s.skipped, s.not_needed, r.out.display()
+            );
+            for (point, ended) in &s.short {
+                let at: Vec<String> = point.iter().map(|(k, v)| format!("{k}={v}")).collect();
+                println!("  {}: {ended} ended cycles in {} replicates, short of {n}", at.join(", "), sw.max_replicates);
+            }
+        }
+    }
 }
 
 /// `protocell stats`.
