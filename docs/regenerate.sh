@@ -87,10 +87,17 @@ failures() {
     cat "$RUNS/worked_example/failures/polar_window.md"; } > "$GEN/polar_window.md"
   rm -f "$IMG"/failure_*.png
   cp "$RUNS/worked_example/failures"/failure_*.png "$IMG/"
+  # The mechanisms the worked example does not show, on founders built to fail that way.
+  for name in fail_symmetric fail_no_morphogens; do
+    fresh_run "$name" "scenarios/$name.toml"
+    "$PA" failures "$RUNS/$name" --binary "$BIN" --from-generation 0 --k3 0.5 --out "$RUNS/$name/failures" > /dev/null
+    cp "$RUNS/$name/failures"/failure_*.png "$IMG/"
+  done
 }
 
 reliability_map() {
-  "$BIN" sweep scenarios/reliability_map.toml --out "$RUNS/reliability_map" > /dev/null
+  rm -rf "$RUNS/reliability_map"
+  "$BIN" sweep scenarios/reliability_map.toml --out "$RUNS/reliability_map" > "$RUNS/reliability_map.out"
   "$PA" reliability-map "$RUNS/reliability_map" > /dev/null
   { provenance "protocell sweep scenarios/reliability_map.toml; protocell-analysis reliability-map runs/book/reliability_map" scenarios/reliability_map.toml
     cat "$RUNS/reliability_map/reliability_map.md"; } > "$GEN/reliability_map.md"
@@ -98,6 +105,7 @@ reliability_map() {
 }
 
 heredity() {
+  rm -rf "$RUNS/heredity"
   "$BIN" sweep scenarios/heredity.toml --out "$RUNS/heredity" > /dev/null
   "$PA" heredity "$RUNS/heredity" > /dev/null
   { provenance "protocell sweep scenarios/heredity.toml; protocell-analysis heredity runs/book/heredity" scenarios/heredity.toml

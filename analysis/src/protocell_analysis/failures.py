@@ -177,6 +177,8 @@ def divided_polarization(cells: pl.DataFrame, from_generation: int) -> str:
     those below the mechanism threshold 0.5 with their median age at division."""
     d = cells.filter(pl.col("fate") == "divided", pl.col("generation") >= from_generation)
     p = d["polarization_max"].drop_nulls().drop_nans()
+    if p.is_empty():
+        return f"No divided cycle with a sample after birth ({d.height} divided)."
     low = d.filter(pl.col("polarization_max").is_null() | (pl.col("polarization_max") < 0.5))
     age = (low["end_time_s"] - low["birth_time_s"]).median() if low.height else None
     tail = f", median {age:.1f} s after birth, birth area {low['area_birth_um2'].median():.2f} µm² (median)" if low.height else ""
