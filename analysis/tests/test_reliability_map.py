@@ -57,6 +57,14 @@ def test_the_failure_table_counts_each_mechanism_with_its_wilson_interval():
     assert t.filter(pl.col("mechanism") == "asymmetric_division")["lifetime_s"].item() == 25.0
 
 
+def test_the_divided_polarization_line_reads_a_run_without_divisions():
+    cells = pl.DataFrame({"fate": ["stalled"], "generation": [0], "polarization_max": [1e-12],
+                          "birth_time_s": [0.0], "end_time_s": [150.0], "area_birth_um2": [9.6]})
+    assert failures.divided_polarization(cells, 0) == "No divided cycle with a sample after birth (0 divided)."
+    cells = cells.with_columns(pl.lit("divided").alias("fate"), pl.lit(1.5).alias("polarization_max"))
+    assert failures.divided_polarization(cells, 0).startswith("Divided cycles' polarization_max: median 1.50")
+
+
 def test_the_selection_differential_is_the_divided_cycles_mean_minus_the_ended_ones():
     from protocell_analysis import heredity
 

@@ -112,6 +112,32 @@ def test_splitmix_matches_the_reference_sequence():
     assert [g.next(), g.next()] == [6457827717110365317, 3203168211198807973]
 
 
+def test_a_sweep_is_read_from_its_complete_tasks(run_dir, tmp_path):
+    """load() of a sweep reads the tasks sweep.json lists whose manifest says complete, with the
+    axes and replicate as columns: a running task and a listed task that never ran are left out."""
+    from protocell_analysis import load
+    manifest = json.loads((run_dir / "manifest.json").read_text())
+    tasks = []
+    for r, status in enumerate(["complete", "running", None, "complete"]):
+        d = f"k3=0.5/replicate={r}"
+        tasks.append({"dir": d, "index": r, "point": {"k3": "0.5"}, "replicate": r, "seed": r})
+        if status is None:
+            continue
+        (tmp_path / d).mkdir(parents=True)
+        for name in ("cells.parquet", "divisions.parquet"):
+            (tmp_path / d / name).write_bytes((run_dir / name).read_bytes())
+        (tmp_path / d / "manifest.json").write_text(json.dumps({**manifest, "status": status}))
+    axes = [{"column": "k3", "key": "chemistry.k3", "values": ["0.5"]}]
+    header = {"axes": axes, "file": "s.toml", "name": "s", "replicates": 1, "seed": 1}
+    (tmp_path / "sweep.json").write_text(json.dumps({"sweep": header, "tasks": tasks}))
+    cells = load(tmp_path).cells.collect()
+    one = pl.read_parquet(run_dir / "cells.parquet").height
+    assert cells.height == 2 * one
+    assert sorted(cells["replicate"].unique().to_list()) == [0, 3]
+    assert cells.schema["k3"] == pl.Float64 and cells.schema["replicate"] == pl.UInt32
+    assert cells["k3"].unique().to_list() == [0.5]
+
+
 def test_a_directory_of_runs_is_read_as_one(run_dir, tmp_path):
     for k in (0, 1):
         part = tmp_path / f"replicate={k}"

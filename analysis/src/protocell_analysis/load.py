@@ -54,13 +54,38 @@ def scan(root: Path, name: str, hive_schema: dict | None = None) -> pl.LazyFrame
     return pl.scan_parquet(str(root / "**" / name), hive_partitioning=True, hive_schema=hive_schema)
 
 
+def complete(run: Path) -> bool:
+    """Whether `run` holds a complete run (its manifest.json says so)."""
+    try:
+        return json.loads((run / "manifest.json").read_text()).get("status") == "complete"
+    except (OSError, ValueError):
+        return False
+
+
+def sweep_table(root: Path, listing: dict, name: str) -> pl.LazyFrame:
+    """Table `name` of the sweep's complete tasks, one frame, with the axes (typed as
+    `_hive_schema` types them) and `replicate` as columns. Tasks that are running, interrupted or
+    were not needed (a point that reached `min_ended_cycles`) are left out, as `protocell stats`
+    leaves them out."""
+    schema = _hive_schema(listing)
+    frames = []
+    for task in listing["tasks"]:
+        run = root / task["dir"]
+        if not ((run / name).exists() and complete(run)):
+            continue
+        values = {**task["point"], "replicate": task["replicate"]}
+        frames.append(pl.scan_parquet(run / name).with_columns(
+            pl.lit(float(v) if schema[k] == pl.Float64 else v, dtype=schema[k]).alias(k) for k, v in values.items()))
+    return pl.concat(frames, how="diagonal_relaxed") if frames else pl.LazyFrame()
+
+
 def load(directory: str | Path) -> Run:
-    """Opens a run directory (with manifest.json) or a sweep directory (with sweep.json)."""
+    """Opens a run directory (with manifest.json) or a sweep directory (with sweep.json: its
+    complete tasks)."""
     root = Path(directory)
     if (root / "sweep.json").exists():
         listing = json.loads((root / "sweep.json").read_text())
-        hive = _hive_schema(listing)
-        frames = {t: scan(root, f"{t}.parquet", hive) for t in TABLES}
+        frames = {t: sweep_table(root, listing, f"{t}.parquet") for t in TABLES}
         axes = [a["column"] for a in listing["sweep"]["axes"]]
         return Run(root, "sweep", **frames, provenance=listing, axes=axes)
     if not (root / "manifest.json").exists():
