@@ -97,14 +97,24 @@ fn every_page_of_the_book_is_in_its_summary() {
     assert!(missing.is_empty(), "pages not in docs/SUMMARY.md: {missing:?}");
 }
 
+/// Every TOML block of the book is a valid scenario, or a valid sweep file when it has a `[sweep]`
+/// table.
 #[test]
-fn every_toml_example_in_the_book_is_a_valid_scenario() {
+fn every_toml_example_in_the_book_is_a_valid_scenario_or_sweep() {
     let mut checked = 0;
     for page in pages() {
         let text = std::fs::read_to_string(&page).unwrap();
         for block in text.split("```toml\n").skip(1) {
             let toml = block.split("```").next().unwrap();
-            if let Err(e) = protocell::Scenario::from_toml(toml, &page.display().to_string()) {
+            if toml.contains("[sweep]") {
+                let dir = tempfile::tempdir().unwrap();
+                let file = dir.path().join("example.toml");
+                std::fs::write(&file, toml).unwrap();
+                if let Err(e) = protocell::study::sweep::Sweep::from_file(&file) {
+                    panic!("{}: {e}\n{toml}", page.display());
+                }
+            } else if let Err(e) = protocell::Scenario::from_toml(toml, &page.display().to_string())
+            {
                 panic!("{}: {e}\n{toml}", page.display());
             }
             checked += 1;
