@@ -54,3 +54,9 @@ def test_the_tree_bootstrap_of_a_run_is_the_same_on_every_call(tmp_path):
     r = convergence.run_setting(str(BIN), tmp_path, "one", tables, 2)
     again = [convergence.summarise(tmp_path / "one" / "run") for _ in range(5)]
     assert all(a["cycle_ci"] == r["cycle_ci"] and a["birth_area_ci"] == r["birth_area_ci"] for a in again)
+
+
+def test_an_axis_without_the_defaults_is_judged_on_its_finest_two():
+    rows = [row("0.4 s", 99, 100, 305, 8.4), row("0.2 s", 100, 100, 301, 8.5), row("fine", 100, 100, 301, 8.5)]
+    checks = convergence.goal(rows)
+    assert len(checks) == 3 and all(checks.values()), checks

@@ -45,6 +45,16 @@ AXES = {
         ("1 spacing", 1.0, {"membrane": {"max_step_displacement": 1.0}}),
         (DEFAULT, 0.25, {}),
         ("1/16 spacing", 0.0625, {"membrane": {"max_step_displacement": 0.0625}}),
+        ("1/32 spacing", 0.03125, {"membrane": {"max_step_displacement": 0.03125}}),
+        ("1/128 spacing", 0.0078125, {"membrane": {"max_step_displacement": 0.0078125}}),
+    ],
+    # The membrane step with the motion split into sub-steps that move no point farther than 1/32
+    # of the marker spacing; its finest setting is the membrane_step axis's.
+    "motion_substep": [
+        ("0.4 s (48 steps), 1/32", 0.4, {"membrane": {"steps_per_membrane_step": 48, "max_step_displacement": 0.03125}}),
+        ("0.2 s (24 steps), 1/32", 0.2, {"membrane": {"steps_per_membrane_step": 24, "max_step_displacement": 0.03125}}),
+        ("0.1 s (12 steps), 1/32", 0.1, {"membrane": {"max_step_displacement": 0.03125}}),
+        ("0.0083 s (every step)", 0.0083, {"membrane": {"steps_per_membrane_step": 1}}),
     ],
     "dx": [
         (DEFAULT, 0.5, {}),
@@ -65,6 +75,7 @@ UNITS = {
     "membrane_step": "membrane step, s",
     "marker_spacing": "marker spacing, µm",
     "step_displacement": "largest point move per membrane step, marker spacings",
+    "motion_substep": "membrane step, s (point moves ≤ 1/32 spacing)",
     "dx": "dx, µm (dt ∝ dx²)",
     "dt": "dt, s (membrane step 0.1 s)",
 }
@@ -207,16 +218,17 @@ def overlap(a, b):
 def goal(rows):
     """Checks the convergence goal on one axis (rows ordered coarse → fine)."""
     fine, second = rows[-1], rows[-2]
-    default = next(r for r in rows if r["label"] == DEFAULT)
     rel = lambda a, b, key: abs(a[key] / b[key] - 1)
     checks = {
         "finest two: reliability intervals overlap": overlap(fine["reliability_ci"], second["reliability_ci"]),
         "finest two: cycle time within 3%": rel(second, fine, "cycle_mean") < 0.03,
         "finest two: birth area within 3%": rel(second, fine, "birth_area_mean") < 0.03,
-        "default inside the finest's reliability interval": fine["reliability_ci"][0] - 1e-12
-        <= default["reliability"]
-        <= fine["reliability_ci"][1] + 1e-12,
     }
+    # An axis of an alternative scheme need not hold the defaults.
+    default = next((r for r in rows if r["label"] == DEFAULT), None)
+    if default is not None:
+        lo, hi = fine["reliability_ci"]
+        checks["default inside the finest's reliability interval"] = lo - 1e-12 <= default["reliability"] <= hi + 1e-12
     return checks
 
 
