@@ -4,7 +4,7 @@ use crate::physics::diffusion;
 use crate::physics::division::DaughterLength;
 use crate::physics::kernel::Coefficients;
 use crate::physics::membrane::Mechanics;
-use crate::physics::osmosis::{outside_osmolarity, rt_pa_per_molar};
+use crate::physics::osmosis::{outside_osmolarity, rt_pa_per_molar, Osmometer};
 use crate::physics::species::PerSpecies;
 use crate::physics::transport;
 use crate::physics::transport::SoluteFlux;
@@ -49,14 +49,10 @@ pub struct Physics {
     pub reflection: PerSpecies<f64>,
     /// How solutes cross the membrane.
     pub solute_flux: SoluteFlux,
-    /// Weight of each species in the osmotic pressure: σ (eq. 17) or 1 (eq. 21).
-    pub osmotic_weights: PerSpecies<f64>,
+    /// How the osmotic pressure is read at the membrane (eqs. 17, 21).
+    pub osmometer: Osmometer,
     pub bath: PerSpecies<f64>,
-    /// Σ σ c_out plus the impermeant bath osmolyte, M.
-    pub outside_osmolarity: f64,
     pub initial: PerSpecies<f64>,
-    /// RT, Pa per M.
-    pub rt: f64,
     /// Relative amplitude of the initial noise.
     pub noise_amplitude: f64,
     /// 1/Ω of the chemical Langevin noise, M (0: off).
@@ -117,11 +113,14 @@ impl Physics {
             },
             reflection: m.reflection,
             solute_flux: m.solute_flux,
-            osmotic_weights,
-            outside_osmolarity: outside_osmolarity(&osmotic_weights, &s.bath, m.bath_osmolyte_m),
+            osmometer: Osmometer::new(
+                osmotic_weights,
+                outside_osmolarity(&osmotic_weights, &s.bath, m.bath_osmolyte_m),
+                rt_pa_per_molar(m.temperature_k),
+                m.osmotic_sampling_sites,
+            ),
             bath: s.bath,
             initial: s.initial,
-            rt: rt_pa_per_molar(m.temperature_k),
             noise_amplitude: s.noise.initial_relative,
             langevin: s.noise.langevin,
             initial_radius: m.initial_radius_um,
@@ -136,7 +135,6 @@ mod tests {
     use super::*;
     use crate::physics::fields::Fields;
     use crate::physics::lattice::{Lattice, Masks};
-    use crate::physics::osmosis::osmotic_pressure;
 
     /// `osmotic_sum = "all"` is eq. 21: every species counts against the bath, whatever its σ;
     /// "reflected" (eq. 17) counts each by its σ.
@@ -154,20 +152,12 @@ mod tests {
                 Scenario::from_toml(&format!("{bath}osmotic_sum = \"{sum}\"\n"), "t.toml").unwrap();
             let p = Physics::from_scenario(&s);
             let fields = Fields::filled(&masks, &inner, &s.bath);
-            let pressure = osmotic_pressure(
-                &lat,
-                &masks,
-                &fields,
-                &c,
-                &p.osmotic_weights,
-                p.outside_osmolarity,
-                p.rt,
-            );
-            for v in pressure {
+            let rt = p.osmometer.rt;
+            for v in p.osmometer.pressure(&lat, &masks, &fields, &c) {
                 assert!(
-                    (v / (p.rt * expected) - 1.0).abs() < 1e-12,
+                    (v / (rt * expected) - 1.0).abs() < 1e-12,
                     "{sum}: {v} Pa against {}",
-                    p.rt * expected
+                    rt * expected
                 );
             }
         }

@@ -64,6 +64,24 @@ AXES = {
             {"lattice": {"dx_um": 0.25, "dt_s": 0.002}, "membrane": {"steps_per_membrane_step": 50}},
         ),
     ],
+    # The interior sites averaged for a contour point's osmotic pressure, by radius in lattice spacings.
+    "osmotic_sampling": [
+        ("2 sites (1 µm)", 2.0, {"membrane": {"osmotic_sampling_sites": 2.0}}),
+        (DEFAULT, 1.5, {}),
+        ("1 site (0.5 µm)", 1.0, {"membrane": {"osmotic_sampling_sites": 1.0}}),
+    ],
+    # dx with the osmotic sampling held at the default's 0.75 µm.
+    "dx_same_sampling": [
+        (DEFAULT, 0.5, {}),
+        (
+            "dx 0.25 µm, dt 0.002 s, 3 sites",
+            0.25,
+            {
+                "lattice": {"dx_um": 0.25, "dt_s": 0.002},
+                "membrane": {"steps_per_membrane_step": 50, "osmotic_sampling_sites": 3.0},
+            },
+        ),
+    ],
     "dt": [
         (DEFAULT, 0.0083, {}),
         ("dt 0.004 s", 0.004, {"lattice": {"dt_s": 0.004}, "membrane": {"steps_per_membrane_step": 25}}),
@@ -77,6 +95,8 @@ UNITS = {
     "step_displacement": "largest point move per membrane step, marker spacings",
     "motion_substep": "membrane step, s (point moves ≤ 1/32 spacing)",
     "dx": "dx, µm (dt ∝ dx²)",
+    "osmotic_sampling": "osmotic sampling radius, lattice spacings",
+    "dx_same_sampling": "dx, µm (osmotic sampling 0.75 µm)",
     "dt": "dt, s (membrane step 0.1 s)",
 }
 
@@ -199,7 +219,7 @@ def run_axes(args, axes, need_cpu=False):
     for axis in axes:
         rows = []
         for label, value, over in AXES[axis]:
-            founders = args.dx_founders if axis == "dx" and label != DEFAULT else args.founders
+            founders = args.dx_founders if axis.startswith("dx") and label != DEFAULT else args.founders
             tables = merged(base(args.scenario_seed, founders, args.generations, args.t_end), over)
             key = toml_text(tables)
             if key not in cache:

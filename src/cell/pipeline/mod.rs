@@ -49,7 +49,6 @@ use crate::physics::membrane::pressure;
 use crate::physics::membrane::Growth;
 use crate::physics::noise::{langevin_step, perturb, CellRng};
 use crate::physics::observables::polarization;
-use crate::physics::osmosis::osmotic_pressure;
 use crate::physics::remap::{reclassify, refit, transfer};
 use crate::population::identity::Identity;
 
@@ -385,16 +384,8 @@ impl Protocell {
 
     /// Osmotic pressure at the points of `contour` from the cell's fields, Pa.
     fn osmotic_at(&self, contour: &Contour) -> Vec<f64> {
-        let (s, p) = (&self.state, &self.physics);
-        osmotic_pressure(
-            &s.lattice,
-            &self.masks,
-            &s.fields,
-            contour,
-            &p.osmotic_weights,
-            p.outside_osmolarity,
-            p.rt,
-        )
+        let s = &self.state;
+        self.physics.osmometer.pressure(&s.lattice, &self.masks, &s.fields, contour)
     }
 
     /// Total pressure at each contour point, Pa: osmotic alone for a rigid membrane; osmotic plus
