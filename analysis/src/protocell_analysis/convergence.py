@@ -17,6 +17,7 @@ import json
 import math
 import resource
 import subprocess
+import textwrap
 import time
 
 import numpy as np
@@ -279,6 +280,12 @@ def markdown(results):
     return out
 
 
+def tick(x):
+    """A setting as a tick label: 1/n for the reciprocals of powers of two below 0.1."""
+    n = round(1 / x)
+    return f"1/{n}" if x < 0.1 and abs(1 / x - n) < 1e-9 and n & (n - 1) == 0 else f"{x:g}"
+
+
 def plot(results) -> Figure:
     """Reliability, cycle time and birth area against each axis's setting, with 95% intervals."""
     fig = Figure(figsize=(3.2 * len(results), 7.5))
@@ -297,8 +304,8 @@ def plot(results) -> Figure:
             ax.errorbar(xs, y, yerr=err, fmt="o-", capsize=3)
             ax.set_xscale("log")
             ax.minorticks_off()
-            ax.set_xticks(xs, [f"{x:g}" for x in xs])
-            ax.set_xlabel(UNITS[axis])
+            ax.set_xticks(xs, [tick(x) for x in xs], fontsize=8)
+            ax.set_xlabel(textwrap.fill(UNITS[axis], 28))
             if col == 0:
                 ax.set_ylabel(name)
     fig.tight_layout()
