@@ -1,9 +1,9 @@
 //! Osmotic pressure at the membrane (paper, eq. 17 and eqs. 20-21; docs/model.md §4).
 //!
 //! P_osm = RT Σ_j w_j (c_j,in − c_j,out) at each characteristic point, with c_in the mean of the
-//! interior sites near the point (by default the 3×3 block around its site) and c_out the bath, plus an optional impermeant
-//! bath osmolyte (σ = 1). The weights w_j are the reflection coefficients σ_j (eq. 17) or all 1
-//! (eq. 21), by the scenario's `membrane.osmotic_sum`.
+//! interior sites near the point (by default the 3×3 block around its site) and c_out the bath,
+//! plus an optional impermeant bath osmolyte (σ = 1). The weights w_j are the reflection
+//! coefficients σ_j (eq. 17) or all 1 (eq. 21), by the scenario's `membrane.osmotic_sum`.
 
 use crate::physics::contour::Contour;
 use crate::physics::fields::Fields;

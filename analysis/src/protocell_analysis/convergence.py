@@ -64,6 +64,11 @@ AXES = {
             0.25,
             {"lattice": {"dx_um": 0.25, "dt_s": 0.002}, "membrane": {"steps_per_membrane_step": 50}},
         ),
+        (
+            "dx 0.125 µm, dt 0.0005 s",
+            0.125,
+            {"lattice": {"dx_um": 0.125, "dt_s": 0.0005}, "membrane": {"steps_per_membrane_step": 200}},
+        ),
     ],
     # The interior sites averaged for a contour point's osmotic pressure, by radius in lattice spacings.
     "osmotic_sampling": [
@@ -80,6 +85,14 @@ AXES = {
             {
                 "lattice": {"dx_um": 0.25, "dt_s": 0.002},
                 "membrane": {"steps_per_membrane_step": 50, "osmotic_sampling_sites": 3.0},
+            },
+        ),
+        (
+            "dx 0.125 µm, dt 0.0005 s, 6 sites",
+            0.125,
+            {
+                "lattice": {"dx_um": 0.125, "dt_s": 0.0005},
+                "membrane": {"steps_per_membrane_step": 200, "osmotic_sampling_sites": 6.0},
             },
         ),
     ],
