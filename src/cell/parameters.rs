@@ -89,6 +89,7 @@ impl Physics {
                 spontaneous_curvature: 1.0 / m.spontaneous_radius_um,
                 marker_spacing: m.marker_spacing_um,
                 max_displacement: m.max_step_displacement * m.marker_spacing_um,
+                substep_pressure: m.substep_pressure,
             },
             steps_per_update: u64::from(m.steps_per_membrane_step),
             doubling_time_s: m.doubling_time_s,

@@ -7,6 +7,7 @@ use super::param::{section, Param, Rule};
 use crate::error::Invalid;
 use crate::physics::division::DaughterLength;
 use crate::physics::membrane::area::AreaLaw;
+use crate::physics::membrane::motion::SubstepPressure;
 use crate::physics::reactions::Kinetics;
 use crate::physics::species::PerSpecies;
 use crate::physics::transport::SoluteFlux;
@@ -142,6 +143,10 @@ section! {
         /// Largest normal displacement of a contour point in one membrane step, in marker spacings;
         /// a step that would move a point farther is split into equal sub-steps (numerical).
         max_step_displacement: f64 = 0.25; "marker spacings", Positive,
+        /// The osmotic pressure of a split membrane step's sub-steps: fresh (read at each
+        /// sub-step's points) or carried (the step's first reading, carried with the points;
+        /// numerical).
+        substep_pressure: SubstepPressure = SubstepPressure::Fresh; "-", Any,
     }
 }
 
@@ -192,6 +197,7 @@ macro_rules! choice_param {
 
 choice_param!(AreaLaw { Balanced, Water });
 choice_param!(SoluteFlux { Patlak, Diffusive });
+choice_param!(SubstepPressure { Fresh, Carried });
 choice_param!(DaughterLength { Inherited, Contour });
 
 choice! {

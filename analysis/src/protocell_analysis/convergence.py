@@ -57,6 +57,16 @@ AXES = {
         ("0.1 s (12 steps), 1/32", 0.1, {"membrane": {"max_step_displacement": 0.03125}}),
         ("0.0083 s (every step)", 0.0083, {"membrane": {"steps_per_membrane_step": 1}}),
     ],
+    # The same with the sub-steps under the step's first osmotic pressure, carried with the points.
+    "motion_substep_carried": [
+        (
+            f"{h} s ({n} steps), 1/32, carried",
+            h,
+            {"membrane": {"steps_per_membrane_step": n, "max_step_displacement": 0.03125, "substep_pressure": '"carried"'}},
+        )
+        for h, n in [(0.4, 48), (0.2, 24), (0.1, 12)]
+    ]
+    + [("0.0083 s (every step)", 0.0083, {"membrane": {"steps_per_membrane_step": 1}})],
     "dx": [
         (DEFAULT, 0.5, {}),
         (
@@ -108,6 +118,7 @@ UNITS = {
     "marker_spacing": "marker spacing, µm",
     "step_displacement": "largest point move per membrane step, marker spacings",
     "motion_substep": "membrane step, s (point moves ≤ 1/32 spacing)",
+    "motion_substep_carried": "membrane step, s (point moves ≤ 1/32 spacing, pressure carried)",
     "dx": "dx, µm (dt ∝ dx²)",
     "osmotic_sampling": "osmotic sampling radius, lattice spacings",
     "dx_same_sampling": "dx, µm (osmotic sampling 0.75 µm)",

@@ -19,6 +19,19 @@ use super::redistribution::equalise;
 use super::respace::respace;
 use super::smoothing::implicit_smoothing;
 use crate::physics::contour::Contour;
+use serde::{Deserialize, Serialize};
+
+/// The osmotic pressure a split membrane step's sub-steps move under ([`advance_limited`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SubstepPressure {
+    /// Read afresh at each sub-step's points from the fields.
+    Fresh,
+    /// The step's first reading, carried with the points (read afresh only when the point count
+    /// changes): the fields do not change during the step, and a sub-step moves a point a small
+    /// fraction of a site.
+    Carried,
+}
 
 /// Read-only parameters of the membrane motion.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,6 +66,8 @@ pub struct Mechanics {
     /// Largest normal displacement of a point in one step, µm, before the step is split
     /// ([`advance_limited`]).
     pub max_displacement: f64,
+    /// The osmotic pressure of a split step's sub-steps.
+    pub substep_pressure: SubstepPressure,
 }
 
 /// A contour after one membrane step, with what drove it.
@@ -161,9 +176,9 @@ pub fn advance(
 
 /// One membrane step of `dt` ([`advance`]) from `contour` with the osmotic pressure `p_osm` at its
 /// points, split into n equal sub-steps when its velocities would move a point farther than
-/// `m.max_displacement` in one: n = ⌈max|v| dt / max_displacement⌉, with the osmotic pressure
-/// (`osmotic`, at the sub-step's points) and the growth laws (`targets`, at the time since the step
-/// began) taken afresh at each. The explicit velocities are first-order accurate only while a step
+/// `m.max_displacement` in one: n = ⌈max|v| dt / max_displacement⌉, with the growth laws
+/// (`targets`, at the time since the step began) taken afresh at each, and the osmotic pressure
+/// (`osmotic`, at the sub-step's points) as `m.substep_pressure` says. The explicit velocities are first-order accurate only while a step
 /// moves a point by a fraction of the spacing. A newborn daughter breaks that in its first steps:
 /// the cut leaves two corners of ~90° and a length up to w/L above its target, and the tension and
 /// area multiplier then move points at up to ~110 µm/s, 44 spacings in one 0.1 s step (a growing
@@ -187,8 +202,12 @@ pub fn advance_limited(
     let n = (reach / m.max_displacement).ceil().min(MAX_SUBSTEPS);
     let h = dt / n;
     let (mut at, mut moved) = (contour.clone(), step(contour, p_osm, 0.0, h));
+    let mut p = p_osm.to_vec();
     for k in 1..n as usize {
-        let next = step(&moved.contour, &osmotic(&moved.contour), k as f64 * h, h);
+        if m.substep_pressure == SubstepPressure::Fresh || moved.contour.len() != p.len() {
+            p = osmotic(&moved.contour);
+        }
+        let next = step(&moved.contour, &p, k as f64 * h, h);
         at = std::mem::replace(&mut moved, next).contour;
     }
     Moved { flux_at: Some(at), ..moved }
@@ -219,6 +238,7 @@ pub(crate) mod tests {
             spontaneous_curvature: 1.0 / 6.0,
             marker_spacing: 0.25,
             max_displacement: f64::INFINITY,
+            substep_pressure: SubstepPressure::Fresh,
         }
     }
 
@@ -369,5 +389,31 @@ pub(crate) mod tests {
             &Mechanics { max_displacement: 0.0625, ..m },
         );
         assert_eq!(within, advance(&circle, &q, ca, 1e-3 * ca, cl, 0.1, &m));
+    }
+
+    /// A split step's sub-steps read the osmotic pressure at their own points (fresh) or carry
+    /// the step's first reading (carried); under a uniform pressure both give the same contour.
+    #[test]
+    fn carried_substep_pressure_reads_the_fields_only_when_the_point_count_changes() {
+        let c = Contour::circle(0.0, 0.0, 1.75, 0.25);
+        let (ca, cl) = (c.area(), c.length());
+        let p = vec![2.4e6; c.len()];
+        let reads = std::cell::Cell::new(0);
+        let osmotic = |c: &Contour| {
+            reads.set(reads.get() + 1);
+            vec![2.4e6; c.len()]
+        };
+        let grow = |_: f64| Targets { area: 1.2 * ca, area_rate: 0.0, length: 1.1 * cl };
+        let run = |substep_pressure| {
+            reads.set(0);
+            let m = Mechanics { max_displacement: 0.0005, substep_pressure, ..mech() };
+            (advance_limited((&c, &p), &osmotic, &grow, 0.1, &m), reads.get())
+        };
+        let (fresh, fresh_reads) = run(SubstepPressure::Fresh);
+        let (carried, carried_reads) = run(SubstepPressure::Carried);
+        assert!(fresh.flux_at.is_some() && fresh_reads >= 4, "{fresh_reads} reads");
+        assert_eq!(fresh.contour.len(), c.len(), "no respacing in the step");
+        assert_eq!(carried_reads, 0);
+        assert_eq!(fresh.contour, carried.contour);
     }
 }
