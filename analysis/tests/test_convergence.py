@@ -57,6 +57,6 @@ def test_the_tree_bootstrap_of_a_run_is_the_same_on_every_call(tmp_path):
 
 
 def test_an_axis_without_the_defaults_is_judged_on_its_finest_two():
-    rows = [row("0.4 s", 99, 100, 305, 8.4), row("0.2 s", 100, 100, 301, 8.5), row("fine", 100, 100, 301, 8.5)]
-    checks = convergence.goal(rows)
+    rows = [row("0.4 s", 99, 100, 305, 8.4), row("0.2 s", 100, 100, 301, 8.5)]
+    checks = convergence.goal(rows + [row("fine", 100, 100, 301, 8.5)])
     assert len(checks) == 3 and all(checks.values()), checks

@@ -118,7 +118,7 @@ impl Physics {
                 osmotic_weights,
                 outside_osmolarity(&osmotic_weights, &s.bath, m.bath_osmolyte_m),
                 rt_pa_per_molar(m.temperature_k),
-                m.osmotic_sampling_sites,
+                m.osmotic_sampling_radius,
             ),
             bath: s.bath,
             initial: s.initial,

@@ -135,7 +135,7 @@ section! {
         spontaneous_radius_um: f64 = 6.0; "µm", Positive,
         /// Radius, in lattice spacings, of the interior sites around a contour point's site whose
         /// mean is the c_in of its osmotic pressure (1.5: the 3×3 block; numerical).
-        osmotic_sampling_sites: f64 = 1.5; "lattice spacings", Within(1.0, 8.0),
+        osmotic_sampling_radius: f64 = 1.5; "lattice spacings", Within(1.0, 8.0),
         /// Temperature; RT converts concentration differences to osmotic pressure (eq. 17).
         temperature_k: f64 = 273.0; "K", Positive,
         /// Spacing of the contour's characteristic points.

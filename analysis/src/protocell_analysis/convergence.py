@@ -6,8 +6,9 @@ with its Wilson 95% interval, cycle time and birth area (mean ± sd, and a 95% i
 from a bootstrap over whole founder trees), the fraction of divisions whose daughters are dominated
 by different morphogens, and the wall time. Per axis, the goal is checked: the two finest settings
 agree within their 95% intervals on reliability and within 3% on mean cycle time and birth area,
-and the default sits within the interval of the finest. A setting whose scenario has already run
-into OUT on the same number of threads is not run again (delete OUT/<setting> to rerun it).
+and the default, on an axis that holds it, sits within the interval of the finest. A setting whose
+scenario has already run into OUT on the same number of threads is not run again (delete
+OUT/<setting> to rerun it).
 
     protocell-analysis convergence [--out runs/convergence] [--axes membrane_step,dx,...]
 """
@@ -27,6 +28,19 @@ from matplotlib.figure import Figure
 from .common import add_out, add_population
 
 DEFAULT = "default"
+
+
+def substepped(pressure):
+    """The membrane step's settings with the motion split at 1/32 spacing (the osmotic pressure
+    `fresh` or `carried` over the sub-steps), then a membrane step at every chemistry step."""
+    carried = {} if pressure == "fresh" else {"substep_pressure": '"carried"'}
+    suffix = "" if pressure == "fresh" else ", carried"
+    rows = []
+    for h, n in [(0.4, 48), (0.2, 24), (0.1, 12)]:
+        membrane = {"steps_per_membrane_step": n, "max_step_displacement": 0.03125} | carried
+        rows.append((f"{h} s ({n} steps), 1/32{suffix}", h, {"membrane": membrane}))
+    return rows + [("0.0083 s (every step)", 0.0083, {"membrane": {"steps_per_membrane_step": 1}})]
+
 
 # axis → [(label, numerical value for ordering (larger = coarser), scenario overrides)], finest last.
 AXES = {
@@ -50,23 +64,10 @@ AXES = {
         ("1/128 spacing", 0.0078125, {"membrane": {"max_step_displacement": 0.0078125}}),
     ],
     # The membrane step with the motion split into sub-steps that move no point farther than 1/32
-    # of the marker spacing; its finest setting is the membrane_step axis's.
-    "motion_substep": [
-        ("0.4 s (48 steps), 1/32", 0.4, {"membrane": {"steps_per_membrane_step": 48, "max_step_displacement": 0.03125}}),
-        ("0.2 s (24 steps), 1/32", 0.2, {"membrane": {"steps_per_membrane_step": 24, "max_step_displacement": 0.03125}}),
-        ("0.1 s (12 steps), 1/32", 0.1, {"membrane": {"max_step_displacement": 0.03125}}),
-        ("0.0083 s (every step)", 0.0083, {"membrane": {"steps_per_membrane_step": 1}}),
-    ],
-    # The same with the sub-steps under the step's first osmotic pressure, carried with the points.
-    "motion_substep_carried": [
-        (
-            f"{h} s ({n} steps), 1/32, carried",
-            h,
-            {"membrane": {"steps_per_membrane_step": n, "max_step_displacement": 0.03125, "substep_pressure": '"carried"'}},
-        )
-        for h, n in [(0.4, 48), (0.2, 24), (0.1, 12)]
-    ]
-    + [("0.0083 s (every step)", 0.0083, {"membrane": {"steps_per_membrane_step": 1}})],
+    # of the marker spacing, the osmotic pressure read afresh at each sub-step or carried over them;
+    # their finest setting is the membrane_step axis's.
+    "motion_substep": substepped("fresh"),
+    "motion_substep_carried": substepped("carried"),
     "dx": [
         (DEFAULT, 0.5, {}),
         (
@@ -82,27 +83,27 @@ AXES = {
     ],
     # The interior sites averaged for a contour point's osmotic pressure, by radius in lattice spacings.
     "osmotic_sampling": [
-        ("2 sites (1 µm)", 2.0, {"membrane": {"osmotic_sampling_sites": 2.0}}),
+        ("radius 2 (1 µm)", 2.0, {"membrane": {"osmotic_sampling_radius": 2.0}}),
         (DEFAULT, 1.5, {}),
-        ("1 site (0.5 µm)", 1.0, {"membrane": {"osmotic_sampling_sites": 1.0}}),
+        ("radius 1 (0.5 µm)", 1.0, {"membrane": {"osmotic_sampling_radius": 1.0}}),
     ],
     # dx with the osmotic sampling held at the default's 0.75 µm.
     "dx_same_sampling": [
         (DEFAULT, 0.5, {}),
         (
-            "dx 0.25 µm, dt 0.002 s, 3 sites",
+            "dx 0.25 µm, dt 0.002 s, radius 3",
             0.25,
             {
                 "lattice": {"dx_um": 0.25, "dt_s": 0.002},
-                "membrane": {"steps_per_membrane_step": 50, "osmotic_sampling_sites": 3.0},
+                "membrane": {"steps_per_membrane_step": 50, "osmotic_sampling_radius": 3.0},
             },
         ),
         (
-            "dx 0.125 µm, dt 0.0005 s, 6 sites",
+            "dx 0.125 µm, dt 0.0005 s, radius 6",
             0.125,
             {
                 "lattice": {"dx_um": 0.125, "dt_s": 0.0005},
-                "membrane": {"steps_per_membrane_step": 200, "osmotic_sampling_sites": 6.0},
+                "membrane": {"steps_per_membrane_step": 200, "osmotic_sampling_radius": 6.0},
             },
         ),
     ],
@@ -340,7 +341,7 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
     add_out(ap, "runs/convergence")
     add_population(ap, founders=8, generations=3, t_end=1800.0)
     ap.add_argument("--axes", default=",".join(AXES), help=f"comma-separated axes [default: {','.join(AXES)}]")
-    ap.add_argument("--dx-founders", type=int, default=4, help="founders at dx = 0.25 µm (16x the cost) [default: 4]")
+    ap.add_argument("--dx-founders", type=int, default=4, help="founders at the finer dx settings [default: 4]")
 
 
 def main(args: argparse.Namespace) -> int:

@@ -10,7 +10,7 @@ finest settings show a clean order (the two differences of the same sign, an obs
 0.5 and 3), the Richardson estimate of the limit from the two finest. The current defaults are one
 point on every curve.
 
-    protocell-analysis work-precision [--out runs/work_precision] [--axes membrane_step,motion_substep,motion_substep_carried,dx,dt]
+    protocell-analysis work-precision [--out runs/work_precision] [--axes AXIS,...]
 """
 
 from __future__ import annotations
@@ -143,9 +143,9 @@ def plot(results) -> Figure:
 def add_arguments(ap: argparse.ArgumentParser) -> None:
     add_out(ap, "runs/work_precision")
     add_population(ap, founders=8, generations=3, t_end=1800.0, threads=1)
-    ap.add_argument("--axes", default="membrane_step,motion_substep,motion_substep_carried,dx,dt",
-                    help="comma-separated axes of the convergence study [default: membrane_step,motion_substep,motion_substep_carried,dx,dt]")
-    ap.add_argument("--dx-founders", type=int, default=4, help="founders at dx = 0.25 µm [default: 4]")
+    axes = "membrane_step,motion_substep,motion_substep_carried,dx,dt"
+    ap.add_argument("--axes", default=axes, help=f"comma-separated axes of the convergence study [default: {axes}]")
+    ap.add_argument("--dx-founders", type=int, default=4, help="founders at the finer dx settings [default: 4]")
 
 
 def main(args: argparse.Namespace) -> int:

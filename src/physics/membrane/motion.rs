@@ -28,8 +28,9 @@ pub enum SubstepPressure {
     /// Read afresh at each sub-step's points from the fields.
     Fresh,
     /// The step's first reading, carried with the points (read afresh only when the point count
-    /// changes): the fields do not change during the step, and a sub-step moves a point a small
-    /// fraction of a site.
+    /// changes). The fields do not change during the step, and a growing cell's points move a
+    /// small fraction of a site in one; a newborn's first steps move them farther, by up to a few
+    /// sites, and carry a reading from where the step began.
     Carried,
 }
 
@@ -178,11 +179,12 @@ pub fn advance(
 /// points, split into n equal sub-steps when its velocities would move a point farther than
 /// `m.max_displacement` in one: n = ⌈max|v| dt / max_displacement⌉, with the growth laws
 /// (`targets`, at the time since the step began) taken afresh at each, and the osmotic pressure
-/// (`osmotic`, at the sub-step's points) as `m.substep_pressure` says. The explicit velocities are first-order accurate only while a step
-/// moves a point by a fraction of the spacing. A newborn daughter breaks that in its first steps:
-/// the cut leaves two corners of ~90° and a length up to w/L above its target, and the tension and
-/// area multiplier then move points at up to ~110 µm/s, 44 spacings in one 0.1 s step (a growing
-/// cell stays below 0.06 of one). Steps within the limit are taken as they are.
+/// (`osmotic`, at the sub-step's points) as `m.substep_pressure` says. The explicit velocities
+/// are first-order accurate only while a step moves a point by a fraction of the spacing. A
+/// newborn daughter breaks that in its first steps: the cut leaves two corners of ~90° and a
+/// length up to w/L above its target, and the tension and area multiplier then move points at up
+/// to ~110 µm/s, 44 spacings in one 0.1 s step (a growing cell stays below 0.06 of one). Steps
+/// within the limit are taken as they are.
 pub fn advance_limited(
     (contour, p_osm): (&Contour, &[f64]),
     osmotic: &dyn Fn(&Contour) -> Vec<f64>,
@@ -202,7 +204,10 @@ pub fn advance_limited(
     let n = (reach / m.max_displacement).ceil().min(MAX_SUBSTEPS);
     let h = dt / n;
     let (mut at, mut moved) = (contour.clone(), step(contour, p_osm, 0.0, h));
-    let mut p = p_osm.to_vec();
+    let mut p = match m.substep_pressure {
+        SubstepPressure::Carried => p_osm.to_vec(),
+        SubstepPressure::Fresh => Vec::new(),
+    };
     for k in 1..n as usize {
         if m.substep_pressure == SubstepPressure::Fresh || moved.contour.len() != p.len() {
             p = osmotic(&moved.contour);
@@ -415,5 +420,13 @@ pub(crate) mod tests {
         assert_eq!(fresh.contour.len(), c.len(), "no respacing in the step");
         assert_eq!(carried_reads, 0);
         assert_eq!(fresh.contour, carried.contour);
+        // Under a pressure that varies along the points (a quadrupole, which pulls the cell
+        // out along x), the two differ.
+        let poles = |c: &Contour| c.x.iter().map(|x| 2.4e6 + 1e6 * x * x).collect::<Vec<f64>>();
+        let p = poles(&c);
+        let m =
+            |substep_pressure| Mechanics { max_displacement: 0.0005, substep_pressure, ..mech() };
+        let split = |sp| advance_limited((&c, &p), &poles, &grow, 0.1, &m(sp)).contour;
+        assert_ne!(split(SubstepPressure::Fresh), split(SubstepPressure::Carried));
     }
 }
