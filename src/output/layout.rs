@@ -188,12 +188,8 @@ impl SweepDir {
     pub fn create(root: &Path, listing: &SweepListing) -> Result<SweepDir, Error> {
         if Self::is_sweep(root) {
             let old = SweepDir(root.to_owned()).listing()?.sweep;
-            let (new, keep) = (&listing.sweep, &old);
-            let same = new.axes == keep.axes
-                && (new.max_replicates, new.min_ended_cycles)
-                    == (keep.max_replicates, keep.min_ended_cycles)
-                && (&new.name, new.replicates, new.seed)
-                    == (&keep.name, keep.replicates, keep.seed);
+            // Everything but the sweep file's name must agree.
+            let same = SweepHeader { file: listing.sweep.file.clone(), ..old } == listing.sweep;
             if !same {
                 let reason = "holds a sweep with other axes, seed, replicates or replicate rule: \
                               run into another --out, or remove the directory first";

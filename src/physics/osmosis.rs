@@ -107,9 +107,15 @@ mod tests {
         let osmolyte = 0.1;
         let expected = rt * (0.5 + 0.3 + 0.5 * (2.0 - 0.5) - osmolyte);
         let outside = outside_osmolarity(&sigma, &bath, osmolyte);
-        let meter = Osmometer::new(sigma, outside, rt, 1.5);
-        for p in meter.pressure(&lat, &masks, &fields, &c) {
-            assert!((p - expected).abs() < 1e-6 * expected, "{p} vs {expected}");
+        // A uniform interior gives the same pressure whatever the sampling radius.
+        for radius in [1.0, 1.5, 3.0] {
+            let meter = Osmometer::new(sigma, outside, rt, radius);
+            for p in meter.pressure(&lat, &masks, &fields, &c) {
+                assert!(
+                    (p - expected).abs() < 1e-6 * expected,
+                    "radius {radius}: {p} vs {expected}"
+                );
+            }
         }
     }
 

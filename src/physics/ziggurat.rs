@@ -61,14 +61,22 @@ fn open_uniform(bits: u64) -> f64 {
     ((bits >> 11) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64)
 }
 
-/// Each slot's first candidate, u·X[i] from its word, and whether it lies outside the layer's
-/// core (|x| ≥ X[i+1]). Plain code on purpose: compiled for AVX2 or AVX-512 the two table
-/// lookups become gathers, measured 40% slower than scalar loads on the AMD EPYC this was tuned on.
+/// A word's layer i (its low 8 bits), its candidate x = u·X[i], and whether x lies outside the
+/// layer's core (|x| ≥ X[i+1]).
+#[inline(always)]
+fn candidate(x: &[f64; LAYERS + 1], w: u64) -> (usize, f64, bool) {
+    let i = w as usize & 0xff;
+    let c = signed_uniform(w) * x[i];
+    (i, c, c.abs() >= x[i + 1])
+}
+
+/// Each slot's first [`candidate`] and whether it lies outside its layer's core. Plain code on
+/// purpose: compiled for AVX2 or AVX-512 the two table lookups become gathers, measured 40% slower
+/// than scalar loads on the AMD EPYC this was tuned on.
 fn candidates(x: &[f64; LAYERS + 1], words: &[u64], out: &mut [f64], outside: &mut [u8]) {
     for ((o, r), &w) in out.iter_mut().zip(outside.iter_mut()).zip(words) {
-        let i = w as usize & 0xff;
-        *o = signed_uniform(w) * x[i];
-        *r = u8::from(o.abs() >= x[i + 1]);
+        let (_, c, out_of_core) = candidate(x, w);
+        (*o, *r) = (c, u8::from(out_of_core));
     }
 }
 
@@ -92,10 +100,9 @@ fn reject(t: &Tables, rng: &mut Xoshiro4, mut i: usize, mut x: f64) -> f64 {
         if t.f[i + 1] + (t.f[i] - t.f[i + 1]) * u < density(x) {
             return x;
         }
-        let bits = rng.next_u64();
-        i = bits as usize & 0xff;
-        x = signed_uniform(bits) * t.x[i];
-        if x.abs() < t.x[i + 1] {
+        let out_of_core;
+        (i, x, out_of_core) = candidate(&t.x, rng.next_u64());
+        if !out_of_core {
             return x;
         }
     }
