@@ -5,6 +5,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::physics::simd::multiversion;
+
 /// A closed contour, counter-clockwise, the last point joined to the first.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Contour {
@@ -88,15 +90,6 @@ impl Contour {
         }
     }
 
-    /// The segments into and out of point `k`: Q_k − Q_{k−1} and Q_{k+1} − Q_k, µm.
-    pub(crate) fn sides(&self, k: usize) -> ((f64, f64), (f64, f64)) {
-        let (p, q) = (self.prev(k), self.next(k));
-        (
-            (self.x[k] - self.x[p], self.y[k] - self.y[p]),
-            (self.x[q] - self.x[k], self.y[q] - self.y[k]),
-        )
-    }
-
     /// Segments (start, end) in order.
     pub(crate) fn segments(&self) -> impl Iterator<Item = ((f64, f64), (f64, f64))> + '_ {
         (0..self.len()).map(|k| {
@@ -118,7 +111,9 @@ impl Contour {
 
     /// Length of each segment, from point k to k + 1, µm.
     pub fn segment_lengths(&self) -> Vec<f64> {
-        self.segments().map(|((x0, y0), (x1, y1))| norm(x1 - x0, y1 - y0)).collect()
+        let mut out = vec![0.0; self.len()];
+        segment_lengths_into(&self.x, &self.y, &mut out);
+        out
     }
 
     /// Centroid of the enclosed region.
@@ -238,9 +233,61 @@ impl SegmentTable {
     }
 }
 
+multiversion! {
+    /// [`Contour::segment_lengths`] into `out`, the points' coordinates `x` and `y`: one loop
+    /// without the wrap-around, which the compiler vectorises.
+    fn segment_lengths_into / segment_lengths_portable, segment_lengths_avx2, segment_lengths_avx512(
+        x: &[f64],
+        y: &[f64],
+        out: &mut [f64],
+    ) {
+        let n = out.len();
+        if n == 0 {
+            return;
+        }
+        let (x, y) = (&x[..n], &y[..n]);
+        for k in 0..n - 1 {
+            out[k] = norm(x[k + 1] - x[k], y[k + 1] - y[k]);
+        }
+        out[n - 1] = norm(x[0] - x[n - 1], y[0] - y[n - 1]);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The segment lengths of every version are the portable version's bits, and each is the
+    /// distance from its point to the next.
+    #[test]
+    fn every_version_gives_the_same_segment_lengths() {
+        for n in [1, 2, 3, 29] {
+            let c = Contour::polygon(
+                &(0..n).map(|k| (0.3 * k as f64, (0.7 * k as f64).sin())).collect::<Vec<_>>(),
+            );
+            let mut portable = vec![0.0; n];
+            segment_lengths_portable(&c.x, &c.y, &mut portable);
+            for (k, s) in portable.iter().enumerate() {
+                let j = c.next(k);
+                assert_eq!(*s, norm(c.x[j] - c.x[k], c.y[j] - c.y[k]), "segment {k} of {n}");
+            }
+            #[cfg(target_arch = "x86_64")]
+            {
+                let (avx2, avx512) = crate::physics::simd::wide_support();
+                let mut wide = vec![0.0; n];
+                if avx2 {
+                    // SAFETY: the CPU supports AVX2 and FMA (wide_support).
+                    unsafe { segment_lengths_avx2(&c.x, &c.y, &mut wide) };
+                    assert_eq!(wide, portable, "AVX2, {n} points");
+                }
+                if avx512 {
+                    // SAFETY: the CPU supports AVX-512F and FMA (wide_support).
+                    unsafe { segment_lengths_avx512(&c.x, &c.y, &mut wide) };
+                    assert_eq!(wide, portable, "AVX-512, {n} points");
+                }
+            }
+        }
+    }
 
     /// The first segment, in contour order, at the least distance: the search written plainly.
     fn first_nearest(c: &Contour, px: f64, py: f64) -> (f64, f64) {

@@ -2,6 +2,7 @@
 //! smoothing along the contour, and self-intersection.
 
 use crate::physics::contour::{norm, Contour};
+use crate::physics::simd::multiversion;
 
 /// Cumulative arclength at each point (0 at point 0) and the total length.
 pub fn arclengths(c: &Contour) -> (Vec<f64>, f64) {
@@ -51,15 +52,52 @@ pub fn curvature(c: &Contour) -> Vec<f64> {
 
 /// [`curvature`] from the contour's segment lengths (`seg[k]` from point k to k + 1).
 pub fn curvature_with(c: &Contour, seg: &[f64]) -> Vec<f64> {
-    (0..c.len())
-        .map(|k| {
-            let ((ax, ay), (bx, by)) = c.sides(k);
-            let (p, q) = (c.prev(k), c.next(k));
-            let sin_turn = (ax * by - ay * bx) / (seg[p] * seg[k]).max(1e-300);
-            let chord = norm(c.x[q] - c.x[p], c.y[q] - c.y[p]).max(1e-300);
-            2.0 * sin_turn / chord
-        })
-        .collect()
+    let mut out = vec![0.0; c.len()];
+    curvature_into(&c.x, &c.y, seg, &mut out);
+    out
+}
+
+multiversion! {
+    fn curvature_into / curvature_portable, curvature_avx2, curvature_avx512(
+        x: &[f64],
+        y: &[f64],
+        seg: &[f64],
+        out: &mut [f64],
+    ) {
+        let at = |p: usize, k: usize, q: usize| {
+            let (a, b) = ((x[k] - x[p], y[k] - y[p]), (x[q] - x[k], y[q] - y[k]));
+            turn(a, b, (x[q] - x[p], y[q] - y[p]), seg[p], seg[k])
+        };
+        let n = out.len();
+        if n < 3 {
+            (0..n).for_each(|k| out[k] = at((k + n - 1) % n, k, (k + 1) % n));
+            return;
+        }
+        let m = n - 2;
+        let ([xp, xk, xq], [yp, yk, yq]) = (shifted(x, m), shifted(y, m));
+        let (sp, sk, inner) = (&seg[..m], &seg[1..m + 1], &mut out[1..m + 1]);
+        for i in 0..m {
+            let (a, b) = ((xk[i] - xp[i], yk[i] - yp[i]), (xq[i] - xk[i], yq[i] - yk[i]));
+            inner[i] = turn(a, b, (xq[i] - xp[i], yq[i] - yp[i]), sp[i], sk[i]);
+        }
+        out[0] = at(n - 1, 0, 1);
+        out[n - 1] = at(n - 2, n - 1, 0);
+    }
+}
+
+/// The Menger curvature of a point whose sides are `a` (in, of length `sa`) and `b` (out, `sb`)
+/// and whose neighbours are `chord` apart.
+#[inline(always)]
+fn turn((ax, ay): (f64, f64), (bx, by): (f64, f64), chord: (f64, f64), sa: f64, sb: f64) -> f64 {
+    let sin_turn = (ax * by - ay * bx) / (sa * sb).max(1e-300);
+    2.0 * sin_turn / norm(chord.0, chord.1).max(1e-300)
+}
+
+/// The values before, at and after the points 1..=m of a closed contour: `v[0..m]`, `v[1..m + 1]`,
+/// `v[2..m + 2]`, each of length m (so the compiler drops their bounds checks).
+#[inline(always)]
+fn shifted(v: &[f64], m: usize) -> [&[f64]; 3] {
+    [&v[..m], &v[1..m + 1], &v[2..m + 2]]
 }
 
 /// Outward unit normal at each point: the tangent of the parabola through the point and its
@@ -72,15 +110,45 @@ pub fn normals(c: &Contour) -> Vec<(f64, f64)> {
 
 /// [`normals`] from the contour's segment lengths (`seg[k]` from point k to k + 1).
 pub fn normals_with(c: &Contour, seg: &[f64]) -> Vec<(f64, f64)> {
-    (0..c.len())
-        .map(|k| {
-            let ((ax, ay), (bx, by)) = c.sides(k);
-            let (sa, sb) = (seg[c.prev(k)].max(1e-300), seg[k].max(1e-300));
-            let (tx, ty) = (sb / sa * ax + sa / sb * bx, sb / sa * ay + sa / sb * by);
-            let l = norm(tx, ty).max(1e-300);
-            (ty / l, -tx / l)
-        })
-        .collect()
+    let mut out = vec![(0.0, 0.0); c.len()];
+    normals_into(&c.x, &c.y, seg, &mut out);
+    out
+}
+
+multiversion! {
+    fn normals_into / normals_portable, normals_avx2, normals_avx512(
+        x: &[f64],
+        y: &[f64],
+        seg: &[f64],
+        out: &mut [(f64, f64)],
+    ) {
+        let at = |p: usize, k: usize, q: usize| {
+            normal((x[k] - x[p], y[k] - y[p]), (x[q] - x[k], y[q] - y[k]), seg[p], seg[k])
+        };
+        let n = out.len();
+        if n < 3 {
+            (0..n).for_each(|k| out[k] = at((k + n - 1) % n, k, (k + 1) % n));
+            return;
+        }
+        let m = n - 2;
+        let ([xp, xk, xq], [yp, yk, yq]) = (shifted(x, m), shifted(y, m));
+        let (sp, sk, inner) = (&seg[..m], &seg[1..m + 1], &mut out[1..m + 1]);
+        for i in 0..m {
+            let (a, b) = ((xk[i] - xp[i], yk[i] - yp[i]), (xq[i] - xk[i], yq[i] - yk[i]));
+            inner[i] = normal(a, b, sp[i], sk[i]);
+        }
+        out[0] = at(n - 1, 0, 1);
+        out[n - 1] = at(n - 2, n - 1, 0);
+    }
+}
+
+/// The normal of a point whose sides are `a` (in, of length `sa`) and `b` (out, `sb`).
+#[inline(always)]
+fn normal((ax, ay): (f64, f64), (bx, by): (f64, f64), sa: f64, sb: f64) -> (f64, f64) {
+    let (sa, sb) = (sa.max(1e-300), sb.max(1e-300));
+    let (tx, ty) = (sb / sa * ax + sa / sb * bx, sb / sa * ay + sa / sb * by);
+    let l = norm(tx, ty).max(1e-300);
+    (ty / l, -tx / l)
 }
 
 /// Circular Gaussian smoothing of values at equally spaced points (spacing `ds`), standard
@@ -94,17 +162,19 @@ pub fn smooth(values: &[f64], ds: f64, sigma: f64) -> Vec<f64> {
     let weights: Vec<f64> =
         (0..=reach).map(|d| (-0.5 * (d as f64 * ds / sigma).powi(2)).exp()).collect();
     let norm = weights[0] + 2.0 * weights[1..].iter().sum::<f64>();
-    (0..n)
-        .map(|k| {
-            let mut acc = weights[0] * values[k];
-            // reach ≤ n/2, so one wrap each way suffices.
-            let wrap = |i: usize| if i >= n { i - n } else { i };
-            for (d, w) in weights.iter().enumerate().skip(1) {
-                acc += w * (values[wrap(k + d)] + values[wrap(k + n - d)]);
-            }
-            acc / norm
-        })
-        .collect()
+    // The values with `reach` of them wrapped on each side (reach ≤ n/2), so that each offset
+    // is one pass over contiguous values.
+    let padded: Vec<f64> =
+        values[n - reach..].iter().chain(values).chain(&values[..reach]).copied().collect();
+    let mut acc: Vec<f64> = values.iter().map(|v| weights[0] * v).collect();
+    for (d, w) in weights.iter().enumerate().skip(1) {
+        let (ahead, behind) = (&padded[reach + d..][..n], &padded[reach - d..][..n]);
+        for ((a, x), y) in acc.iter_mut().zip(ahead).zip(behind) {
+            *a += w * (x + y);
+        }
+    }
+    acc.iter_mut().for_each(|a| *a /= norm);
+    acc
 }
 
 /// The first pair of non-adjacent segments (i, j), i < j (first by i, then by j), that cross, if
@@ -251,5 +321,51 @@ mod tests {
         let s = smooth(&v, 0.25, 0.4);
         assert!((s.iter().sum::<f64>() - v.iter().sum::<f64>()).abs() < 1e-12);
         assert!(smooth(&[2.0; 30], 0.25, 0.4).iter().all(|&x| (x - 2.0).abs() < 1e-14));
+    }
+
+    /// The wide versions of the normals and curvatures give the portable version's bits, on
+    /// contours of 2, 3 and many unequally spaced points.
+    #[test]
+    fn every_version_gives_the_same_normals_and_curvatures() {
+        for n in [2, 3, 17, 101] {
+            let pts: Vec<(f64, f64)> = (0..n)
+                .map(|k| {
+                    let u = std::f64::consts::TAU * k as f64 / n as f64;
+                    let (r, a) = (2.0 + 0.3 * (3.0 * u).cos(), u + 0.2 * u.sin());
+                    (r * a.cos(), r * a.sin())
+                })
+                .collect();
+            let c = Contour::polygon(&pts);
+            let seg = c.segment_lengths();
+            let versions = |normals: &dyn Fn(&mut [(f64, f64)]), curvature: &dyn Fn(&mut [f64])| {
+                let (mut nm, mut kp) = (vec![(0.0, 0.0); n], vec![0.0; n]);
+                normals(&mut nm);
+                curvature(&mut kp);
+                nm.iter().flat_map(|&(a, b)| [a, b]).chain(kp).map(f64::to_bits).collect::<Vec<_>>()
+            };
+            let portable = versions(&|o| normals_portable(&c.x, &c.y, &seg, o), &|o| {
+                curvature_portable(&c.x, &c.y, &seg, o)
+            });
+            #[cfg(target_arch = "x86_64")]
+            {
+                let (avx2, avx512) = crate::physics::simd::wide_support();
+                if avx2 {
+                    // SAFETY: the CPU supports AVX2 and FMA (wide_support).
+                    let wide =
+                        versions(&|o| unsafe { normals_avx2(&c.x, &c.y, &seg, o) }, &|o| unsafe {
+                            curvature_avx2(&c.x, &c.y, &seg, o)
+                        });
+                    assert_eq!(wide, portable, "AVX2, {n} points");
+                }
+                if avx512 {
+                    // SAFETY: the CPU supports AVX-512F and FMA (wide_support).
+                    let wide = versions(
+                        &|o| unsafe { normals_avx512(&c.x, &c.y, &seg, o) },
+                        &|o| unsafe { curvature_avx512(&c.x, &c.y, &seg, o) },
+                    );
+                    assert_eq!(wide, portable, "AVX-512, {n} points");
+                }
+            }
+        }
     }
 }

@@ -130,7 +130,7 @@ pub fn evolve(
         y: (0..c.len()).map(|k| c.y[k] + dt * v[k] * normal[k].1).collect(),
     };
     let l = moved.length();
-    respace(equalise(&implicit_smoothing(&moved, l, tension, nu, dt)), spacing)
+    respace(equalise(implicit_smoothing(&moved, l, tension, nu, dt)), spacing)
 }
 
 /// One membrane step of `dt`: `contour` has nearly equally spaced points, `p_osm` the osmotic
@@ -145,34 +145,74 @@ pub fn advance(
     dt: f64,
     m: &Mechanics,
 ) -> Moved {
-    let n = contour.len();
-    let seg = contour.segment_lengths();
-    let l: f64 = seg.iter().sum();
-    let normal = normals_with(contour, &seg);
-    let kappa = curvature_with(contour, &seg);
-    let pressure = pressure_from(p_osm, &kappa, l / n as f64, m);
-    let mean = pressure.iter().sum::<f64>() / n as f64;
-    let mut v: Vec<f64> = pressure.iter().map(|p| m.beta * (p - mean)).collect();
-    if m.remove_translation {
-        remove_translation(&mut v, &normal);
+    let targets = Targets { area: area_target, area_rate, length: length_target };
+    Drive::at(contour, p_osm, targets, m).apply(contour, dt, m)
+}
+
+/// What moves the points of a contour in a membrane step (eq. 23), whatever the step's length:
+/// the normals, curvatures and normal velocities at its points, the tension and the area rate.
+struct Drive {
+    normal: Vec<(f64, f64)>,
+    kappa: Vec<f64>,
+    /// v_k, µm/s: the pressure-driven part and λ1 (the tension acts in the implicit step).
+    v: Vec<f64>,
+    tension: f64,
+    area: f64,
+    /// The area rate the law wants, µm² s⁻¹.
+    wanted: f64,
+}
+
+impl Drive {
+    fn at(contour: &Contour, p_osm: &[f64], g: Targets, m: &Mechanics) -> Drive {
+        let n = contour.len();
+        let seg = contour.segment_lengths();
+        let l: f64 = seg.iter().sum();
+        let normal = normals_with(contour, &seg);
+        let kappa = curvature_with(contour, &seg);
+        let pressure = pressure_from(p_osm, &kappa, l / n as f64, m);
+        let mean = pressure.iter().sum::<f64>() / n as f64;
+        let mut v: Vec<f64> = pressure.iter().map(|p| m.beta * (p - mean)).collect();
+        if m.remove_translation {
+            remove_translation(&mut v, &normal);
+        }
+
+        let excess = (l - g.length) / g.length;
+        let tension = (m.tension_gain * excess).max(-m.max_stretch);
+        let area = contour.area();
+        let wanted = match m.area_law {
+            AreaLaw::Balanced => g.area_rate + (g.area - area) / m.area_feedback_s,
+            AreaLaw::Water => m.hydraulic_conductivity * mean * l,
+        };
+        let weights = area_weights(contour, &normal);
+        let flux: f64 = v.iter().zip(&weights).map(|(vk, wk)| vk * wk).sum();
+        let lambda1 =
+            (wanted - flux + std::f64::consts::TAU * tension) / weights.iter().sum::<f64>();
+        v.iter_mut().for_each(|vk| *vk += lambda1);
+        Drive { normal, kappa, v, tension, area, wanted }
     }
 
-    let excess = (l - length_target) / length_target;
-    let tension = (m.tension_gain * excess).max(-m.max_stretch);
-    let area = contour.area();
-    let wanted = match m.area_law {
-        AreaLaw::Balanced => area_rate + (area_target - area) / m.area_feedback_s,
-        AreaLaw::Water => m.hydraulic_conductivity * mean * l,
-    };
-    let weights = area_weights(contour, &normal);
-    let flux: f64 = v.iter().zip(&weights).map(|(vk, wk)| vk * wk).sum();
-    let lambda1 = (wanted - flux + std::f64::consts::TAU * tension) / weights.iter().sum::<f64>();
-    v.iter_mut().for_each(|vk| *vk += lambda1);
+    /// The outward normal velocity at each point, tension included, µm/s (eq. 16's water flux).
+    fn water_flux(&self) -> impl Iterator<Item = f64> + '_ {
+        self.v.iter().zip(&self.kappa).map(|(vk, kk)| vk - self.tension * kk)
+    }
 
-    let evolved =
-        evolve(contour, &normal, &v, (tension, m.numerical_bending), dt, m.marker_spacing);
-    let water_flux = v.iter().zip(&kappa).map(|(vk, kk)| vk - tension * kk).collect();
-    Moved { contour: match_area(evolved, area + dt * wanted), tension, water_flux, flux_at: None }
+    /// The step of `dt` from `contour`, the contour this drive was taken at.
+    fn apply(&self, contour: &Contour, dt: f64, m: &Mechanics) -> Moved {
+        let evolved = evolve(
+            contour,
+            &self.normal,
+            &self.v,
+            (self.tension, m.numerical_bending),
+            dt,
+            m.marker_spacing,
+        );
+        Moved {
+            contour: match_area(evolved, self.area + dt * self.wanted),
+            tension: self.tension,
+            water_flux: self.water_flux().collect(),
+            flux_at: None,
+        }
+    }
 }
 
 /// One membrane step of `dt` ([`advance`]) from `contour` with the osmotic pressure `p_osm` at its
@@ -192,18 +232,16 @@ pub fn advance_limited(
     dt: f64,
     m: &Mechanics,
 ) -> Moved {
-    let step = |c: &Contour, p: &[f64], t: f64, h: f64| {
-        let g = targets(t);
-        advance(c, p, g.area, g.area_rate, g.length, h, m)
-    };
-    let whole = step(contour, p_osm, 0.0, dt);
-    let reach = whole.water_flux.iter().fold(0.0f64, |r, v| r.max(v.abs())) * dt;
+    let step =
+        |c: &Contour, p: &[f64], t: f64, h: f64| Drive::at(c, p, targets(t), m).apply(c, h, m);
+    let first = Drive::at(contour, p_osm, targets(0.0), m);
+    let reach = first.water_flux().fold(0.0f64, |r, v| r.max(v.abs())) * dt;
     if reach.is_nan() || reach <= m.max_displacement {
-        return whole;
+        return first.apply(contour, dt, m);
     }
     let n = (reach / m.max_displacement).ceil().min(MAX_SUBSTEPS);
     let h = dt / n;
-    let (mut at, mut moved) = (contour.clone(), step(contour, p_osm, 0.0, h));
+    let (mut at, mut moved) = (contour.clone(), first.apply(contour, h, m));
     let mut p = match m.substep_pressure {
         SubstepPressure::Carried => p_osm.to_vec(),
         SubstepPressure::Fresh => Vec::new(),

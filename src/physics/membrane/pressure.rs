@@ -9,11 +9,19 @@ use crate::physics::contour::Contour;
 
 /// Mechanical pressure (tension and bending) at each point of a uniformly sampled contour, Pa.
 pub fn mechanical_pressure(kappa: &[f64], ds: f64, m: &Mechanics) -> Vec<f64> {
-    let n = kappa.len();
+    let (Some(&first), Some(&last)) = (kappa.first(), kappa.last()) else {
+        return Vec::new();
+    };
     let c0 = m.spontaneous_curvature;
-    (0..n)
-        .map(|k| {
-            let (a, b, c) = (kappa[(k + n - 1) % n], kappa[k], kappa[(k + 1) % n]);
+    // κ with its last value before it and its first after it: each point's neighbours without
+    // wrapping indices.
+    let padded: Vec<f64> = [last].iter().chain(kappa).chain(&[first]).copied().collect();
+    let n = kappa.len();
+    let (before, after) = (&padded[..n], &padded[2..]);
+    kappa
+        .iter()
+        .zip(before.iter().zip(after))
+        .map(|(&b, (&a, &c))| {
             let kss = (a - 2.0 * b + c) / (ds * ds);
             -m.surface_tension * b + m.bending * (kss + 0.5 * b * (b * b - c0 * c0))
         })

@@ -44,11 +44,10 @@ fn shifts_from(seg: &[f64]) -> Vec<f64> {
 const MAX_PASS_SHIFT: f64 = 0.25;
 
 /// The contour with its points moved along the curve to equal spacing.
-pub fn equalise(c: &Contour) -> Contour {
-    let mut c = c.clone();
-    let spacing = c.length() / c.len() as f64;
+pub fn equalise(mut c: Contour) -> Contour {
+    let mut seg = c.segment_lengths();
+    let spacing = seg.iter().sum::<f64>() / c.len() as f64;
     for _ in 0..64 {
-        let seg = c.segment_lengths();
         let shifts = shifts_from(&seg);
         let largest = shifts.iter().fold(0.0, |m: f64, a| m.max(a.abs()));
         let fraction = (MAX_PASS_SHIFT * spacing / largest.max(1e-300)).min(1.0);
@@ -57,6 +56,7 @@ pub fn equalise(c: &Contour) -> Contour {
         if fraction == 1.0 {
             break;
         }
+        seg = c.segment_lengths();
     }
     c
 }
@@ -117,7 +117,7 @@ mod tests {
         };
         let before = spread(&c);
         for _ in 0..5 {
-            c = equalise(&c);
+            c = equalise(c);
         }
         assert!(before > 2.0 && spread(&c) < 1.01, "max/min segment {before} → {}", spread(&c));
         let off = c.x.iter().zip(&c.y).map(|(x, y)| (x.hypot(*y) - r).abs()).fold(0.0, max_nan);
