@@ -150,10 +150,16 @@ impl Contour {
 
     /// Its segments laid out for repeated nearest-segment queries.
     pub fn segment_table(&self) -> SegmentTable {
-        let n = self.len();
-        let column = || Vec::with_capacity(n);
-        let mut t =
-            SegmentTable { x0: column(), y0: column(), tx: column(), ty: column(), l2: column() };
+        let blocks = self.len().div_ceil(LANES);
+        let column = || Vec::with_capacity(blocks * LANES);
+        let mut t = SegmentTable {
+            x0: column(),
+            y0: column(),
+            tx: column(),
+            ty: column(),
+            l2: column(),
+            boxes: Vec::with_capacity(blocks),
+        };
         for ((x0, y0), (x1, y1)) in self.segments() {
             let (tx, ty) = (x1 - x0, y1 - y0);
             t.x0.push(x0);
@@ -162,12 +168,30 @@ impl Contour {
             t.ty.push(ty);
             t.l2.push(tx * tx + ty * ty);
         }
+        for start in (0..self.len()).step_by(LANES) {
+            // The block's segments join its points and the point after them.
+            let end = (start + LANES).min(self.len());
+            let ends = (start..end).chain([end % self.len()]);
+            t.boxes.push(ends.fold(
+                [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY],
+                |[xl, xh, yl, yh], i| {
+                    [xl.min(self.x[i]), xh.max(self.x[i]), yl.min(self.y[i]), yh.max(self.y[i])]
+                },
+            ));
+        }
+        // Padding to whole blocks: zero-length segments, which never count.
+        for column in [&mut t.x0, &mut t.y0, &mut t.tx, &mut t.ty, &mut t.l2] {
+            column.resize(blocks * LANES, 0.0);
+        }
         t
     }
 }
 
-/// The segments of a contour as columns (start point, direction, squared length), for
-/// [`SegmentTable::nearest_normal`].
+/// Segments per block of a [`SegmentTable`]: one AVX-512 vector.
+const LANES: usize = 8;
+
+/// The segments of a contour as columns (start point, direction, squared length), in blocks of
+/// [`LANES`] consecutive segments with their bounding boxes, for [`SegmentTable::nearest_normal`].
 #[derive(Debug, Clone)]
 pub struct SegmentTable {
     x0: Vec<f64>,
@@ -175,49 +199,45 @@ pub struct SegmentTable {
     tx: Vec<f64>,
     ty: Vec<f64>,
     l2: Vec<f64>,
+    /// Per block, [x min, x max, y min, y max] of its segments' end points, µm.
+    boxes: Vec<[f64; 4]>,
 }
 
 impl SegmentTable {
     /// The outward unit normal of the segment nearest to a point (the first one, in contour order,
     /// of those at the least distance; zero-length segments never count).
     ///
-    /// Every segment's squared distance is computed without branches, a block at a time, and the
-    /// least is kept per vector lane, so both loops vectorize (when inlined into a caller compiled
-    /// for wide vectors, as [`crate::physics::lattice::Masks::classify`] is); that is faster than
-    /// pruning by bounding boxes on contours of ~100 points.
+    /// The block whose bounding box is nearest is searched first, then every block whose box is
+    /// not farther than the least distance found (with a margin far above the rounding of the
+    /// distances), so the answer is that of a search of every segment. A block's squared
+    /// distances are computed without branches and the least is kept per vector lane, the first
+    /// of equal ones by index, so the loops vectorize when inlined into a caller compiled for
+    /// wide vectors, as [`crate::physics::lattice::Masks::classify`] is.
     #[inline(always)]
     pub fn nearest_normal(&self, px: f64, py: f64) -> (f64, f64) {
-        const BLOCK: usize = 64;
-        const LANES: usize = 8;
-        // Each lane keeps the first least distance among the segments it sees, without branches;
-        // the least of the lanes' bests, and of equal ones the first, is the first least overall.
-        let (mut best, mut first) = ([f64::INFINITY; LANES], [usize::MAX; LANES]);
-        let mut d2 = [f64::INFINITY; BLOCK];
-        for start in (0..self.x0.len()).step_by(BLOCK) {
-            let m = BLOCK.min(self.x0.len() - start);
-            let r = start..start + m;
-            let (x0, y0, tx, ty) = (
-                &self.x0[r.clone()],
-                &self.y0[r.clone()],
-                &self.tx[r.clone()],
-                &self.ty[r.clone()],
-            );
-            let l2 = &self.l2[r];
-            for i in 0..m {
-                // A zero-length segment gives 0/0: NaN, which is never less than the best.
-                let s = (((px - x0[i]) * tx[i] + (py - y0[i]) * ty[i]) / l2[i]).clamp(0.0, 1.0);
-                let (dx, dy) = (x0[i] + s * tx[i] - px, y0[i] + s * ty[i] - py);
-                d2[i] = dx * dx + dy * dy;
+        let bound = |[xl, xh, yl, yh]: [f64; 4]| {
+            let (dx, dy) = ((xl - px).max(px - xh).max(0.0), (yl - py).max(py - yh).max(0.0));
+            dx * dx + dy * dy
+        };
+        let mut lanes = ([f64::INFINITY; LANES], [usize::MAX; LANES]);
+        if self.boxes.is_empty() {
+            return (0.0, 0.0);
+        }
+        let (start, _) = self.boxes.iter().enumerate().fold((0, f64::INFINITY), |m, (b, &bx)| {
+            let d = bound(bx);
+            if d < m.1 {
+                (b, d)
+            } else {
+                m
             }
-            d2[m..].fill(f64::INFINITY);
-            for (c, lanes) in d2.chunks_exact(LANES).enumerate() {
-                for (l, &d) in lanes.iter().enumerate() {
-                    let better = d < best[l];
-                    best[l] = if better { d } else { best[l] };
-                    first[l] = if better { start + c * LANES + l } else { first[l] };
-                }
+        });
+        let mut least = self.search(start, (px, py), &mut lanes);
+        for (b, &bx) in self.boxes.iter().enumerate() {
+            if b != start && bound(bx) <= least * (1.0 + 1e-6) + 1e-12 {
+                least = self.search(b, (px, py), &mut lanes);
             }
         }
+        let (best, first) = lanes;
         let mut lane = 0;
         for l in 1..LANES {
             if best[l] < best[lane] || (best[l] == best[lane] && first[l] < first[lane]) {
@@ -230,6 +250,32 @@ impl SegmentTable {
         }
         let l = self.l2[at].sqrt();
         (self.ty[at] / l, -self.tx[at] / l)
+    }
+
+    /// Block `b`'s squared distances to `p`, each kept in `lanes` (least, index) where it is less
+    /// than its lane's, or equal with a lower index; the least of the lanes'.
+    #[inline(always)]
+    fn search(
+        &self,
+        b: usize,
+        (px, py): (f64, f64),
+        (best, first): &mut ([f64; LANES], [usize; LANES]),
+    ) -> f64 {
+        let r = b * LANES..(b + 1) * LANES;
+        let (x0, y0, tx, ty) =
+            (&self.x0[r.clone()], &self.y0[r.clone()], &self.tx[r.clone()], &self.ty[r.clone()]);
+        let l2 = &self.l2[r];
+        for l in 0..LANES {
+            // A zero-length segment gives 0/0: NaN, which is never less than the best.
+            let s = (((px - x0[l]) * tx[l] + (py - y0[l]) * ty[l]) / l2[l]).clamp(0.0, 1.0);
+            let (dx, dy) = (x0[l] + s * tx[l] - px, y0[l] + s * ty[l] - py);
+            let d = dx * dx + dy * dy;
+            let i = b * LANES + l;
+            let better = d < best[l] || (d == best[l] && i < first[l]);
+            best[l] = if better { d } else { best[l] };
+            first[l] = if better { i } else { first[l] };
+        }
+        best.iter().fold(f64::INFINITY, |m, &d| m.min(d))
     }
 }
 
@@ -306,7 +352,7 @@ mod tests {
 
     #[test]
     fn nearest_normal_is_the_first_of_the_nearest_segments() {
-        // A star of 150 points (more than one block of 64), a repeated point (a zero-length
+        // A star of 150 points (19 blocks, the last one part padding), a repeated point (a zero-length
         // segment) and query points at vertices, where two segments are equally near.
         let mut points: Vec<(f64, f64)> = (0..150)
             .map(|k| {
