@@ -43,3 +43,34 @@ def test_errors_and_cost_against_the_limit():
     assert math.isclose(lo, 10.19 / 10 - 1) and math.isclose(hi, 10.21 / 10 - 1)
     assert all(math.isclose(e["cost"], 90 * h) for e, h in zip(errs, [0.4, 0.2, 0.1]))
     assert "Richardson limit, observed order 1.00" in work_precision.markdown({"h": (errs, refs)})
+
+
+def test_retiming_runs_the_settings_in_turn_and_keeps_the_least_cpu_time(tmp_path):
+    """A stand-in for the binary logs each run and burns CPU, more in its first round: the cost is
+    the later, least time, and each round runs every setting once, in the same order."""
+    import argparse
+    import sys
+
+    log = tmp_path / "log"
+    fake = tmp_path / "protocell"
+    fake.write_text(
+        f"#!{sys.executable}\n"
+        "import sys, time\n"
+        f"log = open({str(log)!r}, 'a+')\n"
+        "log.seek(0); first = sys.argv[2] not in log.read()\n"
+        "log.write(sys.argv[2] + '\\n'); log.close()\n"
+        "end = time.process_time() + (0.3 if first else 0.05)\n"
+        "while time.process_time() < end: pass\n"
+    )
+    fake.chmod(0o755)
+    scenarios = []
+    for slug in ["a", "b"]:
+        (tmp_path / slug).mkdir()
+        scenarios.append(tmp_path / slug / "scenario.toml")
+        scenarios[-1].write_text("")
+    axes = {"x": [{"scenario": scenarios[0]}, {"scenario": scenarios[1]}], "y": [{"scenario": scenarios[1]}]}
+    args = argparse.Namespace(binary=str(fake), out=tmp_path, timing_rounds=2)
+    times, spread = work_precision.retime(args, axes)
+    assert log.read_text().split() == [str(s) for s in scenarios] * 2
+    assert all(0.04 < r["cpu_s"] < 0.2 for rows in axes.values() for r in rows)
+    assert all(t[0] > 0.25 for t in times.values()) and spread > 1.5

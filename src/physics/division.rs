@@ -7,8 +7,9 @@ use serde::{Deserialize, Serialize};
 use crate::physics::contour::{norm, Contour};
 use crate::physics::fields::Fields;
 use crate::physics::lattice::{Lattice, Masks};
-use crate::physics::membrane::geometry::{arclengths, overlapping_pairs, resample};
+use crate::physics::membrane::geometry::{arclengths, resample};
 use crate::physics::remap::nearest_interior;
+use crate::physics::simd::multiversion;
 use crate::physics::species::PerSpecies;
 
 /// Two contour points, more than a quarter of the length apart along the contour, closer than the
@@ -21,29 +22,47 @@ pub struct Neck {
     pub width_um: f64,
 }
 
-/// The narrowest neck of `c`, if one is narrower than `threshold` (among equally narrow ones, the
-/// first by i, then j). Only pairs less than the threshold apart in x are measured
-/// ([`overlapping_pairs`]).
-pub fn find_neck(c: &Contour, threshold: f64) -> Option<Neck> {
-    let (s, l) = arclengths(c);
-    // Pairs surely farther apart than the threshold are skipped (in x) or skip the square root.
-    let reach: Vec<f64> = c.x.iter().map(|x| x + threshold * (1.0 + 1e-9)).collect();
-    let cutoff2 = threshold * threshold * (1.0 + 1e-9);
-    let mut best: Option<Neck> = None;
-    overlapping_pairs(&c.x, &reach, |i, j| {
-        let along = (s[j] - s[i]).min(l - (s[j] - s[i]));
-        let (dx, dy) = (c.x[i] - c.x[j], c.y[i] - c.y[j]);
-        if along <= 0.25 * l || dx * dx + dy * dy > cutoff2 {
-            return;
+multiversion! {
+    /// The narrowest neck of `c`, if one is narrower than `threshold` (among equally narrow ones,
+    /// the first by i, then j). For each point, the squared distances to the later points are
+    /// computed in one vector pass (+∞ for points less than a quarter of the length away along
+    /// the contour), and only points with a later point within the threshold are looked at again.
+    pub fn find_neck / find_neck_portable, find_neck_avx2, find_neck_avx512(c: &Contour, threshold: f64) -> Option<Neck> {
+        let (s, l) = arclengths(c);
+        let n = c.len();
+        // Pairs surely farther apart than the threshold skip the square root.
+        let cutoff2 = threshold * threshold * (1.0 + 1e-9);
+        let mut d2 = vec![0.0; n];
+        let mut best: Option<Neck> = None;
+        for i in 0..n {
+            let (xi, yi, si) = (c.x[i], c.y[i], s[i]);
+            let m = n - i - 1;
+            let (xs, ys, ss, out) = (&c.x[i + 1..], &c.y[i + 1..], &s[i + 1..], &mut d2[..m]);
+            let mut near = 0usize;
+            for k in 0..m {
+                let along = (ss[k] - si).min(l - (ss[k] - si));
+                let (dx, dy) = (xi - xs[k], yi - ys[k]);
+                let q = if along <= 0.25 * l { f64::INFINITY } else { dx * dx + dy * dy };
+                out[k] = q;
+                near += usize::from(q <= cutoff2);
+            }
+            if near == 0 {
+                continue;
+            }
+            for (k, &q) in out.iter().enumerate() {
+                if q > cutoff2 {
+                    continue;
+                }
+                let (j, d) = (i + 1 + k, q.sqrt());
+                let narrower =
+                    best.is_none_or(|b| d < b.width_um || (d == b.width_um && (i, j) < (b.i, b.j)));
+                if d < threshold && narrower {
+                    best = Some(Neck { i, j, width_um: d });
+                }
+            }
         }
-        let d = norm(dx, dy);
-        let narrower =
-            best.is_none_or(|b| d < b.width_um || (d == b.width_um && (i, j) < (b.i, b.j)));
-        if d < threshold && narrower {
-            best = Some(Neck { i, j, width_um: d });
-        }
-    });
-    best
+        best
+    }
 }
 
 /// The waist of `c`: the narrowest distance between two points more than a quarter of the
@@ -180,9 +199,9 @@ mod tests {
         assert!(xi.abs() < 0.3 && xj.abs() < 0.3, "the neck is at the waist");
     }
 
-    /// The sweep finds the neck that testing every pair in order finds.
+    /// Every version of the search finds the neck that testing every pair in order finds.
     #[test]
-    fn sweep_finds_the_neck_of_all_pairs() {
+    fn the_search_finds_the_neck_of_all_pairs() {
         let all_pairs = |c: &Contour, threshold: f64| {
             let (s, l) = arclengths(c);
             let mut best: Option<Neck> = None;
@@ -207,11 +226,21 @@ mod tests {
                     .collect();
             let c = Contour::polygon(&pts);
             for threshold in [0.5, 1.0, 2.0] {
-                assert_eq!(
-                    find_neck(&c, threshold),
-                    all_pairs(&c, threshold),
-                    "w {w}, angle {angle}, threshold {threshold}"
-                );
+                let expected = all_pairs(&c, threshold);
+                let at = format!("w {w}, angle {angle}, threshold {threshold}");
+                assert_eq!(find_neck(&c, threshold), expected, "{at}");
+                assert_eq!(find_neck_portable(&c, threshold), expected, "{at}, portable");
+                #[cfg(target_arch = "x86_64")]
+                {
+                    let (avx2, avx512) = crate::physics::simd::wide_support();
+                    // SAFETY: the CPU supports AVX2 and FMA (wide_support).
+                    assert!(!avx2 || unsafe { find_neck_avx2(&c, threshold) } == expected, "{at}");
+                    // SAFETY: the CPU supports AVX-512F and FMA (wide_support).
+                    assert!(
+                        !avx512 || unsafe { find_neck_avx512(&c, threshold) } == expected,
+                        "{at}"
+                    );
+                }
             }
         }
     }

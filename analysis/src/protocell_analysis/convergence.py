@@ -224,14 +224,21 @@ def run_setting(binary, out, slug, tables, threads, need_cpu=False):
         if kept.get("threads", 2) == threads and ("cpu_s" in kept or not need_cpu):
             return {**summarise(d / "run"), "wall_s": kept["wall_s"], "cpu_s": kept.get("cpu_s")}
     scenario.write_text(text)
-    start, cpu = time.monotonic(), _children_cpu()
-    subprocess.run(
-        [binary, "run", str(scenario), "--out", str(d / "run"), "--force", "--threads", str(threads), "--quiet"],
-        check=True,
-    )
-    kept = {"wall_s": time.monotonic() - start, "cpu_s": _children_cpu() - cpu, "threads": threads}
+    wall, cpu = timed_run(binary, scenario, d / "run", threads)
+    kept = {"wall_s": wall, "cpu_s": cpu, "threads": threads}
     result.write_text(json.dumps(kept))
     return {**summarise(d / "run"), "wall_s": kept["wall_s"], "cpu_s": kept["cpu_s"]}
+
+
+def timed_run(binary, scenario, run, threads):
+    """`protocell run SCENARIO --out RUN` on `threads` threads: its wall time and its CPU time (the
+    child's user + system time), s."""
+    start, cpu = time.monotonic(), _children_cpu()
+    subprocess.run(
+        [binary, "run", str(scenario), "--out", str(run), "--force", "--threads", str(threads), "--quiet"],
+        check=True,
+    )
+    return time.monotonic() - start, _children_cpu() - cpu
 
 
 def _children_cpu():
@@ -240,7 +247,8 @@ def _children_cpu():
 
 
 def run_axes(args, axes, need_cpu=False):
-    """Every setting of `axes` (names of AXES), each scenario run once: {axis: rows, coarse → fine}."""
+    """Every setting of `axes` (names of AXES), each scenario run once: {axis: rows, coarse → fine},
+    each row with its scenario file (`scenario`)."""
     cache, results = {}, {}
     for axis in axes:
         rows = []
@@ -251,7 +259,8 @@ def run_axes(args, axes, need_cpu=False):
             if key not in cache:
                 slug = "default" if label == DEFAULT else f"{axis}-{value}"
                 print(f"{axis}: {label} ...", flush=True)
-                cache[key] = run_setting(args.binary, args.out, slug, tables, args.threads, need_cpu)
+                r = run_setting(args.binary, args.out, slug, tables, args.threads, need_cpu)
+                cache[key] = {**r, "scenario": args.out / slug / "scenario.toml"}
             rows.append({**cache[key], "label": label, "value": value})
         results[axis] = rows
     return results

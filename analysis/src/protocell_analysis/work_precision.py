@@ -1,7 +1,8 @@
 """Work and precision of the numerics (docs/performance.md): error against cost, one curve per axis.
 
 The settings are the convergence study's (docs/convergence.md), each run on one thread so that its
-CPU time is its cost. Per setting: the error of mean birth area and mean cycle time relative to a
+CPU time is its cost: the least of a few rounds in which every setting runs again in turn, so that
+the machine's drift in speed falls on all settings alike. Per setting: the error of mean birth area and mean cycle time relative to a
 reference, with the 95% interval of the error (the setting's tree-bootstrap interval of the mean,
 relative to the reference), the reliability's difference from the reference's with its Wilson
 interval, the mother's shape at division (area / length²) against the finest setting's, and the cost
@@ -10,18 +11,19 @@ finest settings show a clean order (the two differences of the same sign, an obs
 0.5 and 3), the Richardson estimate of the limit from the two finest. The current defaults are one
 point on every curve.
 
-    protocell-analysis work-precision [--out runs/work_precision] [--axes AXIS,...]
+    protocell-analysis work-precision [--out runs/work_precision] [--axes AXIS,...] [--timing-rounds N]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
 
 from matplotlib.figure import Figure
 
 from .common import add_out, add_population
-from .convergence import DEFAULT, UNITS, run_axes
+from .convergence import DEFAULT, UNITS, run_axes, timed_run
 
 MEASURES = [("birth_area_mean", "birth_area_ci", "birth area"), ("cycle_mean", "cycle_ci", "cycle time")]
 
@@ -75,7 +77,8 @@ def errors(rows):
     return out, refs
 
 
-def markdown(results):
+def markdown(results, timing=(0, None)):
+    """The table and the references; `timing` is (rounds, largest spread of a setting's rounds)."""
     out = (
         "| axis | setting | ended | ended cycles per CPU-min | birth area error, % [95% CI] "
         "| cycle time error, % [95% CI] | reliability − finest's [95% CI] | shape at division against the finest, % |\n"
@@ -98,6 +101,12 @@ def markdown(results):
             how = (f"the Richardson limit, observed order {ref['order']:.2f}" if ref["richardson"]
                    else "the finest setting: no clean order")
             out += f"- **{axis}**, {name}: reference {ref['reference']:.4g} ({how})\n"
+    rounds, spread = timing
+    if rounds:
+        out += (f"- Cost: each setting's least CPU time of {rounds} rounds in which the settings ran in turn on "
+                f"one thread; a setting's slowest round took at most {100 * (spread - 1):.0f}% longer than its fastest\n")
+    else:
+        out += "- Cost: the CPU time of each setting's own run, the settings run one after another\n"
     return out
 
 
@@ -146,11 +155,38 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
     axes = "membrane_step,motion_substep,motion_substep_carried,dx,dt"
     ap.add_argument("--axes", default=axes, help=f"comma-separated axes of the convergence study [default: {axes}]")
     ap.add_argument("--dx-founders", type=int, default=4, help="founders at the finer dx settings [default: 4]")
+    ap.add_argument("--timing-rounds", type=int, default=2,
+                    help="rounds in which every setting is run again in turn, its least CPU time its cost; "
+                         "0: each setting's own (possibly cached) run [default: 2]")
+
+
+def retime(args, axes):
+    """Every setting of `axes` run again `args.timing_rounds` times, the settings in turn in each
+    round (so that a drift of the machine's speed falls on all of them alike), on one thread into
+    OUT/timing: each row's cost becomes its least CPU time. Returns the rounds' CPU times per
+    scenario and the largest spread (most over least) of a setting's rounds."""
+    scenarios = list(dict.fromkeys(r["scenario"] for rows in axes.values() for r in rows))
+    times = {s: [] for s in scenarios}
+    for k in range(args.timing_rounds):
+        for s in scenarios:
+            print(f"timing round {k + 1}: {s.parent.name} ...", flush=True)
+            times[s].append(timed_run(args.binary, s, args.out / "timing" / s.parent.name, 1)[1])
+    for rows in axes.values():
+        for r in rows:
+            r["cpu_s"] = min(times[r["scenario"]])
+    spread = max(max(t) / min(t) for t in times.values())
+    return times, spread
 
 
 def main(args: argparse.Namespace) -> int:
-    results = {axis: errors(rows) for axis, rows in run_axes(args, args.axes.split(","), need_cpu=True).items()}
-    text = markdown(results)
+    axes = run_axes(args, args.axes.split(","), need_cpu=True)
+    spread = None
+    if args.timing_rounds > 0:
+        times, spread = retime(args, axes)
+        (args.out / "timing.json").write_text(
+            json.dumps({s.parent.name: t for s, t in times.items()}, indent=1))
+    results = {axis: errors(rows) for axis, rows in axes.items()}
+    text = markdown(results, (args.timing_rounds, spread))
     print(text)
     (args.out / "work_precision.md").write_text(text)
     plot(results).savefig(args.out / "work_precision.png", dpi=110)
