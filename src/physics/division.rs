@@ -25,7 +25,7 @@ pub struct Neck {
 multiversion! {
     /// The narrowest neck of `c`, if one is narrower than `threshold` (among equally narrow ones,
     /// the first by i, then j). For each point, the squared distances to the later points are
-    /// computed in one vector pass (+∞ for points less than a quarter of the length away along
+    /// computed in one vector pass (+∞ for points not more than a quarter of the length away along
     /// the contour), and only points with a later point within the threshold are looked at again.
     pub fn find_neck / find_neck_portable, find_neck_avx2, find_neck_avx512(c: &Contour, threshold: f64) -> Option<Neck> {
         let (s, l) = arclengths(c);
@@ -233,13 +233,16 @@ mod tests {
                 #[cfg(target_arch = "x86_64")]
                 {
                     let (avx2, avx512) = crate::physics::simd::wide_support();
-                    // SAFETY: the CPU supports AVX2 and FMA (wide_support).
-                    assert!(!avx2 || unsafe { find_neck_avx2(&c, threshold) } == expected, "{at}");
-                    // SAFETY: the CPU supports AVX-512F and FMA (wide_support).
-                    assert!(
-                        !avx512 || unsafe { find_neck_avx512(&c, threshold) } == expected,
-                        "{at}"
-                    );
+                    if avx2 {
+                        // SAFETY: the CPU supports AVX2 and FMA (wide_support).
+                        let found = unsafe { find_neck_avx2(&c, threshold) };
+                        assert_eq!(found, expected, "{at}, AVX2");
+                    }
+                    if avx512 {
+                        // SAFETY: the CPU supports AVX-512F and FMA (wide_support).
+                        let found = unsafe { find_neck_avx512(&c, threshold) };
+                        assert_eq!(found, expected, "{at}, AVX-512");
+                    }
                 }
             }
         }

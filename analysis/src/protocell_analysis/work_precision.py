@@ -102,7 +102,9 @@ def markdown(results, timing=(0, None)):
                    else "the finest setting: no clean order")
             out += f"- **{axis}**, {name}: reference {ref['reference']:.4g} ({how})\n"
     rounds, spread = timing
-    if rounds:
+    if rounds == 1:
+        out += "- Cost: the CPU time of one round in which the settings ran in turn on one thread\n"
+    elif rounds:
         out += (f"- Cost: each setting's least CPU time of {rounds} rounds in which the settings ran in turn on "
                 f"one thread; a setting's slowest round took at most {100 * (spread - 1):.0f}% longer than its fastest\n")
     else:
@@ -149,15 +151,23 @@ def plot(results) -> Figure:
     return fig
 
 
+def non_negative(text: str) -> int:
+    """A number of timing rounds, 0 or more."""
+    n = int(text)
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"{n} rounds: must be 0 or more")
+    return n
+
+
 def add_arguments(ap: argparse.ArgumentParser) -> None:
     add_out(ap, "runs/work_precision")
     add_population(ap, founders=8, generations=3, t_end=1800.0, threads=1)
     axes = "membrane_step,motion_substep,motion_substep_carried,dx,dt"
     ap.add_argument("--axes", default=axes, help=f"comma-separated axes of the convergence study [default: {axes}]")
     ap.add_argument("--dx-founders", type=int, default=4, help="founders at the finer dx settings [default: 4]")
-    ap.add_argument("--timing-rounds", type=int, default=2,
-                    help="rounds in which every setting is run again in turn, its least CPU time its cost; "
-                         "0: each setting's own (possibly cached) run [default: 2]")
+    ap.add_argument("--timing-rounds", type=non_negative, default=2,
+                    help="rounds in which every setting is run again in turn on one thread, its least CPU "
+                         "time its cost; 0: each setting's own (possibly cached) run [default: 2]")
 
 
 def retime(args, axes):
@@ -174,7 +184,7 @@ def retime(args, axes):
     for rows in axes.values():
         for r in rows:
             r["cpu_s"] = min(times[r["scenario"]])
-    spread = max(max(t) / min(t) for t in times.values())
+    spread = max(max(t) / min(t) if min(t) > 0 else 1.0 for t in times.values())
     return times, spread
 
 

@@ -64,40 +64,65 @@ multiversion! {
         seg: &[f64],
         out: &mut [f64],
     ) {
-        let at = |p: usize, k: usize, q: usize| {
-            let (a, b) = ((x[k] - x[p], y[k] - y[p]), (x[q] - x[k], y[q] - y[k]));
-            turn(a, b, (x[q] - x[p], y[q] - y[p]), seg[p], seg[k])
-        };
-        let n = out.len();
-        if n < 3 {
-            (0..n).for_each(|k| out[k] = at((k + n - 1) % n, k, (k + 1) % n));
-            return;
-        }
-        let m = n - 2;
-        let ([xp, xk, xq], [yp, yk, yq]) = (shifted(x, m), shifted(y, m));
-        let (sp, sk, inner) = (&seg[..m], &seg[1..m + 1], &mut out[1..m + 1]);
-        for i in 0..m {
-            let (a, b) = ((xk[i] - xp[i], yk[i] - yp[i]), (xq[i] - xk[i], yq[i] - yk[i]));
-            inner[i] = turn(a, b, (xq[i] - xp[i], yq[i] - yp[i]), sp[i], sk[i]);
-        }
-        out[0] = at(n - 1, 0, 1);
-        out[n - 1] = at(n - 2, n - 1, 0);
+        each_point(x, y, seg, out, turn);
     }
 }
 
-/// The Menger curvature of a point whose sides are `a` (in, of length `sa`) and `b` (out, `sb`)
-/// and whose neighbours are `chord` apart.
+/// A point of a contour as its normal and curvature see it: its sides in (`a`, of length `sa`) and
+/// out (`b`, of length `sb`), and the chord between its neighbours, µm.
+struct Around {
+    a: (f64, f64),
+    b: (f64, f64),
+    chord: (f64, f64),
+    sa: f64,
+    sb: f64,
+}
+
+/// `out[k] = f(point k)` for every point of the closed contour (`x`, `y`) with segment lengths
+/// `seg`: the interior points in one loop over shifted slices, without the wrap-around or bounds
+/// checks, which the compiler vectorises in each target-feature version of the caller.
 #[inline(always)]
-fn turn((ax, ay): (f64, f64), (bx, by): (f64, f64), chord: (f64, f64), sa: f64, sb: f64) -> f64 {
-    let sin_turn = (ax * by - ay * bx) / (sa * sb).max(1e-300);
-    2.0 * sin_turn / norm(chord.0, chord.1).max(1e-300)
+fn each_point<T>(x: &[f64], y: &[f64], seg: &[f64], out: &mut [T], f: impl Fn(Around) -> T) {
+    let at = |p: usize, k: usize, q: usize| Around {
+        a: (x[k] - x[p], y[k] - y[p]),
+        b: (x[q] - x[k], y[q] - y[k]),
+        chord: (x[q] - x[p], y[q] - y[p]),
+        sa: seg[p],
+        sb: seg[k],
+    };
+    let n = out.len();
+    if n < 3 {
+        (0..n).for_each(|k| out[k] = f(at((k + n - 1) % n, k, (k + 1) % n)));
+        return;
+    }
+    let m = n - 2;
+    let ([xp, xk, xq], [yp, yk, yq]) = (shifted(x, m), shifted(y, m));
+    let (sp, sk, inner) = (&seg[..m], &seg[1..m + 1], &mut out[1..m + 1]);
+    for i in 0..m {
+        inner[i] = f(Around {
+            a: (xk[i] - xp[i], yk[i] - yp[i]),
+            b: (xq[i] - xk[i], yq[i] - yk[i]),
+            chord: (xq[i] - xp[i], yq[i] - yp[i]),
+            sa: sp[i],
+            sb: sk[i],
+        });
+    }
+    out[0] = f(at(n - 1, 0, 1));
+    out[n - 1] = f(at(n - 2, n - 1, 0));
 }
 
 /// The values before, at and after the points 1..=m of a closed contour: `v[0..m]`, `v[1..m + 1]`,
-/// `v[2..m + 2]`, each of length m (so the compiler drops their bounds checks).
+/// `v[2..m + 2]`, each of length m.
 #[inline(always)]
 fn shifted(v: &[f64], m: usize) -> [&[f64]; 3] {
     [&v[..m], &v[1..m + 1], &v[2..m + 2]]
+}
+
+/// The Menger curvature of a point.
+#[inline(always)]
+fn turn(Around { a: (ax, ay), b: (bx, by), chord, sa, sb }: Around) -> f64 {
+    let sin_turn = (ax * by - ay * bx) / (sa * sb).max(1e-300);
+    2.0 * sin_turn / norm(chord.0, chord.1).max(1e-300)
 }
 
 /// Outward unit normal at each point: the tangent of the parabola through the point and its
@@ -122,29 +147,13 @@ multiversion! {
         seg: &[f64],
         out: &mut [(f64, f64)],
     ) {
-        let at = |p: usize, k: usize, q: usize| {
-            normal((x[k] - x[p], y[k] - y[p]), (x[q] - x[k], y[q] - y[k]), seg[p], seg[k])
-        };
-        let n = out.len();
-        if n < 3 {
-            (0..n).for_each(|k| out[k] = at((k + n - 1) % n, k, (k + 1) % n));
-            return;
-        }
-        let m = n - 2;
-        let ([xp, xk, xq], [yp, yk, yq]) = (shifted(x, m), shifted(y, m));
-        let (sp, sk, inner) = (&seg[..m], &seg[1..m + 1], &mut out[1..m + 1]);
-        for i in 0..m {
-            let (a, b) = ((xk[i] - xp[i], yk[i] - yp[i]), (xq[i] - xk[i], yq[i] - yk[i]));
-            inner[i] = normal(a, b, sp[i], sk[i]);
-        }
-        out[0] = at(n - 1, 0, 1);
-        out[n - 1] = at(n - 2, n - 1, 0);
+        each_point(x, y, seg, out, normal);
     }
 }
 
-/// The normal of a point whose sides are `a` (in, of length `sa`) and `b` (out, `sb`).
+/// The outward unit normal of a point.
 #[inline(always)]
-fn normal((ax, ay): (f64, f64), (bx, by): (f64, f64), sa: f64, sb: f64) -> (f64, f64) {
+fn normal(Around { a: (ax, ay), b: (bx, by), sa, sb, .. }: Around) -> (f64, f64) {
     let (sa, sb) = (sa.max(1e-300), sb.max(1e-300));
     let (tx, ty) = (sb / sa * ax + sa / sb * bx, sb / sa * ay + sa / sb * by);
     let l = norm(tx, ty).max(1e-300);
@@ -323,6 +332,9 @@ mod tests {
         assert!(smooth(&[2.0; 30], 0.25, 0.4).iter().all(|&x| (x - 2.0).abs() < 1e-14));
     }
 
+    /// A version of a function that fills a slice.
+    type Fill<'a, T> = &'a dyn Fn(&mut [T]);
+
     /// The wide versions of the normals and curvatures give the portable version's bits, on
     /// contours of 2, 3 and many unequally spaced points.
     #[test]
@@ -337,7 +349,7 @@ mod tests {
                 .collect();
             let c = Contour::polygon(&pts);
             let seg = c.segment_lengths();
-            let versions = |normals: &dyn Fn(&mut [(f64, f64)]), curvature: &dyn Fn(&mut [f64])| {
+            let versions = |normals: Fill<(f64, f64)>, curvature: Fill<f64>| {
                 let (mut nm, mut kp) = (vec![(0.0, 0.0); n], vec![0.0; n]);
                 normals(&mut nm);
                 curvature(&mut kp);
