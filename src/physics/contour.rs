@@ -219,10 +219,10 @@ impl SegmentTable {
             let (dx, dy) = ((xl - px).max(px - xh).max(0.0), (yl - py).max(py - yh).max(0.0));
             dx * dx + dy * dy
         };
-        let mut lanes = ([f64::INFINITY; LANES], [usize::MAX; LANES]);
         if self.boxes.is_empty() {
             return (0.0, 0.0);
         }
+        let mut lanes = ([f64::INFINITY; LANES], [usize::MAX; LANES]);
         let (start, _) = self.boxes.iter().enumerate().fold((0, f64::INFINITY), |m, (b, &bx)| {
             let d = bound(bx);
             if d < m.1 {

@@ -171,10 +171,8 @@ pub fn smooth(values: &[f64], ds: f64, sigma: f64) -> Vec<f64> {
     let weights: Vec<f64> =
         (0..=reach).map(|d| (-0.5 * (d as f64 * ds / sigma).powi(2)).exp()).collect();
     let norm = weights[0] + 2.0 * weights[1..].iter().sum::<f64>();
-    // The values with `reach` of them wrapped on each side (reach ≤ n/2), so that each offset
-    // is one pass over contiguous values.
-    let padded: Vec<f64> =
-        values[n - reach..].iter().chain(values).chain(&values[..reach]).copied().collect();
+    // reach ≤ n/2: each offset is one pass over contiguous values.
+    let padded = wrapped(values, reach);
     let mut acc: Vec<f64> = values.iter().map(|v| weights[0] * v).collect();
     for (d, w) in weights.iter().enumerate().skip(1) {
         let (ahead, behind) = (&padded[reach + d..][..n], &padded[reach - d..][..n]);
@@ -184,6 +182,14 @@ pub fn smooth(values: &[f64], ds: f64, sigma: f64) -> Vec<f64> {
     }
     acc.iter_mut().for_each(|a| *a /= norm);
     acc
+}
+
+/// The values of a closed contour's points with the last `reach` of them before and the first
+/// `reach` after (`reach` ≤ the number of values), so that neighbours `d` ≤ `reach` away are at
+/// fixed offsets without wrapping indices.
+pub(super) fn wrapped(values: &[f64], reach: usize) -> Vec<f64> {
+    let n = values.len();
+    values[n - reach..].iter().chain(values).chain(&values[..reach]).copied().collect()
 }
 
 /// The first pair of non-adjacent segments (i, j), i < j (first by i, then by j), that cross, if

@@ -242,10 +242,7 @@ pub fn advance_limited(
     let n = (reach / m.max_displacement).ceil().min(MAX_SUBSTEPS);
     let h = dt / n;
     let (mut at, mut moved) = (contour.clone(), first.apply(contour, h, m));
-    let mut p = match m.substep_pressure {
-        SubstepPressure::Carried => p_osm.to_vec(),
-        SubstepPressure::Fresh => Vec::new(),
-    };
+    let mut p = p_osm.to_vec();
     for k in 1..n as usize {
         if m.substep_pressure == SubstepPressure::Fresh || moved.contour.len() != p.len() {
             p = osmotic(&moved.contour);

@@ -3,20 +3,18 @@
 //! spontaneous curvature c0 = 1/r0:
 //! P_k = P_osm,k − γ0 κ_k + κ_b [κ_ss + ½ κ (κ² − c0²)], smoothed along the contour.
 
-use super::geometry::{curvature_with, smooth};
+use super::geometry::{curvature_with, smooth, wrapped};
 use super::motion::Mechanics;
 use crate::physics::contour::Contour;
 
 /// Mechanical pressure (tension and bending) at each point of a uniformly sampled contour, Pa.
 pub fn mechanical_pressure(kappa: &[f64], ds: f64, m: &Mechanics) -> Vec<f64> {
-    let (Some(&first), Some(&last)) = (kappa.first(), kappa.last()) else {
-        return Vec::new();
-    };
-    let c0 = m.spontaneous_curvature;
-    // κ with its last value before it and its first after it: each point's neighbours without
-    // wrapping indices.
-    let padded: Vec<f64> = [last].iter().chain(kappa).chain(&[first]).copied().collect();
     let n = kappa.len();
+    if n == 0 {
+        return Vec::new();
+    }
+    let c0 = m.spontaneous_curvature;
+    let padded = wrapped(kappa, 1);
     let (before, after) = (&padded[..n], &padded[2..]);
     kappa
         .iter()
