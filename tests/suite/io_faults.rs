@@ -8,11 +8,18 @@ use std::process::Command;
 
 use protocell::output::layout::RunDir;
 
-use crate::crash_resume::{reference, same_results, scenario_file};
+use crate::crash_resume::{reference, same_results};
 use crate::disk_full::present_outputs_read;
 use crate::kills::finish;
 
 const BIN: &str = env!("CARGO_BIN_EXE_protocell");
+
+/// One founder over three generations, 700 s: 7 cells, four of them alive at the end (so the final
+/// pictures are written), well under a second on one thread. Each fault costs a run and a resume,
+/// so the run is small, yet it writes at every site.
+const SCENARIO: &str = "[scenario]\nname = \"faults\"\nseed = 11\nt_end_s = 700.0\n[membrane]\nrigid = false\n\
+    [population]\nmode = \"tree\"\nfounders = 1\nmax_generations = 3\n[output]\nsample_interval_s = 5.0\n\
+    snapshot_interval_s = 100.0\n";
 
 /// Every site a run writes at: each output file, the manifest, a journal unit, the spill file, the
 /// lock and the final pictures (this run writes no frames).
@@ -48,7 +55,8 @@ fn faulty_run(scenario: &Path, out: &Path, site: &str, n: u64) -> Option<String>
 #[test]
 fn an_io_error_at_any_write_stops_cleanly_and_resumes_to_the_same_result() {
     let tmp = tempfile::tempdir().unwrap();
-    let scenario = scenario_file(tmp.path());
+    let scenario = tmp.path().join("faults.toml");
+    std::fs::write(&scenario, SCENARIO).unwrap();
     let whole = reference(tmp.path(), &scenario);
     let mut tried = Vec::new();
     for site in sites() {
