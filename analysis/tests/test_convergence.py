@@ -60,3 +60,10 @@ def test_an_axis_without_the_defaults_is_judged_on_its_finest_two():
     rows = [row("0.4 s", 99, 100, 305, 8.4), row("0.2 s", 100, 100, 301, 8.5)]
     checks = convergence.goal(rows + [row("fine", 100, 100, 301, 8.5)])
     assert len(checks) == 3 and all(checks.values()), checks
+
+
+def test_the_sampling_fit_recovers_a_quadratic_in_the_radius():
+    # Birth areas 8.4 + 0.2 r² at radii of 1, 1.5 and 2 spacings of 0.5 µm: the fit reads a = 8.4.
+    rows = [{"value": v, "birth_area_mean": 8.4 + 0.2 * (0.5 * v) ** 2} for v in (2.0, 1.5, 1.0)]
+    line = convergence.sampling_fit(rows)
+    assert "8.400 + 0.200 r²" in line and "8.40 µm² at r = 0" in line, line

@@ -119,6 +119,7 @@ impl Physics {
                 outside_osmolarity(&osmotic_weights, &s.bath, m.bath_osmolyte_m),
                 rt_pa_per_molar(m.temperature_k),
                 m.osmotic_sampling_radius,
+                m.osmotic_sampling,
             ),
             bath: s.bath,
             initial: s.initial,

@@ -1,14 +1,15 @@
 //! Osmotic pressure at the membrane (paper, eq. 17 and eqs. 20-21; docs/model.md §4).
 //!
-//! P_osm = RT Σ_j w_j (c_j,in − c_j,out) at each characteristic point, with c_in the mean of the
-//! interior sites near the point (by default the 3×3 block around its site) and c_out the bath,
-//! plus an optional impermeant bath osmolyte (σ = 1). The weights w_j are the reflection
+//! P_osm = RT Σ_j w_j (c_j,in − c_j,out) at each characteristic point, with c_in read from the
+//! interior sites near the point (by default the mean of the 3×3 block around its site) and c_out
+//! the bath, plus an optional impermeant bath osmolyte (σ = 1). The weights w_j are the reflection
 //! coefficients σ_j (eq. 17) or all 1 (eq. 21), by the scenario's `membrane.osmotic_sum`.
 
 use crate::physics::contour::Contour;
 use crate::physics::fields::Fields;
 use crate::physics::lattice::{Lattice, Masks};
 use crate::physics::species::PerSpecies;
+use serde::{Deserialize, Serialize};
 
 /// Gas constant, J mol⁻¹ K⁻¹. RT/1000 converts M to Pa (2.27e6 Pa per M at 273 K).
 pub const GAS_CONSTANT: f64 = 8.314_462_618;
@@ -23,6 +24,20 @@ pub fn outside_osmolarity(weights: &PerSpecies<f64>, bath: &PerSpecies<f64>, osm
     weights.to_array().iter().zip(bath.to_array()).map(|(s, b)| s * b).sum::<f64>() + osmolyte
 }
 
+/// How a contour point's c_in is read from the interior sites within the sampling radius.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OsmoticSampling {
+    /// Their mean: the value near the centre of the sites, which lies inside the membrane by a
+    /// distance that scales with dx.
+    Mean,
+    /// The value at the point of the least-squares plane through the interior sites within the
+    /// radius of the point itself: exact for a field linear in x and y, so the reading tends to
+    /// the interior field at the point at second order in dx. Their mean where they do not span a
+    /// plane (fewer than three, or all in one row).
+    Linear,
+}
+
 /// How the osmotic pressure is read at the membrane: the species' weights, the osmolarity outside,
 /// RT, and which interior sites around a contour point are averaged for its c_in.
 #[derive(Debug, Clone, PartialEq)]
@@ -33,21 +48,38 @@ pub struct Osmometer {
     pub outside: f64,
     /// RT, Pa per M.
     pub rt: f64,
-    /// Offsets (di, dj) from the site holding a point of the sites averaged, row by row: those
-    /// within the sampling radius.
+    /// Offsets (di, dj) from the site holding a point of the sites read, row by row: those
+    /// within the sampling radius (of the site for the mean, of any point in it for the linear
+    /// reading, which keeps those within the radius of the point).
     block: Vec<(isize, isize)>,
+    /// The sampling radius, lattice spacings.
+    radius: f64,
+    /// How the sites' values become the point's c_in.
+    sampling: OsmoticSampling,
 }
 
 impl Osmometer {
-    /// Averages the interior sites within `radius_sites` lattice spacings of the site holding a
-    /// point (1.5: the 3×3 block).
-    pub fn new(weights: PerSpecies<f64>, outside: f64, rt: f64, radius_sites: f64) -> Osmometer {
-        let reach = radius_sites.floor() as isize;
+    /// Reads the interior sites within `radius_sites` lattice spacings of the site holding a
+    /// point (1.5: the 3×3 block) as `sampling` says.
+    pub fn new(
+        weights: PerSpecies<f64>,
+        outside: f64,
+        rt: f64,
+        radius_sites: f64,
+        sampling: OsmoticSampling,
+    ) -> Osmometer {
+        // The linear reading takes the sites within the radius of the point itself, which lies
+        // within half a spacing of its site's centre along each axis.
+        let (reach, within) = match sampling {
+            OsmoticSampling::Mean => (radius_sites.floor(), radius_sites),
+            OsmoticSampling::Linear => ((radius_sites + 0.5).floor(), radius_sites + 0.5f64.sqrt()),
+        };
+        let reach = reach as isize;
         let block = (-reach..=reach)
             .flat_map(|dj| (-reach..=reach).map(move |di| (di, dj)))
-            .filter(|&(di, dj)| ((di * di + dj * dj) as f64) <= radius_sites * radius_sites)
+            .filter(|&(di, dj)| ((di * di + dj * dj) as f64) <= within * within)
             .collect();
-        Osmometer { weights, outside, rt, block }
+        Osmometer { weights, outside, rt, block, radius: radius_sites, sampling }
     }
 
     /// Osmotic pressure at every point of the contour, Pa: NaN where no interior site is near.
@@ -66,25 +98,78 @@ impl Osmometer {
                     return f64::NAN;
                 };
                 let (ci, cj) = ((centre % lattice.nx) as isize, (centre / lattice.nx) as isize);
-                let (mut sum, mut n) = (0.0, 0.0);
+                // The sites' offsets from the point, in lattice spacings, and their values.
+                let (px, py) = (
+                    (contour.x[k] - lattice.x0) / lattice.dx,
+                    (contour.y[k] - lattice.y0) / lattice.dx,
+                );
+                let mut fit = Plane::default();
                 for &(di, dj) in &self.block {
                     let (i, j) = (ci + di, cj + dj);
                     if i < 0 || j < 0 || i as usize >= lattice.nx || j as usize >= lattice.ny {
                         continue;
                     }
                     let idx = j as usize * lattice.nx + i as usize;
-                    if masks.inside[idx] > 0.0 {
-                        sum += excess(idx);
-                        n += 1.0;
+                    let (x, y) = (i as f64 + 0.5 - px, j as f64 + 0.5 - py);
+                    let near = self.sampling == OsmoticSampling::Mean
+                        || x * x + y * y <= self.radius * self.radius;
+                    if masks.inside[idx] > 0.0 && near {
+                        fit.add(x, y, excess(idx));
                     }
                 }
-                if n > 0.0 {
-                    self.rt * (sum / n - self.outside)
-                } else {
-                    f64::NAN
-                }
+                let c_in = match self.sampling {
+                    OsmoticSampling::Mean => fit.mean(),
+                    OsmoticSampling::Linear => fit.at_origin().unwrap_or_else(|| fit.mean()),
+                };
+                self.rt * (c_in - self.outside)
             })
             .collect()
+    }
+}
+
+/// The sums of a least-squares plane v ≈ a + b x + c y through sites (x, y, v).
+#[derive(Debug, Default)]
+struct Plane {
+    n: f64,
+    x: f64,
+    y: f64,
+    xx: f64,
+    xy: f64,
+    yy: f64,
+    v: f64,
+    xv: f64,
+    yv: f64,
+}
+
+impl Plane {
+    fn add(&mut self, x: f64, y: f64, v: f64) {
+        self.n += 1.0;
+        (self.x, self.y, self.v) = (self.x + x, self.y + y, self.v + v);
+        (self.xx, self.xy, self.yy) = (self.xx + x * x, self.xy + x * y, self.yy + y * y);
+        (self.xv, self.yv) = (self.xv + x * v, self.yv + y * v);
+    }
+
+    /// The sites' mean value: NaN without sites.
+    fn mean(&self) -> f64 {
+        if self.n > 0.0 {
+            self.v / self.n
+        } else {
+            f64::NAN
+        }
+    }
+
+    /// The plane's value a at x = y = 0, by Cramer's rule on the normal equations; `None` where
+    /// the sites do not span a plane (the determinant below 1e-9 of its scale n³, with x and y
+    /// in lattice spacings).
+    fn at_origin(&self) -> Option<f64> {
+        let Plane { n, x, y, xx, xy, yy, v, xv, yv } = *self;
+        let minor = xx * yy - xy * xy;
+        let det = n * minor - x * (x * yy - xy * y) + y * (x * xy - xx * y);
+        if n < 3.0 || det <= 1e-9 * n * n * n {
+            return None;
+        }
+        let a = v * minor - x * (xv * yy - xy * yv) + y * (xv * xy - xx * yv);
+        Some(a / det)
     }
 }
 
@@ -109,19 +194,52 @@ mod tests {
         let outside = outside_osmolarity(&sigma, &bath, osmolyte);
         // A uniform interior gives the same pressure whatever the sampling radius.
         for radius in [1.0, 1.5, 3.0] {
-            let meter = Osmometer::new(sigma, outside, rt, radius);
-            for p in meter.pressure(&lat, &masks, &fields, &c) {
-                assert!(
-                    (p - expected).abs() < 1e-6 * expected,
-                    "radius {radius}: {p} vs {expected}"
-                );
+            for sampling in [OsmoticSampling::Mean, OsmoticSampling::Linear] {
+                let meter = Osmometer::new(sigma, outside, rt, radius, sampling);
+                for p in meter.pressure(&lat, &masks, &fields, &c) {
+                    assert!(
+                        (p - expected).abs() < 1e-6 * expected,
+                        "radius {radius}, {sampling:?}: {p} vs {expected}"
+                    );
+                }
             }
+        }
+    }
+
+    /// With a morphogen linear in x and y, the linear reading is the field at each contour point,
+    /// at any dx; the mean reads it about a site inside, off by a part of the gradient times dx.
+    #[test]
+    fn the_linear_reading_is_the_field_at_the_point() {
+        let c = Contour::circle(0.3, -0.2, 2.0, 0.25);
+        let sigma = PerSpecies::new(0.0, 0.0, 1.0, 0.0, 0.0);
+        let (gx, gy) = (0.05, -0.03);
+        let field = |x: f64, y: f64| 0.5 + gx * x + gy * y;
+        for dx in [0.5, 0.25] {
+            let lat = Lattice::around(&c, dx, 1.0);
+            let masks = Masks::classify(&lat, &c);
+            let zero = PerSpecies::new(0.0, 0.0, 0.0, 0.0, 0.0);
+            let mut fields = Fields::filled(&masks, &zero, &zero);
+            for (i, g1) in fields.c[2].iter_mut().enumerate() {
+                let (x, y) = lat.centre(i);
+                *g1 = masks.inside[i] * field(x, y);
+            }
+            let read = |sampling| {
+                Osmometer::new(sigma, 0.0, 1.0, 2.5, sampling).pressure(&lat, &masks, &fields, &c)
+            };
+            let truth: Vec<f64> = (0..c.len()).map(|k| field(c.x[k], c.y[k])).collect();
+            let worst =
+                |p: Vec<f64>| p.iter().zip(&truth).map(|(p, t)| (p - t).abs()).fold(0.0, f64::max);
+            let (linear, mean) =
+                (worst(read(OsmoticSampling::Linear)), worst(read(OsmoticSampling::Mean)));
+            assert!(linear < 1e-12, "dx {dx}: linear reading off by {linear:e}");
+            assert!(mean > 0.1 * gx.hypot(gy) * dx, "dx {dx}: the mean is off by {mean:e} only");
         }
     }
 
     #[test]
     fn the_sampling_radius_picks_the_sites_of_a_disc_row_by_row() {
-        let meter = |r| Osmometer::new(PerSpecies::new(1.0, 1.0, 1.0, 1.0, 1.0), 0.0, 1.0, r);
+        let ones = PerSpecies::new(1.0, 1.0, 1.0, 1.0, 1.0);
+        let meter = |r| Osmometer::new(ones, 0.0, 1.0, r, OsmoticSampling::Mean);
         let three: Vec<(isize, isize)> =
             (-1..=1).flat_map(|dj| (-1..=1).map(move |di| (di, dj))).collect();
         assert_eq!(meter(1.5).block, three);

@@ -8,6 +8,7 @@ use crate::error::Invalid;
 use crate::physics::division::DaughterLength;
 use crate::physics::membrane::area::AreaLaw;
 use crate::physics::membrane::motion::SubstepPressure;
+use crate::physics::osmosis::OsmoticSampling;
 use crate::physics::reactions::Kinetics;
 use crate::physics::species::PerSpecies;
 use crate::physics::transport::SoluteFlux;
@@ -136,6 +137,9 @@ section! {
         /// Radius, in lattice spacings, of the interior sites around a contour point's site whose
         /// mean is the c_in of its osmotic pressure (1.5: the 3×3 block; numerical).
         osmotic_sampling_radius: f64 = 1.5; "lattice spacings", Within(1.0, 8.0),
+        /// How those sites give c_in: their mean, or the value at the point of the least-squares
+        /// plane through them (linear; numerical).
+        osmotic_sampling: OsmoticSampling = OsmoticSampling::Mean; "-", Any,
         /// Temperature; RT converts concentration differences to osmotic pressure (eq. 17).
         temperature_k: f64 = 273.0; "K", Positive,
         /// Spacing of the contour's characteristic points.
@@ -198,6 +202,7 @@ macro_rules! choice_param {
 choice_param!(AreaLaw { Balanced, Water });
 choice_param!(SoluteFlux { Patlak, Diffusive });
 choice_param!(SubstepPressure { Fresh, Carried });
+choice_param!(OsmoticSampling { Mean, Linear });
 choice_param!(DaughterLength { Inherited, Contour });
 
 choice! {

@@ -107,6 +107,39 @@ AXES = {
             },
         ),
     ],
+    # dx with c_in read as the value at the point of the least-squares plane through the interior
+    # sites within 2 spacings of it (a region that shrinks with dx, as the default's does).
+    "dx_linear_sampling": [
+        (
+            "linear, radius 2",
+            0.5,
+            {"membrane": {"osmotic_sampling": '"linear"', "osmotic_sampling_radius": 2.0}},
+        ),
+        (
+            "dx 0.25 µm, dt 0.002 s, linear, radius 2",
+            0.25,
+            {
+                "lattice": {"dx_um": 0.25, "dt_s": 0.002},
+                "membrane": {
+                    "steps_per_membrane_step": 50,
+                    "osmotic_sampling": '"linear"',
+                    "osmotic_sampling_radius": 2.0,
+                },
+            },
+        ),
+        (
+            "dx 0.125 µm, dt 0.0005 s, linear, radius 2",
+            0.125,
+            {
+                "lattice": {"dx_um": 0.125, "dt_s": 0.0005},
+                "membrane": {
+                    "steps_per_membrane_step": 200,
+                    "osmotic_sampling": '"linear"',
+                    "osmotic_sampling_radius": 2.0,
+                },
+            },
+        ),
+    ],
     "dt": [
         (DEFAULT, 0.0083, {}),
         ("dt 0.004 s", 0.004, {"lattice": {"dt_s": 0.004}, "membrane": {"steps_per_membrane_step": 25}}),
@@ -123,6 +156,7 @@ UNITS = {
     "dx": "dx, µm (dt ∝ dx²)",
     "osmotic_sampling": "osmotic sampling radius, lattice spacings",
     "dx_same_sampling": "dx, µm (osmotic sampling 0.75 µm)",
+    "dx_linear_sampling": "dx, µm (c_in: a plane read at the point)",
     "dt": "dt, s (membrane step 0.1 s)",
 }
 
@@ -253,7 +287,8 @@ def run_axes(args, axes, need_cpu=False):
     for axis in axes:
         rows = []
         for label, value, over in AXES[axis]:
-            founders = args.dx_founders if axis.startswith("dx") and label != DEFAULT else args.founders
+            finer = axis.startswith("dx") and value < AXES["dx"][0][1]
+            founders = args.dx_founders if finer else args.founders
             tables = merged(base(args.scenario_seed, founders, args.generations, args.t_end), over)
             key = toml_text(tables)
             if key not in cache:
@@ -311,7 +346,23 @@ def markdown(results):
         met = all(checks.values())
         out += f"- **{axis}**: goal {'met' if met else 'NOT met'} ("
         out += "; ".join(f"{k}: {'yes' if v else 'no'}" for k, v in checks.items()) + ")\n"
+    if "osmotic_sampling" in results:
+        out += sampling_fit(results["osmotic_sampling"])
     return out
+
+
+def sampling_fit(rows, dx=0.5):
+    """The birth area against the osmotic sampling region's radius r (µm, at dx = 0.5 µm), fitted
+    as a + b r² by least squares: a is the reading of a region shrunk to the point."""
+    r = np.array([row["value"] * dx for row in rows])
+    y = np.array([row["birth_area_mean"] for row in rows])
+    b, a = np.polyfit(r**2, y, 1)
+    residual = float(np.max(np.abs(a + b * r**2 - y)))
+    return (
+        f"- **osmotic_sampling**, birth area against the region's radius r at dx = {dx} µm: "
+        f"{a:.3f} + {b:.3f} r² µm² (r in µm; largest residual {residual:.4f} µm²), "
+        f"{a:.2f} µm² at r = 0\n"
+    )
 
 
 def tick(x):
