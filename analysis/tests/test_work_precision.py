@@ -74,3 +74,25 @@ def test_retiming_runs_the_settings_in_turn_and_keeps_the_least_cpu_time(tmp_pat
     assert log.read_text().split() == [str(s) for s in scenarios] * 2
     assert all(0.04 < r["cpu_s"] < 0.2 for rows in axes.values() for r in rows)
     assert all(t[0] > 0.25 for t in times.values()) and spread > 1.5
+
+
+def test_every_setting_is_judged_against_the_overall_reference_once():
+    """Two axes sharing a scenario: the overall table has it once, with its errors against the
+    overall axis's limit, and a setting is within when its error is at most 0.5% or its interval
+    holds the limit."""
+    ref_axis = rows([0.4, 0.2, 0.1], lambda h: 10 + 2 * h, ci=0.001)
+    other = rows([0.8, 0.4], lambda h: 10 + 2 * h, ci=0.001)
+    for r in ref_axis + other:
+        r["scenario"] = f"s{r['value']}"
+    other[0]["cycle_ci"] = (20.0, 23.2)  # 20 + 4*0.8 = 23.2: 16% off, but its interval holds 20
+    axes = {work_precision.OVERALL: ref_axis, "other": other}
+    refs = work_precision.errors(ref_axis)[1]
+    table = work_precision.overall(axes, refs)
+    assert [e["label"] for e in table] == [r["label"] for r in ref_axis] + ["h 0.8"]
+    by = {e["label"]: e for e in table}
+    assert math.isclose(by["h 0.8"]["birth_area_mean"], 0.16) and not by["h 0.8"]["within"]
+    assert math.isclose(by["h 0.1"]["birth_area_mean"], 0.02) and not by["h 0.1"]["within"]
+    near = rows([0.02, 0.01], lambda h: 10 + 2 * h, ci=0.001)[0] | {"scenario": "near", "label": "near"}
+    table = work_precision.overall({work_precision.OVERALL: ref_axis, "near": [near]}, refs)
+    assert next(e for e in table if e["label"] == "near")["within"]  # 0.4% on both measures
+    assert "| near |" in work_precision.overall_markdown(table, refs)

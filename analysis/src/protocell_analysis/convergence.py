@@ -30,15 +30,24 @@ from .common import add_out, add_population
 DEFAULT = "default"
 
 
+def substep(n, pressure="fresh"):
+    """The [membrane] keys of a membrane step of `n` chemistry steps with the motion split at 1/32
+    spacing, the osmotic pressure `fresh` or `carried` over the sub-steps."""
+    carried = {} if pressure == "fresh" else {"substep_pressure": '"carried"'}
+    return {"steps_per_membrane_step": n, "max_step_displacement": 0.03125} | carried
+
+
+def carried_step(n):
+    return substep(n, "carried")
+
+
 def substepped(pressure):
     """The membrane step's settings with the motion split at 1/32 spacing (the osmotic pressure
     `fresh` or `carried` over the sub-steps), then a membrane step at every chemistry step."""
-    carried = {} if pressure == "fresh" else {"substep_pressure": '"carried"'}
     suffix = "" if pressure == "fresh" else ", carried"
     rows = []
     for h, n in [(0.4, 48), (0.2, 24), (0.1, 12)]:
-        membrane = {"steps_per_membrane_step": n, "max_step_displacement": 0.03125} | carried
-        rows.append((f"{h} s ({n} steps), 1/32{suffix}", h, {"membrane": membrane}))
+        rows.append((f"{h} s ({n} steps), 1/32{suffix}", h, {"membrane": substep(n, pressure)}))
     return rows + [("0.0083 s (every step)", 0.0083, {"membrane": {"steps_per_membrane_step": 1}})]
 
 
@@ -80,6 +89,29 @@ AXES = {
             0.125,
             {"lattice": {"dx_um": 0.125, "dt_s": 0.0005}, "membrane": {"steps_per_membrane_step": 200}},
         ),
+    ],
+    # dx with the motion split at 1/32 spacing and the pressure carried, at a membrane step of 0.2 s.
+    "dx_substep_carried": [
+        ("0.2 s (24 steps), 1/32, carried", 0.5, {"membrane": carried_step(24)}),
+        (
+            "dx 0.25 µm, dt 0.002 s, 0.2 s (100 steps), 1/32, carried",
+            0.25,
+            {"lattice": {"dx_um": 0.25, "dt_s": 0.002}, "membrane": carried_step(100)},
+        ),
+        (
+            "dx 0.125 µm, dt 0.0005 s, 0.2 s (400 steps), 1/32, carried",
+            0.125,
+            {"lattice": {"dx_um": 0.125, "dt_s": 0.0005}, "membrane": carried_step(400)},
+        ),
+    ],
+    # The membrane step at dx = 0.25 µm, the motion split at 1/32 spacing and the pressure carried.
+    "dx025_membrane_step": [
+        (
+            f"dx 0.25 µm, dt 0.002 s, {h} s ({n} steps), 1/32, carried",
+            h,
+            {"lattice": {"dx_um": 0.25, "dt_s": 0.002}, "membrane": carried_step(n)},
+        )
+        for h, n in [(0.4, 200), (0.2, 100), (0.1, 50)]
     ],
     # The interior sites averaged for a contour point's osmotic pressure, by radius in lattice spacings.
     "osmotic_sampling": [
@@ -157,6 +189,8 @@ UNITS = {
     "osmotic_sampling": "osmotic sampling radius, lattice spacings",
     "dx_same_sampling": "dx, µm (osmotic sampling 0.75 µm)",
     "dx_linear_sampling": "dx, µm (c_in: a plane read at the point)",
+    "dx_substep_carried": "dx, µm (membrane step 0.2 s, 1/32, carried)",
+    "dx025_membrane_step": "membrane step, s (dx 0.25 µm, 1/32, carried)",
     "dt": "dt, s (membrane step 0.1 s)",
 }
 
@@ -287,7 +321,7 @@ def run_axes(args, axes, need_cpu=False):
     for axis in axes:
         rows = []
         for label, value, over in AXES[axis]:
-            finer = axis.startswith("dx") and value < AXES["dx"][0][1]
+            finer = over.get("lattice", {}).get("dx_um", AXES["dx"][0][1]) < AXES["dx"][0][1]
             founders = args.dx_founders if finer else args.founders
             tables = merged(base(args.scenario_seed, founders, args.generations, args.t_end), over)
             key = toml_text(tables)

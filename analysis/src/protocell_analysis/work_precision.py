@@ -77,6 +77,60 @@ def errors(rows):
     return out, refs
 
 
+# The axis whose limit is the study's overall reference: dx refined with the membrane step's own
+# error removed (the motion split at 1/32 spacing, the pressure carried).
+OVERALL = "dx_substep_carried"
+
+
+def within(e, ci, tolerance=0.005):
+    """An error within the tolerance, or within its own interval where that is wider."""
+    return abs(e) <= tolerance or ci[0] <= 0.0 <= ci[1]
+
+
+def overall(axes, refs):
+    """Every setting's errors against the overall reference (`refs`, the OVERALL axis's), one row
+    per scenario in the order first met: (label, cost, {measure: error}, {interval: ...},
+    reliability difference and interval, all within 0.5%)."""
+    finest = axes[OVERALL][-1]
+    seen, out = set(), []
+    for rows in axes.values():
+        for r in rows:
+            if r["scenario"] in seen:
+                continue
+            seen.add(r["scenario"])
+            e = {"label": r["label"], "cost": r["ended"] / (r["cpu_s"] / 60.0)}
+            for key, ci, _ in MEASURES:
+                ref = refs[key]["reference"]
+                e[key], e[ci] = r[key] / ref - 1.0, (r[ci][0] / ref - 1.0, r[ci][1] / ref - 1.0)
+            lo, hi = r["reliability_ci"]
+            e["reliability"] = r["reliability"] - finest["reliability"]
+            e["reliability_ci"] = (lo - finest["reliability"], hi - finest["reliability"])
+            e["within"] = all(within(e[key], e[ci]) for key, ci, _ in MEASURES) and within(
+                e["reliability"], e["reliability_ci"])
+            out.append(e)
+    return out
+
+
+def overall_markdown(rows, refs):
+    pct = lambda x: f"{100 * x:+.2f}"
+    ref = {key: refs[key]["reference"] for key, _, _ in MEASURES}
+    out = (
+        f"\nAgainst the overall reference, the limit of the `{OVERALL}` axis (birth area "
+        f"{ref['birth_area_mean']:.4g} µm², cycle time {ref['cycle_mean']:.4g} s): every setting, fastest first; "
+        "within: birth area, cycle time and reliability each within 0.5% of it or within their own interval.\n\n"
+        "| setting | ended cycles per CPU-min | birth area error, % [95% CI] | cycle time error, % [95% CI] "
+        "| reliability − finest's | within |\n|---|---|---|---|---|---|\n"
+    )
+    for e in sorted(rows, key=lambda e: -e["cost"]):
+        a, c = e["birth_area_ci"], e["cycle_ci"]
+        out += (
+            f"| {e['label']} | {e['cost']:.0f} | {pct(e['birth_area_mean'])} [{pct(a[0])}, {pct(a[1])}] "
+            f"| {pct(e['cycle_mean'])} [{pct(c[0])}, {pct(c[1])}] | {e['reliability']:+.3f} "
+            f"| {'yes' if e['within'] else 'no'} |\n"
+        )
+    return out
+
+
 def markdown(results, timing=(0, None)):
     """The table and the references; `timing` is (rounds, largest spread of a setting's rounds)."""
     out = (
@@ -162,7 +216,7 @@ def non_negative(text: str) -> int:
 def add_arguments(ap: argparse.ArgumentParser) -> None:
     add_out(ap, "runs/work_precision")
     add_population(ap, founders=8, generations=3, t_end=1800.0, threads=1)
-    axes = "membrane_step,motion_substep,motion_substep_carried,dx,dt"
+    axes = "membrane_step,motion_substep,motion_substep_carried,dx,dx_substep_carried,dx025_membrane_step,dt"
     ap.add_argument("--axes", default=axes, help=f"comma-separated axes of the convergence study [default: {axes}]")
     ap.add_argument("--dx-founders", type=int, default=4, help="founders at the finer dx settings [default: 4]")
     ap.add_argument("--timing-rounds", type=non_negative, default=2,
@@ -197,6 +251,9 @@ def main(args: argparse.Namespace) -> int:
             json.dumps({s.parent.name: t for s, t in times.items()}, indent=1))
     results = {axis: errors(rows) for axis, rows in axes.items()}
     text = markdown(results, (args.timing_rounds, spread))
+    if OVERALL in results:
+        refs = results[OVERALL][1]
+        text += overall_markdown(overall(axes, refs), refs)
     print(text)
     (args.out / "work_precision.md").write_text(text)
     plot(results).savefig(args.out / "work_precision.png", dpi=110)
