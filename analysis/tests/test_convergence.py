@@ -62,8 +62,10 @@ def test_an_axis_without_the_defaults_is_judged_on_its_finest_two():
     assert len(checks) == 3 and all(checks.values()), checks
 
 
-def test_the_sampling_fit_recovers_a_quadratic_in_the_radius():
-    # Birth areas 8.4 + 0.2 r² at radii of 1, 1.5 and 2 spacings of 0.5 µm: the fit reads a = 8.4.
-    rows = [{"value": v, "birth_area_mean": 8.4 + 0.2 * (0.5 * v) ** 2} for v in (2.0, 1.5, 1.0)]
+def test_the_sampling_fit_recovers_a_line_in_the_region_size():
+    # The cross, the 3 × 3 block and the 13 sites within 2 spacings: 0.8, 4/3 and 28/13 spacings²
+    # of mean squared distance; birth areas 8.4 + 0.2 s (s in µm² at dx = 0.5 µm) give a = 8.4.
+    assert [convergence.region_size(r) for r in (1.0, 1.5, 2.0)] == [0.8, 12 / 9, 28 / 13]
+    rows = [{"value": v, "birth_area_mean": 8.4 + 0.2 * 0.25 * convergence.region_size(v)} for v in (2.0, 1.5, 1.0)]
     line = convergence.sampling_fit(rows)
-    assert "8.400 + 0.200 r²" in line and "8.40 µm² at r = 0" in line, line
+    assert "8.400 + 0.200 s" in line and "8.40 µm² at s = 0" in line, line

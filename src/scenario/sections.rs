@@ -137,8 +137,9 @@ section! {
         /// Radius, in lattice spacings, of the interior sites around a contour point's site whose
         /// mean is the c_in of its osmotic pressure (1.5: the 3×3 block; numerical).
         osmotic_sampling_radius: f64 = 1.5; "lattice spacings", Within(1.0, 8.0),
-        /// How those sites give c_in: their mean, or the value at the point of the least-squares
-        /// plane through them (linear; numerical).
+        /// How c_in is read: the mean of the interior sites within the radius of the point's site
+        /// (mean), or the value at the point of the least-squares plane through the interior
+        /// sites within the radius of the point itself (linear; numerical).
         osmotic_sampling: OsmoticSampling = OsmoticSampling::Mean; "-", Any,
         /// Temperature; RT converts concentration differences to osmotic pressure (eq. 17).
         temperature_k: f64 = 273.0; "K", Positive,

@@ -385,17 +385,27 @@ def markdown(results):
     return out
 
 
+def region_size(radius):
+    """The mean squared distance, in lattice spacings², of the sites within `radius` spacings of a
+    site from it (the sites the mean reads): r²/2 for a disc of radius r."""
+    reach = int(radius)
+    d2 = [i * i + j * j for i in range(-reach, reach + 1) for j in range(-reach, reach + 1)
+          if i * i + j * j <= radius * radius]
+    return sum(d2) / len(d2)
+
+
 def sampling_fit(rows, dx=0.5):
-    """The birth area against the osmotic sampling region's radius r (µm, at dx = 0.5 µm), fitted
-    as a + b r² by least squares: a is the reading of a region shrunk to the point."""
-    r = np.array([row["value"] * dx for row in rows])
+    """The birth area against the size of the osmotic sampling region (the mean squared distance
+    s of its sites from the point's site, µm², at dx = 0.5 µm), fitted as a + b s by least
+    squares: a is the reading of a region shrunk to the point's site."""
+    s = np.array([region_size(row["value"]) * dx * dx for row in rows])
     y = np.array([row["birth_area_mean"] for row in rows])
-    b, a = np.polyfit(r**2, y, 1)
-    residual = float(np.max(np.abs(a + b * r**2 - y)))
+    b, a = np.polyfit(s, y, 1)
+    residual = float(np.max(np.abs(a + b * s - y)))
     return (
-        f"- **osmotic_sampling**, birth area against the region's radius r at dx = {dx} µm: "
-        f"{a:.3f} + {b:.3f} r² µm² (r in µm; largest residual {residual:.4f} µm²), "
-        f"{a:.2f} µm² at r = 0\n"
+        f"- **osmotic_sampling**, birth area against the sampling region's size s at dx = {dx} µm "
+        f"(its sites' mean squared distance from the point's site): {a:.3f} + {b:.3f} s µm² "
+        f"(s in µm²; largest residual {residual:.3f} µm²), {a:.2f} µm² at s = 0\n"
     )
 
 

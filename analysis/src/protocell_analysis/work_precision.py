@@ -83,7 +83,7 @@ OVERALL = "dx_substep_carried"
 
 
 def within(e, ci, tolerance=0.005):
-    """An error within the tolerance, or within its own interval where that is wider."""
+    """An error within the tolerance, or one whose interval holds the reference (zero error)."""
     return abs(e) <= tolerance or ci[0] <= 0.0 <= ci[1]
 
 
