@@ -3,7 +3,7 @@
 //!
 //! The generator is ChaCha8 seeded from the run seed, with the cell id as its stream number, so a
 //! cell's draws do not depend on which thread runs it or on any other cell. The chemical Langevin
-//! noise, eight normal draws per site and step, has its own generator, four interleaved
+//! noise, five normal draws per site and step, has its own generator, four interleaved
 //! xoshiro256++ streams ([`Xoshiro4`]) seeded from a far position of the same ChaCha8 stream: the
 //! coin and the initial perturbation draw the same numbers with or without it.
 
@@ -84,16 +84,17 @@ pub fn perturb(fields: &mut Fields, masks: &Masks, amplitude: f64, rng: &mut Cel
 }
 
 /// One step of chemical Langevin noise (docs/model.md §6): at every interior site each reaction
-/// channel j ([`Kinetics::channels`]) adds √(r_j · dt·w) N(0, 1) times its stoichiometry, with
+/// channel j ([`Kinetics::channels`]) adds √(r_j · dt·w) N(0, 1) times its stoichiometry ν_j, with
 /// `dt_w` the step times w = 1/Ω (M·s) and r_j evaluated on `fields`. A site whose concentration
 /// would turn negative is clipped to zero. When `added` is given, the amounts added per species
 /// (M·µm², clipping included) are added to it.
 ///
-/// The step draws 8 normals per interior site at once, channel by channel in the order of
-/// [`Kinetics::channels`], each channel's draws in site order. The propensities are mass-action
-/// monomials, so √(r_j dt w) = √(k_j dt w) Π √c: five square roots per site instead of eight, the
-/// constant factors once per step. The interior is packed into contiguous columns for the kick (its
-/// rows are short, too short for vector code row by row) and written back.
+/// The eight channels' kicks sum to one Gaussian vector over the five species, of covariance
+/// Σ_j ν_j ν_jᵀ r_j dt w. The step draws it as L y, L that matrix's Cholesky factor ([`factor`])
+/// and y five standard normals per site: the same law as eight draws, from five. The draws of a
+/// step are made at once, component by component, each component's draws in site order. The
+/// interior is packed into contiguous columns for the kick (its rows are short, too short for
+/// vector code row by row) and written back.
 pub fn langevin_step(
     lattice: &Lattice,
     fields: &mut Fields,
@@ -103,9 +104,8 @@ pub fn langevin_step(
     rng: &mut CellRng,
     added: Option<&mut [f64; 5]>,
 ) {
-    let amplitudes =
-        [k.s1, k.s2, k.k1, k.k2, k.k3, k.rho1, k.rho2, k.rho3].map(|r| (r * dt_w).sqrt());
-    rng.noise_gaussians(8 * masks.interior);
+    let factors = [k.s1, k.s2, k.k1, k.k2, k.k3, k.rho1, k.rho2, k.rho3].map(|r| r * dt_w);
+    rng.noise_gaussians(5 * masks.interior);
     for (p, c) in rng.packed.iter_mut().zip(&fields.c) {
         p.clear();
         for sites in masks.runs.iter().cloned() {
@@ -114,9 +114,9 @@ pub fn langevin_step(
     }
     let columns = rng.packed.each_mut().map(|p| &mut p[..]);
     match added {
-        None => kick_fast(&amplitudes, columns, &rng.normals),
+        None => kick_fast(&factors, columns, &rng.normals),
         Some(total) => {
-            let moved = kick::<true>(&amplitudes, columns, &rng.normals);
+            let moved = kick::<true>(&factors, columns, &rng.normals);
             for (a, m) in total.iter_mut().zip(moved) {
                 *a += m * lattice.dx * lattice.dx;
             }
@@ -132,6 +132,46 @@ pub fn langevin_step(
     }
 }
 
+/// `n / d`, or 0 where `d` is 0 (the factor's entries below a zero pivot, whose numerators are
+/// zero too).
+#[inline(always)]
+fn ratio(n: f64, d: f64) -> f64 {
+    if d > 0.0 {
+        n / d
+    } else {
+        0.0
+    }
+}
+
+/// The lower Cholesky factor L of the kick's covariance Σ_j ν_j ν_jᵀ v_j at a site of
+/// concentrations `c` (R1, R2, g1, g2, g0), v_j = r_j dt w its channels' variances, `a` their
+/// constant factors k_j dt w: the entries (L11, L31, L22, L42, L33, L43, L53, L44, L54, L55), the
+/// others zero. The covariance's sparsity (R1 meets only g1, R2 only g2) keeps L this sparse, and
+/// every pivot is a sum of non-negative terms, so no cancellation: with t₁ = v_a1/L11², p = v_d1 +
+/// v_s1 t₁, u = v_ann/L33², m = p u, t₂ = v_a2/L22², q = v_d2 + v_s2 t₂ and v = m/L44²,
+/// L11² = v_s1 + v_a1, L22² = v_s2 + v_a2, L33² = p + v_ann, L44² = q + m, L55² = v_d0 + 4 q v.
+#[inline(always)]
+fn factor(a: &[f64; 8], c: [f64; 5]) -> [f64; 10] {
+    let [r1, r2, g1, g2, g0] = c.map(|c| c.max(0.0));
+    let (vs1, vs2) = (a[0], a[1]);
+    let (va1, va2, vann) = (a[2] * r1 * g1, a[3] * r2 * g2, a[4] * g1 * g2);
+    let (vd1, vd2, vd0) = (a[5] * g1, a[6] * g2, a[7] * g0);
+    let c11 = vs1 + va1;
+    let t1 = ratio(va1, c11);
+    let c22 = vs2 + va2;
+    let t2 = ratio(va2, c22);
+    let p = vd1 + vs1 * t1;
+    let c33 = p + vann;
+    let u = ratio(vann, c33);
+    let m = p * u;
+    let q = vd2 + vs2 * t2;
+    let c44 = q + m;
+    let v = ratio(m, c44);
+    let (l11, l22, l33, l44) = (c11.sqrt(), c22.sqrt(), c33.sqrt(), c44.sqrt());
+    let l55 = (vd0 + 4.0 * q * v).sqrt();
+    [l11, -t1 * l11, l22, -t2 * l22, l33, u * l33, -2.0 * u * l33, l44, -2.0 * v * l44, l55]
+}
+
 multiversion! {
     /// [`kick`] without the amounts, compiled for the widest vectors the CPU has.
     fn kick_fast / kick_portable, kick_avx2, kick_avx512(a: &[f64; 8], c: [&mut [f64]; 5], n: &[f64]) {
@@ -139,31 +179,27 @@ multiversion! {
     }
 }
 
-/// Kicks sites (`c`, the species' columns over them) with the normals `n` (8 per site, channel by
-/// channel), `a` the channels' constant factors √(k_j dt w); returns, when `AMOUNTS`, the change of
-/// each species' sum over the sites, clipping included (zero otherwise).
+/// Kicks sites (`c`, the species' columns over them) by L y ([`factor`]), y the normals `n` (5 per
+/// site, component by component), `a` the channels' constant factors k_j dt w; returns, when
+/// `AMOUNTS`, the change of each species' sum over the sites, clipping included (zero otherwise).
 #[inline(always)]
 fn kick<const AMOUNTS: bool>(a: &[f64; 8], c: [&mut [f64]; 5], n: &[f64]) -> [f64; 5] {
     let [r1c, r2c, g1c, g2c, g0c] = c;
     let len = r1c.len();
     let (r2c, g1c, g2c, g0c) = (&mut r2c[..len], &mut g1c[..len], &mut g2c[..len], &mut g0c[..len]);
-    let z = |j: usize| &n[j * len..][..len];
-    let (z0, z1, z2, z3, z4, z5, z6, z7) = (z(0), z(1), z(2), z(3), z(4), z(5), z(6), z(7));
+    let y = |j: usize| &n[j * len..][..len];
+    let (y1, y2, y3, y4, y5) = (y(0), y(1), y(2), y(3), y(4));
     let mut moved = [0.0; 5];
     for s in 0..len {
         let old = [r1c[s], r2c[s], g1c[s], g2c[s], g0c[s]];
-        let (r1, r2) = (old[0].max(0.0).sqrt(), old[1].max(0.0).sqrt());
-        let (g1, g2, g0) = (old[2].max(0.0).sqrt(), old[3].max(0.0).sqrt(), old[4].max(0.0).sqrt());
-        let (s1, s2) = (a[0] * z0[s], a[1] * z1[s]);
-        let (a1, a2) = (a[2] * r1 * g1 * z2[s], a[3] * r2 * g2 * z3[s]);
-        let ann = a[4] * g1 * g2 * z4[s];
-        let (d1, d2, d0) = (a[5] * g1 * z5[s], a[6] * g2 * z6[s], a[7] * g0 * z7[s]);
+        let [l11, l31, l22, l42, l33, l43, l53, l44, l54, l55] = factor(a, old);
+        let (y1, y2, y3, y4, y5) = (y1[s], y2[s], y3[s], y4[s], y5[s]);
         let new = [
-            (old[0] + (s1 - a1)).max(0.0),
-            (old[1] + (s2 - a2)).max(0.0),
-            (old[2] + (a1 - ann - d1)).max(0.0),
-            (old[3] + (a2 - ann - d2)).max(0.0),
-            (old[4] + (2.0 * ann - d0)).max(0.0),
+            (old[0] + l11 * y1).max(0.0),
+            (old[1] + l22 * y2).max(0.0),
+            (old[2] + (l31 * y1 + l33 * y3)).max(0.0),
+            (old[3] + (l42 * y2 + l43 * y3 + l44 * y4)).max(0.0),
+            (old[4] + (l53 * y3 + l54 * y4 + l55 * y5)).max(0.0),
         ];
         (r1c[s], r2c[s], g1c[s], g2c[s], g0c[s]) = (new[0], new[1], new[2], new[3], new[4]);
         if AMOUNTS {
@@ -183,12 +219,12 @@ mod tests {
     /// of which clip.
     #[test]
     fn every_vector_width_the_cpu_runs_kicks_as_the_portable_code() {
-        let a = [3e-3, 2e-3, 4e-3, 5e-3, 1e-3, 2e-3, 3e-3, 1e-3];
+        let a = [9e-6, 4e-6, 16e-6, 25e-6, 1e-6, 4e-6, 9e-6, 1e-6];
         let len = 37;
         let cols: [Vec<f64>; 5] = std::array::from_fn(|z| {
             (0..len).map(|s| ((s * 7 + z * 3) % 11) as f64 * 1e-3).collect()
         });
-        let n: Vec<f64> = (0..8 * len).map(|i| ((i * 13 % 17) as f64 - 8.0) / 2.0).collect();
+        let n: Vec<f64> = (0..5 * len).map(|i| ((i * 13 % 17) as f64 - 8.0) / 2.0).collect();
         let kicked = |f: &dyn Fn([&mut [f64]; 5])| {
             let mut c = cols.clone();
             f(c.each_mut().map(|c| &mut c[..]));
@@ -216,36 +252,88 @@ mod tests {
         }
     }
 
-    /// With given normals, a site's kick is Σ_j ν_j √(r_j dt w) z_j over [`Kinetics::channels`],
-    /// channel by channel, and the clipped change is what the kick returns.
+    /// Kinetics with every channel on, and sites where channels vanish: no morphogen, no
+    /// precursor, nothing at all, and with the sources off.
+    fn kinetics() -> Kinetics {
+        Kinetics { k1: 1.9, k2: 1.7, k3: 0.5, rho1: 0.1, rho2: 0.2, rho3: 0.3, s1: 0.2, s2: 0.25 }
+    }
+
+    const SITES: [[f64; 5]; 6] = [
+        [0.3, 0.25, 0.6, 0.45, 0.2],
+        [0.1, 0.4, 0.05, 0.8, 1.0],
+        [0.3, 0.25, 0.0, 0.45, 0.2],
+        [0.0, 0.0, 0.6, 0.45, 0.0],
+        [0.0, 0.0, 0.0, 0.0, 0.0],
+        [2.0, 1e-9, 3.0, 1e-12, 5.0],
+    ];
+
+    fn variances(k: &Kinetics, dt_w: f64) -> [f64; 8] {
+        [k.s1, k.s2, k.k1, k.k2, k.k3, k.rho1, k.rho2, k.rho3].map(|r| r * dt_w)
+    }
+
+    /// L as a 5 × 5 matrix.
+    fn matrix(l: [f64; 10]) -> [[f64; 5]; 5] {
+        let [l11, l31, l22, l42, l33, l43, l53, l44, l54, l55] = l;
+        [
+            [l11, 0.0, 0.0, 0.0, 0.0],
+            [0.0, l22, 0.0, 0.0, 0.0],
+            [l31, 0.0, l33, 0.0, 0.0],
+            [0.0, l42, l43, l44, 0.0],
+            [0.0, 0.0, l53, l54, l55],
+        ]
+    }
+
+    /// L Lᵀ is the covariance of the eight channels' kicks, Σ_j ν_j ν_jᵀ r_j dt w, at sites with
+    /// every channel on and at sites where some vanish (zero pivots included); L is finite.
     #[test]
-    fn a_kick_is_the_sum_of_the_channels_kicks() {
-        let k = Kinetics {
-            k1: 1.9,
-            k2: 1.9,
-            k3: 0.5,
-            rho1: 0.1,
-            rho2: 0.1,
-            rho3: 0.1,
-            s1: 0.2,
-            s2: 0.2,
-        };
-        let (dt, w) = (0.01, 1e-3);
-        let a = [k.s1, k.s2, k.k1, k.k2, k.k3, k.rho1, k.rho2, k.rho3].map(|r| (r * dt * w).sqrt());
-        let sites = [[0.3, 0.25, 0.6, 0.45, 0.2], [0.1, 0.4, 0.05, 0.8, 1.0]];
-        let n: Vec<f64> = (0..16).map(|i| ((i * 7 % 11) as f64 - 5.0) / 3.0).collect();
-        let mut cols: [Vec<f64>; 5] = std::array::from_fn(|z| sites.iter().map(|c| c[z]).collect());
-        let moved = kick::<true>(&a, cols.each_mut().map(|c| &mut c[..]), &n);
-        let mut total = [0.0; 5];
-        for (s, c) in sites.iter().enumerate() {
-            let mut want = *c;
-            for (j, (rate, nu)) in k.channels(*c).into_iter().enumerate() {
-                for z in 0..5 {
-                    want[z] += nu[z] * (rate * dt * w).sqrt() * n[j * 2 + s];
+    fn the_factor_carries_the_eight_channels_covariance() {
+        for sources in [true, false] {
+            let mut k = kinetics();
+            if !sources {
+                (k.s1, k.s2) = (0.0, 0.0);
+            }
+            let dt_w = 0.01 * 1e-3;
+            for c in SITES {
+                let l = matrix(factor(&variances(&k, dt_w), c));
+                let mut want = [[0.0; 5]; 5];
+                for (rate, nu) in k.channels(c) {
+                    for a in 0..5 {
+                        for b in 0..5 {
+                            want[a][b] += nu[a] * nu[b] * rate * dt_w;
+                        }
+                    }
+                }
+                let scale = (0..5).map(|a| want[a][a]).fold(0.0, f64::max);
+                for a in 0..5 {
+                    for b in 0..5 {
+                        let got: f64 = (0..5).map(|j| l[a][j] * l[b][j]).sum();
+                        assert!(l[a][b].is_finite(), "site {c:?}: L[{a}][{b}] = {}", l[a][b]);
+                        assert!(
+                            (got - want[a][b]).abs() <= 1e-14 * scale,
+                            "sources {sources}, site {c:?}, ({a}, {b}): {got:e} against {:e}",
+                            want[a][b]
+                        );
+                    }
                 }
             }
+        }
+    }
+
+    /// With given normals y, a site's kick is L y clipped at zero, and the clipped change is what
+    /// the kick returns.
+    #[test]
+    fn a_kick_is_the_factor_times_the_normals() {
+        let a = variances(&kinetics(), 0.01 * 1e-3);
+        let len = SITES.len();
+        let n: Vec<f64> = (0..5 * len).map(|i| ((i * 7 % 11) as f64 - 5.0) / 3.0).collect();
+        let mut cols: [Vec<f64>; 5] = std::array::from_fn(|z| SITES.iter().map(|c| c[z]).collect());
+        let moved = kick::<true>(&a, cols.each_mut().map(|c| &mut c[..]), &n);
+        let mut total = [0.0; 5];
+        for (s, c) in SITES.iter().enumerate() {
+            let l = matrix(factor(&a, *c));
             for z in 0..5 {
-                let want = want[z].max(0.0);
+                let kick: f64 = (0..5).map(|j| l[z][j] * n[j * len + s]).sum();
+                let want = (c[z] + kick).max(0.0);
                 assert!(
                     (cols[z][s] - want).abs() < 1e-15,
                     "site {s}, species {z}: {} against {want}",
