@@ -91,8 +91,8 @@ pub struct Masks {
     pub membrane: Vec<f64>,
     /// Number of interior sites.
     pub interior: usize,
-    /// The interior as maximal runs of consecutive interior sites, in site order.
-    pub runs: Vec<std::ops::Range<usize>>,
+    /// The interior sites, in site order.
+    pub sites: Vec<u32>,
     /// The sites of the rows from the first with an interior site to the last (empty without
     /// interior sites): every site outside it is exterior, with all weights zero.
     pub span: std::ops::Range<usize>,
@@ -154,28 +154,17 @@ fn classify_sites(lattice: &Lattice, contour: &Contour) -> Masks {
         }
         *m = sum;
     }
-    let runs = interior_runs(&inside);
-    let interior = runs.iter().map(|r| r.len()).sum();
-    let span = match (runs.first(), runs.last()) {
-        (Some(first), Some(last)) => {
-            let (first, last) = (first.start, last.end - 1);
+    let sites: Vec<u32> =
+        (0..inside.len()).filter(|&i| inside[i] > 0.0).map(|i| i as u32).collect();
+    let interior = sites.len();
+    let span = match (sites.first(), sites.last()) {
+        (Some(&first), Some(&last)) => {
+            let (first, last) = (first as usize, last as usize);
             first - first % nx..last - last % nx + nx
         }
         _ => 0..0,
     };
-    Masks { inside, east, north, membrane, interior, span, runs }
-}
-
-/// The maximal runs of sites with `inside` > 0, in site order.
-fn interior_runs(inside: &[f64]) -> Vec<std::ops::Range<usize>> {
-    let mut runs = Vec::new();
-    let mut i = 0;
-    while let Some(start) = inside[i..].iter().position(|&m| m > 0.0).map(|p| i + p) {
-        let len = inside[start..].iter().position(|&m| m <= 0.0).unwrap_or(inside.len() - start);
-        i = start + len;
-        runs.push(start..i);
-    }
-    runs
+    Masks { inside, east, north, membrane, interior, span, sites }
 }
 
 /// Interior mask by scanlines: for each row, the crossings of the contour with the row's centre
@@ -253,15 +242,11 @@ mod tests {
                 assert_eq!(inside[idx] > 0.0, expected, "site ({i}, {j}) at ({x}, {y})");
             }
             assert!(inside.iter().any(|&v| v > 0.0));
-            // The runs are the interior, in order, maximal, and their lengths add up to it.
+            // The sites list is the interior, in order.
             let masks = Masks::classify(&lattice, contour);
-            let sites: Vec<usize> = masks.runs.iter().flat_map(|r| r.clone()).collect();
-            let interior: Vec<usize> = (0..lattice.sites()).filter(|&i| inside[i] > 0.0).collect();
-            assert_eq!((sites, masks.interior), (interior.clone(), interior.len()));
-            for r in &masks.runs {
-                assert!(r.start == 0 || inside[r.start - 1] == 0.0, "run {r:?} is not maximal");
-                assert!(inside.get(r.end).is_none_or(|&v| v == 0.0), "run {r:?} is not maximal");
-            }
+            let interior: Vec<u32> =
+                (0..lattice.sites()).filter(|&i| inside[i] > 0.0).map(|i| i as u32).collect();
+            assert_eq!((&masks.sites, masks.interior), (&interior, interior.len()));
         }
     }
 

@@ -93,8 +93,8 @@ pub fn perturb(fields: &mut Fields, masks: &Masks, amplitude: f64, rng: &mut Cel
 /// Σ_j ν_j ν_jᵀ r_j dt w. The step draws it as L y, L that matrix's Cholesky factor ([`factor`])
 /// and y five standard normals per site: the same law as eight draws, from five. The draws of a
 /// step are made at once, component by component, each component's draws in site order. The
-/// interior is packed into contiguous columns for the kick (its rows are short, too short for
-/// vector code row by row) and written back.
+/// interior is gathered into contiguous columns for the kick (its rows are short, too short for
+/// vector code row by row) and scattered back, site by site: copying the rows was slower.
 pub fn langevin_step(
     lattice: &Lattice,
     fields: &mut Fields,
@@ -106,12 +106,7 @@ pub fn langevin_step(
 ) {
     let factors = [k.s1, k.s2, k.k1, k.k2, k.k3, k.rho1, k.rho2, k.rho3].map(|r| r * dt_w);
     rng.noise_gaussians(5 * masks.interior);
-    for (p, c) in rng.packed.iter_mut().zip(&fields.c) {
-        p.clear();
-        for sites in masks.runs.iter().cloned() {
-            p.extend_from_slice(&c[sites]);
-        }
-    }
+    gather(&fields.c, &masks.sites, &mut rng.packed);
     let columns = rng.packed.each_mut().map(|p| &mut p[..]);
     match added {
         None => kick_fast(&factors, columns, &rng.normals),
@@ -122,13 +117,28 @@ pub fn langevin_step(
             }
         }
     }
-    for (p, c) in rng.packed.iter().zip(&mut fields.c) {
-        let mut from = 0;
-        for sites in masks.runs.iter().cloned() {
-            let n = sites.len();
-            c[sites].copy_from_slice(&p[from..from + n]);
-            from += n;
-        }
+    scatter(&rng.packed, &masks.sites, &mut fields.c);
+}
+
+/// Packs the fields `c` at `sites` into the columns `packed`, in one pass over the sites.
+fn gather(c: &[Vec<f64>; 5], sites: &[u32], packed: &mut [Vec<f64>; 5]) {
+    for p in packed.iter_mut() {
+        p.resize(sites.len(), 0.0);
+    }
+    let [p0, p1, p2, p3, p4] = packed.each_mut().map(|p| &mut p[..sites.len()]);
+    for (k, &i) in sites.iter().enumerate() {
+        let i = i as usize;
+        (p0[k], p1[k], p2[k], p3[k], p4[k]) = (c[0][i], c[1][i], c[2][i], c[3][i], c[4][i]);
+    }
+}
+
+/// Writes the columns `packed` back to the fields `c` at `sites`, in one pass over the sites.
+fn scatter(packed: &[Vec<f64>; 5], sites: &[u32], c: &mut [Vec<f64>; 5]) {
+    let [p0, p1, p2, p3, p4] = packed.each_ref().map(|p| &p[..sites.len()]);
+    let [c0, c1, c2, c3, c4] = c.each_mut();
+    for (k, &i) in sites.iter().enumerate() {
+        let i = i as usize;
+        (c0[i], c1[i], c2[i], c3[i], c4[i]) = (p0[k], p1[k], p2[k], p3[k], p4[k]);
     }
 }
 
