@@ -70,14 +70,19 @@ fn candidate(x: &[f64; LAYERS + 1], w: u64) -> (usize, f64, bool) {
     (i, c, c.abs() >= x[i + 1])
 }
 
-/// Each slot's first [`candidate`] and whether it lies outside its layer's core. Plain code on
-/// purpose: compiled for AVX2 or AVX-512 the two table lookups become gathers, measured 40% slower
-/// than scalar loads on the AMD EPYC this was tuned on.
-fn candidates(x: &[f64; LAYERS + 1], words: &[u64], out: &mut [f64], outside: &mut [u8]) {
-    for ((o, r), &w) in out.iter_mut().zip(outside.iter_mut()).zip(words) {
+/// Each slot's first [`candidate`], and the slots whose candidate lies outside its layer's core,
+/// in slot order (a branch-free compaction: every slot's index is written, and the count advances
+/// only past those outside). Plain code on purpose: compiled for AVX2 or AVX-512 the two table
+/// lookups become gathers, measured no faster than scalar loads on the AMD EPYC this was tuned on.
+fn candidates(x: &[f64; LAYERS + 1], words: &[u64], out: &mut [f64], outside: &mut [u32]) -> usize {
+    let mut count = 0;
+    for (k, (o, &w)) in out.iter_mut().zip(words).enumerate() {
         let (_, c, out_of_core) = candidate(x, w);
-        (*o, *r) = (c, u8::from(out_of_core));
+        *o = c;
+        outside[count] = k as u32;
+        count += usize::from(out_of_core);
     }
+    count
 }
 
 /// The rest of the ziggurat step for a candidate `x` of layer `i` that lies outside the layer's
@@ -112,7 +117,7 @@ fn reject(t: &Tables, rng: &mut Xoshiro4, mut i: usize, mut x: f64) -> f64 {
 #[derive(Debug, Clone, Default)]
 pub struct Scratch {
     words: Vec<u64>,
-    outside: Vec<u8>,
+    outside: Vec<u32>,
 }
 
 /// Fills `out` with independent standard normal draws from `rng`.
@@ -122,15 +127,10 @@ pub fn fill(rng: &mut Xoshiro4, out: &mut [f64], scratch: &mut Scratch) {
     words.resize(out.len(), 0);
     outside.resize(out.len(), 0);
     rng.fill(words);
-    candidates(&t.x, words, out, outside);
-    // Eight flags at a time: a group holds a slot outside its core about one time in nine.
-    for (g, flags) in outside.chunks(8).enumerate() {
-        if flags.iter().fold(0, |any, &r| any | r) != 0 {
-            for (k, _) in flags.iter().enumerate().filter(|(_, &r)| r != 0) {
-                let k = 8 * g + k;
-                out[k] = reject(t, rng, words[k] as usize & 0xff, out[k]);
-            }
-        }
+    let count = candidates(&t.x, words, out, outside);
+    for &k in &outside[..count] {
+        let k = k as usize;
+        out[k] = reject(t, rng, words[k] as usize & 0xff, out[k]);
     }
 }
 
