@@ -6,11 +6,10 @@
 //! A batch is drawn in three passes so that the common case runs without a branch: the words of
 //! every slot (vector code), then each slot's first candidate x = u·X[i] (accepted when
 //! |x| < X[i+1], 98.5% of slots) with the list of slots that were not, then, in slot order, the
-//! rejection step of those
-//! (the wedge test or the tail, with fresh draws, looping as the method does). Each slot is
-//! therefore an independent draw of the ziggurat's law, exactly N(0, 1) up to the tables'
-//! rounding; only the order in which the generator's words are used differs from drawing slot by
-//! slot.
+//! rejection step of those (the wedge test or the tail, with fresh draws, looping as the method
+//! does). Each slot is therefore an independent draw of the ziggurat's law, exactly N(0, 1) up to
+//! the tables' rounding; only the order in which the generator's words are used differs from
+//! drawing slot by slot.
 
 use std::sync::OnceLock;
 
