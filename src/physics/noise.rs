@@ -120,25 +120,22 @@ pub fn langevin_step(
     scatter(&rng.packed, &masks.sites, &mut fields.c);
 }
 
-/// Packs the fields `c` at `sites` into the columns `packed`, in one pass over the sites.
+/// Packs the fields `c` at `sites` into the columns `packed`.
 fn gather(c: &[Vec<f64>; 5], sites: &[u32], packed: &mut [Vec<f64>; 5]) {
-    for p in packed.iter_mut() {
+    for (p, c) in packed.iter_mut().zip(c) {
         p.resize(sites.len(), 0.0);
-    }
-    let [p0, p1, p2, p3, p4] = packed.each_mut().map(|p| &mut p[..sites.len()]);
-    for (k, &i) in sites.iter().enumerate() {
-        let i = i as usize;
-        (p0[k], p1[k], p2[k], p3[k], p4[k]) = (c[0][i], c[1][i], c[2][i], c[3][i], c[4][i]);
+        for (p, &i) in p.iter_mut().zip(sites) {
+            *p = c[i as usize];
+        }
     }
 }
 
-/// Writes the columns `packed` back to the fields `c` at `sites`, in one pass over the sites.
+/// Writes the columns `packed` back to the fields `c` at `sites`.
 fn scatter(packed: &[Vec<f64>; 5], sites: &[u32], c: &mut [Vec<f64>; 5]) {
-    let [p0, p1, p2, p3, p4] = packed.each_ref().map(|p| &p[..sites.len()]);
-    let [c0, c1, c2, c3, c4] = c.each_mut();
-    for (k, &i) in sites.iter().enumerate() {
-        let i = i as usize;
-        (c0[i], c1[i], c2[i], c3[i], c4[i]) = (p0[k], p1[k], p2[k], p3[k], p4[k]);
+    for (p, c) in packed.iter().zip(c) {
+        for (&p, &i) in p.iter().zip(sites) {
+            c[i as usize] = p;
+        }
     }
 }
 
