@@ -89,8 +89,6 @@ pub struct Masks {
     /// weighs 1/(|n_x| + |n_y|). The staircase thereby carries the flux of the true contour length
     /// instead of 4/π times it.
     pub membrane: Vec<f64>,
-    /// Number of interior sites.
-    pub interior: usize,
     /// The interior sites, in site order.
     pub sites: Vec<u32>,
     /// The sites of the rows from the first with an interior site to the last (empty without
@@ -156,7 +154,6 @@ fn classify_sites(lattice: &Lattice, contour: &Contour) -> Masks {
     }
     let sites: Vec<u32> =
         (0..inside.len()).filter(|&i| inside[i] > 0.0).map(|i| i as u32).collect();
-    let interior = sites.len();
     let span = match (sites.first(), sites.last()) {
         (Some(&first), Some(&last)) => {
             let (first, last) = (first as usize, last as usize);
@@ -164,7 +161,7 @@ fn classify_sites(lattice: &Lattice, contour: &Contour) -> Masks {
         }
         _ => 0..0,
     };
-    Masks { inside, east, north, membrane, interior, span, sites }
+    Masks { inside, east, north, membrane, span, sites }
 }
 
 /// Interior mask by scanlines: for each row, the crossings of the contour with the row's centre
@@ -246,7 +243,7 @@ mod tests {
             let masks = Masks::classify(&lattice, contour);
             let interior: Vec<u32> =
                 (0..lattice.sites()).filter(|&i| inside[i] > 0.0).map(|i| i as u32).collect();
-            assert_eq!((&masks.sites, masks.interior), (&interior, interior.len()));
+            assert_eq!(masks.sites, interior);
         }
     }
 

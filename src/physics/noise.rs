@@ -94,7 +94,7 @@ pub fn perturb(fields: &mut Fields, masks: &Masks, amplitude: f64, rng: &mut Cel
 /// and y five standard normals per site: the same law as eight draws, from five. The draws of a
 /// step are made at once, component by component, each component's draws in site order. The
 /// interior is gathered into contiguous columns for the kick (its rows are short, too short for
-/// vector code row by row) and scattered back, site by site: copying the rows was slower.
+/// vector code row by row) and scattered back, site by site.
 pub fn langevin_step(
     lattice: &Lattice,
     fields: &mut Fields,
@@ -105,7 +105,7 @@ pub fn langevin_step(
     added: Option<&mut [f64; 5]>,
 ) {
     let factors = [k.s1, k.s2, k.k1, k.k2, k.k3, k.rho1, k.rho2, k.rho3].map(|r| r * dt_w);
-    rng.noise_gaussians(5 * masks.interior);
+    rng.noise_gaussians(5 * masks.sites.len());
     gather(&fields.c, &masks.sites, &mut rng.packed);
     let columns = rng.packed.each_mut().map(|p| &mut p[..]);
     match added {
@@ -151,7 +151,8 @@ fn ratio(n: f64, d: f64) -> f64 {
 }
 
 /// The lower Cholesky factor L of the kick's covariance Σ_j ν_j ν_jᵀ v_j at a site of
-/// concentrations `c` (R1, R2, g1, g2, g0), v_j = r_j dt w its channels' variances, `a` their
+/// concentrations `c` (R1, R2, g1, g2, g0; a negative one counts as zero), v_j = r_j dt w its
+/// channels' variances, `a` their
 /// constant factors k_j dt w: the entries (L11, L31, L22, L42, L33, L43, L53, L44, L54, L55), the
 /// others zero. The covariance's sparsity (R1 meets only g1, R2 only g2) keeps L this sparse, and
 /// every pivot is a sum of non-negative terms, so no cancellation: with t₁ = v_a1/L11², p = v_d1 +
@@ -310,6 +311,10 @@ mod tests {
                         }
                     }
                 }
+                let a = variances(&k, dt_w);
+                let (negative, zero) =
+                    ([c[0], -c[1] - 0.1, c[2], -1.0, c[4]], [c[0], 0.0, c[2], 0.0, c[4]]);
+                assert_eq!(factor(&a, negative), factor(&a, zero), "a negative one counts as zero");
                 let scale = (0..5).map(|a| want[a][a]).fold(0.0, f64::max);
                 for a in 0..5 {
                     for b in 0..5 {

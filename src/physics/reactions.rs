@@ -60,8 +60,8 @@ impl Kinetics {
 
     /// The eight reaction channels at `c`: (propensity, M/s; stoichiometry on [R1, R2, g1, g2,
     /// g0]): supply of R1 and R2, the two autocatalyses, annihilation, three degradations. Σ_j ν_j
-    /// r_j is [`Kinetics::rates`] (tested); the chemical Langevin noise kicks each channel
-    /// separately.
+    /// r_j is [`Kinetics::rates`] (tested); the chemical Langevin noise's covariance is
+    /// Σ_j ν_j ν_jᵀ r_j dt/Ω (`noise::factor`).
     pub fn channels(&self, c: [f64; 5]) -> [(f64, [f64; 5]); 8] {
         let [r1, r2, g1, g2, g0] = c;
         [

@@ -3,10 +3,10 @@
 //! variant rand_distr draws one at a time: one 64-bit word gives the layer (8 bits) and a signed
 //! uniform (52 bits).
 //!
-//! A batch is drawn in three passes so that the common case runs without a branch: the words of
-//! every slot (vector code), then each slot's first candidate x = u·X[i] (accepted when
-//! |x| < X[i+1], 98.5% of slots) with the list of slots that were not, then, in slot order, the
-//! rejection step of those (the wedge test or the tail, with fresh draws, looping as the method
+//! A batch is drawn in three passes so that the common case runs without a data-dependent branch:
+//! the words of every slot (vector code), then each slot's first candidate x = u·X[i] (accepted
+//! when |x| < X[i+1], 98.5% of slots) with the list of slots that were not, then, in slot order,
+//! the rejection step of those (the wedge test or the tail, with fresh draws, looping as the method
 //! does). Each slot is therefore an independent draw of the ziggurat's law, exactly N(0, 1) up to
 //! the tables' rounding; only the order in which the generator's words are used differs from
 //! drawing slot by slot.
@@ -72,9 +72,10 @@ fn candidate(x: &[f64; LAYERS + 1], w: u64) -> (usize, f64, bool) {
 
 /// Each slot's first [`candidate`], and the slots whose candidate lies outside its layer's core,
 /// in slot order (a branch-free compaction: every slot's index is written, and the count advances
-/// only past those outside). Plain code on purpose: compiled for AVX2 or AVX-512 the two table
-/// lookups become gathers, measured no faster than scalar loads on the AMD EPYC this was tuned on.
+/// only past those outside). Plain code on purpose: AVX-512 gathers of the two table lookups
+/// measured slower than scalar loads on the AMD EPYC this was tuned on.
 fn candidates(x: &[f64; LAYERS + 1], words: &[u64], out: &mut [f64], outside: &mut [u32]) -> usize {
+    assert!(out.len() <= u32::MAX as usize, "a batch of {} draws", out.len());
     let mut count = 0;
     for (k, (o, &w)) in out.iter_mut().zip(words).enumerate() {
         let (_, c, out_of_core) = candidate(x, w);
@@ -151,6 +152,29 @@ mod tests {
         }
         let top = t.x[LAYERS - 1] * (1.0 - t.f[LAYERS - 1]);
         assert!((top / V - 1.0).abs() < 1e-6, "top layer: area {top:e} against {V:e}");
+    }
+
+    /// The listed slots are those a scan of every slot finds, in slot order: a batch is its
+    /// slots' first candidates with the rejection step of those outside their core, in slot
+    /// order, from the words that follow.
+    #[test]
+    fn a_batch_is_each_slots_candidate_then_the_rejections_in_slot_order() {
+        let seed: [u8; 128] = std::array::from_fn(|k| (k * 71 + 9) as u8);
+        let (mut rng, mut reference) = (Xoshiro4::from_seed(seed), Xoshiro4::from_seed(seed));
+        let (mut out, mut scratch) = (vec![0.0; 1001], Scratch::default());
+        fill(&mut rng, &mut out, &mut scratch);
+        let t = tables();
+        let mut words = vec![0u64; out.len()];
+        reference.fill(&mut words);
+        let mut want: Vec<(usize, f64, bool)> = words.iter().map(|&w| candidate(&t.x, w)).collect();
+        for (i, c, outside) in want.iter_mut().filter(|(_, _, outside)| *outside) {
+            *c = reject(t, &mut reference, *i, *c);
+            *outside = false;
+        }
+        let rejected = words.iter().filter(|&&w| candidate(&t.x, w).2).count();
+        assert!(rejected > 5, "{rejected} slots outside their core");
+        assert_eq!(out, want.iter().map(|w| w.1).collect::<Vec<_>>());
+        assert_eq!(rng.next_u64(), reference.next_u64(), "the words used");
     }
 
     /// The draws' distribution function matches Φ at its deciles and in both tails, and the
