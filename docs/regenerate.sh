@@ -3,11 +3,11 @@
 # tables and reports into docs/generated/, figures into docs/images/. Each generated text file
 # starts with the command that made it, the scenario's SHA-256 and the program version.
 #
-#   bash docs/regenerate.sh            # everything (about 1 h 20 min on 2 cores)
+#   bash docs/regenerate.sh            # everything (about 1 h 25 min on 2 cores)
 #   bash docs/regenerate.sh figures    # one part: model, figures, worked_example, failures,
 #                                      # reliability_map, heredity, convergence, work_precision,
-#                                      # departures, calibration, bench (failures reads
-#                                      # worked_example's run)
+#                                      # departures, calibration, bench, noise_cost (failures
+#                                      # reads worked_example's run; bench runs noise_cost)
 #
 # Runs go to runs/book/ (kept, so a part can be redone alone). Needs the release build and the
 # analysis package (docs/analysis.md).
@@ -22,12 +22,16 @@ mkdir -p "$RUNS" "$GEN" "$IMG"
 VERSION=$("$BIN" --version)
 
 # The provenance line of a generated file: its command, the scenario hash of a run directory's
-# manifest or of a scenario file (or "several scenarios"), the program version.
+# manifest, of a scenario file or of several files concatenated (or "several scenarios"), the
+# program version.
 provenance() {
   local command=$1 run=${2:-}
   local sha="several scenarios (each run's manifest.json holds its own)"
   if [ -f "$run" ]; then
     sha=$(sha256sum "$run" | cut -d' ' -f1)
+  elif [ -n "$run" ] && [ "${run// /}" != "$run" ]; then
+    # shellcheck disable=SC2086 # the files, split at spaces
+    sha="$(cat $run | sha256sum | cut -d' ' -f1) (of $run, concatenated)"
   elif [ -n "$run" ]; then
     sha=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["scenario_sha256"])' "$run/manifest.json")
   fi
@@ -153,6 +157,38 @@ bench() {
     echo '```text'; "$BIN" bench; echo '```'; } > "$GEN/bench.md"
   { provenance "protocell bench --cost --scenario scenarios/lineage_stats_example.toml" scenarios/lineage_stats_example.toml
     echo '```text'; "$BIN" bench --cost --scenario scenarios/lineage_stats_example.toml; echo '```'; } > "$GEN/run_cost.md"
+  noise_cost
+}
+
+# The noise's cost: ended cycles per CPU-minute of a population without noise and with it at two
+# strengths, in five alternating rounds (a round's three runs share the machine's state).
+noise_cost() {
+  local rounds=5 names=(noise_off noise_on noise_on_1e-5) table="" files=""
+  for n in "${names[@]}"; do files+="${files:+ }benchmarks/$n.toml"; done
+  for r in $(seq "$rounds"); do
+    local row="| $r" value
+    for n in "${names[@]}"; do
+      value=$("$BIN" bench --cost --pilot-founders 4 --scenario "benchmarks/$n.toml" | awk '/^ended_cycles_per_cpu_min/ {print $2}')
+      [[ $value =~ ^[0-9]+(\.[0-9]+)?$ && $value != 0 ]] || { echo "noise_cost: no ended cycles per CPU-minute from $n" >&2; return 1; }
+      row+=" | $value"
+    done
+    table+="$row |"$'\n'
+  done
+  { provenance "protocell bench --cost --pilot-founders 4 --scenario benchmarks/{$(IFS=,; echo "${names[*]}")}.toml, $rounds alternating rounds" "$files"
+    echo "Ended cycles per CPU-minute, one thread; the noisy runs' cost as a multiple of the noiseless one's."
+    echo
+    echo "| round | no noise | 1/Ω = 1e-6 M | 1/Ω = 1e-5 M |"
+    echo "|---|---|---|---|"
+    printf '%s' "$table"
+    printf '%s' "$table" | python3 -c '
+import sys
+rows = [[float(v) for v in line.strip("| \n").split(" | ")[1:]] for line in sys.stdin if line.strip()]
+mean = [sum(c) / len(c) for c in zip(*rows)]
+ratios = [[r[0] / r[k] for r in rows] for k in (1, 2)]
+cost = " | ".join(f"{mean[k]:.0f} ({mean[0] / mean[k]:.2f}x, rounds {min(x):.2f}-{max(x):.2f})" for k, x in zip((1, 2), ratios))
+print(f"| mean | {mean[0]:.0f} | {cost} |")'
+  } > "$GEN/noise_cost.md.tmp"
+  mv "$GEN/noise_cost.md.tmp" "$GEN/noise_cost.md"
 }
 
 parts=("$@")
