@@ -104,7 +104,7 @@ pub fn langevin_step(
     rng: &mut CellRng,
     added: Option<&mut [f64; 5]>,
 ) {
-    let factors = [k.s1, k.s2, k.k1, k.k2, k.k3, k.rho1, k.rho2, k.rho3].map(|r| r * dt_w);
+    let factors = channel_factors(k, dt_w);
     rng.noise_gaussians(5 * masks.sites.len());
     gather(&fields.c, &masks.sites, &mut rng.packed);
     let columns = rng.packed.each_mut().map(|p| &mut p[..]);
@@ -139,6 +139,12 @@ fn scatter(packed: &[Vec<f64>; 5], sites: &[u32], c: &mut [Vec<f64>; 5]) {
     }
 }
 
+/// The channels' constant factors k_j dt w, in the order of [`Kinetics::channels`]: each
+/// channel's variance r_j dt w is its factor times its concentrations.
+fn channel_factors(k: &Kinetics, dt_w: f64) -> [f64; 8] {
+    [k.s1, k.s2, k.k1, k.k2, k.k3, k.rho1, k.rho2, k.rho3].map(|r| r * dt_w)
+}
+
 /// `n / d`, or 0 where `d` is 0 (the factor's entries below a zero pivot, whose numerators are
 /// zero too).
 #[inline(always)]
@@ -152,9 +158,8 @@ fn ratio(n: f64, d: f64) -> f64 {
 
 /// The lower Cholesky factor L of the kick's covariance Σ_j ν_j ν_jᵀ v_j at a site of
 /// concentrations `c` (R1, R2, g1, g2, g0; a negative one counts as zero), v_j = r_j dt w its
-/// channels' variances, `a` their
-/// constant factors k_j dt w: the entries (L11, L31, L22, L42, L33, L43, L53, L44, L54, L55), the
-/// others zero. The covariance's sparsity (R1 meets only g1, R2 only g2) keeps L this sparse, and
+/// channels' variances, `a` their constant factors ([`channel_factors`]): the entries (L11, L31,
+/// L22, L42, L33, L43, L53, L44, L54, L55), the others zero. The covariance's sparsity (R1 meets only g1, R2 only g2) keeps L this sparse, and
 /// every pivot is a sum of non-negative terms, so no cancellation: with t₁ = v_a1/L11², p = v_d1 +
 /// v_s1 t₁, u = v_ann/L33², m = p u, t₂ = v_a2/L22², q = v_d2 + v_s2 t₂ and v = m/L44²,
 /// L11² = v_s1 + v_a1, L22² = v_s2 + v_a2, L33² = p + v_ann, L44² = q + m, L55² = v_d0 + 4 q v.
@@ -275,10 +280,6 @@ mod tests {
         [2.0, 1e-9, 3.0, 1e-12, 5.0],
     ];
 
-    fn variances(k: &Kinetics, dt_w: f64) -> [f64; 8] {
-        [k.s1, k.s2, k.k1, k.k2, k.k3, k.rho1, k.rho2, k.rho3].map(|r| r * dt_w)
-    }
-
     /// L as a 5 × 5 matrix.
     fn matrix(l: [f64; 10]) -> [[f64; 5]; 5] {
         let [l11, l31, l22, l42, l33, l43, l53, l44, l54, l55] = l;
@@ -301,8 +302,9 @@ mod tests {
                 (k.s1, k.s2) = (0.0, 0.0);
             }
             let dt_w = 0.01 * 1e-3;
+            let a = channel_factors(&k, dt_w);
             for c in SITES {
-                let l = matrix(factor(&variances(&k, dt_w), c));
+                let l = matrix(factor(&a, c));
                 let mut want = [[0.0; 5]; 5];
                 for (rate, nu) in k.channels(c) {
                     for a in 0..5 {
@@ -311,7 +313,6 @@ mod tests {
                         }
                     }
                 }
-                let a = variances(&k, dt_w);
                 let (negative, zero) =
                     ([c[0], -c[1] - 0.1, c[2], -1.0, c[4]], [c[0], 0.0, c[2], 0.0, c[4]]);
                 assert_eq!(factor(&a, negative), factor(&a, zero), "a negative one counts as zero");
@@ -335,7 +336,7 @@ mod tests {
     /// the kick returns.
     #[test]
     fn a_kick_is_the_factor_times_the_normals() {
-        let a = variances(&kinetics(), 0.01 * 1e-3);
+        let a = channel_factors(&kinetics(), 0.01 * 1e-3);
         let len = SITES.len();
         let n: Vec<f64> = (0..5 * len).map(|i| ((i * 7 % 11) as f64 - 5.0) / 3.0).collect();
         let mut cols: [Vec<f64>; 5] = std::array::from_fn(|z| SITES.iter().map(|c| c[z]).collect());

@@ -167,12 +167,11 @@ mod tests {
         let mut words = vec![0u64; out.len()];
         reference.fill(&mut words);
         let mut want: Vec<(usize, f64, bool)> = words.iter().map(|&w| candidate(&t.x, w)).collect();
-        for (i, c, outside) in want.iter_mut().filter(|(_, _, outside)| *outside) {
-            *c = reject(t, &mut reference, *i, *c);
-            *outside = false;
-        }
-        let rejected = words.iter().filter(|&&w| candidate(&t.x, w).2).count();
+        let rejected = want.iter().filter(|w| w.2).count();
         assert!(rejected > 5, "{rejected} slots outside their core");
+        for (i, c, _) in want.iter_mut().filter(|w| w.2) {
+            *c = reject(t, &mut reference, *i, *c);
+        }
         assert_eq!(out, want.iter().map(|w| w.1).collect::<Vec<_>>());
         assert_eq!(rng.next_u64(), reference.next_u64(), "the words used");
     }

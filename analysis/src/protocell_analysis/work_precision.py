@@ -51,30 +51,33 @@ def observed_order(rows, key):
     return p, limit
 
 
+def row_errors(r, refs, finest):
+    """A row's errors against the references `refs` (relative, with their intervals) and its
+    reliability's difference from the `finest` row's."""
+    e = {"label": r["label"], "value": r["value"], "ended": r["ended"],
+         "cost": r["ended"] / (r["cpu_s"] / 60.0)}
+    for key, ci, _ in MEASURES:
+        ref = refs[key]["reference"]
+        e[key] = r[key] / ref - 1.0
+        e[ci] = (r[ci][0] / ref - 1.0, r[ci][1] / ref - 1.0)
+    e["shape_end"] = r["shape_end"] / finest["shape_end"] - 1.0
+    e["reliability"] = r["reliability"] - finest["reliability"]
+    # The Wilson bounds, shifted, never on the wrong side of the point by round-off.
+    lo, hi = r["reliability_ci"]
+    e["reliability_ci"] = (min(lo - finest["reliability"], e["reliability"]),
+                           max(hi - finest["reliability"], e["reliability"]))
+    return e
+
+
 def errors(rows):
     """Each row's errors against the axis's reference (rows ordered coarse → fine)."""
     finest = rows[-1]
-    out = []
     refs = {}
     for key, _, _ in MEASURES:
         p, limit = observed_order(rows, key)
         refs[key] = {"order": p, "reference": limit if limit is not None else finest[key],
                      "richardson": limit is not None}
-    for r in rows:
-        e = {"label": r["label"], "value": r["value"], "ended": r["ended"],
-             "cost": r["ended"] / (r["cpu_s"] / 60.0)}
-        for key, ci, _ in MEASURES:
-            ref = refs[key]["reference"]
-            e[key] = r[key] / ref - 1.0
-            e[ci] = (r[ci][0] / ref - 1.0, r[ci][1] / ref - 1.0)
-        e["shape_end"] = r["shape_end"] / finest["shape_end"] - 1.0
-        e["reliability"] = r["reliability"] - finest["reliability"]
-        # The Wilson bounds, shifted, never on the wrong side of the point by round-off.
-        lo, hi = r["reliability_ci"]
-        e["reliability_ci"] = (min(lo - finest["reliability"], e["reliability"]),
-                               max(hi - finest["reliability"], e["reliability"]))
-        out.append(e)
-    return out, refs
+    return [row_errors(r, refs, finest) for r in rows], refs
 
 
 # The axis whose limit is the study's overall reference: dx refined with the membrane step's own
@@ -98,13 +101,7 @@ def overall(axes, refs):
             if r["scenario"] in seen:
                 continue
             seen.add(r["scenario"])
-            e = {"label": r["label"], "cost": r["ended"] / (r["cpu_s"] / 60.0)}
-            for key, ci, _ in MEASURES:
-                ref = refs[key]["reference"]
-                e[key], e[ci] = r[key] / ref - 1.0, (r[ci][0] / ref - 1.0, r[ci][1] / ref - 1.0)
-            lo, hi = r["reliability_ci"]
-            e["reliability"] = r["reliability"] - finest["reliability"]
-            e["reliability_ci"] = (lo - finest["reliability"], hi - finest["reliability"])
+            e = row_errors(r, refs, finest)
             e["within"] = all(within(e[key], e[ci]) for key, ci, _ in MEASURES) and within(
                 e["reliability"], e["reliability_ci"])
             out.append(e)
