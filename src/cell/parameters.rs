@@ -4,7 +4,7 @@ use crate::physics::diffusion;
 use crate::physics::division::DaughterLength;
 use crate::physics::kernel::Coefficients;
 use crate::physics::membrane::Mechanics;
-use crate::physics::osmosis::{outside_osmolarity, rt_pa_per_molar, Osmometer};
+use crate::physics::osmosis::{outside_osmolarity, rt_pa_per_molar, Osmometer, OsmoticSampling};
 use crate::physics::species::PerSpecies;
 use crate::physics::transport;
 use crate::physics::transport::SoluteFlux;
@@ -77,6 +77,7 @@ impl Physics {
             mechanics: Mechanics {
                 beta: m.b_um_pa / m.b_time_step_s,
                 smoothing_um: m.pressure_smoothing_um,
+                osmotic_smoothed: m.osmotic_sampling == OsmoticSampling::Band,
                 remove_translation: m.remove_translation,
                 tension_gain: m.tension_gain_um2_s,
                 max_stretch: m.max_stretch_um2_s,
@@ -118,7 +119,7 @@ impl Physics {
                 osmotic_weights,
                 outside_osmolarity(&osmotic_weights, &s.bath, m.bath_osmolyte_m),
                 rt_pa_per_molar(m.temperature_k),
-                m.osmotic_sampling_radius,
+                (m.osmotic_sampling_radius, m.pressure_smoothing_um),
                 m.osmotic_sampling,
             ),
             bath: s.bath,

@@ -1,8 +1,9 @@
 //! Osmotic pressure at the membrane (paper, eq. 17 and eqs. 20-21; docs/model.md §4).
 //!
 //! P_osm = RT Σ_j w_j (c_j,in − c_j,out) at each characteristic point, with c_in read from the
-//! interior sites near the point (by default the mean of the 3×3 block around its site) and c_out
-//! the bath, plus an optional impermeant bath osmolyte (σ = 1). The weights w_j are the reflection
+//! interior sites near the point (by default the mean of the 3×3 block around its site, or the
+//! membrane's sites weighed along the contour) and c_out the bath, plus an optional impermeant
+//! bath osmolyte (σ = 1). The weights w_j are the reflection
 //! coefficients σ_j (eq. 17) or all 1 (eq. 21), by the scenario's `membrane.osmotic_sum`.
 
 use crate::physics::contour::Contour;
@@ -36,6 +37,11 @@ pub enum OsmoticSampling {
     /// the interior field at the point at second order in dx. Their mean where they do not span a
     /// plane (fewer than three, or all in one row).
     Linear,
+    /// The Gaussian mean, along the contour with the pressure smoothing's standard deviation, of
+    /// the interior sites that have membrane faces, each at the arc position of its nearest point
+    /// of the contour and weighed by the contour length its faces carry: the pressure arrives
+    /// smoothed, by that Gaussian and nothing wider, at any dx.
+    Band,
 }
 
 /// How the osmotic pressure is read at the membrane: the species' weights, the osmolarity outside,
@@ -56,22 +62,25 @@ pub struct Osmometer {
     radius: f64,
     /// How the sites' values become the point's c_in.
     sampling: OsmoticSampling,
+    /// The band reading's standard deviation along the contour, µm.
+    smoothing_um: f64,
 }
 
 impl Osmometer {
     /// Reads the interior sites within `radius_sites` lattice spacings of the site holding a
-    /// point (1.5: the 3×3 block) as `sampling` says.
+    /// point (1.5: the 3×3 block) as `sampling` says; the band reading instead weighs the
+    /// membrane's sites by a Gaussian of `smoothing_um` along the contour.
     pub fn new(
         weights: PerSpecies<f64>,
         outside: f64,
         rt: f64,
-        radius_sites: f64,
+        (radius_sites, smoothing_um): (f64, f64),
         sampling: OsmoticSampling,
     ) -> Osmometer {
         // The linear reading takes the sites within the radius of the point itself, which lies
         // within half a spacing of its site's centre along each axis.
         let (reach, within) = match sampling {
-            OsmoticSampling::Mean => (radius_sites.floor(), radius_sites),
+            OsmoticSampling::Mean | OsmoticSampling::Band => (radius_sites.floor(), radius_sites),
             OsmoticSampling::Linear => ((radius_sites + 0.5).floor(), radius_sites + 0.5f64.sqrt()),
         };
         let reach = reach as isize;
@@ -79,7 +88,17 @@ impl Osmometer {
             .flat_map(|dj| (-reach..=reach).map(move |di| (di, dj)))
             .filter(|&(di, dj)| ((di * di + dj * dj) as f64) <= within * within)
             .collect();
-        Osmometer { weights, outside, rt, block, radius: radius_sites, sampling }
+        Osmometer { weights, outside, rt, block, radius: radius_sites, sampling, smoothing_um }
+    }
+
+    /// Whether the pressure arrives smoothed along the contour (the band reading).
+    pub fn smoothed(&self) -> bool {
+        self.sampling == OsmoticSampling::Band
+    }
+
+    /// Σ_j w_j c_j at site `i`, M.
+    fn excess(&self, fields: &Fields, i: usize) -> f64 {
+        self.weights.to_array().iter().zip(&fields.c).map(|(s, c)| s * c[i]).sum()
     }
 
     /// Osmotic pressure at every point of the contour, Pa: NaN where no interior site is near.
@@ -90,8 +109,10 @@ impl Osmometer {
         fields: &Fields,
         contour: &Contour,
     ) -> Vec<f64> {
-        let sigma = self.weights.to_array();
-        let excess = |i: usize| -> f64 { sigma.iter().zip(&fields.c).map(|(s, c)| s * c[i]).sum() };
+        if self.sampling == OsmoticSampling::Band {
+            return self.band(lattice, masks, fields, contour);
+        }
+        let excess = |i: usize| self.excess(fields, i);
         (0..contour.len())
             .map(|k| {
                 let Some(centre) = lattice.site_at(contour.x[k], contour.y[k]) else {
@@ -118,13 +139,79 @@ impl Osmometer {
                     }
                 }
                 let c_in = match self.sampling {
-                    OsmoticSampling::Mean => fit.mean(),
                     OsmoticSampling::Linear => fit.at_origin().unwrap_or_else(|| fit.mean()),
+                    _ => fit.mean(),
                 };
                 self.rt * (c_in - self.outside)
             })
             .collect()
     }
+
+    /// The band reading ([`OsmoticSampling::Band`]), Pa: NaN at a point with no membrane site
+    /// within four standard deviations along the contour.
+    fn band(
+        &self,
+        lattice: &Lattice,
+        masks: &Masks,
+        fields: &Fields,
+        contour: &Contour,
+    ) -> Vec<f64> {
+        let seg = contour.segment_lengths();
+        let starts: Vec<f64> = seg
+            .iter()
+            .scan(0.0, |s, l| {
+                *s += l;
+                Some(*s - l)
+            })
+            .collect();
+        let length: f64 = seg.iter().sum();
+        // (arc position, weight, Σ w c) of each interior site with membrane faces.
+        let sites: Vec<(f64, f64, f64)> = masks
+            .sites
+            .iter()
+            .map(|&i| i as usize)
+            .filter(|&i| masks.membrane[i] > 0.0)
+            .map(|i| {
+                let s = arc_position(contour, &starts, &seg, lattice.centre(i));
+                (s, masks.membrane[i], self.excess(fields, i))
+            })
+            .collect();
+        let (reach, inv) = (4.0 * self.smoothing_um, 0.5 / (self.smoothing_um * self.smoothing_um));
+        starts
+            .iter()
+            .map(|&at| {
+                let (mut weight, mut sum) = (0.0, 0.0);
+                for &(s, w, e) in &sites {
+                    let d = at - s;
+                    let d = d - length * (d / length).round();
+                    if d.abs() < reach {
+                        let g = w * (-d * d * inv).exp();
+                        (weight, sum) = (weight + g, sum + g * e);
+                    }
+                }
+                self.rt * (sum / weight - self.outside)
+            })
+            .collect()
+    }
+}
+
+/// Arc length from the contour's first point to the point of it nearest to `p` (the first of
+/// equally near), with `starts` the arc length at each point and `seg` the segments' lengths.
+fn arc_position(contour: &Contour, starts: &[f64], seg: &[f64], (px, py): (f64, f64)) -> f64 {
+    let (mut best, mut at) = (f64::INFINITY, 0.0);
+    for k in 0..contour.len() {
+        let j = contour.next(k);
+        let (x0, y0) = (contour.x[k], contour.y[k]);
+        let (tx, ty) = (contour.x[j] - x0, contour.y[j] - y0);
+        let l2 = tx * tx + ty * ty;
+        let t =
+            if l2 > 0.0 { (((px - x0) * tx + (py - y0) * ty) / l2).clamp(0.0, 1.0) } else { 0.0 };
+        let (dx, dy) = (x0 + t * tx - px, y0 + t * ty - py);
+        if dx * dx + dy * dy < best {
+            (best, at) = (dx * dx + dy * dy, starts[k] + t * seg[k]);
+        }
+    }
+    at
 }
 
 /// The sums of a least-squares plane v ≈ a + b x + c y through sites (x, y, v).
@@ -176,6 +263,7 @@ impl Plane {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::physics::membrane::geometry::smooth;
     use crate::physics::species::PerSpecies;
 
     #[test]
@@ -194,8 +282,9 @@ mod tests {
         let outside = outside_osmolarity(&sigma, &bath, osmolyte);
         // A uniform interior gives the same pressure whatever the sampling radius.
         for radius in [1.0, 1.5, 3.0] {
-            for sampling in [OsmoticSampling::Mean, OsmoticSampling::Linear] {
-                let meter = Osmometer::new(sigma, outside, rt, radius, sampling);
+            for sampling in [OsmoticSampling::Mean, OsmoticSampling::Linear, OsmoticSampling::Band]
+            {
+                let meter = Osmometer::new(sigma, outside, rt, (radius, 0.4), sampling);
                 for p in meter.pressure(&lat, &masks, &fields, &c) {
                     assert!(
                         (p - expected).abs() < 1e-6 * expected,
@@ -224,7 +313,8 @@ mod tests {
                 *g1 = masks.inside[i] * field(x, y);
             }
             let read = |sampling| {
-                Osmometer::new(sigma, 0.0, 1.0, 2.5, sampling).pressure(&lat, &masks, &fields, &c)
+                Osmometer::new(sigma, 0.0, 1.0, (2.5, 0.4), sampling)
+                    .pressure(&lat, &masks, &fields, &c)
             };
             let truth: Vec<f64> = (0..c.len()).map(|k| field(c.x[k], c.y[k])).collect();
             let worst =
@@ -236,10 +326,55 @@ mod tests {
         }
     }
 
+    /// A mode cos(mθ) around a circle comes out of the band reading damped by the Gaussian's
+    /// factor exp(−(mσ/R)²/2) at every dx, the mean then smoothed damps it further by the spread
+    /// of its sites along the contour, most at the coarsest dx.
+    #[test]
+    fn the_band_reading_smooths_along_the_contour_by_its_gaussian_alone() {
+        let (r, m, sigma_um, amplitude) = (2.0, 3.0, 0.4, 0.1);
+        let c = Contour::circle(0.1, -0.2, r, 0.25);
+        let weights = PerSpecies::new(0.0, 0.0, 1.0, 0.0, 0.0);
+        let field = |x: f64, y: f64| 0.5 + amplitude * (m * (y + 0.2).atan2(x - 0.1)).cos();
+        let damping = (-0.5 * (m * sigma_um / r).powi(2)).exp();
+        let mech = crate::physics::membrane::motion::tests::mech();
+        let ds = c.length() / c.len() as f64;
+        for dx in [0.5, 0.25, 0.125] {
+            let lat = Lattice::around(&c, dx, 1.0);
+            let masks = Masks::classify(&lat, &c);
+            let zero = PerSpecies::new(0.0, 0.0, 0.0, 0.0, 0.0);
+            let mut fields = Fields::filled(&masks, &zero, &zero);
+            for (i, g1) in fields.c[2].iter_mut().enumerate() {
+                let (x, y) = lat.centre(i);
+                *g1 = masks.inside[i] * field(x, y);
+            }
+            let read = |sampling| {
+                Osmometer::new(weights, 0.0, 1.0, (1.5, sigma_um), sampling)
+                    .pressure(&lat, &masks, &fields, &c)
+            };
+            // The amplitude of the mode in a reading: its projection on cos(mθ).
+            let amplitude_of = |p: &[f64]| {
+                let n = p.len() as f64;
+                2.0 / n
+                    * p.iter()
+                        .enumerate()
+                        .map(|(k, v)| v * (m * (c.y[k] + 0.2).atan2(c.x[k] - 0.1)).cos())
+                        .sum::<f64>()
+            };
+            let band = amplitude_of(&read(OsmoticSampling::Band)) / amplitude;
+            let mean = amplitude_of(&smooth(&read(OsmoticSampling::Mean), ds, mech.smoothing_um))
+                / amplitude;
+            assert!(
+                (band / damping - 1.0).abs() < 0.02,
+                "dx {dx}: band {band}, Gaussian {damping}"
+            );
+            assert!(mean < band, "dx {dx}: the mean smoothed keeps {mean}, the band {band}");
+        }
+    }
+
     #[test]
     fn the_sampling_radius_picks_the_sites_of_a_disc_row_by_row() {
         let ones = PerSpecies::new(1.0, 1.0, 1.0, 1.0, 1.0);
-        let meter = |r| Osmometer::new(ones, 0.0, 1.0, r, OsmoticSampling::Mean);
+        let meter = |r| Osmometer::new(ones, 0.0, 1.0, (r, 0.4), OsmoticSampling::Mean);
         let three: Vec<(isize, isize)> =
             (-1..=1).flat_map(|dj| (-1..=1).map(move |di| (di, dj))).collect();
         assert_eq!(meter(1.5).block, three);

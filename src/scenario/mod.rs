@@ -14,6 +14,7 @@ use serde::Deserialize;
 use crate::dispersion::steady_state;
 use crate::error::{Invalid, ScenarioError};
 use crate::physics::diffusion::explicit_dt_limit;
+use crate::physics::osmosis::OsmoticSampling;
 use crate::physics::species::PerSpecies;
 use param::{Entry, Param, RawSpecies, Rule};
 pub use sections::*;
@@ -152,6 +153,14 @@ impl Scenario {
                 "lattice.margin_um",
                 self.lattice.margin_um,
                 format!("must be at least dx = {dx} µm"),
+            ));
+        }
+        let smoothing = self.membrane.pressure_smoothing_um;
+        if self.membrane.osmotic_sampling == OsmoticSampling::Band && smoothing <= 0.0 {
+            return Err(Invalid::new(
+                "membrane.pressure_smoothing_um",
+                smoothing,
+                "must be positive for the band reading (membrane.osmotic_sampling = \"band\")",
             ));
         }
         let sites = ((2.0 * (r + self.lattice.margin_um)) / dx).powi(2);

@@ -135,11 +135,15 @@ section! {
         /// Spontaneous curvature radius r0 of eq. 22 (a mechanical parameter, not the cell size).
         spontaneous_radius_um: f64 = 6.0; "µm", Positive,
         /// Radius, in lattice spacings, of the interior sites around a contour point's site whose
-        /// mean is the c_in of its osmotic pressure (1.5: the 3×3 block; numerical).
+        /// mean is the c_in of its osmotic pressure (1.5: the 3×3 block; numerical; the band
+        /// reading does not use it).
         osmotic_sampling_radius: f64 = 1.5; "lattice spacings", Within(1.0, 8.0),
         /// How c_in is read: the mean of the interior sites within the radius of the point's site
-        /// (mean), or the value at the point of the least-squares plane through the interior
-        /// sites within the radius of the point itself (linear; numerical).
+        /// (mean), the value at the point of the least-squares plane through the interior sites
+        /// within the radius of the point itself (linear), or the mean of the sites with membrane
+        /// faces, weighed by the pressure smoothing's Gaussian along the contour and by the
+        /// contour length their faces carry, in place of smoothing the osmotic pressure again
+        /// (band; needs `pressure_smoothing_um` > 0; numerical).
         osmotic_sampling: OsmoticSampling = OsmoticSampling::Mean; "-", Any,
         /// Temperature; RT converts concentration differences to osmotic pressure (eq. 17).
         temperature_k: f64 = 273.0; "K", Positive,
@@ -203,7 +207,7 @@ macro_rules! choice_param {
 choice_param!(AreaLaw { Balanced, Water });
 choice_param!(SoluteFlux { Patlak, Diffusive });
 choice_param!(SubstepPressure { Fresh, Carried });
-choice_param!(OsmoticSampling { Mean, Linear });
+choice_param!(OsmoticSampling { Mean, Linear, Band });
 choice_param!(DaughterLength { Inherited, Contour });
 
 choice! {

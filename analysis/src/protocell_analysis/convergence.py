@@ -51,6 +51,20 @@ def substepped(pressure):
     return rows + [("0.0083 s (every step)", 0.0083, {"membrane": {"steps_per_membrane_step": 1}})]
 
 
+def band_dx(carried):
+    """dx with c_in read by the band (the membrane's sites weighed by the pressure smoothing's
+    Gaussian along the contour), at the `dx` axis's membrane step of 0.1 s, or at 0.2 s with the
+    motion split at 1/32 spacing and the pressure carried."""
+    rows = []
+    for dx, dt, steps in [(0.5, None, 12), (0.25, 0.002, 50), (0.125, 0.0005, 200)]:
+        membrane = carried_step(2 * steps) if carried else ({} if dt is None else {"steps_per_membrane_step": steps})
+        label = ["band"] + ([] if dt is None else [f"dx {dx} µm, dt {dt} s"])
+        label += [f"0.2 s ({2 * steps} steps), 1/32, carried"] if carried else []
+        lattice = {} if dt is None else {"lattice": {"dx_um": dx, "dt_s": dt}}
+        rows.append((", ".join(label), dx, {"membrane": {"osmotic_sampling": '"band"', **membrane}, **lattice}))
+    return rows
+
+
 # axis → [(label, numerical value for ordering (larger = coarser), scenario overrides)], finest last.
 AXES = {
     "membrane_step": [
@@ -172,6 +186,10 @@ AXES = {
             },
         ),
     ],
+    # dx with c_in read by the band, whose spread along the contour is the pressure smoothing's
+    # alone at every dx.
+    "dx_band": band_dx(carried=False),
+    "dx_band_carried": band_dx(carried=True),
     "dt": [
         (DEFAULT, 0.0083, {}),
         ("dt 0.004 s", 0.004, {"lattice": {"dt_s": 0.004}, "membrane": {"steps_per_membrane_step": 25}}),
@@ -191,6 +209,8 @@ UNITS = {
     "dx_linear_sampling": "dx, µm (c_in: a plane read at the point)",
     "dx_substep_carried": "dx, µm (membrane step 0.2 s, 1/32, carried)",
     "dx025_membrane_step": "membrane step, s (dx 0.25 µm, 1/32, carried)",
+    "dx_band": "dx, µm (c_in: the band)",
+    "dx_band_carried": "dx, µm (c_in: the band; membrane step 0.2 s, 1/32, carried)",
     "dt": "dt, s (membrane step 0.1 s)",
 }
 

@@ -213,7 +213,7 @@ def non_negative(text: str) -> int:
 def add_arguments(ap: argparse.ArgumentParser) -> None:
     add_out(ap, "runs/work_precision")
     add_population(ap, founders=8, generations=3, t_end=1800.0, threads=1)
-    axes = "membrane_step,motion_substep,motion_substep_carried,dx,dx_substep_carried,dx025_membrane_step,dt"
+    axes = "membrane_step,motion_substep,motion_substep_carried,dx,dx_substep_carried,dx_band_carried,dx025_membrane_step,dt"
     ap.add_argument("--axes", default=axes, help=f"comma-separated axes of the convergence study [default: {axes}]")
     ap.add_argument("--dx-founders", type=int, default=4, help="founders at the finer dx settings [default: 4]")
     ap.add_argument("--timing-rounds", type=non_negative, default=2,

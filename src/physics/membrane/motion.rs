@@ -41,6 +41,9 @@ pub struct Mechanics {
     pub beta: f64,
     /// Standard deviation of the pressure smoothing along the contour, µm.
     pub smoothing_um: f64,
+    /// Whether the osmotic pressure arrives smoothed (the band reading), so that only the
+    /// mechanical pressure is smoothed here.
+    pub osmotic_smoothed: bool,
     /// Whether the rigid translation is removed from the pressure-driven velocity.
     pub remove_translation: bool,
     /// Gain of the length-holding tension, µm² s⁻¹ per unit relative excess length.
@@ -266,6 +269,7 @@ pub(crate) mod tests {
         Mechanics {
             beta: 1.9e-7,
             smoothing_um: 0.4,
+            osmotic_smoothed: false,
             remove_translation: true,
             tension_gain: 10.0,
             max_stretch: 0.0,

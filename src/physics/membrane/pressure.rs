@@ -27,8 +27,8 @@ pub fn mechanical_pressure(kappa: &[f64], ds: f64, m: &Mechanics) -> Vec<f64> {
 }
 
 /// Total pressure (osmotic plus mechanical) at the points of a uniformly sampled contour, smoothed
-/// along it, Pa. Points where the osmotic pressure could not be sampled take the mean of the
-/// others.
+/// along it (the mechanical part alone where the osmotic arrives smoothed), Pa. Points where the
+/// osmotic pressure could not be sampled take the mean of the others.
 pub fn total_pressure(contour: &Contour, p_osm: &[f64], m: &Mechanics) -> Vec<f64> {
     let seg = contour.segment_lengths();
     pressure_from(
@@ -43,12 +43,14 @@ pub fn total_pressure(contour: &Contour, p_osm: &[f64], m: &Mechanics) -> Vec<f6
 pub(super) fn pressure_from(p_osm: &[f64], kappa: &[f64], ds: f64, m: &Mechanics) -> Vec<f64> {
     let finite: Vec<f64> = p_osm.iter().copied().filter(|p| p.is_finite()).collect();
     let fallback = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
-    let total: Vec<f64> = p_osm
-        .iter()
-        .zip(mechanical_pressure(kappa, ds, m))
-        .map(|(&p, mech)| if p.is_finite() { p } else { fallback } + mech)
-        .collect();
-    smooth(&total, ds, m.smoothing_um)
+    let osmotic = p_osm.iter().map(|&p| if p.is_finite() { p } else { fallback });
+    let mech = mechanical_pressure(kappa, ds, m);
+    if m.osmotic_smoothed {
+        osmotic.zip(smooth(&mech, ds, m.smoothing_um)).map(|(p, q)| p + q).collect()
+    } else {
+        let total: Vec<f64> = osmotic.zip(mech).map(|(p, q)| p + q).collect();
+        smooth(&total, ds, m.smoothing_um)
+    }
 }
 
 #[cfg(test)]
