@@ -133,6 +133,13 @@ AXES = {
         (DEFAULT, 1.5, {}),
         ("radius 1 (0.5 µm)", 1.0, {"membrane": {"osmotic_sampling_radius": 1.0}}),
     ],
+    # Not a numerical parameter: the pressure smoothing's standard deviation, in µm, to compare its
+    # effect with the sampling region's (docs/convergence.md).
+    "pressure_smoothing": [
+        ("σ 0.5 µm", 0.5, {"membrane": {"pressure_smoothing_um": 0.5}}),
+        (DEFAULT, 0.4, {}),
+        ("σ 0.3 µm", 0.3, {"membrane": {"pressure_smoothing_um": 0.3}}),
+    ],
     # dx with the osmotic sampling held at the default's 0.75 µm.
     "dx_same_sampling": [
         (DEFAULT, 0.5, {}),
@@ -205,6 +212,7 @@ UNITS = {
     "motion_substep_carried": "membrane step, s (point moves ≤ 1/32 spacing, pressure carried)",
     "dx": "dx, µm (dt ∝ dx²)",
     "osmotic_sampling": "osmotic sampling radius, lattice spacings",
+    "pressure_smoothing": "pressure smoothing σ, µm",
     "dx_same_sampling": "dx, µm (osmotic sampling 0.75 µm)",
     "dx_linear_sampling": "dx, µm (c_in: a plane read at the point)",
     "dx_substep_carried": "dx, µm (membrane step 0.2 s, 1/32, carried)",
@@ -402,6 +410,8 @@ def markdown(results):
         out += "; ".join(f"{k}: {'yes' if v else 'no'}" for k, v in checks.items()) + ")\n"
     if "osmotic_sampling" in results:
         out += sampling_fit(results["osmotic_sampling"])
+    if "pressure_smoothing" in results:
+        out += smoothing_fit(results["pressure_smoothing"])
     return out
 
 
@@ -426,6 +436,19 @@ def sampling_fit(rows, dx=0.5):
         f"- **osmotic_sampling**, birth area against the sampling region's size s at dx = {dx} µm "
         f"(its sites' mean squared distance from the point's site): {a:.3f} + {b:.3f} s µm² "
         f"(s in µm²; largest residual {residual:.3f} µm²), {a:.2f} µm² at s = 0\n"
+    )
+
+
+def smoothing_fit(rows):
+    """The birth area against the pressure smoothing's variance σ² (µm²), fitted as a + b σ² by least
+    squares: b compares with the sampling region's effect per unit of its spread."""
+    v = np.array([row["value"] ** 2 for row in rows])
+    y = np.array([row["birth_area_mean"] for row in rows])
+    b, a = np.polyfit(v, y, 1)
+    residual = float(np.max(np.abs(a + b * v - y)))
+    return (
+        f"- **pressure_smoothing**, birth area against the smoothing's variance σ² at dx = 0.5 µm: "
+        f"{a:.3f} + {b:.3f} σ² µm² (σ² in µm²; largest residual {residual:.3f} µm²)\n"
     )
 
 
