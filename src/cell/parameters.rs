@@ -4,7 +4,7 @@ use crate::physics::diffusion;
 use crate::physics::division::DaughterLength;
 use crate::physics::kernel::Coefficients;
 use crate::physics::membrane::Mechanics;
-use crate::physics::osmosis::{outside_osmolarity, rt_pa_per_molar, Osmometer, OsmoticSampling};
+use crate::physics::osmosis::{outside_osmolarity, rt_pa_per_molar, Osmometer};
 use crate::physics::species::PerSpecies;
 use crate::physics::transport;
 use crate::physics::transport::SoluteFlux;
@@ -73,11 +73,19 @@ impl Physics {
             OsmoticSum::Reflected => m.reflection,
             OsmoticSum::All => PerSpecies::new(1.0, 1.0, 1.0, 1.0, 1.0),
         };
+        let osmometer = Osmometer::new(
+            osmotic_weights,
+            outside_osmolarity(&osmotic_weights, &s.bath, m.bath_osmolyte_m),
+            rt_pa_per_molar(m.temperature_k),
+            m.osmotic_sampling_radius,
+            m.pressure_smoothing_um,
+            m.osmotic_sampling,
+        );
         let moving = (!m.rigid).then(|| Moving {
             mechanics: Mechanics {
                 beta: m.b_um_pa / m.b_time_step_s,
                 smoothing_um: m.pressure_smoothing_um,
-                osmotic_smoothed: m.osmotic_sampling == OsmoticSampling::Band,
+                osmotic_smoothed: osmometer.smoothed(),
                 remove_translation: m.remove_translation,
                 tension_gain: m.tension_gain_um2_s,
                 max_stretch: m.max_stretch_um2_s,
@@ -115,13 +123,7 @@ impl Physics {
             },
             reflection: m.reflection,
             solute_flux: m.solute_flux,
-            osmometer: Osmometer::new(
-                osmotic_weights,
-                outside_osmolarity(&osmotic_weights, &s.bath, m.bath_osmolyte_m),
-                rt_pa_per_molar(m.temperature_k),
-                (m.osmotic_sampling_radius, m.pressure_smoothing_um),
-                m.osmotic_sampling,
-            ),
+            osmometer,
             bath: s.bath,
             initial: s.initial,
             noise_amplitude: s.noise.initial_relative,

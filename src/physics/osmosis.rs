@@ -39,8 +39,10 @@ pub enum OsmoticSampling {
     Linear,
     /// The Gaussian mean, along the contour with the pressure smoothing's standard deviation, of
     /// the interior sites that have membrane faces, each at the arc position of its nearest point
-    /// of the contour and weighed by the contour length its faces carry: the pressure arrives
-    /// smoothed, by that Gaussian and nothing wider, at any dx.
+    /// of the contour and weighed by the contour length its faces carry (the weights cut at four
+    /// standard deviations). The pressure arrives smoothed along the contour by that Gaussian
+    /// alone at any dx, read from sites about dx/2 inside the membrane. Near a neck narrower than
+    /// about two spacings a site can be nearest to the far side of the neck and count there.
     Band,
 }
 
@@ -74,7 +76,8 @@ impl Osmometer {
         weights: PerSpecies<f64>,
         outside: f64,
         rt: f64,
-        (radius_sites, smoothing_um): (f64, f64),
+        radius_sites: f64,
+        smoothing_um: f64,
         sampling: OsmoticSampling,
     ) -> Osmometer {
         // The linear reading takes the sites within the radius of the point itself, which lies
@@ -138,9 +141,10 @@ impl Osmometer {
                         fit.add(x, y, excess(idx));
                     }
                 }
-                let c_in = match self.sampling {
-                    OsmoticSampling::Linear => fit.at_origin().unwrap_or_else(|| fit.mean()),
-                    _ => fit.mean(),
+                let c_in = if self.sampling == OsmoticSampling::Linear {
+                    fit.at_origin().unwrap_or_else(|| fit.mean())
+                } else {
+                    fit.mean()
                 };
                 self.rt * (c_in - self.outside)
             })
@@ -149,14 +153,8 @@ impl Osmometer {
 
     /// The band reading ([`OsmoticSampling::Band`]), Pa: NaN at a point with no membrane site
     /// within four standard deviations along the contour.
-    fn band(
-        &self,
-        lattice: &Lattice,
-        masks: &Masks,
-        fields: &Fields,
-        contour: &Contour,
-    ) -> Vec<f64> {
-        let seg = contour.segment_lengths();
+    fn band(&self, lat: &Lattice, masks: &Masks, fields: &Fields, c: &Contour) -> Vec<f64> {
+        let seg = c.segment_lengths();
         let starts: Vec<f64> = seg
             .iter()
             .scan(0.0, |s, l| {
@@ -172,7 +170,7 @@ impl Osmometer {
             .map(|&i| i as usize)
             .filter(|&i| masks.membrane[i] > 0.0)
             .map(|i| {
-                let s = arc_position(contour, &starts, &seg, lattice.centre(i));
+                let s = arc_position(c, &starts, &seg, lat.centre(i));
                 (s, masks.membrane[i], self.excess(fields, i))
             })
             .collect();
@@ -284,7 +282,7 @@ mod tests {
         for radius in [1.0, 1.5, 3.0] {
             for sampling in [OsmoticSampling::Mean, OsmoticSampling::Linear, OsmoticSampling::Band]
             {
-                let meter = Osmometer::new(sigma, outside, rt, (radius, 0.4), sampling);
+                let meter = Osmometer::new(sigma, outside, rt, radius, 0.4, sampling);
                 for p in meter.pressure(&lat, &masks, &fields, &c) {
                     assert!(
                         (p - expected).abs() < 1e-6 * expected,
@@ -293,6 +291,20 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The lattice of spacing `dx` around `c`, its masks, and fields holding `field` as g1 at the
+    /// interior sites and nothing else.
+    fn g1_field(c: &Contour, dx: f64, field: impl Fn(f64, f64) -> f64) -> (Lattice, Masks, Fields) {
+        let lat = Lattice::around(c, dx, 1.0);
+        let masks = Masks::classify(&lat, c);
+        let zero = PerSpecies::new(0.0, 0.0, 0.0, 0.0, 0.0);
+        let mut fields = Fields::filled(&masks, &zero, &zero);
+        for (i, g1) in fields.c[2].iter_mut().enumerate() {
+            let (x, y) = lat.centre(i);
+            *g1 = masks.inside[i] * field(x, y);
+        }
+        (lat, masks, fields)
     }
 
     /// With a morphogen linear in x and y, the linear reading is the field at each contour point,
@@ -304,16 +316,9 @@ mod tests {
         let (gx, gy) = (0.05, -0.03);
         let field = |x: f64, y: f64| 0.5 + gx * x + gy * y;
         for dx in [0.5, 0.25] {
-            let lat = Lattice::around(&c, dx, 1.0);
-            let masks = Masks::classify(&lat, &c);
-            let zero = PerSpecies::new(0.0, 0.0, 0.0, 0.0, 0.0);
-            let mut fields = Fields::filled(&masks, &zero, &zero);
-            for (i, g1) in fields.c[2].iter_mut().enumerate() {
-                let (x, y) = lat.centre(i);
-                *g1 = masks.inside[i] * field(x, y);
-            }
+            let (lat, masks, fields) = g1_field(&c, dx, field);
             let read = |sampling| {
-                Osmometer::new(sigma, 0.0, 1.0, (2.5, 0.4), sampling)
+                Osmometer::new(sigma, 0.0, 1.0, 2.5, 0.4, sampling)
                     .pressure(&lat, &masks, &fields, &c)
             };
             let truth: Vec<f64> = (0..c.len()).map(|k| field(c.x[k], c.y[k])).collect();
@@ -327,8 +332,8 @@ mod tests {
     }
 
     /// A mode cos(mθ) around a circle comes out of the band reading damped by the Gaussian's
-    /// factor exp(−(mσ/R)²/2) at every dx, the mean then smoothed damps it further by the spread
-    /// of its sites along the contour, most at the coarsest dx.
+    /// factor exp(−(mσ/R)²/2) at every dx; the mean then smoothed damps it further by the spread
+    /// of its sites along the contour, by less at each finer dx.
     #[test]
     fn the_band_reading_smooths_along_the_contour_by_its_gaussian_alone() {
         let (r, m, sigma_um, amplitude) = (2.0, 3.0, 0.4, 0.1);
@@ -336,19 +341,12 @@ mod tests {
         let weights = PerSpecies::new(0.0, 0.0, 1.0, 0.0, 0.0);
         let field = |x: f64, y: f64| 0.5 + amplitude * (m * (y + 0.2).atan2(x - 0.1)).cos();
         let damping = (-0.5 * (m * sigma_um / r).powi(2)).exp();
-        let mech = crate::physics::membrane::motion::tests::mech();
         let ds = c.length() / c.len() as f64;
+        let mut extra = f64::INFINITY;
         for dx in [0.5, 0.25, 0.125] {
-            let lat = Lattice::around(&c, dx, 1.0);
-            let masks = Masks::classify(&lat, &c);
-            let zero = PerSpecies::new(0.0, 0.0, 0.0, 0.0, 0.0);
-            let mut fields = Fields::filled(&masks, &zero, &zero);
-            for (i, g1) in fields.c[2].iter_mut().enumerate() {
-                let (x, y) = lat.centre(i);
-                *g1 = masks.inside[i] * field(x, y);
-            }
+            let (lat, masks, fields) = g1_field(&c, dx, field);
             let read = |sampling| {
-                Osmometer::new(weights, 0.0, 1.0, (1.5, sigma_um), sampling)
+                Osmometer::new(weights, 0.0, 1.0, 1.5, sigma_um, sampling)
                     .pressure(&lat, &masks, &fields, &c)
             };
             // The amplitude of the mode in a reading: its projection on cos(mθ).
@@ -361,20 +359,24 @@ mod tests {
                         .sum::<f64>()
             };
             let band = amplitude_of(&read(OsmoticSampling::Band)) / amplitude;
-            let mean = amplitude_of(&smooth(&read(OsmoticSampling::Mean), ds, mech.smoothing_um))
-                / amplitude;
+            let mean =
+                amplitude_of(&smooth(&read(OsmoticSampling::Mean), ds, sigma_um)) / amplitude;
             assert!(
                 (band / damping - 1.0).abs() < 0.02,
                 "dx {dx}: band {band}, Gaussian {damping}"
             );
-            assert!(mean < band, "dx {dx}: the mean smoothed keeps {mean}, the band {band}");
+            assert!(
+                mean < band && band - mean < extra,
+                "dx {dx}: the mean smoothed keeps {mean}, the band {band}, coarser dx {extra}"
+            );
+            extra = band - mean;
         }
     }
 
     #[test]
     fn the_sampling_radius_picks_the_sites_of_a_disc_row_by_row() {
         let ones = PerSpecies::new(1.0, 1.0, 1.0, 1.0, 1.0);
-        let meter = |r| Osmometer::new(ones, 0.0, 1.0, (r, 0.4), OsmoticSampling::Mean);
+        let meter = |r| Osmometer::new(ones, 0.0, 1.0, r, 0.4, OsmoticSampling::Mean);
         let three: Vec<(isize, isize)> =
             (-1..=1).flat_map(|dj| (-1..=1).map(move |di| (di, dj))).collect();
         assert_eq!(meter(1.5).block, three);

@@ -424,14 +424,18 @@ def region_size(radius):
     return sum(d2) / len(d2)
 
 
+def birth_area_line(x, rows):
+    """The least-squares line a + b x through the rows' mean birth areas: (a, b, largest residual)."""
+    x, y = np.array(x), np.array([row["birth_area_mean"] for row in rows])
+    b, a = np.polyfit(x, y, 1)
+    return a, b, float(np.max(np.abs(a + b * x - y)))
+
+
 def sampling_fit(rows, dx=0.5):
     """The birth area against the size of the osmotic sampling region (the mean squared distance
     s of its sites from the point's site, µm², at dx = 0.5 µm), fitted as a + b s by least
     squares: a is the reading of a region shrunk to the point's site."""
-    s = np.array([region_size(row["value"]) * dx * dx for row in rows])
-    y = np.array([row["birth_area_mean"] for row in rows])
-    b, a = np.polyfit(s, y, 1)
-    residual = float(np.max(np.abs(a + b * s - y)))
+    a, b, residual = birth_area_line([region_size(row["value"]) * dx * dx for row in rows], rows)
     return (
         f"- **osmotic_sampling**, birth area against the sampling region's size s at dx = {dx} µm "
         f"(its sites' mean squared distance from the point's site): {a:.3f} + {b:.3f} s µm² "
@@ -442,10 +446,7 @@ def sampling_fit(rows, dx=0.5):
 def smoothing_fit(rows):
     """The birth area against the pressure smoothing's variance σ² (µm²), fitted as a + b σ² by least
     squares: b compares with the sampling region's effect per unit of its spread."""
-    v = np.array([row["value"] ** 2 for row in rows])
-    y = np.array([row["birth_area_mean"] for row in rows])
-    b, a = np.polyfit(v, y, 1)
-    residual = float(np.max(np.abs(a + b * v - y)))
+    a, b, residual = birth_area_line([row["value"] ** 2 for row in rows], rows)
     return (
         f"- **pressure_smoothing**, birth area against the smoothing's variance σ² at dx = 0.5 µm: "
         f"{a:.3f} + {b:.3f} σ² µm² (σ² in µm²; largest residual {residual:.3f} µm²)\n"

@@ -56,7 +56,7 @@ pub(super) fn pressure_from(p_osm: &[f64], kappa: &[f64], ds: f64, m: &Mechanics
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::membrane::geometry::curvature;
+    use crate::physics::membrane::geometry::{curvature, curvature_with};
     use crate::physics::membrane::motion::tests::mech;
 
     #[test]
@@ -82,5 +82,33 @@ mod tests {
             mechanical_pressure(&curvature(&at_r0), 0.25, &bend_only)[0].abs() < 1e-12,
             "no bending stress at r0"
         );
+    }
+
+    /// An osmotic pressure that arrives smoothed passes through unchanged, and only the mechanical
+    /// pressure is smoothed; otherwise the two are smoothed together.
+    #[test]
+    fn a_smoothed_osmotic_pressure_is_not_smoothed_again() {
+        let c = Contour::polygon(
+            &(0..96)
+                .map(|k| {
+                    let a = std::f64::consts::TAU * k as f64 / 96.0;
+                    let r = 2.0 + 0.3 * (2.0 * a).cos();
+                    (r * a.cos(), r * a.sin())
+                })
+                .collect::<Vec<_>>(),
+        );
+        let seg = c.segment_lengths();
+        let ds = seg.iter().sum::<f64>() / c.len() as f64;
+        let kappa = curvature_with(&c, &seg);
+        let p_osm: Vec<f64> = (0..c.len()).map(|k| 1e5 * (k % 2) as f64).collect();
+        let m = mech();
+        let mech_smoothed = smooth(&mechanical_pressure(&kappa, ds, &m), ds, m.smoothing_um);
+        let band = pressure_from(&p_osm, &kappa, ds, &Mechanics { osmotic_smoothed: true, ..m });
+        for ((p, o), q) in band.iter().zip(&p_osm).zip(&mech_smoothed) {
+            assert!((p - o - q).abs() < 1e-9 * o.abs().max(1.0), "{p} against {o} + {q}");
+        }
+        let together: Vec<f64> =
+            p_osm.iter().zip(mechanical_pressure(&kappa, ds, &m)).map(|(o, q)| o + q).collect();
+        assert_eq!(pressure_from(&p_osm, &kappa, ds, &m), smooth(&together, ds, m.smoothing_um));
     }
 }
