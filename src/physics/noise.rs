@@ -60,10 +60,11 @@ impl CellRng {
         StandardNormal.sample(&mut self.main)
     }
 
-    /// `n` standard normal draws from the noise generator ([`ziggurat::fill`]).
+    /// `n` standard normal draws from the noise generator ([`ziggurat::fill`]), followed by
+    /// [`LANES`] slots that the kick's last block reads and discards.
     fn noise_gaussians(&mut self, n: usize) {
-        self.normals.resize(n, 0.0);
-        ziggurat::fill(&mut self.noise, &mut self.normals, &mut self.draws);
+        self.normals.resize(n + LANES, 0.0);
+        ziggurat::fill(&mut self.noise, &mut self.normals[..n], &mut self.draws);
     }
 }
 
@@ -94,7 +95,8 @@ pub fn perturb(fields: &mut Fields, masks: &Masks, amplitude: f64, rng: &mut Cel
 /// and y five standard normals per site: the same law as eight draws, from five. The draws of a
 /// step are made at once, component by component, each component's draws in site order. The
 /// interior is gathered into contiguous columns for the kick (its rows are short, too short for
-/// vector code row by row) and scattered back, site by site.
+/// vector code row by row), padded to whole blocks of [`LANES`] sites, and scattered back, site by
+/// site.
 pub fn langevin_step(
     lattice: &Lattice,
     fields: &mut Fields,
@@ -108,10 +110,11 @@ pub fn langevin_step(
     rng.noise_gaussians(5 * masks.sites.len());
     gather(&fields.c, &masks.sites, &mut rng.packed);
     let columns = rng.packed.each_mut().map(|p| &mut p[..]);
+    let sites = masks.sites.len();
     match added {
-        None => kick_fast(&factors, columns, &rng.normals),
+        None => kick_fast(&factors, columns, &rng.normals, sites),
         Some(total) => {
-            let moved = kick::<true>(&factors, columns, &rng.normals);
+            let moved = kick::<true>(&factors, columns, &rng.normals, sites);
             for (a, m) in total.iter_mut().zip(moved) {
                 *a += m * lattice.dx * lattice.dx;
             }
@@ -120,13 +123,16 @@ pub fn langevin_step(
     scatter(&rng.packed, &masks.sites, &mut fields.c);
 }
 
-/// Packs the fields `c` at `sites` into the columns `packed`.
+/// Packs the fields `c` at `sites` into the columns `packed`, padded with zeros to a whole number
+/// of blocks of [`LANES`] sites.
 fn gather(c: &[Vec<f64>; 5], sites: &[u32], packed: &mut [Vec<f64>; 5]) {
     for (p, c) in packed.iter_mut().zip(c) {
-        p.resize(sites.len(), 0.0);
+        p.resize(sites.len().next_multiple_of(LANES), 0.0);
+        let (p, padding) = p.split_at_mut(sites.len());
         for (p, &i) in p.iter_mut().zip(sites) {
             *p = c[i as usize];
         }
+        padding.fill(0.0);
     }
 }
 
@@ -185,43 +191,64 @@ fn factor(a: &[f64; 8], c: [f64; 5]) -> [f64; 10] {
     [l11, -t1 * l11, l22, -t2 * l22, l33, u * l33, -2.0 * u * l33, l44, -2.0 * v * l44, l55]
 }
 
+/// Sites per block of the kick: the packed interior is kicked [`LANES`] sites at a time, each
+/// block one vector of lanes (a trailing part block would run as scalar code).
+const LANES: usize = 8;
+
 multiversion! {
     /// [`kick`] without the amounts, compiled for the widest vectors the CPU has.
-    fn kick_fast / kick_portable, kick_avx2, kick_avx512(a: &[f64; 8], c: [&mut [f64]; 5], n: &[f64]) {
-        kick::<false>(a, c, n);
+    fn kick_fast / kick_portable, kick_avx2, kick_avx512(a: &[f64; 8], c: [&mut [f64]; 5], n: &[f64], sites: usize) {
+        kick::<false>(a, c, n, sites);
     }
 }
 
-/// Kicks sites (`c`, the species' columns over them) by L y ([`factor`]), y the normals `n` (5 per
-/// site, component by component), `a` the channels' constant factors k_j dt w; returns, when
-/// `AMOUNTS`, the change of each species' sum over the sites, clipping included (zero otherwise).
+/// Kicks `sites` sites (`c`, the species' columns over them, padded to whole blocks of [`LANES`])
+/// by L y ([`factor`]), y the normals `n` (`sites` per component, component by component, then
+/// [`LANES`] slots of slack), `a` the channels' constant factors k_j dt w; returns, when `AMOUNTS`,
+/// the change of each species' sum over the sites, clipping included (zero otherwise). The
+/// padding's lanes are kicked by whatever normals follow and mean nothing.
 #[inline(always)]
-fn kick<const AMOUNTS: bool>(a: &[f64; 8], c: [&mut [f64]; 5], n: &[f64]) -> [f64; 5] {
-    let [r1c, r2c, g1c, g2c, g0c] = c;
-    let len = r1c.len();
-    let (r2c, g1c, g2c, g0c) = (&mut r2c[..len], &mut g1c[..len], &mut g2c[..len], &mut g0c[..len]);
-    let y = |j: usize| &n[j * len..][..len];
-    let (y1, y2, y3, y4, y5) = (y(0), y(1), y(2), y(3), y(4));
+fn kick<const AMOUNTS: bool>(
+    a: &[f64; 8],
+    mut c: [&mut [f64]; 5],
+    n: &[f64],
+    sites: usize,
+) -> [f64; 5] {
     let mut moved = [0.0; 5];
-    for s in 0..len {
-        let old = [r1c[s], r2c[s], g1c[s], g2c[s], g0c[s]];
-        let [l11, l31, l22, l42, l33, l43, l53, l44, l54, l55] = factor(a, old);
-        let (y1, y2, y3, y4, y5) = (y1[s], y2[s], y3[s], y4[s], y5[s]);
-        let new = [
-            (old[0] + l11 * y1).max(0.0),
-            (old[1] + l22 * y2).max(0.0),
-            (old[2] + (l31 * y1 + l33 * y3)).max(0.0),
-            (old[3] + (l42 * y2 + l43 * y3 + l44 * y4)).max(0.0),
-            (old[4] + (l53 * y3 + l54 * y4 + l55 * y5)).max(0.0),
-        ];
-        (r1c[s], r2c[s], g1c[s], g2c[s], g0c[s]) = (new[0], new[1], new[2], new[3], new[4]);
+    for first in (0..sites).step_by(LANES) {
+        let old: [[f64; LANES]; 5] =
+            std::array::from_fn(|z| c[z][first..][..LANES].try_into().expect("padded columns"));
+        let y = std::array::from_fn(|z| n[z * sites + first..][..LANES].try_into().expect("slack"));
+        let new = kick_lanes(a, &old, &y);
+        for (c, new) in c.iter_mut().zip(&new) {
+            c[first..][..LANES].copy_from_slice(new);
+        }
         if AMOUNTS {
-            for ((m, n), o) in moved.iter_mut().zip(new).zip(old) {
-                *m += n - o;
+            for l in 0..LANES.min(sites - first) {
+                for (m, (new, old)) in moved.iter_mut().zip(new.iter().zip(&old)) {
+                    *m += new[l] - old[l];
+                }
             }
         }
     }
     moved
+}
+
+/// One block's lanes `c` (species by species) kicked by L `y` ([`factor`]) and clipped at zero.
+#[inline(always)]
+fn kick_lanes(a: &[f64; 8], c: &[[f64; LANES]; 5], y: &[[f64; LANES]; 5]) -> [[f64; LANES]; 5] {
+    let mut new = [[0.0; LANES]; 5];
+    for s in 0..LANES {
+        let old = [c[0][s], c[1][s], c[2][s], c[3][s], c[4][s]];
+        let [l11, l31, l22, l42, l33, l43, l53, l44, l54, l55] = factor(a, old);
+        let (y1, y2, y3, y4, y5) = (y[0][s], y[1][s], y[2][s], y[3][s], y[4][s]);
+        new[0][s] = (old[0] + l11 * y1).max(0.0);
+        new[1][s] = (old[1] + l22 * y2).max(0.0);
+        new[2][s] = (old[2] + (l31 * y1 + l33 * y3)).max(0.0);
+        new[3][s] = (old[3] + (l42 * y2 + l43 * y3 + l44 * y4)).max(0.0);
+        new[4][s] = (old[4] + (l53 * y3 + l54 * y4 + l55 * y5)).max(0.0);
+    }
+    new
 }
 
 #[cfg(test)]
@@ -229,26 +256,29 @@ mod tests {
     use super::*;
 
     /// Each wide version of the kick this CPU runs gives the portable kick's bits, on sites some
-    /// of which clip.
+    /// of which clip, with a part block at the end.
     #[test]
     fn every_vector_width_the_cpu_runs_kicks_as_the_portable_code() {
         let a = [9e-6, 4e-6, 16e-6, 25e-6, 1e-6, 4e-6, 9e-6, 1e-6];
         let len = 37;
         let cols: [Vec<f64>; 5] = std::array::from_fn(|z| {
-            (0..len).map(|s| ((s * 7 + z * 3) % 11) as f64 * 1e-3).collect()
+            let mut c: Vec<f64> = (0..len).map(|s| ((s * 7 + z * 3) % 11) as f64 * 1e-3).collect();
+            c.resize(len.next_multiple_of(LANES), 0.0);
+            c
         });
-        let n: Vec<f64> = (0..5 * len).map(|i| ((i * 13 % 17) as f64 - 8.0) / 2.0).collect();
+        let n: Vec<f64> =
+            (0..5 * len + LANES).map(|i| ((i * 13 % 17) as f64 - 8.0) / 2.0).collect();
         let kicked = |f: &dyn Fn([&mut [f64]; 5])| {
             let mut c = cols.clone();
             f(c.each_mut().map(|c| &mut c[..]));
-            c
+            c.map(|c| c[..len].to_vec())
         };
-        let portable = kicked(&|c| kick_portable(&a, c, &n));
+        let portable = kicked(&|c| kick_portable(&a, c, &n, len));
         let zeros = |c: &[Vec<f64>; 5]| c.iter().flatten().filter(|&&v| v == 0.0).count();
-        assert!(zeros(&portable) > zeros(&cols), "some sites clip");
-        assert_eq!(kicked(&|c| kick_fast(&a, c, &n)), portable, "the dispatched kick");
+        assert!(zeros(&portable) > zeros(&cols.clone().map(|c| c[..len].to_vec())), "some clip");
+        assert_eq!(kicked(&|c| kick_fast(&a, c, &n, len)), portable, "the dispatched kick");
         let audited = kicked(&|c| {
-            kick::<true>(&a, c, &n);
+            kick::<true>(&a, c, &n, len);
         });
         assert_eq!(audited, portable, "the audited kick");
         #[cfg(target_arch = "x86_64")]
@@ -256,11 +286,12 @@ mod tests {
             let (avx2, avx512) = crate::physics::simd::wide_support();
             if avx2 {
                 // SAFETY: the CPU supports AVX2 and FMA (wide_support).
-                assert_eq!(kicked(&|c| unsafe { kick_avx2(&a, c, &n) }), portable, "AVX2");
+                assert_eq!(kicked(&|c| unsafe { kick_avx2(&a, c, &n, len) }), portable, "AVX2");
             }
             if avx512 {
                 // SAFETY: the CPU supports AVX-512F and FMA (wide_support).
-                assert_eq!(kicked(&|c| unsafe { kick_avx512(&a, c, &n) }), portable, "AVX-512");
+                let wide = kicked(&|c| unsafe { kick_avx512(&a, c, &n, len) });
+                assert_eq!(wide, portable, "AVX-512");
             }
         }
     }
@@ -333,14 +364,18 @@ mod tests {
     }
 
     /// With given normals y, a site's kick is L y clipped at zero, and the clipped change is what
-    /// the kick returns.
+    /// the kick returns: the padding's lanes are not counted.
     #[test]
     fn a_kick_is_the_factor_times_the_normals() {
         let a = channel_factors(&kinetics(), 0.01 * 1e-3);
         let len = SITES.len();
-        let n: Vec<f64> = (0..5 * len).map(|i| ((i * 7 % 11) as f64 - 5.0) / 3.0).collect();
-        let mut cols: [Vec<f64>; 5] = std::array::from_fn(|z| SITES.iter().map(|c| c[z]).collect());
-        let moved = kick::<true>(&a, cols.each_mut().map(|c| &mut c[..]), &n);
+        let n: Vec<f64> = (0..5 * len + LANES).map(|i| ((i * 7 % 11) as f64 - 5.0) / 3.0).collect();
+        let mut cols: [Vec<f64>; 5] = std::array::from_fn(|z| {
+            let mut c: Vec<f64> = SITES.iter().map(|c| c[z]).collect();
+            c.resize(len.next_multiple_of(LANES), 0.0);
+            c
+        });
+        let moved = kick::<true>(&a, cols.each_mut().map(|c| &mut c[..]), &n, len);
         let mut total = [0.0; 5];
         for (s, c) in SITES.iter().enumerate() {
             let l = matrix(factor(&a, *c));
