@@ -161,9 +161,10 @@ bench() {
 }
 
 # The noise's cost: ended cycles per CPU-minute of a population without noise and with it at two
-# strengths, in five alternating rounds (a round's three runs share the machine's state).
+# strengths, in nine alternating rounds (a round's three runs share the machine's state), with a
+# bootstrap interval over the rounds for each ratio of means.
 noise_cost() {
-  local rounds=5 names=(noise_off noise_on noise_on_1e-5) table="" files=""
+  local rounds=9 names=(noise_off noise_on noise_on_1e-5) table="" files=""
   for n in "${names[@]}"; do files+="${files:+ }benchmarks/$n.toml"; done
   for r in $(seq "$rounds"); do
     local row="| $r" value
@@ -181,12 +182,21 @@ noise_cost() {
     echo "|---|---|---|---|"
     printf '%s' "$table"
     printf '%s' "$table" | python3 -c '
-import sys
+import random, sys
 rows = [[float(v) for v in line.strip("| \n").split(" | ")[1:]] for line in sys.stdin if line.strip()]
 mean = [sum(c) / len(c) for c in zip(*rows)]
 ratios = [[r[0] / r[k] for r in rows] for k in (1, 2)]
-cost = " | ".join(f"{mean[k]:.0f} ({mean[0] / mean[k]:.2f}x, rounds {min(x):.2f}-{max(x):.2f})" for k, x in zip((1, 2), ratios))
-print(f"| mean | {mean[0]:.0f} | {cost} |")'
+rng = random.Random(1)
+def interval(k):
+    boot = sorted(
+        sum(r[0] for r in s) / sum(r[k] for r in s)
+        for s in ([rng.choice(rows) for _ in rows] for _ in range(4000))
+    )
+    return boot[len(boot) // 40], boot[-len(boot) // 40 - 1]
+def cost(k, x):
+    lo, hi = interval(k)
+    return f"{mean[k]:.0f} ({mean[0] / mean[k]:.2f}x [{lo:.2f}, {hi:.2f}], rounds {min(x):.2f}-{max(x):.2f})"
+print(f"| mean | {mean[0]:.0f} | {cost(1, ratios[0])} | {cost(2, ratios[1])} |")'
   } > "$GEN/noise_cost.md.tmp"
   mv "$GEN/noise_cost.md.tmp" "$GEN/noise_cost.md"
 }
