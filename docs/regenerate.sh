@@ -162,7 +162,7 @@ bench() {
 
 # The noise's cost: ended cycles per CPU-minute of a population without noise and with it at two
 # strengths, in nine alternating rounds (a round's three runs share the machine's state), with a
-# bootstrap interval over the rounds for each ratio of means.
+# 95% percentile bootstrap interval over the rounds for each ratio of means.
 noise_cost() {
   local rounds=9 names=(noise_off noise_on noise_on_1e-5) table="" files=""
   for n in "${names[@]}"; do files+="${files:+ }benchmarks/$n.toml"; done
@@ -192,7 +192,7 @@ def interval(k):
         sum(r[0] for r in s) / sum(r[k] for r in s)
         for s in ([rng.choice(rows) for _ in rows] for _ in range(4000))
     )
-    return boot[len(boot) // 40], boot[-len(boot) // 40 - 1]
+    return boot[len(boot) // 40], boot[len(boot) - 1 - len(boot) // 40]
 def cost(k, x):
     lo, hi = interval(k)
     return f"{mean[k]:.0f} ({mean[0] / mean[k]:.2f}x [{lo:.2f}, {hi:.2f}], rounds {min(x):.2f}-{max(x):.2f})"

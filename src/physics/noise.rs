@@ -29,7 +29,8 @@ pub struct CellRng {
     noise: Xoshiro4,
     normals: Vec<f64>,
     draws: ziggurat::Scratch,
-    /// The interior sites' concentrations, species by species, packed in site order.
+    /// The interior sites' concentrations, species by species, packed in site order and padded
+    /// with zeros to a whole number of blocks of [`LANES`] sites.
     packed: [Vec<f64>; 5],
 }
 
@@ -107,10 +108,10 @@ pub fn langevin_step(
     added: Option<&mut [f64; 5]>,
 ) {
     let factors = channel_factors(k, dt_w);
-    rng.noise_gaussians(5 * masks.sites.len());
+    let sites = masks.sites.len();
+    rng.noise_gaussians(5 * sites);
     gather(&fields.c, &masks.sites, &mut rng.packed);
     let columns = rng.packed.each_mut().map(|p| &mut p[..]);
-    let sites = masks.sites.len();
     match added {
         None => kick_fast(&factors, columns, &rng.normals, sites),
         Some(total) => {
@@ -191,8 +192,9 @@ fn factor(a: &[f64; 8], c: [f64; 5]) -> [f64; 10] {
     [l11, -t1 * l11, l22, -t2 * l22, l33, u * l33, -2.0 * u * l33, l44, -2.0 * v * l44, l55]
 }
 
-/// Sites per block of the kick: the packed interior is kicked [`LANES`] sites at a time, each
-/// block one vector of lanes (a trailing part block would run as scalar code).
+/// Sites per block of the kick: the packed interior is kicked [`LANES`] sites at a time, a block of
+/// fixed size that the compiler vectorizes whole (one AVX-512 vector, two AVX2 ones), where a
+/// trailing part block would run as scalar code.
 const LANES: usize = 8;
 
 multiversion! {
@@ -274,6 +276,8 @@ mod tests {
             c.map(|c| c[..len].to_vec())
         };
         let portable = kicked(&|c| kick_portable(&a, c, &n, len));
+        let bits = |c: &[Vec<f64>; 5]| c.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&portable), bits(&site_by_site(&a, &cols, &n, len)), "the formula's bits");
         let zeros = |c: &[Vec<f64>; 5]| c.iter().flatten().filter(|&&v| v == 0.0).count();
         assert!(zeros(&portable) > zeros(&cols.clone().map(|c| c[..len].to_vec())), "some clip");
         assert_eq!(kicked(&|c| kick_fast(&a, c, &n, len)), portable, "the dispatched kick");
@@ -294,6 +298,23 @@ mod tests {
                 assert_eq!(wide, portable, "AVX-512");
             }
         }
+    }
+
+    /// The kick written site by site, the order of each sum as in [`kick_lanes`]: the reference
+    /// for the blocks' bits.
+    fn site_by_site(a: &[f64; 8], cols: &[Vec<f64>; 5], n: &[f64], len: usize) -> [Vec<f64>; 5] {
+        let mut c = cols.clone().map(|c| c[..len].to_vec());
+        for s in 0..len {
+            let old = [c[0][s], c[1][s], c[2][s], c[3][s], c[4][s]];
+            let [l11, l31, l22, l42, l33, l43, l53, l44, l54, l55] = factor(a, old);
+            let y: [f64; 5] = std::array::from_fn(|j| n[j * len + s]);
+            c[0][s] = (old[0] + l11 * y[0]).max(0.0);
+            c[1][s] = (old[1] + l22 * y[1]).max(0.0);
+            c[2][s] = (old[2] + (l31 * y[0] + l33 * y[2])).max(0.0);
+            c[3][s] = (old[3] + (l42 * y[1] + l43 * y[2] + l44 * y[3])).max(0.0);
+            c[4][s] = (old[4] + (l53 * y[2] + l54 * y[3] + l55 * y[4])).max(0.0);
+        }
+        c
     }
 
     /// Kinetics with every channel on, and sites where channels vanish: no morphogen, no

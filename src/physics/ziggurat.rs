@@ -71,11 +71,11 @@ fn candidate(x: &[f64; LAYERS + 1], w: u64) -> (usize, f64, bool) {
 }
 
 /// Each slot's first [`candidate`], and the slots whose candidate lies outside its layer's core,
-/// in slot order; `outside` has [`SLACK`] slots more than `out`. On CPUs with AVX-512F sixteen
-/// slots at a time ([`candidates_avx512`]), elsewhere one by one: the same bits.
+/// in slot order; `outside` is as long as `out`. On CPUs with AVX-512F (and POPCNT) sixteen slots
+/// at a time ([`candidates_avx512`]), elsewhere one by one: the same bits.
 fn candidates(x: &[f64; LAYERS + 1], words: &[u64], out: &mut [f64], outside: &mut [u32]) -> usize {
-    assert!(out.len() <= (u32::MAX as usize) - SLACK, "a batch of {} draws", out.len());
-    assert!(words.len() == out.len() && outside.len() == out.len() + SLACK);
+    assert!(out.len() <= u32::MAX as usize, "a batch of {} draws", out.len());
+    assert!(words.len() == out.len() && outside.len() == out.len());
     #[cfg(target_arch = "x86_64")]
     if crate::physics::simd::wide_support().1 && std::arch::is_x86_feature_detected!("popcnt") {
         // SAFETY: the CPU supports AVX-512F and POPCNT, and the lengths are those asserted.
@@ -83,10 +83,6 @@ fn candidates(x: &[f64; LAYERS + 1], words: &[u64], out: &mut [f64], outside: &m
     }
     candidates_from(x, words, out, outside, 0, 0)
 }
-
-/// The slots `outside` holds beyond the batch's: a vector step stores sixteen indices where the
-/// list has reached.
-const SLACK: usize = 16;
 
 /// [`candidates`] one slot at a time from slot `first` on, `count` slots already listed: a
 /// branch-free compaction (every slot's index is written, and the count advances only past those
@@ -109,11 +105,11 @@ fn candidates_from(
 }
 
 /// [`candidates`] sixteen slots at a time ([`half_avx512`] eight of them), the list a compress of
-/// the slots' indices, stored whole (hence the slack).
+/// the slots' indices, stored whole: sixteen indices from where the list has reached, which is at
+/// most the first slot of the sixteen.
 ///
 /// # Safety
-/// The CPU must support AVX-512F and POPCNT; `words` as long as `out`, `outside` [`SLACK`]
-/// longer.
+/// The CPU must support AVX-512F and POPCNT; `words` and `outside` as long as `out`.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,popcnt")]
 unsafe fn candidates_avx512(
@@ -126,13 +122,10 @@ unsafe fn candidates_avx512(
     let lanes = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
     let (mut k, mut count) = (0, 0);
     while k + 16 <= out.len() {
-        // SAFETY: slots k..k + 16 are in `words` and `out`.
-        let mask = unsafe {
-            u16::from(half_avx512(x, &words[k..k + 8], &mut out[k..k + 8]))
-                | u16::from(half_avx512(x, &words[k + 8..k + 16], &mut out[k + 8..k + 16])) << 8
-        };
+        let mask = u16::from(half_avx512(x, &words[k..k + 8], &mut out[k..k + 8]))
+            | u16::from(half_avx512(x, &words[k + 8..k + 16], &mut out[k + 8..k + 16])) << 8;
         let index = _mm512_add_epi32(_mm512_set1_epi32(k as u32 as i32), lanes);
-        // SAFETY: count <= k, and `outside` has out.len() + SLACK slots.
+        // SAFETY: count <= k and k + 16 <= out.len() = outside.len().
         unsafe {
             let list = outside.as_mut_ptr().add(count).cast();
             _mm512_storeu_si512(list, _mm512_maskz_compress_epi32(mask, index));
@@ -147,13 +140,11 @@ unsafe fn candidates_avx512(
 /// arithmetic `candidate`'s operation for operation. A slot's two table entries X[i], X[i+1] are
 /// one 16-byte load, and the eight pairs are shuffled into two vectors: AVX-512 gathers, two per
 /// eight slots, measured no faster than the scalar loop on the AMD EPYC this was tuned on.
-///
-/// # Safety
-/// The CPU must support AVX-512F; `words` and `out` have eight slots.
+/// `words` and `out` have eight slots.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[inline]
-unsafe fn half_avx512(x: &[f64; LAYERS + 1], words: &[u64], out: &mut [f64]) -> u8 {
+fn half_avx512(x: &[f64; LAYERS + 1], words: &[u64], out: &mut [f64]) -> u8 {
     use std::arch::x86_64::*;
     assert!(words.len() == 8 && out.len() == 8);
     // SAFETY: a slot's layer i is at most 255, so X[i] and X[i + 1] are in the table.
@@ -163,7 +154,7 @@ unsafe fn half_avx512(x: &[f64; LAYERS + 1], words: &[u64], out: &mut [f64]) -> 
     let (lo, hi) = (octet(0), octet(4));
     let edge = _mm512_permutex2var_pd(lo, _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), hi);
     let core = _mm512_permutex2var_pd(lo, _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15), hi);
-    // SAFETY: eight words and eight slots of `out`.
+    // SAFETY: eight words and eight slots of `out` (asserted).
     let w = unsafe { _mm512_loadu_si512(words.as_ptr().cast()) };
     let bits = _mm512_or_si512(_mm512_set1_epi64(1024 << 52), _mm512_srli_epi64::<12>(w));
     let u = _mm512_sub_pd(_mm512_castsi512_pd(bits), _mm512_set1_pd(3.0));
@@ -213,7 +204,7 @@ pub fn fill(rng: &mut Xoshiro4, out: &mut [f64], scratch: &mut Scratch) {
     let t = tables();
     let Scratch { words, outside } = scratch;
     words.resize(out.len(), 0);
-    outside.resize(out.len() + SLACK, 0);
+    outside.resize(out.len(), 0);
     rng.fill(words);
     let count = candidates(&t.x, words, out, outside);
     for &k in &outside[..count] {
@@ -263,30 +254,36 @@ mod tests {
         assert_eq!(rng.next_u64(), reference.next_u64(), "the words used");
     }
 
-    /// The sixteen-slot version gives the one-by-one version's candidates and list, at lengths
-    /// around its step.
+    /// The sixteen-slot version gives the one-by-one version's candidates, bit for bit, and its
+    /// list, at lengths around its step, with words at the edges of the layers' cores: u = 0 in
+    /// the top layer (x = 0 = X[256], outside), all bits clear and all set, the base layer.
     #[test]
     #[cfg(target_arch = "x86_64")]
     fn the_vector_candidates_are_the_scalar_ones() {
         if !(crate::physics::simd::wide_support().1
             && std::arch::is_x86_feature_detected!("popcnt"))
         {
+            eprintln!("skipped: this CPU does not run the AVX-512 candidates");
             return;
         }
         let t = tables();
         let mut rng = Xoshiro4::from_seed(std::array::from_fn(|k| (k * 53 + 5) as u8));
+        let edges = [(1u64 << 63) | 255, (1 << 63) | 0x100, 0, u64::MAX, 1 << 63, (1 << 62) | 1];
         for n in [0, 1, 15, 16, 17, 31, 32, 250, 1001] {
             let mut words = vec![0u64; n];
             rng.fill(&mut words);
+            for (w, &e) in words.iter_mut().step_by(7).zip(edges.iter().cycle()) {
+                *w = e;
+            }
             let run = |vector: bool| {
-                let (mut out, mut outside) = (vec![0.0; n], vec![0u32; n + SLACK]);
+                let (mut out, mut outside) = (vec![0.0; n], vec![0u32; n]);
                 let count = if vector {
                     // SAFETY: the CPU supports AVX-512F and POPCNT; the lengths are those required.
                     unsafe { candidates_avx512(&t.x, &words, &mut out, &mut outside) }
                 } else {
                     candidates_from(&t.x, &words, &mut out, &mut outside, 0, 0)
                 };
-                (out, outside[..count].to_vec())
+                (out.iter().map(|c| c.to_bits()).collect::<Vec<_>>(), outside[..count].to_vec())
             };
             let scalar = run(false);
             assert!(n < 1000 || scalar.1.len() > 5, "{} slots outside their core", scalar.1.len());
