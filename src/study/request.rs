@@ -208,6 +208,7 @@ impl StatsRequest {
             let out = self.parquet.unwrap_or_else(|| self.dir.clone());
             let points = sweep_stats::point_stats(&self.dir, self.options)?;
             let mut tables = sweep_stats::tables(&self.dir, &points, self.options)?;
+            create_dir(&out)?;
             for (name, df) in &mut tables {
                 write_parquet(&out.join(name), df, &[])?;
             }
@@ -220,8 +221,7 @@ impl StatsRequest {
         }
         let st = stats::compute(&self.dir, self.options)?;
         if let Some(out) = &self.parquet {
-            std::fs::create_dir_all(out)
-                .map_err(|e| Error::Path { path: out.clone(), reason: e.to_string() })?;
+            create_dir(out)?;
             let frames = st
                 .frames()
                 .map_err(|e| Error::Parquet { path: out.clone(), message: e.to_string() })?;
@@ -231,6 +231,12 @@ impl StatsRequest {
         }
         Ok(StatsReport::Run(Box::new(st)))
     }
+}
+
+/// Creates `dir` and its parents, as an output of the request.
+fn create_dir(dir: &Path) -> Result<(), Error> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| Error::Path { path: dir.to_owned(), reason: e.to_string() })
 }
 
 /// `protocell render`.
@@ -252,8 +258,7 @@ impl RenderRequest {
             .out
             .unwrap_or_else(|| self.dir.join("render").join(format!("cell{}.gif", self.cell)));
         if let Some(parent) = out.parent().filter(|_| out.extension().is_some_and(|e| e == "gif")) {
-            std::fs::create_dir_all(parent)
-                .map_err(|e| Error::Path { path: parent.to_owned(), reason: e.to_string() })?;
+            create_dir(parent)?;
         }
         let n = crate::output::render::render(&self.dir, self.cell, &out, self.field.as_deref())?;
         Ok((n, out))

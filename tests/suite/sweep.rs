@@ -1,6 +1,6 @@
 //! Sweeps: the same sweep run as one task and as four gives the same merged results; complete tasks
-//! are skipped on rerun; `stats --json` gives every point's statistics; a bad axis names the file
-//! and key.
+//! are skipped on rerun; `stats --json` gives every point's statistics and `--parquet` makes its
+//! directory; a bad axis names the file and key.
 
 use std::path::Path;
 use std::process::Command;
@@ -24,6 +24,8 @@ fn parquet(path: &Path) -> DataFrame {
 fn stats(dir: &Path) -> DataFrame {
     let out = Command::new(BIN).args(["stats", dir.to_str().unwrap()]).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(!table.contains('…'), "the printed table elides nothing:\n{table}");
     parquet(&dir.join("reliability.parquet"))
 }
 
@@ -44,6 +46,14 @@ fn one_task_and_four_tasks_give_the_same_merged_results() {
     let (a, b) = (stats(&one), stats(&four));
     assert_eq!(a.height(), 4, "{a}");
     assert!(a.equals_missing(&b), "{a}\n{b}");
+    // `--parquet DIR` puts the tables in DIR, made if it does not exist.
+    let elsewhere = tmp.path().join("tables/of/one");
+    let out = Command::new(BIN)
+        .args(["stats", one.to_str().unwrap(), "--parquet", elsewhere.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(parquet(&elsewhere.join("reliability.parquet")).equals_missing(&a));
     let survival = |d: &Path| parquet(&d.join("survival.parquet"));
     assert!(survival(&one).equals_missing(&survival(&four)), "survival differs");
     assert!(survival(&one).height() > 0);

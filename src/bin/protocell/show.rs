@@ -74,17 +74,23 @@ pub fn stats(report: &StatsReport, json: bool) -> anyhow::Result<()> {
                     Ok(x) if x.is_finite() => json!(x),
                     _ => json!(v),
                 };
-                let point: serde_json::Map<_, _> = point.iter().map(|(k, v)| (k.clone(), axis(v))).collect();
+                let point: serde_json::Map<_, _> =
+                    point.iter().map(|(k, v)| (k.clone(), axis(v))).collect();
                 let mut report = serde_json::to_value(stats)?;
                 report["point"] = serde_json::Value::Object(point);
                 reports.push(report);
             }
             println!("{}", serde_json::to_string_pretty(&reports)?);
         }
-        StatsReport::Sweep { reliability, written_to, .. } => println!(
-            "{reliability}\nwritten to {}: reliability.parquet, survival.parquet, measures.parquet (every figure per point)",
-            written_to.display()
-        ),
+        StatsReport::Sweep { reliability, written_to, .. } => {
+            // Every row and column: polars' display elides the middle ones of a larger table.
+            std::env::set_var("POLARS_FMT_MAX_COLS", reliability.width().to_string());
+            std::env::set_var("POLARS_FMT_MAX_ROWS", reliability.height().to_string());
+            println!(
+                "{reliability}\nwritten to {}: reliability.parquet, survival.parquet, measures.parquet (every figure per point)",
+                written_to.display()
+            )
+        }
     }
     Ok(())
 }
