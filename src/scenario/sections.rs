@@ -86,7 +86,7 @@ section! {
         /// A fixed circle (Fig. 3) instead of a growing, deforming membrane.
         rigid: bool = false; "-", Any,
         /// Radius of the initial circle (a newborn daughter's size, docs/model.md §2); at least
-        /// 2 `lattice.dx_um`.
+        /// 2 `lattice.dx_um`, and small enough for its lattice to fit `lattice.max_sites`.
         initial_radius_um: f64 = 1.75; "µm", Positive,
         /// Permeabilities h (Table I: 5e-6 cm/s for R1, R2, 2e-9 for g1, g2, 1e-4 for g0).
         permeability_um_s: PerSpecies<f64> = PerSpecies::new(0.05, 0.05, 2e-5, 2e-5, 1.0); "µm s⁻¹", NonNegative,
