@@ -77,11 +77,17 @@ fn candidates(x: &[f64; LAYERS + 1], words: &[u64], out: &mut [f64], outside: &m
     assert!(out.len() <= u32::MAX as usize, "a batch of {} draws", out.len());
     assert!(words.len() == out.len() && outside.len() == out.len());
     #[cfg(target_arch = "x86_64")]
-    if crate::physics::simd::wide_support().1 && std::arch::is_x86_feature_detected!("popcnt") {
+    if vector_candidates() {
         // SAFETY: the CPU supports AVX-512F and POPCNT, and the lengths are those asserted.
         return unsafe { candidates_avx512(x, words, out, outside) };
     }
     candidates_from(x, words, out, outside, 0, 0)
+}
+
+/// Whether this CPU runs [`candidates_avx512`].
+#[cfg(target_arch = "x86_64")]
+fn vector_candidates() -> bool {
+    crate::physics::simd::wide_support().1 && std::arch::is_x86_feature_detected!("popcnt")
 }
 
 /// [`candidates`] one slot at a time from slot `first` on, `count` slots already listed: a
@@ -260,9 +266,7 @@ mod tests {
     #[test]
     #[cfg(target_arch = "x86_64")]
     fn the_vector_candidates_are_the_scalar_ones() {
-        if !(crate::physics::simd::wide_support().1
-            && std::arch::is_x86_feature_detected!("popcnt"))
-        {
+        if !vector_candidates() {
             eprintln!("skipped: this CPU does not run the AVX-512 candidates");
             return;
         }
