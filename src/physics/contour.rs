@@ -204,8 +204,20 @@ pub struct SegmentTable {
 }
 
 impl SegmentTable {
-    /// The outward unit normal of the segment nearest to a point (the first one, in contour order,
-    /// of those at the least distance; zero-length segments never count).
+    /// The outward unit normal of the segment nearest to a point ([`SegmentTable::nearest`]), or
+    /// zero without segments of length.
+    #[inline(always)]
+    pub fn nearest_normal(&self, px: f64, py: f64) -> (f64, f64) {
+        let Some((at, _)) = self.nearest(px, py) else {
+            return (0.0, 0.0);
+        };
+        let l = self.l2[at].sqrt();
+        (self.ty[at] / l, -self.tx[at] / l)
+    }
+
+    /// The segment nearest to a point (the first one, in contour order, of those at the least
+    /// distance; zero-length segments never count) and the parameter t ∈ [0, 1] of its point
+    /// nearest to it, or `None` without segments of length.
     ///
     /// The block whose bounding box is nearest is searched first, then every block whose box is
     /// not farther than the least distance found (with a margin far above the rounding of the
@@ -214,13 +226,13 @@ impl SegmentTable {
     /// of equal ones by index, so the loops vectorize when inlined into a caller compiled for
     /// wide vectors, as [`crate::physics::lattice::Masks::classify`] is.
     #[inline(always)]
-    pub fn nearest_normal(&self, px: f64, py: f64) -> (f64, f64) {
+    pub fn nearest(&self, px: f64, py: f64) -> Option<(usize, f64)> {
         let bound = |[xl, xh, yl, yh]: [f64; 4]| {
             let (dx, dy) = ((xl - px).max(px - xh).max(0.0), (yl - py).max(py - yh).max(0.0));
             dx * dx + dy * dy
         };
         if self.boxes.is_empty() {
-            return (0.0, 0.0);
+            return None;
         }
         let mut lanes = ([f64::INFINITY; LANES], [usize::MAX; LANES]);
         let (start, _) = self.boxes.iter().enumerate().fold((0, f64::INFINITY), |m, (b, &bx)| {
@@ -245,11 +257,15 @@ impl SegmentTable {
             }
         }
         let at = first[lane];
-        if at == usize::MAX {
-            return (0.0, 0.0);
-        }
-        let l = self.l2[at].sqrt();
-        (self.ty[at] / l, -self.tx[at] / l)
+        (at != usize::MAX).then(|| (at, self.parameter(at, (px, py))))
+    }
+
+    /// The parameter t ∈ [0, 1] of the point of segment `i` nearest to `p` (NaN for a
+    /// zero-length segment).
+    #[inline(always)]
+    fn parameter(&self, i: usize, (px, py): (f64, f64)) -> f64 {
+        let (x0, y0, tx, ty) = (self.x0[i], self.y0[i], self.tx[i], self.ty[i]);
+        (((px - x0) * tx + (py - y0) * ty) / self.l2[i]).clamp(0.0, 1.0)
     }
 
     /// Block `b`'s squared distances to `p`, each kept in `lanes` (least, index) where it is less
@@ -336,22 +352,24 @@ mod tests {
     }
 
     /// The first segment, in contour order, at the least distance: the search written plainly.
-    fn first_nearest(c: &Contour, px: f64, py: f64) -> (f64, f64) {
-        let (mut best, mut normal) = (f64::INFINITY, (0.0, 0.0));
-        for ((x0, y0), (x1, y1)) in c.segments() {
+    /// A search of every segment in order: the first nearest one and its parameter (NaN for a
+    /// zero-length one, which never counts).
+    fn first_nearest(c: &Contour, px: f64, py: f64) -> Option<(usize, f64)> {
+        let mut best = (f64::INFINITY, None);
+        for (k, ((x0, y0), (x1, y1))) in c.segments().enumerate() {
             let (tx, ty) = (x1 - x0, y1 - y0);
             let l2 = tx * tx + ty * ty;
             let s = (((px - x0) * tx + (py - y0) * ty) / l2).clamp(0.0, 1.0);
             let (dx, dy) = (x0 + s * tx - px, y0 + s * ty - py);
-            if dx * dx + dy * dy < best {
-                (best, normal) = (dx * dx + dy * dy, (ty / l2.sqrt(), -tx / l2.sqrt()));
+            if dx * dx + dy * dy < best.0 {
+                best = (dx * dx + dy * dy, Some((k, s)));
             }
         }
-        normal
+        best.1
     }
 
     #[test]
-    fn nearest_normal_is_the_first_of_the_nearest_segments() {
+    fn the_nearest_segment_is_the_first_of_the_nearest_ones() {
         // A star of 150 points (19 blocks, the last one part padding), a repeated point (a zero-length
         // segment) and query points at vertices, where two segments are equally near.
         let mut points: Vec<(f64, f64)> = (0..150)
@@ -369,11 +387,12 @@ mod tests {
             (4.5 * (k as f64 / 400.0) * a.cos(), 4.5 * (k as f64 / 400.0) * a.sin())
         });
         for (px, py) in queries.chain(points.iter().copied()) {
-            assert_eq!(
-                table.nearest_normal(px, py),
-                first_nearest(&star, px, py),
-                "at ({px}, {py})"
-            );
+            let want = first_nearest(&star, px, py);
+            assert_eq!(table.nearest(px, py), want, "at ({px}, {py})");
+            let ((x0, y0), (x1, y1)) = star.segments().nth(want.expect("segments").0).expect("k");
+            let (tx, ty) = (x1 - x0, y1 - y0);
+            let l = (tx * tx + ty * ty).sqrt();
+            assert_eq!(table.nearest_normal(px, py), (ty / l, -tx / l), "its normal");
         }
     }
 }

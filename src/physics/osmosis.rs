@@ -163,14 +163,17 @@ impl Osmometer {
             })
             .collect();
         let length: f64 = seg.iter().sum();
-        // (arc position, weight, Σ w c) of each interior site with membrane faces.
+        let table = c.segment_table();
+        // (arc position, weight, Σ w c) of each interior site with membrane faces: the arc length
+        // from the contour's first point to the point of it nearest to the site's centre.
         let sites: Vec<(f64, f64, f64)> = masks
             .sites
             .iter()
             .map(|&i| i as usize)
             .filter(|&i| masks.membrane[i] > 0.0)
             .map(|i| {
-                let s = arc_position(c, &starts, &seg, lat.centre(i));
+                let (x, y) = lat.centre(i);
+                let s = table.nearest(x, y).map_or(0.0, |(k, t)| starts[k] + t * seg[k]);
                 (s, masks.membrane[i], self.excess(fields, i))
             })
             .collect();
@@ -181,7 +184,7 @@ impl Osmometer {
                 let (mut weight, mut sum) = (0.0, 0.0);
                 for &(s, w, e) in &sites {
                     let d = at - s;
-                    let d = d - length * (d / length).round();
+                    let d = d - length * nearest_turn(d / length);
                     if d.abs() < reach {
                         let g = w * (-d * d * inv).exp();
                         (weight, sum) = (weight + g, sum + g * e);
@@ -193,23 +196,17 @@ impl Osmometer {
     }
 }
 
-/// Arc length from the contour's first point to the point of it nearest to `p` (the first of
-/// equally near), with `starts` the arc length at each point and `seg` the segments' lengths.
-fn arc_position(contour: &Contour, starts: &[f64], seg: &[f64], (px, py): (f64, f64)) -> f64 {
-    let (mut best, mut at) = (f64::INFINITY, 0.0);
-    for k in 0..contour.len() {
-        let j = contour.next(k);
-        let (x0, y0) = (contour.x[k], contour.y[k]);
-        let (tx, ty) = (contour.x[j] - x0, contour.y[j] - y0);
-        let l2 = tx * tx + ty * ty;
-        let t =
-            if l2 > 0.0 { (((px - x0) * tx + (py - y0) * ty) / l2).clamp(0.0, 1.0) } else { 0.0 };
-        let (dx, dy) = (x0 + t * tx - px, y0 + t * ty - py);
-        if dx * dx + dy * dy < best {
-            (best, at) = (dx * dx + dy * dy, starts[k] + t * seg[k]);
-        }
+/// `x.round()` for |x| ≤ 1, the whole turns nearest to a difference of arc positions in units of
+/// the contour's length: inline comparisons where `round` is a call to the C library.
+#[inline(always)]
+fn nearest_turn(x: f64) -> f64 {
+    if x >= 0.5 {
+        1.0
+    } else if x <= -0.5 {
+        -1.0
+    } else {
+        0.0
     }
-    at
 }
 
 /// The sums of a least-squares plane v ≈ a + b x + c y through sites (x, y, v).
