@@ -191,7 +191,7 @@ impl Contour {
 const LANES: usize = 8;
 
 /// The segments of a contour as columns (start point, direction, squared length), in blocks of
-/// [`LANES`] consecutive segments with their bounding boxes, for [`SegmentTable::nearest_normal`].
+/// [`LANES`] consecutive segments with their bounding boxes, for [`SegmentTable::nearest`].
 #[derive(Debug, Clone)]
 pub struct SegmentTable {
     x0: Vec<f64>,
@@ -205,7 +205,7 @@ pub struct SegmentTable {
 
 impl SegmentTable {
     /// The outward unit normal of the segment nearest to a point ([`SegmentTable::nearest`]), or
-    /// zero without segments of length.
+    /// (0, 0) where every segment has zero length.
     #[inline(always)]
     pub fn nearest_normal(&self, px: f64, py: f64) -> (f64, f64) {
         let Some((at, _)) = self.nearest(px, py) else {
@@ -217,7 +217,7 @@ impl SegmentTable {
 
     /// The segment nearest to a point (the first one, in contour order, of those at the least
     /// distance; zero-length segments never count) and the parameter t ∈ [0, 1] of its point
-    /// nearest to it, or `None` without segments of length.
+    /// nearest to it, or `None` where every segment has zero length.
     ///
     /// The block whose bounding box is nearest is searched first, then every block whose box is
     /// not farther than the least distance found (with a margin far above the rounding of the
@@ -351,7 +351,6 @@ mod tests {
         }
     }
 
-    /// The first segment, in contour order, at the least distance: the search written plainly.
     /// A search of every segment in order: the first nearest one and its parameter (NaN for a
     /// zero-length one, which never counts).
     fn first_nearest(c: &Contour, px: f64, py: f64) -> Option<(usize, f64)> {
@@ -366,6 +365,34 @@ mod tests {
             }
         }
         best.1
+    }
+
+    /// Two segments in the same lane of two blocks, 1 and 9, exactly as near to the origin, the
+    /// later block's box nearer (searched first): the first by index wins.
+    #[test]
+    fn a_tie_across_blocks_goes_to_the_first_segment() {
+        let points = [
+            (-3.0, 1.0),
+            (-1.0, 1.0),
+            (1.0, 1.0),
+            (3.0, 1.0),
+            (4.0, 2.0),
+            (5.0, 3.0),
+            (6.0, 3.0),
+            (7.0, 2.0),
+            (7.0, 1.0),
+            (1.0, -1.0),
+            (-1.0, -1.0),
+            (-3.0, -1.0),
+            (-5.0, -1.0),
+            (-6.0, 0.0),
+            (-5.0, 1.0),
+            (-4.0, 1.0),
+        ];
+        let table = Contour::polygon(&points).segment_table();
+        assert_eq!(table.boxes[0][2], 1.0, "block 0 lies above the origin, one away");
+        assert!(table.boxes[1][2] < 0.0 && table.boxes[1][3] > 0.0, "block 1 spans it");
+        assert_eq!(table.nearest(0.0, 0.0), Some((1, 0.5)));
     }
 
     #[test]

@@ -196,8 +196,9 @@ impl Osmometer {
     }
 }
 
-/// `x.round()` for |x| ≤ 1, the whole turns nearest to a difference of arc positions in units of
-/// the contour's length: inline comparisons where `round` is a call to the C library.
+/// `x.round()` for |x| < 1.5 (here x, a difference of arc positions in units of the contour's
+/// length, lies in [-1, 1]): the whole turns nearest to it, by comparisons where `round` is a
+/// call to the C library.
 #[inline(always)]
 fn nearest_turn(x: f64) -> f64 {
     if x >= 0.5 {
