@@ -15,6 +15,7 @@ use protocell::Error;
 
 fn main() -> ExitCode {
     fix_mmap_threshold();
+    show_whole_tables();
     quiet_on_closed_pipe();
     let command = std::env::args().collect::<Vec<_>>().join(" ");
     match execute(Cli::parse().command.request(command)) {
@@ -89,6 +90,17 @@ fn fix_mmap_threshold() {
     // SAFETY: mallopt only sets a tuning parameter of the allocator, before any thread starts.
     unsafe {
         libc::mallopt(libc::M_MMAP_THRESHOLD, 128 * 1024);
+    }
+}
+
+/// Tables printed with polars' display (`protocell stats` on a sweep) show every row and column,
+/// where polars elides the middle ones of a larger table, unless the user set the limits.
+fn show_whole_tables() {
+    for limit in ["POLARS_FMT_MAX_COLS", "POLARS_FMT_MAX_ROWS"] {
+        if std::env::var_os(limit).is_none() {
+            // Set before any thread starts, so no other thread reads the environment meanwhile.
+            std::env::set_var(limit, "-1");
+        }
     }
 }
 

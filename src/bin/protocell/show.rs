@@ -82,15 +82,10 @@ pub fn stats(report: &StatsReport, json: bool) -> anyhow::Result<()> {
             }
             println!("{}", serde_json::to_string_pretty(&reports)?);
         }
-        StatsReport::Sweep { reliability, written_to, .. } => {
-            // Every row and column: polars' display elides the middle ones of a larger table.
-            std::env::set_var("POLARS_FMT_MAX_COLS", reliability.width().to_string());
-            std::env::set_var("POLARS_FMT_MAX_ROWS", reliability.height().to_string());
-            println!(
-                "{reliability}\nwritten to {}: reliability.parquet, survival.parquet, measures.parquet (every figure per point)",
-                written_to.display()
-            )
-        }
+        StatsReport::Sweep { reliability, written_to, .. } => println!(
+            "{reliability}\nwritten to {}: reliability.parquet, survival.parquet, measures.parquet (every figure per point)",
+            written_to.display()
+        ),
     }
     Ok(())
 }
